@@ -1,0 +1,3 @@
+//! Sweeps, fits, comparison and calibration on top of the reference solver.
+pub mod cli;
+pub mod fit;

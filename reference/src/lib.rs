@@ -1,0 +1,17 @@
+//! Exact large-deflection statics of spatial frames of slender beams.
+//!
+//! Each member is an extensible Kirchhoff rod whose shape is integrated exactly (to a
+//! stated discretisation error) by [`rod`]; rigid bodies and nodes join members;
+//! [`solve`] runs Newton on the full system. [`problem`] reads standalone problem files.
+
+pub mod geometry;
+pub mod model;
+pub mod problem;
+pub mod rod;
+pub mod rotation;
+pub mod section;
+pub mod solve;
+
+pub use model::{Actions, BodyId, Model};
+pub use section::{Material, Section, Stiffness};
+pub use solve::{Report, SolveError, Solver, SolverOptions, State};

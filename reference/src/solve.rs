@@ -1,0 +1,890 @@
+//! Newton–Raphson on the full tangent of a [`Model`], with load stepping, automatic step
+//! cutting and automatic refinement of the member discretisation.
+//!
+//! Unknowns: per free body its position and a spatial rotation increment (R ← exp(δφ) R),
+//! per member the internal force and moment at its start in the start frame, per partly
+//! held rotation a Lagrange multiplier. Equations: equilibrium of every free body DOF,
+//! compatibility of every member's shot end with the body it is clamped to, and the held
+//! rotation components. The tangent is assembled member by member (each member's 18×18
+//! block by finite differences of its exact shooting map) and factorised by faer's sparse
+//! LU, whose symbolic analysis is reused across iterations.
+
+use crate::model::{Actions, BodyId, Model};
+use crate::rod::Shot;
+use crate::rotation;
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::{SparseColMat, Triplet};
+use faer::Mat;
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use rayon::prelude::*;
+
+/// Solver settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// Convergence tolerance on the scaled residual (max norm): positions relative to the
+    /// member length, rotations in rad, forces relative to EI/L² of the attached members.
+    pub tolerance: f64,
+    /// Newton iterations allowed per load step before the step is cut.
+    pub max_iterations: usize,
+    /// Initial number of load steps from the previous actions to the new ones.
+    pub initial_steps: usize,
+    /// How many times a step may be halved before the solve is abandoned.
+    pub max_cuts: usize,
+    /// Target discretisation error per member (estimated end position error / length plus
+    /// rotation error in rad); members without a fixed segment count are refined until met.
+    pub discretisation_tolerance: f64,
+    /// Segments a member starts with when the model leaves the choice to the solver.
+    pub initial_segments: usize,
+    /// Upper bound of automatic refinement.
+    pub max_segments: usize,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            tolerance: 1e-12,
+            max_iterations: 30,
+            initial_steps: 1,
+            max_cuts: 16,
+            discretisation_tolerance: 1e-11,
+            initial_segments: 2,
+            max_segments: 512,
+        }
+    }
+}
+
+/// The pose of one body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyPose {
+    /// Position of the reference point, m.
+    pub position: Vector3<f64>,
+    /// Rotation from the initial orientation.
+    pub rotation: UnitQuaternion<f64>,
+}
+
+/// Everything the solver knows about a solution; continuation starts from it.
+#[derive(Debug, Clone)]
+pub struct State {
+    /// Per body.
+    pub bodies: Vec<BodyPose>,
+    /// Per member: internal force (N) and moment (N m) at the start, in the start frame.
+    pub member_forces: Vec<[f64; 6]>,
+    /// Per member: integration segments in use.
+    pub segments: Vec<usize>,
+    /// Lagrange multipliers of partly held rotations (reaction moments, N m).
+    pub multipliers: Vec<f64>,
+    /// The actions this state is in equilibrium with.
+    pub actions: Actions,
+}
+
+/// How a solve went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// Newton iterations over all load steps and refinements.
+    pub iterations: usize,
+    /// Load steps taken (accepted).
+    pub load_steps: usize,
+    /// Steps that had to be cut.
+    pub cuts: usize,
+    /// Segments per member at the end.
+    pub segments: Vec<usize>,
+    /// Largest estimated discretisation error over the members (see
+    /// [`SolverOptions::discretisation_tolerance`]).
+    pub discretisation_error: f64,
+    /// Final scaled residual (max norm).
+    pub residual: f64,
+}
+
+/// Why a solve failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The tangent is singular: the structure can move without resistance.
+    #[error("the structure is not restrained (singular stiffness): body '{body}' can move freely; add supports")]
+    Singular {
+        /// The body with the largest free motion.
+        body: String,
+    },
+    /// Newton still failed after cutting the step `cuts` times.
+    #[error(
+        "the solver cannot follow the load: Newton failed at load factor {load_factor:.6} after {cuts} step cuts (last scaled residual {residual:.3e})"
+    )]
+    NotConverged {
+        /// Fraction of the way from the previous actions to the new ones that was reached.
+        load_factor: f64,
+        /// Cuts made.
+        cuts: usize,
+        /// Last residual.
+        residual: f64,
+    },
+    /// The model is malformed.
+    #[error("invalid model: {0}")]
+    InvalidModel(String),
+    /// The actions do not match the model.
+    #[error("actions do not match the model: {0}")]
+    BadActions(String),
+}
+
+#[derive(Debug, Clone, Copy)]
+enum RotationDofs {
+    Free([usize; 3]),
+    Held,
+    Partial([usize; 3]),
+}
+
+#[derive(Debug, Clone)]
+struct BodyLayout {
+    translation: [Option<usize>; 3],
+    rotation: RotationDofs,
+    /// Constraint index and component holding translation k / rotation k.
+    held_by: [Option<usize>; 6],
+    force_scale: f64,
+    length_scale: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Multiplier {
+    body: usize,
+    component: usize,
+    constraint: usize,
+    index: usize,
+}
+
+/// The index map of unknowns and equations (they share indices: equation i belongs to
+/// unknown i, which keeps the pattern structurally symmetric).
+#[derive(Debug, Clone)]
+struct Layout {
+    bodies: Vec<BodyLayout>,
+    members: Vec<usize>,
+    multipliers: Vec<Multiplier>,
+    size: usize,
+}
+
+/// Solves one model repeatedly, continuing from the last solution.
+pub struct Solver {
+    model: Model,
+    options: SolverOptions,
+    layout: Layout,
+    frames: Vec<UnitQuaternion<f64>>,
+    state: State,
+    symbolic: Option<SymbolicLu<usize>>,
+}
+
+const FD_STEP: f64 = 1e-7;
+
+impl Solver {
+    /// Prepares `model`; the initial state is the undeformed structure under zero actions.
+    pub fn new(model: Model, options: SolverOptions) -> Result<Self, SolveError> {
+        let layout = layout(&model)?;
+        let frames = model
+            .members
+            .iter()
+            .map(|m| UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m.frame)))
+            .collect();
+        let state = State {
+            bodies: model
+                .bodies
+                .iter()
+                .map(|b| BodyPose {
+                    position: b.origin,
+                    rotation: UnitQuaternion::identity(),
+                })
+                .collect(),
+            member_forces: vec![[0.0; 6]; model.members.len()],
+            segments: model
+                .members
+                .iter()
+                .map(|m| m.segments.unwrap_or(options.initial_segments).max(1))
+                .collect(),
+            multipliers: vec![0.0; layout.multipliers.len()],
+            actions: model.zero_actions(),
+        };
+        Ok(Solver {
+            model,
+            options,
+            layout,
+            frames,
+            state,
+            symbolic: None,
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The options.
+    pub fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    /// The last converged state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Replaces the state continuation starts from (e.g. a stored solution).
+    pub fn set_state(&mut self, state: State) {
+        self.state = state;
+    }
+
+    /// Number of unknowns of the Newton system.
+    pub fn unknowns(&self) -> usize {
+        self.layout.size
+    }
+
+    /// Moves from the current state's actions to `target` in load steps, cutting steps
+    /// where Newton fails, then refines the discretisation until it meets the tolerance.
+    pub fn solve(&mut self, target: &Actions) -> Result<Report, SolveError> {
+        self.check_actions(target)?;
+        let from = self.state.actions.clone();
+        let mut report = Report {
+            iterations: 0,
+            load_steps: 0,
+            cuts: 0,
+            segments: vec![],
+            discretisation_error: 0.0,
+            residual: 0.0,
+        };
+        let mut lambda = 0.0;
+        let mut step = 1.0 / self.options.initial_steps.max(1) as f64;
+        let min_step = 0.5f64.powi(self.options.max_cuts as i32) / self.options.initial_steps.max(1) as f64;
+        let mut previous: Option<(State, f64)> = None;
+        while lambda < 1.0 {
+            let next = (lambda + step).min(1.0);
+            let actions = interpolate(&from, target, next);
+            let mut trial = self.state.clone();
+            // secant predictor from the last two converged states
+            if let Some((prev, prev_lambda)) = &previous {
+                let ratio = (next - lambda) / (lambda - prev_lambda);
+                extrapolate(&mut trial, prev, ratio);
+            }
+            trial.actions = actions;
+            match self.newton(&mut trial) {
+                Ok((iterations, residual)) => {
+                    report.iterations += iterations;
+                    report.load_steps += 1;
+                    report.residual = residual;
+                    previous = Some((std::mem::replace(&mut self.state, trial), lambda));
+                    lambda = next;
+                    if iterations <= 4 {
+                        step *= 2.0;
+                    }
+                }
+                Err(Failure::Singular(body)) => {
+                    return Err(SolveError::Singular {
+                        body: self.model.bodies[body].name.clone(),
+                    });
+                }
+                Err(Failure::Diverged(residual)) => {
+                    report.cuts += 1;
+                    step *= 0.5;
+                    previous = None;
+                    if step < min_step {
+                        return Err(SolveError::NotConverged {
+                            load_factor: lambda,
+                            cuts: report.cuts,
+                            residual,
+                        });
+                    }
+                }
+            }
+        }
+        // refine members whose estimated discretisation error is too large
+        loop {
+            let shots = self.shots(&self.state);
+            let mut refined = false;
+            let mut worst: f64 = 0.0;
+            for (i, shot) in shots.iter().enumerate() {
+                worst = worst.max(shot.error);
+                if self.model.members[i].segments.is_none()
+                    && shot.error > self.options.discretisation_tolerance
+                    && self.state.segments[i] < self.options.max_segments
+                {
+                    self.state.segments[i] *= 2;
+                    refined = true;
+                }
+            }
+            report.discretisation_error = worst;
+            if !refined {
+                break;
+            }
+            let mut trial = self.state.clone();
+            match self.newton(&mut trial) {
+                Ok((iterations, residual)) => {
+                    report.iterations += iterations;
+                    report.residual = residual;
+                    self.state = trial;
+                }
+                Err(Failure::Singular(body)) => {
+                    return Err(SolveError::Singular {
+                        body: self.model.bodies[body].name.clone(),
+                    });
+                }
+                Err(Failure::Diverged(residual)) => {
+                    return Err(SolveError::NotConverged {
+                        load_factor: 1.0,
+                        cuts: report.cuts,
+                        residual,
+                    });
+                }
+            }
+        }
+        report.segments = self.state.segments.clone();
+        Ok(report)
+    }
+
+    fn check_actions(&self, a: &Actions) -> Result<(), SolveError> {
+        if a.loads.len() != self.model.loads.len() || a.prescribed.len() != self.model.constraints.len() {
+            return Err(SolveError::BadActions(format!(
+                "{} loads and {} prescribed entries given, the model has {} and {}",
+                a.loads.len(),
+                a.prescribed.len(),
+                self.model.loads.len(),
+                self.model.constraints.len()
+            )));
+        }
+        let finite = a.loads.iter().all(|(f, m)| f.iter().chain(m.iter()).all(|v| v.is_finite()))
+            && a.prescribed.iter().all(|p| p.iter().all(|v| v.is_finite()));
+        if !finite {
+            return Err(SolveError::BadActions("a load or prescribed value is not finite".into()));
+        }
+        Ok(())
+    }
+
+    /// Shoots every member of `state`.
+    pub fn shots(&self, state: &State) -> Vec<Shot> {
+        let run = |i: usize| {
+            let w = &state.member_forces[i];
+            self.model.members[i].rod.shoot(
+                state.segments[i],
+                &Vector3::new(w[0], w[1], w[2]),
+                &Vector3::new(w[3], w[4], w[5]),
+            )
+        };
+        if self.model.members.len() >= 8 {
+            (0..self.model.members.len()).into_par_iter().map(run).collect()
+        } else {
+            (0..self.model.members.len()).map(run).collect()
+        }
+    }
+
+    /// Sets the held DOF of every body to the values of `state.actions`.
+    fn apply_prescribed(&self, state: &mut State) {
+        for (b, bl) in self.layout.bodies.iter().enumerate() {
+            for k in 0..3 {
+                if let Some(c) = bl.held_by[k] {
+                    state.bodies[b].position[k] = self.model.bodies[b].origin[k] + state.actions.prescribed[c][k];
+                }
+            }
+            if let RotationDofs::Held = bl.rotation {
+                let mut psi = Vector3::zeros();
+                for k in 0..3 {
+                    if let Some(c) = bl.held_by[3 + k] {
+                        psi[k] = state.actions.prescribed[c][3 + k];
+                    }
+                }
+                state.bodies[b].rotation = rotation::exp(&psi);
+            }
+        }
+    }
+
+    fn newton(&mut self, state: &mut State) -> Result<(usize, f64), Failure> {
+        self.apply_prescribed(state);
+        let n = self.layout.size;
+        let mut last = f64::INFINITY;
+        for iteration in 0..=self.options.max_iterations {
+            let shots = self.shots(state);
+            let residual = self.residual(state, &shots);
+            let norm = residual.iter().fold(0.0f64, |a, r| a.max(r.abs()));
+            if !norm.is_finite() {
+                return Err(Failure::Diverged(norm));
+            }
+            if norm <= self.options.tolerance {
+                return Ok((iteration, norm));
+            }
+            if iteration == self.options.max_iterations || (iteration > 3 && norm > 1e3 * last.max(1e-6)) {
+                return Err(Failure::Diverged(norm));
+            }
+            last = norm;
+            let triplets = self.tangent(state, &shots);
+            let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets)
+                .map_err(|_| Failure::Diverged(norm))?;
+            if self.symbolic.is_none() {
+                self.symbolic = Some(SymbolicLu::try_new(matrix.symbolic()).map_err(|_| Failure::Diverged(norm))?);
+            }
+            let symbolic = self.symbolic.clone().expect("symbolic LU set above");
+            let lu = Lu::try_new_with_symbolic(symbolic, matrix.as_ref()).map_err(|_| Failure::Singular(self.loosest_body(None)))?;
+            let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| -residual[i]);
+            lu.solve_in_place(rhs.as_mut());
+            let delta: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
+            let big = delta.iter().fold(0.0f64, |a, d| a.max(if d.is_finite() { d.abs() } else { f64::INFINITY }));
+            if !big.is_finite() || big > 1e8 {
+                return Err(Failure::Singular(self.loosest_body(Some(&delta))));
+            }
+            self.update(state, &delta);
+        }
+        Err(Failure::Diverged(last))
+    }
+
+    /// The body with the largest motion in a (near) null vector of the tangent.
+    fn loosest_body(&self, delta: Option<&[f64]>) -> usize {
+        let Some(delta) = delta else { return 0 };
+        let mut best = (0, -1.0);
+        for (b, bl) in self.layout.bodies.iter().enumerate() {
+            let mut v: f64 = 0.0;
+            for idx in bl.translation.iter().flatten() {
+                let d = delta[*idx];
+                v = v.max(if d.is_finite() { d.abs() } else { f64::INFINITY });
+            }
+            if let RotationDofs::Free(r) | RotationDofs::Partial(r) = bl.rotation {
+                for idx in r {
+                    let d = delta[idx];
+                    v = v.max(if d.is_finite() { d.abs() } else { f64::INFINITY });
+                }
+            }
+            if v > best.1 {
+                best = (b, v);
+            }
+        }
+        best.0
+    }
+
+    fn update(&self, state: &mut State, delta: &[f64]) {
+        for (b, bl) in self.layout.bodies.iter().enumerate() {
+            for k in 0..3 {
+                if let Some(i) = bl.translation[k] {
+                    state.bodies[b].position[k] += delta[i] * bl.length_scale;
+                }
+            }
+            if let RotationDofs::Free(r) | RotationDofs::Partial(r) = bl.rotation {
+                let dphi = Vector3::new(delta[r[0]], delta[r[1]], delta[r[2]]);
+                let q = rotation::exp(&dphi) * state.bodies[b].rotation;
+                state.bodies[b].rotation = UnitQuaternion::new_normalize(q.into_inner());
+            }
+        }
+        for (m, &start) in self.layout.members.iter().enumerate() {
+            let (fs, ls) = self.member_scales(m);
+            for k in 0..3 {
+                state.member_forces[m][k] += delta[start + k] * fs;
+                state.member_forces[m][3 + k] += delta[start + 3 + k] * fs * ls;
+            }
+        }
+        for (j, mult) in self.layout.multipliers.iter().enumerate() {
+            let bl = &self.layout.bodies[mult.body];
+            state.multipliers[j] += delta[mult.index] * bl.force_scale * bl.length_scale;
+        }
+    }
+
+    fn member_scales(&self, m: usize) -> (f64, f64) {
+        let member = &self.model.members[m];
+        let l = member.rod.length;
+        (member.stiffness.min_bending() / (l * l), l)
+    }
+
+    /// The scaled residual of all equations.
+    fn residual(&self, state: &State, shots: &[Shot]) -> Vec<f64> {
+        let mut r = vec![0.0; self.layout.size];
+        let mut generalised = vec![[0.0f64; 6]; self.model.bodies.len()];
+        for (m, member) in self.model.members.iter().enumerate() {
+            let a = member.start.body.0;
+            let b = member.end.body.0;
+            let out = self.member_terms(m, &state.bodies[a], &state.bodies[b], &state.member_forces[m], &shots[m]);
+            let start = self.layout.members[m];
+            r[start..start + 6].copy_from_slice(&out[0..6]);
+            for k in 0..6 {
+                generalised[a][k] += out[6 + k];
+                generalised[b][k] += out[12 + k];
+            }
+        }
+        self.add_loads(state, &mut generalised);
+        for (j, mult) in self.layout.multipliers.iter().enumerate() {
+            let (row, reaction) = self.multiplier_terms(mult, &state.bodies[mult.body].rotation, state);
+            r[mult.index] = row;
+            for k in 0..3 {
+                generalised[mult.body][3 + k] += reaction[k] * state.multipliers[j];
+            }
+        }
+        for (b, bl) in self.layout.bodies.iter().enumerate() {
+            for k in 0..3 {
+                if let Some(i) = bl.translation[k] {
+                    r[i] = generalised[b][k] / bl.force_scale;
+                }
+            }
+            if let RotationDofs::Free(idx) | RotationDofs::Partial(idx) = bl.rotation {
+                for k in 0..3 {
+                    r[idx[k]] = generalised[b][3 + k] / (bl.force_scale * bl.length_scale);
+                }
+            }
+        }
+        r
+    }
+
+    /// Generalised forces (force, moment about the reference point) on every body from the
+    /// constraints: the reactions the supports supply, N and N m.
+    pub fn reactions(&self) -> Vec<(BodyId, [f64; 6])> {
+        let state = &self.state;
+        let shots = self.shots(state);
+        let mut generalised = vec![[0.0f64; 6]; self.model.bodies.len()];
+        for (m, member) in self.model.members.iter().enumerate() {
+            let a = member.start.body.0;
+            let b = member.end.body.0;
+            let out = self.member_terms(m, &state.bodies[a], &state.bodies[b], &state.member_forces[m], &shots[m]);
+            for k in 0..6 {
+                // unscale: member_terms returns body terms in N and N m
+                generalised[a][k] += out[6 + k];
+                generalised[b][k] += out[12 + k];
+            }
+        }
+        self.add_loads(state, &mut generalised);
+        let mut out = vec![];
+        for (b, bl) in self.layout.bodies.iter().enumerate() {
+            if bl.held_by.iter().any(|h| h.is_some()) {
+                let mut g = generalised[b];
+                for v in g.iter_mut() {
+                    *v = -*v;
+                }
+                out.push((BodyId(b), g));
+            }
+        }
+        out
+    }
+
+    fn add_loads(&self, state: &State, generalised: &mut [[f64; 6]]) {
+        for (l, load) in self.model.loads.iter().enumerate() {
+            let (f, mo) = state.actions.loads[l];
+            let b = load.body.0;
+            let arm = state.bodies[b].rotation * load.offset;
+            let moment = mo + arm.cross(&f);
+            for k in 0..3 {
+                generalised[b][k] += f[k];
+                generalised[b][3 + k] += moment[k];
+            }
+        }
+    }
+
+    /// Constraint row ψ_k(R) − target and the reaction direction (∂ψ_k/∂δφ)ᵀ.
+    fn multiplier_terms(&self, mult: &Multiplier, rot: &UnitQuaternion<f64>, state: &State) -> (f64, Vector3<f64>) {
+        let psi = rotation::log(rot);
+        let target = state.actions.prescribed[mult.constraint][3 + mult.component];
+        let row = psi[mult.component] - target;
+        let mut grad = Vector3::zeros();
+        let h = FD_STEP;
+        for k in 0..3 {
+            let mut d = Vector3::zeros();
+            d[k] = h;
+            let plus = rotation::log(&(rotation::exp(&d) * rot))[mult.component];
+            d[k] = -h;
+            let minus = rotation::log(&(rotation::exp(&d) * rot))[mult.component];
+            grad[k] = (plus - minus) / (2.0 * h);
+        }
+        (row, grad)
+    }
+
+    /// Compatibility (scaled, 6) and the generalised forces on the start and end bodies
+    /// (N, N m about their reference points, 6 + 6) of member `m`.
+    fn member_terms(&self, m: usize, pa: &BodyPose, pb: &BodyPose, w: &[f64; 6], shot: &Shot) -> [f64; 18] {
+        let member = &self.model.members[m];
+        let qe = self.frames[m];
+        let qs = pa.rotation * qe;
+        let s: Matrix3<f64> = *qs.to_rotation_matrix().matrix();
+        let xa = pa.position + pa.rotation * member.start.offset;
+        let xb = pb.position + pb.rotation * member.end.offset;
+        let pos = (s.transpose() * (xb - xa) - shot.position) / member.rod.length;
+        let mis = rotation::log(&(shot.rotation.inverse() * qs.inverse() * (pb.rotation * qe)));
+        let n = s * Vector3::new(w[0], w[1], w[2]);
+        let m0 = s * Vector3::new(w[3], w[4], w[5]);
+        let ml = s * shot.moment_end;
+        let ma = m0 + (xa - pa.position).cross(&n);
+        let mb = -ml - (xb - pb.position).cross(&n);
+        [
+            pos.x, pos.y, pos.z, mis.x, mis.y, mis.z, n.x, n.y, n.z, ma.x, ma.y, ma.z, -n.x, -n.y, -n.z, mb.x, mb.y, mb.z,
+        ]
+    }
+
+    /// Triplets of the scaled tangent.
+    fn tangent(&self, state: &State, shots: &[Shot]) -> Vec<Triplet<usize, usize, f64>> {
+        let blocks: Vec<Vec<Triplet<usize, usize, f64>>> = if self.model.members.len() >= 8 {
+            (0..self.model.members.len())
+                .into_par_iter()
+                .map(|m| self.member_block(m, state, &shots[m]))
+                .collect()
+        } else {
+            (0..self.model.members.len())
+                .map(|m| self.member_block(m, state, &shots[m]))
+                .collect()
+        };
+        let mut triplets: Vec<Triplet<usize, usize, f64>> = blocks.into_iter().flatten().collect();
+        // dead loads at an offset: ∂(R a × f)/∂δφ = hat(f) hat(R a)
+        for (l, load) in self.model.loads.iter().enumerate() {
+            let b = load.body.0;
+            let bl = &self.layout.bodies[b];
+            if let RotationDofs::Free(r) | RotationDofs::Partial(r) = bl.rotation {
+                let (f, _) = state.actions.loads[l];
+                let arm = state.bodies[b].rotation * load.offset;
+                let d = rotation::hat(&f) * rotation::hat(&arm);
+                for i in 0..3 {
+                    for j in 0..3 {
+                        triplets.push(Triplet::new(r[i], r[j], d[(i, j)] / (bl.force_scale * bl.length_scale)));
+                    }
+                }
+            }
+        }
+        for (j, mult) in self.layout.multipliers.iter().enumerate() {
+            let bl = &self.layout.bodies[mult.body];
+            let RotationDofs::Partial(r) = bl.rotation else { continue };
+            let rot = state.bodies[mult.body].rotation;
+            let (_, grad) = self.multiplier_terms(mult, &rot, state);
+            let ms = bl.force_scale * bl.length_scale;
+            for k in 0..3 {
+                // constraint row w.r.t. the rotation increment
+                triplets.push(Triplet::new(mult.index, r[k], grad[k]));
+                // reaction in the moment equations w.r.t. the multiplier (scaled unknown)
+                triplets.push(Triplet::new(r[k], mult.index, grad[k]));
+            }
+            let _ = (j, ms);
+        }
+        triplets
+    }
+
+    /// The member's 18×18 block by forward differences, scattered to the free unknowns.
+    fn member_block(&self, m: usize, state: &State, shot: &Shot) -> Vec<Triplet<usize, usize, f64>> {
+        let member = &self.model.members[m];
+        let a = member.start.body.0;
+        let b = member.end.body.0;
+        let la = &self.layout.bodies[a];
+        let lb = &self.layout.bodies[b];
+        let (fs, ls) = self.member_scales(m);
+        let w = state.member_forces[m];
+        let base = self.member_terms(m, &state.bodies[a], &state.bodies[b], &w, shot);
+        // rows: compat (already scaled), then body a and body b equilibrium (scale here)
+        let mut rows: [Option<(usize, f64)>; 18] = [None; 18];
+        let start = self.layout.members[m];
+        for k in 0..6 {
+            rows[k] = Some((start + k, 1.0));
+        }
+        let body_rows = |bl: &BodyLayout, k: usize| -> Option<(usize, f64)> {
+            if k < 3 {
+                bl.translation[k].map(|i| (i, 1.0 / bl.force_scale))
+            } else {
+                match bl.rotation {
+                    RotationDofs::Free(r) | RotationDofs::Partial(r) => Some((r[k - 3], 1.0 / (bl.force_scale * bl.length_scale))),
+                    RotationDofs::Held => None,
+                }
+            }
+        };
+        for k in 0..6 {
+            rows[6 + k] = body_rows(la, k);
+            rows[12 + k] = body_rows(lb, k);
+        }
+        let mut out = Vec::with_capacity(18 * 18);
+        let mut push_column = |col: usize, plus: &[f64; 18], h: f64| {
+            for (r, row) in rows.iter().enumerate() {
+                if let Some((i, scale)) = row {
+                    out.push(Triplet::new(*i, col, (plus[r] - base[r]) / h * scale));
+                }
+            }
+        };
+        // body pose columns (no new shot needed: the map is independent of rigid motion)
+        for (body_index, bl, is_start) in [(a, la, true), (b, lb, false)] {
+            for k in 0..3 {
+                if let Some(col) = bl.translation[k] {
+                    let h = FD_STEP;
+                    let mut pa = state.bodies[a];
+                    let mut pb = state.bodies[b];
+                    let target = if is_start { &mut pa } else { &mut pb };
+                    target.position[k] += h * bl.length_scale;
+                    // same body at both ends: move both
+                    if a == b {
+                        pa.position[k] = state.bodies[a].position[k] + h * bl.length_scale;
+                        pb = pa;
+                    }
+                    let plus = self.member_terms(m, &pa, &pb, &w, shot);
+                    push_column(col, &plus, h);
+                }
+            }
+            if let RotationDofs::Free(r) | RotationDofs::Partial(r) = bl.rotation {
+                for k in 0..3 {
+                    let h = FD_STEP;
+                    let mut d = Vector3::zeros();
+                    d[k] = h;
+                    let mut pa = state.bodies[a];
+                    let mut pb = state.bodies[b];
+                    let target = if is_start { &mut pa } else { &mut pb };
+                    target.rotation = rotation::exp(&d) * target.rotation;
+                    if a == b {
+                        pa.rotation = rotation::exp(&d) * state.bodies[a].rotation;
+                        pb = pa;
+                    }
+                    let plus = self.member_terms(m, &pa, &pb, &w, shot);
+                    push_column(r[k], &plus, h);
+                }
+            }
+            let _ = body_index;
+        }
+        // member force columns: reshoot
+        for k in 0..6 {
+            let scale = if k < 3 { fs } else { fs * ls };
+            let h = FD_STEP;
+            let mut wp = w;
+            wp[k] += h * scale;
+            let sp = member.rod.shoot(state.segments[m], &Vector3::new(wp[0], wp[1], wp[2]), &Vector3::new(wp[3], wp[4], wp[5]));
+            let plus = self.member_terms(m, &state.bodies[a], &state.bodies[b], &wp, &sp);
+            push_column(start + k, &plus, h);
+        }
+        out
+    }
+}
+
+enum Failure {
+    Singular(usize),
+    Diverged(f64),
+}
+
+fn interpolate(from: &Actions, to: &Actions, t: f64) -> Actions {
+    Actions {
+        loads: from
+            .loads
+            .iter()
+            .zip(&to.loads)
+            .map(|((f0, m0), (f1, m1))| (f0 + (f1 - f0) * t, m0 + (m1 - m0) * t))
+            .collect(),
+        prescribed: from
+            .prescribed
+            .iter()
+            .zip(&to.prescribed)
+            .map(|(p0, p1)| {
+                let mut p = [0.0; 6];
+                for k in 0..6 {
+                    p[k] = p0[k] + (p1[k] - p0[k]) * t;
+                }
+                p
+            })
+            .collect(),
+    }
+}
+
+/// state ← state + ratio · (state − previous), on positions, rotations and forces.
+fn extrapolate(state: &mut State, previous: &State, ratio: f64) {
+    for (s, p) in state.bodies.iter_mut().zip(&previous.bodies) {
+        s.position += (s.position - p.position) * ratio;
+        let step = rotation::log(&(s.rotation * p.rotation.inverse()));
+        s.rotation = rotation::exp(&(step * ratio)) * s.rotation;
+    }
+    for (s, p) in state.member_forces.iter_mut().zip(&previous.member_forces) {
+        for k in 0..6 {
+            s[k] += (s[k] - p[k]) * ratio;
+        }
+    }
+    for (s, p) in state.multipliers.iter_mut().zip(&previous.multipliers) {
+        *s += (*s - *p) * ratio;
+    }
+}
+
+fn layout(model: &Model) -> Result<Layout, SolveError> {
+    let nb = model.bodies.len();
+    let mut held: Vec<[Option<usize>; 6]> = vec![[None; 6]; nb];
+    for (c, constraint) in model.constraints.iter().enumerate() {
+        let b = constraint.body.0;
+        if b >= nb {
+            return Err(SolveError::InvalidModel(format!("constraint {c} names body {b}, which does not exist")));
+        }
+        for k in 0..6 {
+            if constraint.dofs[k] {
+                if held[b][k].is_some() {
+                    return Err(SolveError::InvalidModel(format!(
+                        "DOF {} of body '{}' is held by two constraints",
+                        ["ux", "uy", "uz", "rx", "ry", "rz"][k],
+                        model.bodies[b].name
+                    )));
+                }
+                held[b][k] = Some(c);
+            }
+        }
+    }
+    // scales from the attached members
+    let mut force_scale = vec![f64::INFINITY; nb];
+    let mut length_scale = vec![0.0f64; nb];
+    for member in &model.members {
+        let l = member.rod.length;
+        let f = member.stiffness.min_bending() / (l * l);
+        for body in [member.start.body.0, member.end.body.0] {
+            if body >= nb {
+                return Err(SolveError::InvalidModel(format!("a member names body {body}, which does not exist")));
+            }
+            force_scale[body] = force_scale[body].min(f);
+            length_scale[body] = length_scale[body].max(l);
+        }
+    }
+    for load in &model.loads {
+        if load.body.0 >= nb {
+            return Err(SolveError::InvalidModel(format!("a load names body {}, which does not exist", load.body.0)));
+        }
+    }
+    let mut next = 0usize;
+    let mut bodies = Vec::with_capacity(nb);
+    for b in 0..nb {
+        let fully_held = held[b].iter().all(|h| h.is_some());
+        if !force_scale[b].is_finite() && !fully_held {
+            return Err(SolveError::Singular {
+                body: model.bodies[b].name.clone(),
+            });
+        }
+        let mut translation = [None; 3];
+        for k in 0..3 {
+            if held[b][k].is_none() {
+                translation[k] = Some(next);
+                next += 1;
+            }
+        }
+        let held_rot = (0..3).filter(|k| held[b][3 + k].is_some()).count();
+        let rotation = match held_rot {
+            3 => RotationDofs::Held,
+            0 => {
+                let r = [next, next + 1, next + 2];
+                next += 3;
+                RotationDofs::Free(r)
+            }
+            _ => {
+                let r = [next, next + 1, next + 2];
+                next += 3;
+                RotationDofs::Partial(r)
+            }
+        };
+        bodies.push(BodyLayout {
+            translation,
+            rotation,
+            held_by: held[b],
+            force_scale: if force_scale[b].is_finite() { force_scale[b] } else { 1.0 },
+            length_scale: if length_scale[b] > 0.0 { length_scale[b] } else { 1.0 },
+        });
+    }
+    let mut members = Vec::with_capacity(model.members.len());
+    for _ in &model.members {
+        members.push(next);
+        next += 6;
+    }
+    let mut multipliers = vec![];
+    for (b, bl) in bodies.iter().enumerate() {
+        if let RotationDofs::Partial(_) = bl.rotation {
+            for k in 0..3 {
+                if let Some(c) = held[b][3 + k] {
+                    multipliers.push(Multiplier {
+                        body: b,
+                        component: k,
+                        constraint: c,
+                        index: next,
+                    });
+                    next += 1;
+                }
+            }
+        }
+    }
+    Ok(Layout {
+        bodies,
+        members,
+        multipliers,
+        size: next,
+    })
+}

@@ -1,0 +1,1 @@
+//! Cross-crate snapshot tests live in tests/tests.
