@@ -5,6 +5,7 @@
 //! [`solve`] runs Newton on the full system. [`problem`] reads standalone problem files.
 
 pub mod geometry;
+pub mod hinge;
 pub mod model;
 pub mod problem;
 pub mod rod;
