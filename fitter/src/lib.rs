@@ -1,3 +1,4 @@
 //! Sweeps, fits, comparison and calibration on top of the reference solver.
 pub mod cli;
 pub mod fit;
+pub mod sweep;

@@ -66,7 +66,7 @@ struct RawMaterial {
 #[serde(deny_unknown_fields)]
 struct RawSection {
     name: String,
-    material: String,
+    material: Spanned<String>,
     width: Option<f64>,
     thickness: Option<f64>,
     #[serde(rename = "A")]
@@ -84,7 +84,7 @@ struct RawSection {
 struct RawMember {
     from: [f64; 3],
     to: [f64; 3],
-    section: String,
+    section: Spanned<String>,
     z: [f64; 3],
     elements: Option<usize>,
 }
@@ -324,9 +324,13 @@ impl Problem {
             let span = Some(s.span());
             let s = s.get_ref();
             let key = |k: &str| format!("section[{i}].{k}");
-            let Some(material) = materials.get(&s.material) else {
+            let Some(material) = materials.get(s.material.get_ref()) else {
                 let known: Vec<&str> = materials.keys().map(|k| k.as_str()).collect();
-                return Err(ctx.err(span, key("material"), format!("no material named '{}' (defined: {})", s.material, known.join(", "))));
+                return Err(ctx.err(
+                    Some(s.material.span()),
+                    key("material"),
+                    format!("no material named '{}' (defined: {})", s.material.get_ref(), known.join(", ")),
+                ));
             };
             let check = |name: &str, v: f64| -> Result<f64, ProblemError> {
                 if v.is_finite() && v > 0.0 {
@@ -442,9 +446,13 @@ impl Problem {
         for (i, (m, (a, b))) in raw.member.iter().zip(&member_nodes).enumerate() {
             let span = Some(m.span());
             let mm = m.get_ref();
-            let Some(sec) = sections.get(&mm.section) else {
+            let Some(sec) = sections.get(mm.section.get_ref()) else {
                 let known: Vec<&str> = sections.keys().map(|k| k.as_str()).collect();
-                return Err(ctx.err(span, format!("member[{i}].section"), format!("no section named '{}' (defined: {})", mm.section, known.join(", "))));
+                return Err(ctx.err(
+                    Some(mm.section.span()),
+                    format!("member[{i}].section"),
+                    format!("no section named '{}' (defined: {})", mm.section.get_ref(), known.join(", ")),
+                ));
             };
             model
                 .add_member(
