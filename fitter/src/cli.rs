@@ -48,7 +48,9 @@ enum Command {
 pub const DEFAULT_GEOMETRY: &str = "geometry/reference.toml";
 
 /// Reads a geometry file, mapping its error to a one-line message.
-pub fn load_geometry(path: &std::path::Path) -> Result<flexfit_reference::geometry::Geometry, CliError> {
+pub fn load_geometry(
+    path: &std::path::Path,
+) -> Result<flexfit_reference::geometry::Geometry, CliError> {
     flexfit_reference::geometry::Geometry::from_path(path).map_err(|e| CliError(e.to_string()))
 }
 
@@ -68,7 +70,13 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Beam { problem, json } => beam::run(&problem, json),
-        Command::Hinge { geometry, hinge, range_deg, points, json } => hinge::run(&geometry, hinge.as_deref(), range_deg, points, json),
+        Command::Hinge {
+            geometry,
+            hinge,
+            range_deg,
+            points,
+            json,
+        } => hinge::run(&geometry, hinge.as_deref(), range_deg, points, json),
     };
     match result {
         Ok(text) => {

@@ -43,12 +43,21 @@ pub fn axis_name(axis: HingeAxis) -> &'static str {
 /// The angles of a sweep: `points` equally spaced values over [−range, range] (rad).
 pub fn angles(range: f64, points: usize) -> Vec<f64> {
     let n = points.max(2);
-    (0..n).map(|k| -range + 2.0 * range * k as f64 / (n - 1) as f64).collect()
+    (0..n)
+        .map(|k| -range + 2.0 * range * k as f64 / (n - 1) as f64)
+        .collect()
 }
 
 /// Sweeps one hinge over `points` angles in ±`range` (rad), continuing outwards from 0 in
 /// both directions; `progress` is ticked once per angle.
-pub fn sweep(geometry: &Geometry, name: &str, axis: HingeAxis, range: f64, points: usize, progress: Option<&ProgressBar>) -> Result<Sweep, HingeError> {
+pub fn sweep(
+    geometry: &Geometry,
+    name: &str,
+    axis: HingeAxis,
+    range: f64,
+    points: usize,
+    progress: Option<&ProgressBar>,
+) -> Result<Sweep, HingeError> {
     let thetas = angles(range, points);
     let mut hinge = HingeModel::build(geometry, name, axis, SolverOptions::default())?;
     let mut samples: Vec<Option<HingeSample>> = vec![None; thetas.len()];
@@ -59,7 +68,11 @@ pub fn sweep(geometry: &Geometry, name: &str, axis: HingeAxis, range: f64, point
     let start = zero.unwrap_or(thetas.len() / 2);
     for direction in [1i64, -1] {
         hinge.reset();
-        let mut k = if direction > 0 { start as i64 } else { start as i64 - 1 };
+        let mut k = if direction > 0 {
+            start as i64
+        } else {
+            start as i64 - 1
+        };
         while k >= 0 && (k as usize) < thetas.len() {
             let s = hinge.solve_at(thetas[k as usize])?;
             let state = hinge.solver().state();
@@ -82,7 +95,10 @@ pub fn sweep(geometry: &Geometry, name: &str, axis: HingeAxis, range: f64, point
         name: name.to_string(),
         axis: axis_name(axis).to_string(),
         leaf_length: hinge.leaf_length,
-        samples: samples.into_iter().map(|s| s.expect("every angle was solved")).collect(),
+        samples: samples
+            .into_iter()
+            .map(|s| s.expect("every angle was solved"))
+            .collect(),
         discretisation_error: disc,
         segments,
     })
@@ -90,7 +106,13 @@ pub fn sweep(geometry: &Geometry, name: &str, axis: HingeAxis, range: f64, point
 
 /// Sweeps every distinct hinge of `geometry` (optionally only `only`), in parallel; shows a
 /// progress bar when `show_progress`.
-pub fn sweep_all(geometry: &Geometry, only: Option<&str>, range: f64, points: usize, show_progress: bool) -> Result<Sweeps, HingeError> {
+pub fn sweep_all(
+    geometry: &Geometry,
+    only: Option<&str>,
+    range: f64,
+    points: usize,
+    show_progress: bool,
+) -> Result<Sweeps, HingeError> {
     let mut hinges: Vec<(String, HingeAxis)> = geometry
         .distinct_hinges()
         .into_iter()
@@ -104,7 +126,10 @@ pub fn sweep_all(geometry: &Geometry, only: Option<&str>, range: f64, points: us
     }
     let bar = show_progress.then(|| {
         let bar = ProgressBar::new((hinges.len() * points) as u64);
-        bar.set_style(ProgressStyle::with_template("sweeping hinges {bar:40} {pos}/{len} angles").expect("valid template"));
+        bar.set_style(
+            ProgressStyle::with_template("sweeping hinges {bar:40} {pos}/{len} angles")
+                .expect("valid template"),
+        );
         bar
     });
     let out: Result<Vec<Sweep>, HingeError> = hinges

@@ -16,8 +16,19 @@ fn cantilever(width: f64, thickness: f64) -> Model {
     let mut m = Model::new();
     let root = m.add_body(Vector3::zeros(), "root");
     let tip = m.add_body(Vector3::new(L, 0.0, 0.0), "tip");
-    m.add_member(root, Vector3::zeros(), tip, Vector3::new(L, 0.0, 0.0), Vector3::z(), Section::rectangle(width, thickness), E, G, (width / 2.0, thickness / 2.0), None)
-        .unwrap();
+    m.add_member(
+        root,
+        Vector3::zeros(),
+        tip,
+        Vector3::new(L, 0.0, 0.0),
+        Vector3::z(),
+        Section::rectangle(width, thickness),
+        E,
+        G,
+        (width / 2.0, thickness / 2.0),
+        None,
+    )
+    .unwrap();
     m.add_constraint(root, [true; 6]);
     m.add_load(tip, Vector3::zeros());
     m

@@ -82,9 +82,18 @@ pub fn orientation(axis: HingeAxis) -> Matrix3<f64> {
 
 impl HingeModel {
     /// Builds hinge type `name` of `geometry` oriented about `axis`.
-    pub fn build(geometry: &Geometry, name: &str, axis: HingeAxis, options: SolverOptions) -> Result<Self, HingeError> {
-        let spec = geometry.hinge(name).ok_or_else(|| HingeError::UnknownHinge(name.to_string()))?;
-        let material = geometry.hinge_material(name).ok_or_else(|| HingeError::UnknownHinge(name.to_string()))?;
+    pub fn build(
+        geometry: &Geometry,
+        name: &str,
+        axis: HingeAxis,
+        options: SolverOptions,
+    ) -> Result<Self, HingeError> {
+        let spec = geometry
+            .hinge(name)
+            .ok_or_else(|| HingeError::UnknownHinge(name.to_string()))?;
+        let material = geometry
+            .hinge_material(name)
+            .ok_or_else(|| HingeError::UnknownHinge(name.to_string()))?;
         let rot = orientation(axis);
         let mut model = Model::new();
         let base = model.add_body(Vector3::zeros(), format!("{name} base clamp"));
@@ -147,10 +156,12 @@ impl HingeModel {
         let k = axis_index(self.axis);
         let mut actions = self.solver.model().zero_actions();
         actions.prescribed[1][3 + k] = theta;
-        self.solver.solve(&actions).map_err(|source| HingeError::Solve {
-            name: self.name.clone(),
-            source,
-        })?;
+        self.solver
+            .solve(&actions)
+            .map_err(|source| HingeError::Solve {
+                name: self.name.clone(),
+                source,
+            })?;
         Ok(self.sample(theta))
     }
 
@@ -165,7 +176,11 @@ impl HingeModel {
         let mut stress: f64 = 0.0;
         for (m, member) in self.solver.model().members.iter().enumerate() {
             let w = state.member_forces[m];
-            let stations = member.rod.stations(32, &Vector3::new(w[0], w[1], w[2]), &Vector3::new(w[3], w[4], w[5]));
+            let stations = member.rod.stations(
+                32,
+                &Vector3::new(w[0], w[1], w[2]),
+                &Vector3::new(w[3], w[4], w[5]),
+            );
             let (hy, hz) = member.half_extent;
             for s in stations {
                 let sigma = s.force_local.x.abs() / member.section.area

@@ -4,6 +4,9 @@
 //! stated discretisation error) by [`rod`]; rigid bodies and nodes join members;
 //! [`solve`] runs Newton on the full system. [`problem`] reads standalone problem files.
 
+// Index loops over small fixed-size arrays read like the equations they implement.
+#![allow(clippy::needless_range_loop)]
+
 pub mod geometry;
 pub mod hinge;
 pub mod model;

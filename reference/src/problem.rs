@@ -210,7 +210,12 @@ pub struct ProblemSolution {
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map(|l| l.chars().count()).unwrap_or(0) + 1;
+    let col = before
+        .rsplit('\n')
+        .next()
+        .map(|l| l.chars().count())
+        .unwrap_or(0)
+        + 1;
     (line, col)
 }
 
@@ -220,7 +225,12 @@ struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    fn err(&self, span: Option<std::ops::Range<usize>>, key: String, message: impl Into<String>) -> ProblemError {
+    fn err(
+        &self,
+        span: Option<std::ops::Range<usize>>,
+        key: String,
+        message: impl Into<String>,
+    ) -> ProblemError {
         let location = span
             .map(|s| {
                 let (l, c) = line_col(self.text, s.start);
@@ -230,7 +240,11 @@ impl Ctx<'_> {
         ProblemError {
             file: self.file.to_string(),
             location,
-            key: if key.is_empty() { key } else { format!("{key}: ") },
+            key: if key.is_empty() {
+                key
+            } else {
+                format!("{key}: ")
+            },
             message: message.into(),
         }
     }
@@ -252,7 +266,11 @@ fn parse_dofs(names: &[String]) -> Result<[bool; 6], String> {
         match DOF_NAMES.iter().position(|d| d == name) {
             Some(k) => dofs[k] = true,
             None if name == "all" => dofs = [true; 6],
-            None => return Err(format!("unknown DOF '{name}' (use ux, uy, uz, rx, ry, rz or \"all\")")),
+            None => {
+                return Err(format!(
+                    "unknown DOF '{name}' (use ux, uy, uz, rx, ry, rz or \"all\")"
+                ));
+            }
         }
     }
     Ok(dofs)
@@ -274,7 +292,8 @@ impl Problem {
     /// Parses and validates problem text; `file` names it in messages.
     pub fn from_str(text: &str, file: &str) -> Result<Problem, ProblemError> {
         let ctx = Ctx { text, file };
-        let raw: RawProblem = toml::from_str(text).map_err(|e| ctx.err(e.span(), String::new(), e.message().trim().to_string()))?;
+        let raw: RawProblem = toml::from_str(text)
+            .map_err(|e| ctx.err(e.span(), String::new(), e.message().trim().to_string()))?;
 
         let mut materials: BTreeMap<String, Material> = BTreeMap::new();
         for (i, m) in raw.material.iter().enumerate() {
@@ -282,23 +301,43 @@ impl Problem {
             let m = m.get_ref();
             let key = |k: &str| format!("material[{i}].{k}");
             if !(m.e.is_finite() && m.e > 0.0) {
-                return Err(ctx.err(span, key("E"), format!("Young's modulus must be positive and finite, got {}", m.e)));
+                return Err(ctx.err(
+                    span,
+                    key("E"),
+                    format!("Young's modulus must be positive and finite, got {}", m.e),
+                ));
             }
             let g = match (m.nu, m.g) {
                 (Some(nu), None) => {
                     if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
-                        return Err(ctx.err(span, key("nu"), format!("Poisson's ratio must lie in (-1, 0.5), got {nu}")));
+                        return Err(ctx.err(
+                            span,
+                            key("nu"),
+                            format!("Poisson's ratio must lie in (-1, 0.5), got {nu}"),
+                        ));
                     }
                     Material::from_poisson(m.e, nu).shear_modulus
                 }
                 (None, Some(g)) => {
                     if !(g.is_finite() && g > 0.0) {
-                        return Err(ctx.err(span, key("G"), format!("shear modulus must be positive and finite, got {g}")));
+                        return Err(ctx.err(
+                            span,
+                            key("G"),
+                            format!("shear modulus must be positive and finite, got {g}"),
+                        ));
                     }
                     g
                 }
-                (Some(_), Some(_)) => return Err(ctx.err(span, key("G"), "give either nu or G, not both")),
-                (None, None) => return Err(ctx.err(span, key("nu"), "missing: give nu (Poisson's ratio) or G (shear modulus)")),
+                (Some(_), Some(_)) => {
+                    return Err(ctx.err(span, key("G"), "give either nu or G, not both"));
+                }
+                (None, None) => {
+                    return Err(ctx.err(
+                        span,
+                        key("nu"),
+                        "missing: give nu (Poisson's ratio) or G (shear modulus)",
+                    ));
+                }
             };
             if materials
                 .insert(
@@ -310,7 +349,11 @@ impl Problem {
                 )
                 .is_some()
             {
-                return Err(ctx.err(span, key("name"), format!("material '{}' is defined twice", m.name)));
+                return Err(ctx.err(
+                    span,
+                    key("name"),
+                    format!("material '{}' is defined twice", m.name),
+                ));
             }
         }
 
@@ -329,14 +372,22 @@ impl Problem {
                 return Err(ctx.err(
                     Some(s.material.span()),
                     key("material"),
-                    format!("no material named '{}' (defined: {})", s.material.get_ref(), known.join(", ")),
+                    format!(
+                        "no material named '{}' (defined: {})",
+                        s.material.get_ref(),
+                        known.join(", ")
+                    ),
                 ));
             };
             let check = |name: &str, v: f64| -> Result<f64, ProblemError> {
                 if v.is_finite() && v > 0.0 {
                     Ok(v)
                 } else {
-                    Err(ctx.err(span.clone(), key(name), format!("must be positive and finite, got {v}")))
+                    Err(ctx.err(
+                        span.clone(),
+                        key(name),
+                        format!("must be positive and finite, got {v}"),
+                    ))
                 }
             };
             let (section, half_extent) = match (s.width, s.thickness, s.a, s.iy, s.iz, s.j) {
@@ -356,7 +407,11 @@ impl Problem {
                     (Section { area: a, iy, iz, j }, (0.5 * w, 0.5 * t))
                 }
                 _ => {
-                    return Err(ctx.err(span, key("width"), "give either width and thickness (a rectangle) or all of A, Iy, Iz and J"));
+                    return Err(ctx.err(
+                        span,
+                        key("width"),
+                        "give either width and thickness (a rectangle) or all of A, Iy, Iz and J",
+                    ));
                 }
             };
             if sections
@@ -370,7 +425,11 @@ impl Problem {
                 )
                 .is_some()
             {
-                return Err(ctx.err(span, key("name"), format!("section '{}' is defined twice", s.name)));
+                return Err(ctx.err(
+                    span,
+                    key("name"),
+                    format!("section '{}' is defined twice", s.name),
+                ));
             }
         }
 
@@ -393,20 +452,32 @@ impl Problem {
             let mm = m.get_ref();
             for (k, v) in [("from", &mm.from), ("to", &mm.to), ("z", &mm.z)] {
                 if !finite3(v) {
-                    return Err(ctx.err(span, format!("member[{i}].{k}"), format!("coordinates must be finite, got {v:?}")));
+                    return Err(ctx.err(
+                        span,
+                        format!("member[{i}].{k}"),
+                        format!("coordinates must be finite, got {v:?}"),
+                    ));
                 }
             }
             let a = node_of(Vector3::from(mm.from), &mut points);
             let b = node_of(Vector3::from(mm.to), &mut points);
             if a == b {
-                return Err(ctx.err(span, format!("member[{i}].to"), "the member has zero length (from and to are the same point)"));
+                return Err(ctx.err(
+                    span,
+                    format!("member[{i}].to"),
+                    "the member has zero length (from and to are the same point)",
+                ));
             }
             if mm.elements == Some(0) {
                 return Err(ctx.err(span, format!("member[{i}].elements"), "must be at least 1"));
             }
             member_nodes.push((a, b));
         }
-        let find = |p: &[f64; 3], points: &[Vector3<f64>]| points.iter().position(|q| same_point(q, &Vector3::from(*p)));
+        let find = |p: &[f64; 3], points: &[Vector3<f64>]| {
+            points
+                .iter()
+                .position(|q| same_point(q, &Vector3::from(*p)))
+        };
 
         // rigid bodies tie nodes: union them, the first node is the body's reference point
         let mut owner: Vec<usize> = (0..points.len()).collect();
@@ -414,12 +485,20 @@ impl Problem {
             let span = Some(rb.span());
             let nodes = &rb.get_ref().nodes;
             if nodes.len() < 2 {
-                return Err(ctx.err(span, format!("rigid_body[{i}].nodes"), "a rigid body ties at least two nodes"));
+                return Err(ctx.err(
+                    span,
+                    format!("rigid_body[{i}].nodes"),
+                    "a rigid body ties at least two nodes",
+                ));
             }
             let mut ids = vec![];
             for (k, p) in nodes.iter().enumerate() {
                 let Some(n) = find(p, &points) else {
-                    return Err(ctx.err(span, format!("rigid_body[{i}].nodes[{k}]"), format!("no member ends at {p:?}")));
+                    return Err(ctx.err(
+                        span,
+                        format!("rigid_body[{i}].nodes[{k}]"),
+                        format!("no member ends at {p:?}"),
+                    ));
                 };
                 ids.push(n);
             }
@@ -439,7 +518,13 @@ impl Problem {
         for (n, p) in points.iter().enumerate() {
             let root = owner[n];
             let body = *body_of_owner.entry(root).or_insert_with(|| {
-                model.add_body(points[root], format!("node at ({}, {}, {})", points[root].x, points[root].y, points[root].z))
+                model.add_body(
+                    points[root],
+                    format!(
+                        "node at ({}, {}, {})",
+                        points[root].x, points[root].y, points[root].z
+                    ),
+                )
             });
             nodes.push(NodeRef { point: *p, body });
         }
@@ -451,7 +536,11 @@ impl Problem {
                 return Err(ctx.err(
                     Some(mm.section.span()),
                     format!("member[{i}].section"),
-                    format!("no section named '{}' (defined: {})", mm.section.get_ref(), known.join(", ")),
+                    format!(
+                        "no section named '{}' (defined: {})",
+                        mm.section.get_ref(),
+                        known.join(", ")
+                    ),
                 ));
             };
             model
@@ -472,12 +561,23 @@ impl Problem {
 
         let mut prescribed = vec![];
         let mut held: BTreeMap<(usize, usize), String> = BTreeMap::new();
-        let mut hold = |body: BodyId, dofs: &[bool; 6], what: String, span: Option<std::ops::Range<usize>>| -> Result<(), ProblemError> {
+        let mut hold = |body: BodyId,
+                        dofs: &[bool; 6],
+                        what: String,
+                        span: Option<std::ops::Range<usize>>|
+         -> Result<(), ProblemError> {
             for k in 0..6 {
-                if dofs[k] {
-                    if let Some(prev) = held.insert((body.0, k), what.clone()) {
-                        return Err(ctx.err(span.clone(), what.clone(), format!("DOF {} of this node is already held by {prev}", DOF_NAMES[k])));
-                    }
+                if dofs[k]
+                    && let Some(prev) = held.insert((body.0, k), what.clone())
+                {
+                    return Err(ctx.err(
+                        span.clone(),
+                        what.clone(),
+                        format!(
+                            "DOF {} of this node is already held by {prev}",
+                            DOF_NAMES[k]
+                        ),
+                    ));
                 }
             }
             Ok(())
@@ -486,19 +586,28 @@ impl Problem {
             let span = Some(s.span());
             let ss = s.get_ref();
             let Some(n) = find(&ss.at, &points) else {
-                return Err(ctx.err(span, format!("support[{i}].at"), format!("no member ends at {:?}", ss.at)));
+                return Err(ctx.err(
+                    span,
+                    format!("support[{i}].at"),
+                    format!("no member ends at {:?}", ss.at),
+                ));
             };
             let names = match &ss.fix {
                 RawFix::Word(w) => vec![w.clone()],
                 RawFix::List(l) => l.clone(),
             };
-            let dofs = parse_dofs(&names).map_err(|m| ctx.err(span.clone(), format!("support[{i}].fix"), m))?;
+            let dofs = parse_dofs(&names)
+                .map_err(|m| ctx.err(span.clone(), format!("support[{i}].fix"), m))?;
             if !dofs.iter().any(|d| *d) {
                 return Err(ctx.err(span, format!("support[{i}].fix"), "fixes no DOF"));
             }
             let body = nodes[n].body;
             if !same_point(&points[n], &model.bodies[body.0].origin) {
-                return Err(ctx.err(span, format!("support[{i}].at"), "supports on a rigid body must be at its first node (its reference point)"));
+                return Err(ctx.err(
+                    span,
+                    format!("support[{i}].at"),
+                    "supports on a rigid body must be at its first node (its reference point)",
+                ));
             }
             hold(body, &dofs, format!("support[{i}]"), span)?;
             model.add_constraint(body, dofs);
@@ -508,13 +617,21 @@ impl Problem {
             let span = Some(s.span());
             let ss = s.get_ref();
             let Some(n) = find(&ss.at, &points) else {
-                return Err(ctx.err(span, format!("prescribed[{i}].at"), format!("no member ends at {:?}", ss.at)));
+                return Err(ctx.err(
+                    span,
+                    format!("prescribed[{i}].at"),
+                    format!("no member ends at {:?}", ss.at),
+                ));
             };
             let mut dofs = [false; 6];
             let mut values = [0.0; 6];
             if let Some(d) = ss.displacement {
                 if !finite3(&d) {
-                    return Err(ctx.err(span, format!("prescribed[{i}].displacement"), "must be finite"));
+                    return Err(ctx.err(
+                        span,
+                        format!("prescribed[{i}].displacement"),
+                        "must be finite",
+                    ));
                 }
                 for k in 0..3 {
                     dofs[k] = true;
@@ -523,7 +640,11 @@ impl Problem {
             }
             if let Some(r) = ss.rotation {
                 if !finite3(&r) {
-                    return Err(ctx.err(span, format!("prescribed[{i}].rotation"), "must be finite"));
+                    return Err(ctx.err(
+                        span,
+                        format!("prescribed[{i}].rotation"),
+                        "must be finite",
+                    ));
                 }
                 for k in 0..3 {
                     dofs[3 + k] = true;
@@ -531,16 +652,25 @@ impl Problem {
                 }
             }
             if let Some(list) = &ss.dofs {
-                let chosen = parse_dofs(list).map_err(|m| ctx.err(span.clone(), format!("prescribed[{i}].dofs"), m))?;
+                let chosen = parse_dofs(list)
+                    .map_err(|m| ctx.err(span.clone(), format!("prescribed[{i}].dofs"), m))?;
                 for k in 0..6 {
                     if chosen[k] && !dofs[k] {
-                        return Err(ctx.err(span, format!("prescribed[{i}].dofs"), format!("{} is listed but no value is given for it", DOF_NAMES[k])));
+                        return Err(ctx.err(
+                            span,
+                            format!("prescribed[{i}].dofs"),
+                            format!("{} is listed but no value is given for it", DOF_NAMES[k]),
+                        ));
                     }
                     dofs[k] = chosen[k];
                 }
             }
             if !dofs.iter().any(|d| *d) {
-                return Err(ctx.err(span, format!("prescribed[{i}]"), "give displacement and/or rotation"));
+                return Err(ctx.err(
+                    span,
+                    format!("prescribed[{i}]"),
+                    "give displacement and/or rotation",
+                ));
             }
             let body = nodes[n].body;
             if !same_point(&points[n], &model.bodies[body.0].origin) {
@@ -555,11 +685,19 @@ impl Problem {
             let span = Some(l.span());
             let ll = l.get_ref();
             let Some(n) = find(&ll.at, &points) else {
-                return Err(ctx.err(span, format!("load[{i}].at"), format!("no member ends at {:?}", ll.at)));
+                return Err(ctx.err(
+                    span,
+                    format!("load[{i}].at"),
+                    format!("no member ends at {:?}", ll.at),
+                ));
             };
             for (k, v) in [("force", &ll.force), ("moment", &ll.moment)] {
                 if !finite3(v) {
-                    return Err(ctx.err(span, format!("load[{i}].{k}"), format!("must be finite, got {v:?}")));
+                    return Err(ctx.err(
+                        span,
+                        format!("load[{i}].{k}"),
+                        format!("must be finite, got {v:?}"),
+                    ));
                 }
             }
             let body = nodes[n].body;
@@ -572,19 +710,31 @@ impl Problem {
             let s = s.get_ref();
             if let Some(steps) = s.steps {
                 if steps == 0 || steps > 100_000 {
-                    return Err(ctx.err(span, "solver.steps".into(), format!("must be in 1..=100000, got {steps}")));
+                    return Err(ctx.err(
+                        span,
+                        "solver.steps".into(),
+                        format!("must be in 1..=100000, got {steps}"),
+                    ));
                 }
                 options.initial_steps = steps;
             }
             if let Some(t) = s.tolerance {
                 if !(t.is_finite() && (1e-15..1.0).contains(&t)) {
-                    return Err(ctx.err(span, "solver.tolerance".into(), format!("must lie in [1e-15, 1), got {t}")));
+                    return Err(ctx.err(
+                        span,
+                        "solver.tolerance".into(),
+                        format!("must lie in [1e-15, 1), got {t}"),
+                    ));
                 }
                 options.tolerance = t;
             }
             if let Some(m) = s.max_iterations {
                 if m == 0 || m > 1000 {
-                    return Err(ctx.err(span, "solver.max_iterations".into(), format!("must be in 1..=1000, got {m}")));
+                    return Err(ctx.err(
+                        span,
+                        "solver.max_iterations".into(),
+                        format!("must be in 1..=1000, got {m}"),
+                    ));
                 }
                 options.max_iterations = m;
             }

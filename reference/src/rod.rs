@@ -154,7 +154,13 @@ impl Rod {
     }
 
     /// One extrapolated macro step of length `big_h`; returns the state and the error estimate.
-    fn gbs_step(&self, y0: &State, big_h: f64, n: &Vector3<f64>, m0: &Vector3<f64>) -> (State, f64) {
+    fn gbs_step(
+        &self,
+        y0: &State,
+        big_h: f64,
+        n: &Vector3<f64>,
+        m0: &Vector3<f64>,
+    ) -> (State, f64) {
         let f0 = self.rhs(y0, n, m0);
         let mut table: [State; SEQUENCE.len()] = [[0.0; 7]; SEQUENCE.len()];
         for (j, &steps) in SEQUENCE.iter().enumerate() {

@@ -12,10 +12,10 @@
 use crate::model::{Actions, BodyId, Model};
 use crate::rod::Shot;
 use crate::rotation;
+use faer::Mat;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMat, Triplet};
-use faer::Mat;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 
@@ -100,7 +100,9 @@ pub struct Report {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolveError {
     /// The tangent is singular: the structure can move without resistance.
-    #[error("the structure is not restrained (singular stiffness): body '{body}' can move freely; add supports")]
+    #[error(
+        "the structure is not restrained (singular stiffness): body '{body}' can move freely; add supports"
+    )]
     Singular {
         /// The body with the largest free motion.
         body: String,
@@ -179,7 +181,9 @@ impl Solver {
         let frames = model
             .members
             .iter()
-            .map(|m| UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m.frame)))
+            .map(|m| {
+                UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m.frame))
+            })
             .collect();
         let state = State {
             bodies: model
@@ -249,7 +253,8 @@ impl Solver {
         };
         let mut lambda = 0.0;
         let mut step = 1.0 / self.options.initial_steps.max(1) as f64;
-        let min_step = 0.5f64.powi(self.options.max_cuts as i32) / self.options.initial_steps.max(1) as f64;
+        let min_step =
+            0.5f64.powi(self.options.max_cuts as i32) / self.options.initial_steps.max(1) as f64;
         let mut previous: Option<(State, f64)> = None;
         while lambda < 1.0 {
             let next = (lambda + step).min(1.0);
@@ -336,7 +341,9 @@ impl Solver {
     }
 
     fn check_actions(&self, a: &Actions) -> Result<(), SolveError> {
-        if a.loads.len() != self.model.loads.len() || a.prescribed.len() != self.model.constraints.len() {
+        if a.loads.len() != self.model.loads.len()
+            || a.prescribed.len() != self.model.constraints.len()
+        {
             return Err(SolveError::BadActions(format!(
                 "{} loads and {} prescribed entries given, the model has {} and {}",
                 a.loads.len(),
@@ -345,10 +352,15 @@ impl Solver {
                 self.model.constraints.len()
             )));
         }
-        let finite = a.loads.iter().all(|(f, m)| f.iter().chain(m.iter()).all(|v| v.is_finite()))
+        let finite = a
+            .loads
+            .iter()
+            .all(|(f, m)| f.iter().chain(m.iter()).all(|v| v.is_finite()))
             && a.prescribed.iter().all(|p| p.iter().all(|v| v.is_finite()));
         if !finite {
-            return Err(SolveError::BadActions("a load or prescribed value is not finite".into()));
+            return Err(SolveError::BadActions(
+                "a load or prescribed value is not finite".into(),
+            ));
         }
         Ok(())
     }
@@ -364,7 +376,10 @@ impl Solver {
             )
         };
         if self.model.members.len() >= 8 {
-            (0..self.model.members.len()).into_par_iter().map(run).collect()
+            (0..self.model.members.len())
+                .into_par_iter()
+                .map(run)
+                .collect()
         } else {
             (0..self.model.members.len()).map(run).collect()
         }
@@ -375,7 +390,8 @@ impl Solver {
         for (b, bl) in self.layout.bodies.iter().enumerate() {
             for k in 0..3 {
                 if let Some(c) = bl.held_by[k] {
-                    state.bodies[b].position[k] = self.model.bodies[b].origin[k] + state.actions.prescribed[c][k];
+                    state.bodies[b].position[k] =
+                        self.model.bodies[b].origin[k] + state.actions.prescribed[c][k];
                 }
             }
             if let RotationDofs::Held = bl.rotation {
@@ -404,7 +420,9 @@ impl Solver {
             if norm <= self.options.tolerance {
                 return Ok((iteration, norm));
             }
-            if iteration == self.options.max_iterations || (iteration > 3 && norm > 1e3 * last.max(1e-6)) {
+            if iteration == self.options.max_iterations
+                || (iteration > 3 && norm > 1e3 * last.max(1e-6))
+            {
                 return Err(Failure::Diverged(norm));
             }
             last = norm;
@@ -412,14 +430,23 @@ impl Solver {
             let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets)
                 .map_err(|_| Failure::Diverged(norm))?;
             if self.symbolic.is_none() {
-                self.symbolic = Some(SymbolicLu::try_new(matrix.symbolic()).map_err(|_| Failure::Diverged(norm))?);
+                self.symbolic = Some(
+                    SymbolicLu::try_new(matrix.symbolic()).map_err(|_| Failure::Diverged(norm))?,
+                );
             }
             let symbolic = self.symbolic.clone().expect("symbolic LU set above");
-            let lu = Lu::try_new_with_symbolic(symbolic, matrix.as_ref()).map_err(|_| Failure::Singular(self.loosest_body(None)))?;
+            let lu = Lu::try_new_with_symbolic(symbolic, matrix.as_ref())
+                .map_err(|_| Failure::Singular(self.loosest_body(None)))?;
             let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| -residual[i]);
             lu.solve_in_place(rhs.as_mut());
             let delta: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
-            let big = delta.iter().fold(0.0f64, |a, d| a.max(if d.is_finite() { d.abs() } else { f64::INFINITY }));
+            let big = delta.iter().fold(0.0f64, |a, d| {
+                a.max(if d.is_finite() {
+                    d.abs()
+                } else {
+                    f64::INFINITY
+                })
+            });
             if !big.is_finite() || big > 1e8 {
                 return Err(Failure::Singular(self.loosest_body(Some(&delta))));
             }
@@ -436,12 +463,20 @@ impl Solver {
             let mut v: f64 = 0.0;
             for idx in bl.translation.iter().flatten() {
                 let d = delta[*idx];
-                v = v.max(if d.is_finite() { d.abs() } else { f64::INFINITY });
+                v = v.max(if d.is_finite() {
+                    d.abs()
+                } else {
+                    f64::INFINITY
+                });
             }
             if let RotationDofs::Free(r) | RotationDofs::Partial(r) = bl.rotation {
                 for idx in r {
                     let d = delta[idx];
-                    v = v.max(if d.is_finite() { d.abs() } else { f64::INFINITY });
+                    v = v.max(if d.is_finite() {
+                        d.abs()
+                    } else {
+                        f64::INFINITY
+                    });
                 }
             }
             if v > best.1 {
@@ -490,7 +525,13 @@ impl Solver {
         for (m, member) in self.model.members.iter().enumerate() {
             let a = member.start.body.0;
             let b = member.end.body.0;
-            let out = self.member_terms(m, &state.bodies[a], &state.bodies[b], &state.member_forces[m], &shots[m]);
+            let out = self.member_terms(
+                m,
+                &state.bodies[a],
+                &state.bodies[b],
+                &state.member_forces[m],
+                &shots[m],
+            );
             let start = self.layout.members[m];
             r[start..start + 6].copy_from_slice(&out[0..6]);
             for k in 0..6 {
@@ -500,7 +541,8 @@ impl Solver {
         }
         self.add_loads(state, &mut generalised);
         for (j, mult) in self.layout.multipliers.iter().enumerate() {
-            let (row, reaction) = self.multiplier_terms(mult, &state.bodies[mult.body].rotation, state);
+            let (row, reaction) =
+                self.multiplier_terms(mult, &state.bodies[mult.body].rotation, state);
             r[mult.index] = row;
             for k in 0..3 {
                 generalised[mult.body][3 + k] += reaction[k] * state.multipliers[j];
@@ -530,7 +572,13 @@ impl Solver {
         for (m, member) in self.model.members.iter().enumerate() {
             let a = member.start.body.0;
             let b = member.end.body.0;
-            let out = self.member_terms(m, &state.bodies[a], &state.bodies[b], &state.member_forces[m], &shots[m]);
+            let out = self.member_terms(
+                m,
+                &state.bodies[a],
+                &state.bodies[b],
+                &state.member_forces[m],
+                &shots[m],
+            );
             for k in 0..6 {
                 // unscale: member_terms returns body terms in N and N m
                 generalised[a][k] += out[6 + k];
@@ -565,7 +613,12 @@ impl Solver {
     }
 
     /// Constraint row ψ_k(R) − target and the reaction direction (∂ψ_k/∂δφ)ᵀ.
-    fn multiplier_terms(&self, mult: &Multiplier, rot: &UnitQuaternion<f64>, state: &State) -> (f64, Vector3<f64>) {
+    fn multiplier_terms(
+        &self,
+        mult: &Multiplier,
+        rot: &UnitQuaternion<f64>,
+        state: &State,
+    ) -> (f64, Vector3<f64>) {
         let psi = rotation::log(rot);
         let target = state.actions.prescribed[mult.constraint][3 + mult.component];
         let row = psi[mult.component] - target;
@@ -584,7 +637,14 @@ impl Solver {
 
     /// Compatibility (scaled, 6) and the generalised forces on the start and end bodies
     /// (N, N m about their reference points, 6 + 6) of member `m`.
-    fn member_terms(&self, m: usize, pa: &BodyPose, pb: &BodyPose, w: &[f64; 6], shot: &Shot) -> [f64; 18] {
+    fn member_terms(
+        &self,
+        m: usize,
+        pa: &BodyPose,
+        pb: &BodyPose,
+        w: &[f64; 6],
+        shot: &Shot,
+    ) -> [f64; 18] {
         let member = &self.model.members[m];
         let qe = self.frames[m];
         let qs = pa.rotation * qe;
@@ -599,7 +659,8 @@ impl Solver {
         let ma = m0 + (xa - pa.position).cross(&n);
         let mb = -ml - (xb - pb.position).cross(&n);
         [
-            pos.x, pos.y, pos.z, mis.x, mis.y, mis.z, n.x, n.y, n.z, ma.x, ma.y, ma.z, -n.x, -n.y, -n.z, mb.x, mb.y, mb.z,
+            pos.x, pos.y, pos.z, mis.x, mis.y, mis.z, n.x, n.y, n.z, ma.x, ma.y, ma.z, -n.x, -n.y,
+            -n.z, mb.x, mb.y, mb.z,
         ]
     }
 
@@ -626,14 +687,20 @@ impl Solver {
                 let d = rotation::hat(&f) * rotation::hat(&arm);
                 for i in 0..3 {
                     for j in 0..3 {
-                        triplets.push(Triplet::new(r[i], r[j], d[(i, j)] / (bl.force_scale * bl.length_scale)));
+                        triplets.push(Triplet::new(
+                            r[i],
+                            r[j],
+                            d[(i, j)] / (bl.force_scale * bl.length_scale),
+                        ));
                     }
                 }
             }
         }
         for (j, mult) in self.layout.multipliers.iter().enumerate() {
             let bl = &self.layout.bodies[mult.body];
-            let RotationDofs::Partial(r) = bl.rotation else { continue };
+            let RotationDofs::Partial(r) = bl.rotation else {
+                continue;
+            };
             let rot = state.bodies[mult.body].rotation;
             let (_, grad) = self.multiplier_terms(mult, &rot, state);
             let ms = bl.force_scale * bl.length_scale;
@@ -649,7 +716,12 @@ impl Solver {
     }
 
     /// The member's 18×18 block by forward differences, scattered to the free unknowns.
-    fn member_block(&self, m: usize, state: &State, shot: &Shot) -> Vec<Triplet<usize, usize, f64>> {
+    fn member_block(
+        &self,
+        m: usize,
+        state: &State,
+        shot: &Shot,
+    ) -> Vec<Triplet<usize, usize, f64>> {
         let member = &self.model.members[m];
         let a = member.start.body.0;
         let b = member.end.body.0;
@@ -669,7 +741,9 @@ impl Solver {
                 bl.translation[k].map(|i| (i, 1.0 / bl.force_scale))
             } else {
                 match bl.rotation {
-                    RotationDofs::Free(r) | RotationDofs::Partial(r) => Some((r[k - 3], 1.0 / (bl.force_scale * bl.length_scale))),
+                    RotationDofs::Free(r) | RotationDofs::Partial(r) => {
+                        Some((r[k - 3], 1.0 / (bl.force_scale * bl.length_scale)))
+                    }
                     RotationDofs::Held => None,
                 }
             }
@@ -729,7 +803,11 @@ impl Solver {
             let h = FD_STEP;
             let mut wp = w;
             wp[k] += h * scale;
-            let sp = member.rod.shoot(state.segments[m], &Vector3::new(wp[0], wp[1], wp[2]), &Vector3::new(wp[3], wp[4], wp[5]));
+            let sp = member.rod.shoot(
+                state.segments[m],
+                &Vector3::new(wp[0], wp[1], wp[2]),
+                &Vector3::new(wp[3], wp[4], wp[5]),
+            );
             let plus = self.member_terms(m, &state.bodies[a], &state.bodies[b], &wp, &sp);
             push_column(start + k, &plus, h);
         }
@@ -788,7 +866,9 @@ fn layout(model: &Model) -> Result<Layout, SolveError> {
     for (c, constraint) in model.constraints.iter().enumerate() {
         let b = constraint.body.0;
         if b >= nb {
-            return Err(SolveError::InvalidModel(format!("constraint {c} names body {b}, which does not exist")));
+            return Err(SolveError::InvalidModel(format!(
+                "constraint {c} names body {b}, which does not exist"
+            )));
         }
         for k in 0..6 {
             if constraint.dofs[k] {
@@ -811,7 +891,9 @@ fn layout(model: &Model) -> Result<Layout, SolveError> {
         let f = member.stiffness.min_bending() / (l * l);
         for body in [member.start.body.0, member.end.body.0] {
             if body >= nb {
-                return Err(SolveError::InvalidModel(format!("a member names body {body}, which does not exist")));
+                return Err(SolveError::InvalidModel(format!(
+                    "a member names body {body}, which does not exist"
+                )));
             }
             force_scale[body] = force_scale[body].min(f);
             length_scale[body] = length_scale[body].max(l);
@@ -819,7 +901,10 @@ fn layout(model: &Model) -> Result<Layout, SolveError> {
     }
     for load in &model.loads {
         if load.body.0 >= nb {
-            return Err(SolveError::InvalidModel(format!("a load names body {}, which does not exist", load.body.0)));
+            return Err(SolveError::InvalidModel(format!(
+                "a load names body {}, which does not exist",
+                load.body.0
+            )));
         }
     }
     let mut next = 0usize;
@@ -856,8 +941,16 @@ fn layout(model: &Model) -> Result<Layout, SolveError> {
             translation,
             rotation,
             held_by: held[b],
-            force_scale: if force_scale[b].is_finite() { force_scale[b] } else { 1.0 },
-            length_scale: if length_scale[b] > 0.0 { length_scale[b] } else { 1.0 },
+            force_scale: if force_scale[b].is_finite() {
+                force_scale[b]
+            } else {
+                1.0
+            },
+            length_scale: if length_scale[b] > 0.0 {
+                length_scale[b]
+            } else {
+                1.0
+            },
         });
     }
     let mut members = Vec::with_capacity(model.members.len());

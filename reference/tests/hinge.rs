@@ -8,7 +8,11 @@ use flexfit_reference::hinge::HingeModel;
 use flexfit_reference::solve::SolverOptions;
 
 fn reference() -> Geometry {
-    Geometry::from_path(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml"))).unwrap()
+    Geometry::from_path(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../geometry/reference.toml"
+    )))
+    .unwrap()
 }
 
 fn with_fraction(f: f64) -> Geometry {
@@ -29,27 +33,54 @@ fn midpoint_crossing_has_stiffness_2ei_over_l_and_shifts_by_l_theta2_over_6_root
     let theta = 0.01;
     let s = hinge.solve_at(theta).unwrap();
     let k = s.moment / theta;
-    assert!((k / (2.0 * ei / l) - 1.0).abs() < 2e-3, "stiffness {k} vs 2EI/L {}", 2.0 * ei / l);
+    assert!(
+        (k / (2.0 * ei / l) - 1.0).abs() < 2e-3,
+        "stiffness {k} vs 2EI/L {}",
+        2.0 * ei / l
+    );
     let shift = l * theta * theta / (6.0 * 2f64.sqrt());
-    assert!((s.eps[2] / shift - 1.0).abs() < 2e-3, "shift {} vs {shift}", s.eps[2]);
+    assert!(
+        (s.eps[2] / shift - 1.0).abs() < 2e-3,
+        "shift {} vs {shift}",
+        s.eps[2]
+    );
     // along the symmetry axis (the arm axis z): the lateral part is third order
     assert!(s.eps[1].abs() < 0.01 * s.eps[2].abs());
     // mirror symmetry about the hinge mid-plane: no out-of-plane motion, no parasitic rotation
     assert!(s.eps[0].abs() < 1e-15);
-    assert!(s.parasitic.iter().all(|p| p.abs() < 1e-12), "{:?}", s.parasitic);
+    assert!(
+        s.parasitic.iter().all(|p| p.abs() < 1e-12),
+        "{:?}",
+        s.parasitic
+    );
 }
 
 #[test]
 fn crossing_at_12_7_percent_removes_the_second_order_shift() {
-    let mid = HingeModel::build(&with_fraction(0.5), "tfch", HingeAxis::X, SolverOptions::default())
-        .unwrap()
-        .solve_at(0.02)
-        .unwrap();
-    let low = HingeModel::build(&with_fraction(0.127), "tfch", HingeAxis::X, SolverOptions::default())
-        .unwrap()
-        .solve_at(0.02)
-        .unwrap();
-    assert!(low.eps[2].abs() < 0.01 * mid.eps[2].abs(), "{} vs {}", low.eps[2], mid.eps[2]);
+    let mid = HingeModel::build(
+        &with_fraction(0.5),
+        "tfch",
+        HingeAxis::X,
+        SolverOptions::default(),
+    )
+    .unwrap()
+    .solve_at(0.02)
+    .unwrap();
+    let low = HingeModel::build(
+        &with_fraction(0.127),
+        "tfch",
+        HingeAxis::X,
+        SolverOptions::default(),
+    )
+    .unwrap()
+    .solve_at(0.02)
+    .unwrap();
+    assert!(
+        low.eps[2].abs() < 0.01 * mid.eps[2].abs(),
+        "{} vs {}",
+        low.eps[2],
+        mid.eps[2]
+    );
 }
 
 #[test]
@@ -82,7 +113,12 @@ fn large_angle_sweep_is_converged_in_the_discretisation() {
     let sb = b.solve_at(theta).unwrap();
     let l = a.leaf_length;
     for k in 0..3 {
-        assert!((sa.eps[k] - sb.eps[k]).abs() < 1e-10 * l, "component {k}: {} vs {}", sa.eps[k], sb.eps[k]);
+        assert!(
+            (sa.eps[k] - sb.eps[k]).abs() < 1e-10 * l,
+            "component {k}: {} vs {}",
+            sa.eps[k],
+            sb.eps[k]
+        );
     }
     assert!((sa.moment - sb.moment).abs() < 1e-9 * sb.moment.abs());
 }

@@ -19,7 +19,7 @@ fn the_checked_in_example_matches_the_published_elastica() {
     let angle = 2.0 * tip.rotation[0].acos();
     assert!((angle - 0.46135).abs() < 1e-5);
     assert_eq!(s.reactions.len(), 1);
-    assert!((s.reactions[0].force[2] - 0.208333333333333333).abs() < 1e-12);
+    assert!((s.reactions[0].force[2] - 0.208_333_333_333_333_34).abs() < 1e-12);
     assert!(s.discretisation.estimated_error < 1e-10);
 }
 
@@ -33,21 +33,66 @@ fn error_of(text: &str) -> String {
 #[test]
 fn bad_input_gets_a_one_line_message_naming_file_table_and_key() {
     let cases: Vec<(String, &[&str])> = vec![
-        (EXAMPLE.replace("E = 2.0e11", "E = 2.0e11 ="), &["p.toml:", "line", "6"][..1]),
-        (EXAMPLE.replace("nu = 0.3", "nu = 0.3\ncolour = \"red\""), &["p.toml:", "colour"]),
-        (EXAMPLE.replace("section = \"leaf\"\nz", "section = \"lef\"\nz"), &["p.toml:17:11", "member[0].section", "lef"]),
-        (EXAMPLE.replace("material = \"steel\"", "material = \"iron\""), &["section[0].material", "iron"]),
-        (EXAMPLE.replace("to = [0.02, 0.0, 0.0]", "to = [0.0, 0.0, 0.0]"), &["member[0].to", "zero length"]),
-        (EXAMPLE.replace("E = 2.0e11", "E = -1.0"), &["material[0].E"]),
+        (
+            EXAMPLE.replace("E = 2.0e11", "E = 2.0e11 ="),
+            &["p.toml:", "line", "6"][..1],
+        ),
+        (
+            EXAMPLE.replace("nu = 0.3", "nu = 0.3\ncolour = \"red\""),
+            &["p.toml:", "colour"],
+        ),
+        (
+            EXAMPLE.replace("section = \"leaf\"\nz", "section = \"lef\"\nz"),
+            &["p.toml:17:11", "member[0].section", "lef"],
+        ),
+        (
+            EXAMPLE.replace("material = \"steel\"", "material = \"iron\""),
+            &["section[0].material", "iron"],
+        ),
+        (
+            EXAMPLE.replace("to = [0.02, 0.0, 0.0]", "to = [0.0, 0.0, 0.0]"),
+            &["member[0].to", "zero length"],
+        ),
+        (
+            EXAMPLE.replace("E = 2.0e11", "E = -1.0"),
+            &["material[0].E"],
+        ),
         (EXAMPLE.replace("E = 2.0e11", "E = 0.0"), &["material[0].E"]),
         (EXAMPLE.replace("nu = 0.3", "nu = 0.5"), &["material[0].nu"]),
-        (EXAMPLE.replace("nu = 0.3", "nu = -1.0"), &["material[0].nu"]),
-        (EXAMPLE.replace("width = 0.005", "width = nan"), &["section[0].width"]),
-        (EXAMPLE.replace("force = [0.0, 0.0, -0.208333333333333333]", "force = [0.0, 0.0, inf]"), &["load[0].force"]),
-        (EXAMPLE.replace("fix = \"all\"", "fix = [\"ux\", \"uy\", \"uz\"]"), &["not restrained"]),
-        (EXAMPLE.replace("fix = \"all\"", "fix = [\"uq\"]"), &["support[0].fix", "uq"]),
-        (EXAMPLE.replace("at = [0.02, 0.0, 0.0]", "at = [0.03, 0.0, 0.0]"), &["load[0].at"]),
-        (EXAMPLE.replace("-0.208333333333333333]", "-500.0]\n[solver]\nmax_iterations = 1"), &["cannot follow the load"]),
+        (
+            EXAMPLE.replace("nu = 0.3", "nu = -1.0"),
+            &["material[0].nu"],
+        ),
+        (
+            EXAMPLE.replace("width = 0.005", "width = nan"),
+            &["section[0].width"],
+        ),
+        (
+            EXAMPLE.replace(
+                "force = [0.0, 0.0, -0.208333333333333333]",
+                "force = [0.0, 0.0, inf]",
+            ),
+            &["load[0].force"],
+        ),
+        (
+            EXAMPLE.replace("fix = \"all\"", "fix = [\"ux\", \"uy\", \"uz\"]"),
+            &["not restrained"],
+        ),
+        (
+            EXAMPLE.replace("fix = \"all\"", "fix = [\"uq\"]"),
+            &["support[0].fix", "uq"],
+        ),
+        (
+            EXAMPLE.replace("at = [0.02, 0.0, 0.0]", "at = [0.03, 0.0, 0.0]"),
+            &["load[0].at"],
+        ),
+        (
+            EXAMPLE.replace(
+                "-0.208333333333333333]",
+                "-500.0]\n[solver]\nmax_iterations = 1",
+            ),
+            &["cannot follow the load"],
+        ),
     ];
     for (text, needles) in cases {
         let message = error_of(&text);
@@ -78,12 +123,10 @@ proptest! {
         let v: Vec<f64> = bits.iter().map(|b| f64::from_bits(*b)).collect();
         let text = EXAMPLE.replace(
             "force = [0.0, 0.0, -0.208333333333333333]",
-            &format!("force = [{:?}, {:?}, {:?}]\nmoment = [{:?}, {:?}, {:?}]\n[solver]\nmax_iterations = 8", v[0], v[1], v[2], v[3], v[4], v[5]).replace("NaN", "nan").replace("inf", "inf"),
+            &format!("force = [{:?}, {:?}, {:?}]\nmoment = [{:?}, {:?}, {:?}]\n[solver]\nmax_iterations = 8", v[0], v[1], v[2], v[3], v[4], v[5]).replace("NaN", "nan"),
         );
-        if let Ok(p) = Problem::from_str(&text, "fuzz.toml") {
-            if let Ok(s) = p.solve() {
-                prop_assert!(s.nodes.iter().all(|n| n.position.iter().all(|x| x.is_finite())));
-            }
+        if let Ok(s) = Problem::from_str(&text, "fuzz.toml").and_then(|p| p.solve()) {
+            prop_assert!(s.nodes.iter().all(|n| n.position.iter().all(|x| x.is_finite())));
         }
     }
 }

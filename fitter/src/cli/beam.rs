@@ -20,7 +20,11 @@ pub fn run(path: &Path, json: bool) -> Result<String, CliError> {
 
 fn table(s: &ProblemSolution) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "{:>4}  {:>14} {:>14} {:>14}  {:>13} {:>13} {:>13}  {:>10}", "node", "x [mm]", "y [mm]", "z [mm]", "ux [µm]", "uy [µm]", "uz [µm]", "angle [°]");
+    let _ = writeln!(
+        out,
+        "{:>4}  {:>14} {:>14} {:>14}  {:>13} {:>13} {:>13}  {:>10}",
+        "node", "x [mm]", "y [mm]", "z [mm]", "ux [µm]", "uy [µm]", "uz [µm]", "angle [°]"
+    );
     for (i, n) in s.nodes.iter().enumerate() {
         let angle = 2.0 * n.rotation[0].abs().min(1.0).acos();
         let _ = writeln!(
@@ -54,7 +58,11 @@ fn table(s: &ProblemSolution) -> String {
     let _ = writeln!(
         out,
         "Newton iterations: {}, load steps: {}; discretisation: {}, segments per member {:?}, estimated error {:.1e}",
-        s.iterations, s.load_steps, s.discretisation.scheme, s.discretisation.segments_per_member, s.discretisation.estimated_error
+        s.iterations,
+        s.load_steps,
+        s.discretisation.scheme,
+        s.discretisation.segments_per_member,
+        s.discretisation.estimated_error
     );
     out
 }
