@@ -43,8 +43,10 @@ pub fn axis_name(axis: HingeAxis) -> &'static str {
 /// The angles of a sweep: `points` equally spaced values over [−range, range] (rad).
 pub fn angles(range: f64, points: usize) -> Vec<f64> {
     let n = points.max(2);
+    // integer numerator, so the grid is exactly antisymmetric about 0
     (0..n)
-        .map(|k| -range + 2.0 * range * k as f64 / (n - 1) as f64)
+        .map(|k| range * (2 * k as i64 - (n as i64 - 1)) as f64 / (n - 1) as f64)
+        .map(|t| if t == 0.0 { 0.0 } else { t })
         .collect()
 }
 
