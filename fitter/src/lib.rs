@@ -2,3 +2,5 @@
 pub mod cli;
 pub mod fit;
 pub mod sweep;
+pub mod hinge_fit;
+pub mod params;

@@ -20,7 +20,7 @@ pub fn run(
             "--range-deg must lie in (0, 90), got {range_deg}"
         )));
     }
-    if points < 3 || points % 2 == 0 || points > 100_001 {
+    if points < 3 || points.is_multiple_of(2) || points > 100_001 {
         return Err(CliError(format!(
             "--points must be odd, at least 3 (so that θ = 0 is a sample) and at most 100001, got {points}"
         )));

@@ -1,0 +1,107 @@
+//! Pivot-shift fits of every distinct hinge: the three components of ε(θ) of a sweep,
+//! each a constrained polynomial in θ (see [`crate::fit`]).
+
+use crate::fit::{FitError, FitOptions, Objective, Parity, PolyFit, fit_auto};
+use crate::sweep::Sweep;
+use flexfit_reference::geometry::Geometry;
+use serde::{Deserialize, Serialize};
+
+/// The fit of one hinge's pivot shift, SI units.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct HingeFit {
+    /// Hinge type name in the geometry.
+    pub name: String,
+    /// Rotation axis in the arm frame: "x" or "y".
+    pub axis: String,
+    /// ε_x(θ), ε_y(θ), ε_z(θ) in the hinge base frame (aligned with the arm frame), m.
+    pub components: [PolyFit; 3],
+    /// Fitted range of θ, rad.
+    pub range: (f64, f64),
+    /// Largest fit error over the components, m.
+    pub max_error: f64,
+    /// The solver discretisation the sweep used (segments per leaf) and its estimated
+    /// error (end position / leaf length + rotation, rad).
+    pub segments: Vec<usize>,
+    /// Estimated discretisation error of the sweep.
+    pub discretisation_error: f64,
+}
+
+/// How the parity of each component is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ParityChoice {
+    /// From the geometry: a hinge symmetric about its mid-height (crossing fraction 0.5)
+    /// has an even shift along the arm and odd shifts across it.
+    Geometry,
+    /// No parity constraint.
+    None,
+}
+
+/// Why a hinge could not be fitted.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("hinge '{name}' about {axis}, component ε_{component}: {source}")]
+pub struct HingeFitError {
+    /// Hinge type.
+    pub name: String,
+    /// Axis.
+    pub axis: String,
+    /// Component (x, y or z).
+    pub component: char,
+    /// Cause.
+    pub source: FitError,
+}
+
+/// Fits the three shift components of `sweep`.
+pub fn fit_sweep(
+    geometry: &Geometry,
+    sweep: &Sweep,
+    objective: Objective,
+    parity: ParityChoice,
+    max_error: f64,
+    max_degree: usize,
+) -> Result<HingeFit, HingeFitError> {
+    let theta: Vec<f64> = sweep.samples.iter().map(|s| s.theta).collect();
+    let symmetric = geometry
+        .hinge(&sweep.name)
+        .is_some_and(|h| h.crossing_fraction == 0.5);
+    let lateral = if sweep.axis == "x" { 1 } else { 0 };
+    let mut comps = Vec::with_capacity(3);
+    for (k, c) in ['x', 'y', 'z'].into_iter().enumerate() {
+        let values: Vec<f64> = sweep.samples.iter().map(|s| s.eps[k]).collect();
+        let parity = match parity {
+            ParityChoice::None => Parity::Any,
+            ParityChoice::Geometry if symmetric && k == 2 => Parity::Even,
+            ParityChoice::Geometry if symmetric && k == lateral => Parity::Odd,
+            ParityChoice::Geometry => Parity::Any,
+        };
+        let opts = FitOptions {
+            objective,
+            parity,
+            max_error,
+            max_degree,
+            zero_at_origin: true,
+        };
+        let fit = fit_auto(&theta, &values, &opts).map_err(|source| HingeFitError {
+            name: sweep.name.clone(),
+            axis: sweep.axis.clone(),
+            component: c,
+            source,
+        })?;
+        comps.push(fit);
+    }
+    let components: [PolyFit; 3] = comps.try_into().expect("three components");
+    let max_error = components.iter().fold(0.0f64, |a, c| a.max(c.max_error));
+    let range = (
+        theta.first().copied().unwrap_or(0.0),
+        theta.last().copied().unwrap_or(0.0),
+    );
+    Ok(HingeFit {
+        name: sweep.name.clone(),
+        axis: sweep.axis.clone(),
+        components,
+        range,
+        max_error,
+        segments: sweep.segments.clone(),
+        discretisation_error: sweep.discretisation_error,
+    })
+}

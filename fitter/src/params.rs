@@ -1,0 +1,98 @@
+//! The kinematic parameters of a geometry: what `flexfit-kinematics` evaluates and what
+//! `cargo xtask regenerate` bakes into the generated crate.
+
+use crate::hinge_fit::HingeFit;
+use crate::sweep::axis_name;
+use flexfit_kinematics::{ArmParams, HingeShift, MAX_TERMS, Manipulator};
+use flexfit_reference::geometry::Geometry;
+use nalgebra::{Matrix3, Vector3};
+
+/// Why parameters cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParamsError {
+    /// A hinge of the arm has no fit.
+    #[error(
+        "no fit for hinge '{name}' about {axis}: run the sweep and fit for every distinct hinge"
+    )]
+    MissingFit {
+        /// Hinge type.
+        name: String,
+        /// Axis.
+        axis: String,
+    },
+    /// A fit's degree does not fit the fixed capacity of the kinematics crate.
+    #[error(
+        "the fit of hinge '{name}' has degree {degree}; the kinematics crate holds at most {max}"
+    )]
+    DegreeTooHigh {
+        /// Hinge type.
+        name: String,
+        /// Degree.
+        degree: usize,
+        /// Capacity.
+        max: usize,
+    },
+}
+
+fn columns(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    [m.column(0).into(), m.column(1).into(), m.column(2).into()]
+}
+
+fn array(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+/// The pivot shift of one fitted hinge, in the arm axes before the joint.
+pub fn shift(fit: &HingeFit) -> Result<HingeShift, ParamsError> {
+    let degree = fit.components.iter().map(|c| c.degree).max().unwrap_or(0);
+    if degree >= MAX_TERMS {
+        return Err(ParamsError::DegreeTooHigh {
+            name: fit.name.clone(),
+            degree,
+            max: MAX_TERMS - 1,
+        });
+    }
+    let mut coefficients = [[0.0; MAX_TERMS]; 3];
+    for (k, c) in fit.components.iter().enumerate() {
+        for (i, v) in c.coefficients.iter().enumerate() {
+            coefficients[k][i] = *v;
+        }
+    }
+    Ok(HingeShift {
+        coefficients,
+        degree,
+        range: [fit.range.0, fit.range.1],
+    })
+}
+
+/// The manipulator of `geometry`; with `fits` the hinges carry their pivot shifts
+/// (improved D-H), without them they are ideal.
+pub fn manipulator(
+    geometry: &Geometry,
+    fits: Option<&[HingeFit]>,
+) -> Result<Manipulator, ParamsError> {
+    let lengths = geometry.chain_lengths();
+    let mut hinges = [HingeShift::IDEAL; 4];
+    if let Some(fits) = fits {
+        for (slot, h) in geometry.arm_hinges().iter().enumerate() {
+            let axis = axis_name(h.axis);
+            let fit = fits
+                .iter()
+                .find(|f| f.name == h.name && f.axis == axis)
+                .ok_or_else(|| ParamsError::MissingFit {
+                    name: h.name.clone(),
+                    axis: axis.to_string(),
+                })?;
+            hinges[slot] = shift(fit)?;
+        }
+    }
+    let arms = geometry.arms().each_ref().map(|a| ArmParams {
+        base: array(&a.base),
+        attach: array(&a.attachment),
+        frame: columns(&a.rotation),
+        base_frame: columns(&a.base_rotation),
+        lengths,
+        hinges,
+    });
+    Ok(Manipulator { arms })
+}

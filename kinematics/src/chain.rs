@@ -1,0 +1,510 @@
+//! One arm's serial chain: its goal, its end pose, residual and Jacobian.
+//!
+//! Everything here is in the arm's local base frame [R_b, b], where the chain
+//! is `Tz(r + l1) · X(θ1) · Tz(l2) · Y(θ2) · Tz(l3) · Rz(θ3) · Tz(l4) · X(θ4) ·
+//! Tz(l5) · Y(θ5) · Tz(l6)` and must reach the goal
+//! `[R_bᵀ R R_a, R_bᵀ (t + R p − b)]` for the mirror pose (R, t).
+//!
+//! Positions are carried as displacements from the neutral end point
+//! (0, 0, L) and rotations as R − I, so that the neutral pose yields exact
+//! zeros and small motions keep their full relative precision.
+
+use crate::linalg::{Lu, M3, V3, add, axpy, cross, dot, mul_cols, mul_cols_t, mul_mv, scale, sub};
+use crate::{ArmParams, Error, Joints, Real};
+
+/// θ1 … θ5 \[rad\] with their sines and cosines, kept consistent by updating
+/// them with the angle-addition formulas so that Newton steps need no
+/// transcendental calls.
+#[derive(Clone, Copy)]
+pub(crate) struct Angles<T> {
+    pub th: [T; 5],
+    pub s: [T; 5],
+    pub c: [T; 5],
+}
+
+impl<T: Real> Angles<T> {
+    pub fn zero() -> Self {
+        Angles {
+            th: [T::ZERO; 5],
+            s: [T::ZERO; 5],
+            c: [T::ONE; 5],
+        }
+    }
+
+    #[inline(always)]
+    pub fn from_angles(th: [T; 5]) -> Self {
+        let mut a = Self::zero();
+        for k in 0..5 {
+            let (s, c) = sin_cos(th[k]);
+            a.th[k] = th[k];
+            a.s[k] = s;
+            a.c[k] = c;
+        }
+        a
+    }
+
+    /// θ += d, with (sin, cos) rotated by d.
+    #[inline(always)]
+    pub fn step(&mut self, d: &[T; 5]) {
+        for k in 0..5 {
+            let (sd, cd) = sin_cos(d[k]);
+            let (s, c) = (self.s[k], self.c[k]);
+            self.s[k] = s * cd + c * sd;
+            self.c[k] = c * cd - s * sd;
+            self.th[k] += d[k];
+        }
+    }
+}
+
+/// (sin x, cos x). Hinge angles and Newton steps are small, so Taylor
+/// polynomials replace libm there: for |x| ≤ 0.01 to x⁷ / x⁸ (truncation
+/// < 1e-21), for |x| ≤ 0.25 to x¹³ / x¹⁴ (truncation < 3e-20), evaluated in
+/// powers of x² (Estrin) for a short dependency chain; beyond that libm.
+/// Plain arithmetic, so still bit-identical on every target.
+#[inline(always)]
+pub(crate) fn sin_cos<T: Real>(x: T) -> (T, T) {
+    let f = T::from_f64;
+    let one = T::ONE;
+    let ax = x.abs();
+    let z = x * x;
+    if ax <= f(0.01) {
+        let s =
+            x * (one - z * f(1.0 / 6.0) * (one - z * f(1.0 / 20.0) * (one - z * f(1.0 / 42.0))));
+        let c = one
+            - z * f(0.5)
+                * (one - z * f(1.0 / 12.0) * (one - z * f(1.0 / 30.0) * (one - z * f(1.0 / 56.0))));
+        (s, c)
+    } else if ax <= f(0.25) {
+        let z2 = z * z;
+        let z4 = z2 * z2;
+        // sin x / x = Σ (−z)^k / (2k+1)!, cos x = Σ (−z)^k / (2k)!, k ≤ 6 / 7.
+        let s = (one - z * f(1.0 / 6.0))
+            + z2 * (f(1.0 / 120.0) - z * f(1.0 / 5040.0))
+            + z4 * ((f(1.0 / 362_880.0) - z * f(1.0 / 39_916_800.0))
+                + z2 * f(1.0 / 6_227_020_800.0));
+        let c = (one - z * f(0.5))
+            + z2 * (f(1.0 / 24.0) - z * f(1.0 / 720.0))
+            + z4 * ((f(1.0 / 40_320.0) - z * f(1.0 / 3_628_800.0))
+                + z2 * (f(1.0 / 479_001_600.0) - z * f(1.0 / 87_178_291_200.0)));
+        (x * s, c)
+    } else {
+        (x.sin(), x.cos())
+    }
+}
+
+/// Per-arm constants of the goal, computed once per call.
+#[derive(Clone, Copy)]
+pub(crate) struct Neutral<T> {
+    /// l1 + … + l6, m.
+    pub length: T,
+    /// 1 / length, 1/m.
+    pub inv_length: T,
+    /// R_bᵀ (p − b) − (0, 0, L): the neutral end point's offset from the
+    /// chain's neutral end point, m (zero for a consistent geometry).
+    pub offset: V3<T>,
+    /// R_bᵀ R_a − I (zero unless there is a mounting rotation).
+    pub rot: M3<T>,
+}
+
+/// Zeroes what is only rounding noise of the parameters, so that a geometry
+/// whose constants were rounded (base = attach − L z to within ulps) still
+/// maps the neutral pose to exactly zero set-points. 32 ulps of the arm's
+/// coordinate scale is far below any physical offset (≈ 1e-15 m here).
+#[inline(always)]
+fn snap<T: Real>(v: T, tol: T) -> T {
+    if v.abs() <= tol { T::ZERO } else { v }
+}
+
+impl<T: Real> Neutral<T> {
+    #[inline(always)]
+    pub fn of(arm: &ArmParams<T>) -> Self {
+        let length = arm.length();
+        let scale_ =
+            length + crate::linalg::max_abs3(arm.attach) + crate::linalg::max_abs3(arm.base);
+        let tol = T::from_f64(32.0) * T::EPSILON * scale_;
+        let d = mul_cols_t(&arm.base_frame, sub(arm.attach, arm.base));
+        let offset = [snap(d[0], tol), snap(d[1], tol), snap(d[2] - length, tol)];
+        let mut rot = [[T::ZERO; 3]; 3];
+        if arm.base_frame != arm.frame {
+            let tol = T::from_f64(32.0) * T::EPSILON;
+            for (j, row) in rot.iter_mut().enumerate() {
+                for (k, v) in row.iter_mut().enumerate() {
+                    let id = if j == k { T::ONE } else { T::ZERO };
+                    *v = snap(dot(arm.base_frame[j], arm.frame[k]) - id, tol);
+                }
+            }
+        }
+        Neutral {
+            length,
+            inv_length: T::ONE / length,
+            offset,
+            rot,
+        }
+    }
+}
+
+/// The chain's goal in the local base frame.
+#[derive(Clone, Copy)]
+pub(crate) struct Goal<T> {
+    /// End point minus (0, 0, L), m.
+    pub disp: V3<T>,
+    /// End rotation minus I, row-major.
+    pub k: M3<T>,
+}
+
+/// The goal of `arm` for the mirror pose with translation `t` \[m\] and
+/// rotation `rm1` = R − I.
+#[inline(always)]
+pub(crate) fn goal<T: Real>(arm: &ArmParams<T>, n: &Neutral<T>, t: V3<T>, rm1: &M3<T>) -> Goal<T> {
+    let moved = add(t, mul_mv(rm1, arm.attach));
+    let disp = add(n.offset, mul_cols_t(&arm.base_frame, moved));
+    let mut k = n.rot;
+    for kk in 0..3 {
+        let col = mul_mv(rm1, arm.frame[kk]);
+        for (j, row) in k.iter_mut().enumerate() {
+            row[kk] += dot(arm.base_frame[j], col);
+        }
+    }
+    Goal { disp, k }
+}
+
+/// The chain evaluated at one joint vector, local base frame.
+#[derive(Clone, Copy)]
+pub(crate) struct Chain<T> {
+    /// End point, m.
+    pub end: V3<T>,
+    /// End point minus (0, 0, L), m.
+    pub disp: V3<T>,
+    /// Columns of the end rotation.
+    pub rot: [V3<T>; 3],
+    /// Unit axis of joint θ1 … θ5.
+    pub axis: [V3<T>; 5],
+    /// Pivot of joint θ1 … θ5 (shifted), m.
+    pub pivot: [V3<T>; 5],
+    /// Velocity of the pivot itself, R · dε/dθ, m/rad (0 for θ3).
+    pub dshift: [V3<T>; 5],
+}
+
+/// Pivot shift (ε, dε/dθ) of hinge `h` at `th`; exact +0 without pivot shift,
+/// the same numbers a zero polynomial gives, so the basic and the improved
+/// model run identical arithmetic.
+#[inline(always)]
+fn shift<T: Real>(arm: &ArmParams<T>, pivot_shift: bool, h: usize, th: T) -> (V3<T>, V3<T>) {
+    if pivot_shift {
+        arm.hinges[h].eval(th)
+    } else {
+        ([T::ZERO; 3], [T::ZERO; 3])
+    }
+}
+
+/// Evaluates the chain at (r, θ) in the local base frame.
+#[inline(always)]
+pub(crate) fn eval<T: Real>(
+    arm: &ArmParams<T>,
+    pivot_shift: bool,
+    length: T,
+    r: T,
+    a: &Angles<T>,
+) -> Chain<T> {
+    let l = &arm.lengths;
+    let zero = [T::ZERO; 3];
+    let mut axis = [zero; 5];
+    let mut pivot = [zero; 5];
+    let mut dshift = [zero; 5];
+
+    // Tz(r + l1), then X(θ1) with R = I.
+    let (e, de) = shift(arm, pivot_shift, 0, a.th[0]);
+    let mut o = add([T::ZERO, T::ZERO, r + l[0]], e);
+    axis[0] = [T::ONE, T::ZERO, T::ZERO];
+    pivot[0] = o;
+    dshift[0] = de;
+    let (s, c) = (a.s[0], a.c[0]);
+    let mut rc = [
+        [T::ONE, T::ZERO, T::ZERO],
+        [T::ZERO, c, s],
+        [T::ZERO, -s, c],
+    ];
+    o = axpy(o, rc[2], l[1]);
+
+    // Y(θ2).
+    let (e, de) = shift(arm, pivot_shift, 1, a.th[1]);
+    o = add(o, mul_cols(&rc, e));
+    axis[1] = rc[1];
+    pivot[1] = o;
+    dshift[1] = mul_cols(&rc, de);
+    let (s, c) = (a.s[1], a.c[1]);
+    let c0 = sub(scale(rc[0], c), scale(rc[2], s));
+    rc[2] = add(scale(rc[0], s), scale(rc[2], c));
+    rc[0] = c0;
+    o = axpy(o, rc[2], l[2]);
+
+    // Rz(θ3): the torsion link has no pivot shift.
+    axis[2] = rc[2];
+    pivot[2] = o;
+    let (s, c) = (a.s[2], a.c[2]);
+    let c0 = add(scale(rc[0], c), scale(rc[1], s));
+    rc[1] = sub(scale(rc[1], c), scale(rc[0], s));
+    rc[0] = c0;
+    o = axpy(o, rc[2], l[3]);
+
+    // X(θ4).
+    let (e, de) = shift(arm, pivot_shift, 2, a.th[3]);
+    o = add(o, mul_cols(&rc, e));
+    axis[3] = rc[0];
+    pivot[3] = o;
+    dshift[3] = mul_cols(&rc, de);
+    let (s, c) = (a.s[3], a.c[3]);
+    let c1 = add(scale(rc[1], c), scale(rc[2], s));
+    rc[2] = sub(scale(rc[2], c), scale(rc[1], s));
+    rc[1] = c1;
+    o = axpy(o, rc[2], l[4]);
+
+    // Y(θ5).
+    let (e, de) = shift(arm, pivot_shift, 3, a.th[4]);
+    o = add(o, mul_cols(&rc, e));
+    axis[4] = rc[1];
+    pivot[4] = o;
+    dshift[4] = mul_cols(&rc, de);
+    let (s, c) = (a.s[4], a.c[4]);
+    let c0 = sub(scale(rc[0], c), scale(rc[2], s));
+    rc[2] = add(scale(rc[0], s), scale(rc[2], c));
+    rc[0] = c0;
+    o = axpy(o, rc[2], l[5]);
+
+    Chain {
+        end: o,
+        disp: [o[0], o[1], o[2] - length],
+        rot: rc,
+        axis,
+        pivot,
+        dshift,
+    }
+}
+
+/// Residual chain − goal: position \[m\] then orientation
+/// ½ vee(R Rgᵀ − Rg Rᵀ) \[rad\] (≈ the rotation vector of R Rgᵀ).
+#[inline(always)]
+pub(crate) fn residual<T: Real>(ch: &Chain<T>, g: &Goal<T>) -> [T; 6] {
+    let dp = sub(ch.disp, g.disp);
+    let r = &ch.rot;
+    // Σ_k (e_k + K e_k) × R e_k, the I part written out.
+    let mut e = [r[1][2] - r[2][1], r[2][0] - r[0][2], r[0][1] - r[1][0]];
+    for k in 0..3 {
+        e = add(e, cross([g.k[0][k], g.k[1][k], g.k[2][k]], r[k]));
+    }
+    let h = T::from_f64(0.5);
+    [dp[0], dp[1], dp[2], e[0] * h, e[1] * h, e[2] * h]
+}
+
+/// The chain Jacobian without the prismatic column and the z-position row
+/// (which only they share): rows x/L, y/L, ωx, ωy, ωz over θ1 … θ5, and the
+/// dropped z row `vz` \[m/rad\]. det of the full 6×6 Jacobian with positions
+/// non-dimensionalised by L equals det of this matrix.
+#[inline(always)]
+pub(crate) fn reduced_jacobian<T: Real>(ch: &Chain<T>, inv_len: T) -> ([[T; 5]; 5], [T; 5]) {
+    let mut a = [[T::ZERO; 5]; 5];
+    let mut vz = [T::ZERO; 5];
+    for k in 0..5 {
+        let v = add(cross(ch.axis[k], sub(ch.end, ch.pivot[k])), ch.dshift[k]);
+        a[0][k] = v[0] * inv_len;
+        a[1][k] = v[1] * inv_len;
+        a[2][k] = ch.axis[k][0];
+        a[3][k] = ch.axis[k][1];
+        a[4][k] = ch.axis[k][2];
+        vz[k] = v[2];
+    }
+    (a, vz)
+}
+
+/// A factored reduced Jacobian (rows x/L, y/L, ωx, ωy, ωz; columns θ1 … θ5).
+///
+/// Normally by blocks: the orientation rows restricted to θ1, θ2, θ3 form
+/// U_a = [u1 u2 u3], whose determinant is cos θ2 for this chain, so
+/// `A x = b` reduces to a 3×3 inverse (by cross products) and a 2×2 Schur
+/// complement S = V_b − V_a U_a⁻¹ U_b; det A = det U_a · det S. That has a
+/// short dependency chain (two divisions), where a 5×5 elimination is five
+/// divisions deep. An LU with partial pivoting takes over when U_a is badly
+/// conditioned (|det U_a| < 0.25, i.e. |θ2| > 75°).
+pub(crate) enum ArmSolver<T> {
+    Block {
+        /// Rows of U_a⁻¹.
+        ua_inv: [V3<T>; 3],
+        /// U_a⁻¹ U_b, 3×2.
+        g: [[T; 2]; 3],
+        /// V_a, 2×3.
+        va: [V3<T>; 2],
+        /// S⁻¹, 2×2.
+        s_inv: [[T; 2]; 2],
+        det: T,
+    },
+    General(Lu<T, 5>),
+}
+
+impl<T: Real> ArmSolver<T> {
+    #[inline(always)]
+    pub fn new(a: &[[T; 5]; 5]) -> Self {
+        let u = |k: usize| [a[2][k], a[3][k], a[4][k]];
+        let (u1, u2, u3) = (u(0), u(1), u(2));
+        let n = [cross(u2, u3), cross(u3, u1), cross(u1, u2)];
+        let det_a = dot(u1, n[0]);
+        if !(det_a.abs() >= T::from_f64(0.25)) {
+            return ArmSolver::General(Lu::new(*a));
+        }
+        // Work with adj(U_a) = det_a · U_a⁻¹ and S' = det_a · S so that one
+        // division, 1/(det_a · det S'), serves both inverses.
+        let va = [[a[0][0], a[0][1], a[0][2]], [a[1][0], a[1][1], a[1][2]]];
+        let mut g = [[T::ZERO; 2]; 3];
+        let mut s = [
+            [a[0][3] * det_a, a[0][4] * det_a],
+            [a[1][3] * det_a, a[1][4] * det_a],
+        ];
+        for j in 0..2 {
+            let col = mul_mv(&n, u(3 + j));
+            for i in 0..3 {
+                g[i][j] = col[i];
+            }
+            for (si, vi) in s.iter_mut().zip(&va) {
+                si[j] -= dot(*vi, col);
+            }
+        }
+        let det_s = s[0][0] * s[1][1] - s[0][1] * s[1][0];
+        let inv = T::ONE / (det_a * det_s);
+        // 1/det_a, and det_a / det S' for S⁻¹ = det_a · adj(S') / det S'.
+        let inv_a = det_s * inv;
+        let inv_s = det_a * det_a * inv;
+        for row in g.iter_mut() {
+            row[0] *= inv_a;
+            row[1] *= inv_a;
+        }
+        ArmSolver::Block {
+            ua_inv: [scale(n[0], inv_a), scale(n[1], inv_a), scale(n[2], inv_a)],
+            g,
+            va,
+            s_inv: [
+                [s[1][1] * inv_s, -s[0][1] * inv_s],
+                [-s[1][0] * inv_s, s[0][0] * inv_s],
+            ],
+            // det A = det_a · det S = det S' / det_a.
+            det: det_s * inv_a,
+        }
+    }
+
+    /// det A (non-dimensional: positions were divided by L).
+    #[inline(always)]
+    pub fn det(&self) -> T {
+        match self {
+            ArmSolver::Block { det, .. } => *det,
+            ArmSolver::General(lu) => lu.det,
+        }
+    }
+
+    /// Solves `A x = b`.
+    #[inline(always)]
+    pub fn solve(&self, b: &[T; 5]) -> [T; 5] {
+        match self {
+            ArmSolver::Block {
+                ua_inv,
+                g,
+                va,
+                s_inv,
+                ..
+            } => {
+                let w = mul_mv(ua_inv, [b[2], b[3], b[4]]);
+                let r = [b[0] - dot(va[0], w), b[1] - dot(va[1], w)];
+                let x3 = s_inv[0][0] * r[0] + s_inv[0][1] * r[1];
+                let x4 = s_inv[1][0] * r[0] + s_inv[1][1] * r[1];
+                [
+                    w[0] - g[0][0] * x3 - g[0][1] * x4,
+                    w[1] - g[1][0] * x3 - g[1][1] * x4,
+                    w[2] - g[2][0] * x3 - g[2][1] * x4,
+                    x3,
+                    x4,
+                ]
+            }
+            ArmSolver::General(lu) => lu.solve(b),
+        }
+    }
+
+    /// Solves `Aᵀ y = c`.
+    #[inline(always)]
+    pub fn solve_transposed(&self, c: &[T; 5]) -> [T; 5] {
+        match self {
+            ArmSolver::Block {
+                ua_inv,
+                g,
+                va,
+                s_inv,
+                ..
+            } => {
+                // Sᵀ y_p = c_b − Gᵀ c_a, then U_aᵀ y_ω = c_a − V_aᵀ y_p.
+                let ca = [c[0], c[1], c[2]];
+                let rb = [
+                    c[3] - (g[0][0] * ca[0] + g[1][0] * ca[1] + g[2][0] * ca[2]),
+                    c[4] - (g[0][1] * ca[0] + g[1][1] * ca[1] + g[2][1] * ca[2]),
+                ];
+                let yp = [
+                    s_inv[0][0] * rb[0] + s_inv[1][0] * rb[1],
+                    s_inv[0][1] * rb[0] + s_inv[1][1] * rb[1],
+                ];
+                let z = sub(ca, add(scale(va[0], yp[0]), scale(va[1], yp[1])));
+                let yw = add(
+                    add(scale(ua_inv[0], z[0]), scale(ua_inv[1], z[1])),
+                    scale(ua_inv[2], z[2]),
+                );
+                [yp[0], yp[1], yw[0], yw[1], yw[2]]
+            }
+            ArmSolver::General(lu) => lu.solve_transposed(c),
+        }
+    }
+}
+
+impl<T: Real> ArmParams<T> {
+    /// T(q) of this arm's chain in the global frame: the mirror-frame pose
+    /// (rotation row-major, translation \[m\]) the arm reaches at the joint
+    /// vector `joints` = (r \[m\], θ1 … θ5 \[rad\]). `pivot_shift` selects the
+    /// improved (true) or the basic (false) D–H joints.
+    pub fn chain_transform(
+        &self,
+        pivot_shift: bool,
+        joints: &Joints<T>,
+    ) -> Result<([[T; 3]; 3], [T; 3]), Error> {
+        const NAMES: [&str; 6] = [
+            "joints[0]",
+            "joints[1]",
+            "joints[2]",
+            "joints[3]",
+            "joints[4]",
+            "joints[5]",
+        ];
+        for (v, what) in joints.iter().zip(NAMES) {
+            if !v.is_finite() {
+                return Err(Error::NotFinite { what });
+            }
+        }
+        let th = [joints[1], joints[2], joints[3], joints[4], joints[5]];
+        let ch = eval(
+            self,
+            pivot_shift,
+            self.length(),
+            joints[0],
+            &Angles::from_angles(th),
+        );
+        // Global rotation R_b Rc R_aᵀ, column j = R_b Rc (row j of R_a).
+        let mut rot = [[T::ZERO; 3]; 3];
+        for j in 0..3 {
+            let ra_row = [self.frame[0][j], self.frame[1][j], self.frame[2][j]];
+            let col = mul_cols(&self.base_frame, mul_cols(&ch.rot, ra_row));
+            for (i, row) in rot.iter_mut().enumerate() {
+                row[j] = col[i];
+            }
+        }
+        let end = add(self.base, mul_cols(&self.base_frame, ch.end));
+        let t = sub(end, mul_mv(&rot, self.attach));
+        for v in rot.iter().flatten().chain(t.iter()) {
+            if !v.is_finite() {
+                return Err(Error::Overflow { arm: None });
+            }
+        }
+        Ok((rot, t))
+    }
+}

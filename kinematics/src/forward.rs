@@ -1,0 +1,327 @@
+//! Forward kinematics: actuator set-points → mirror pose.
+//!
+//! Newton on the six pose coordinates. For the D–H models the unknowns are
+//! the pose and every arm's θ1 … θ5 together (the arms' r are given): each
+//! iteration linearises every chain, eliminates its angles through the arm
+//! Jacobian (dr/dpose is the first row of J_arm⁻¹ times the goal's
+//! derivative), solves the 6×6 pose system and then updates each arm's
+//! angles from the same linearisation. So the arms are never solved to full
+//! accuracy at an intermediate pose, and the iteration is a true Newton method
+//! on the whole system (quadratic convergence from the neutral pose).
+
+use crate::chain::{self, Angles, ArmSolver, Neutral};
+use crate::inverse::{check_range, first_order_setpoint};
+use crate::linalg::{
+    Lu, M3, V3, add, cross, dot, max_abs3, max_nan, mul_cols, mul_cols_t, mul_mv, scale, sub,
+};
+use crate::pose::{Lambda, rotation_minus_identity};
+use crate::{Actuators, Error, Joints, Manipulator, Model, Pose, Real};
+
+/// Iteration cap of the forward Newton iteration (the workspace needs 3 or 4).
+pub const FORWARD_MAX_ITERATIONS: u8 = 12;
+
+/// The forward kinematics with what it took to get there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForwardSolution<T = f64> {
+    /// The mirror pose, m and rad.
+    pub pose: Pose<T>,
+    /// Joint vector (r \[m\], θ1 … θ5 \[rad\]) of each arm at that pose (angles 0
+    /// for the first-order model).
+    pub joints: [Joints<T>; 6],
+    /// Newton iterations (pose-system solves) done.
+    pub iterations: u8,
+}
+
+impl<T: Real> Manipulator<T> {
+    /// The mirror pose reached with the set-points `actuators` \[m\], by
+    /// `model`.
+    ///
+    /// The same as [`forward_with_stats`](Self::forward_with_stats) without
+    /// the extra information.
+    pub fn forward(&self, model: Model, actuators: &Actuators<T>) -> Result<Pose<T>, Error> {
+        self.forward_with_stats(model, actuators).map(|s| s.pose)
+    }
+
+    /// Forward kinematics with the joint vectors and the iteration count.
+    ///
+    /// Starts from the neutral pose; converged when every arm's chain reaches
+    /// the pose to within the tolerance of the inverse kinematics (first-order
+    /// model: every set-point is matched to [`Real::TOLERANCE`] × arm length);
+    /// at most [`FORWARD_MAX_ITERATIONS`] iterations.
+    pub fn forward_with_stats(
+        &self,
+        model: Model,
+        actuators: &Actuators<T>,
+    ) -> Result<ForwardSolution<T>, Error> {
+        const NAMES: [&str; 6] = [
+            "actuators[0]",
+            "actuators[1]",
+            "actuators[2]",
+            "actuators[3]",
+            "actuators[4]",
+            "actuators[5]",
+        ];
+        for (v, what) in actuators.iter().zip(NAMES) {
+            if !v.is_finite() {
+                return Err(Error::NotFinite { what });
+            }
+        }
+        match model {
+            Model::FirstOrder => forward_first_order(self, actuators),
+            Model::BasicDh => forward_dh(self, false, actuators),
+            Model::ImprovedDh => forward_dh(self, true, actuators),
+        }
+    }
+}
+
+/// ω = E · d(a, b, c)/dt: the global angular velocity of the pose's rotation
+/// for a change of its parameters. From λ̇ = ½ (λ0 I − [λ]×) ω (spatial ω) and
+/// λ̇_k = ½ cos(a_k/2) ȧ_k; (λ0 I − [λ]×)⁻¹ = (λλᵀ + λ0² I + λ0 [λ]×) / λ0 for a
+/// unit quaternion.
+#[inline(always)]
+fn omega_map<T: Real>(l: &Lambda<T>) -> M3<T> {
+    let [l0, v0, v1, v2] = l.q;
+    let v = [v0, v1, v2];
+    let skew = [[T::ZERO, -v2, v1], [v2, T::ZERO, -v0], [-v1, v0, T::ZERO]];
+    let inv0 = T::ONE / l0;
+    let mut e = [[T::ZERO; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            let id = if i == j { l0 * l0 } else { T::ZERO };
+            e[i][j] = (v[i] * v[j] + id + l0 * skew[i][j]) * l.half_cos[j] * inv0;
+        }
+    }
+    e
+}
+
+/// Eᵀ w.
+#[inline(always)]
+fn mul_t<T: Real>(m: &M3<T>, w: V3<T>) -> V3<T> {
+    [
+        m[0][0] * w[0] + m[1][0] * w[1] + m[2][0] * w[2],
+        m[0][1] * w[0] + m[1][1] * w[1] + m[2][1] * w[2],
+        m[0][2] * w[0] + m[1][2] * w[1] + m[2][2] * w[2],
+    ]
+}
+
+/// Pose + step, the step in (x, y, z, a, b, c).
+#[inline(always)]
+fn advance<T: Real>(p: &mut Pose<T>, d: &[T; 6]) {
+    p.x += d[0];
+    p.y += d[1];
+    p.z += d[2];
+    p.a += d[3];
+    p.b += d[4];
+    p.c += d[5];
+}
+
+/// Pose parameters at an iterate; a step that leaves the parameterisation
+/// means the iteration diverged.
+#[inline(always)]
+fn lambda_at<T: Real>(p: &Pose<T>, it: u8) -> Result<Lambda<T>, Error> {
+    p.lambda().map_err(|_| Error::NotConverged {
+        arm: None,
+        iterations: it,
+        residual: f64::INFINITY,
+    })
+}
+
+fn pose_system_singular<T: Real>(det: T) -> Error {
+    Error::SingularJacobian {
+        arm: None,
+        determinant: det.abs().to_f64(),
+        threshold: T::SINGULAR_DET.to_f64(),
+    }
+}
+
+fn forward_first_order<T: Real>(
+    m: &Manipulator<T>,
+    act: &Actuators<T>,
+) -> Result<ForwardSolution<T>, Error> {
+    let mut len = [T::ZERO; 6];
+    let mut mean = T::ZERO;
+    for (l, arm) in len.iter_mut().zip(&m.arms) {
+        let d0 = sub(arm.attach, arm.base);
+        *l = dot(d0, d0).sqrt();
+        mean += *l;
+    }
+    mean *= T::from_f64(1.0 / 6.0);
+    let mut pose = Pose::NEUTRAL;
+    let mut it = 0u8;
+    loop {
+        let lam = lambda_at(&pose, it)?;
+        let rm1 = rotation_minus_identity(&lam.q);
+        let t = pose.translation();
+        let mut f = [T::ZERO; 6];
+        let mut res = T::ZERO;
+        for i in 0..6 {
+            let r = first_order_setpoint(&m.arms[i], t, &rm1);
+            f[i] = r - act[i];
+            res = max_nan(res, f[i].abs() / len[i]);
+        }
+        if res <= T::TOLERANCE {
+            let mut joints = [[T::ZERO; 6]; 6];
+            for (j, &a) in joints.iter_mut().zip(act) {
+                j[0] = a;
+            }
+            return Ok(ForwardSolution {
+                pose,
+                joints,
+                iterations: it,
+            });
+        }
+        if !res.is_finite() {
+            return Err(Error::Overflow { arm: None });
+        }
+        if it >= FORWARD_MAX_ITERATIONS {
+            return Err(Error::NotConverged {
+                arm: None,
+                iterations: it,
+                residual: res.to_f64(),
+            });
+        }
+        let e = omega_map(&lam);
+        let mut jac = [[T::ZERO; 6]; 6];
+        let mut rhs = [T::ZERO; 6];
+        for i in 0..6 {
+            let arm = &m.arms[i];
+            let moved = add(arm.attach, mul_mv(&rm1, arm.attach));
+            let w = sub(add(t, moved), arm.base);
+            let n = scale(w, T::ONE / dot(w, w).sqrt());
+            // dr = n · (dt + ω × P') = n · dt + (P' × n) · ω.
+            let rot = mul_t(&e, cross(moved, n));
+            jac[i] = [n[0], n[1], n[2], rot[0], rot[1], rot[2]];
+            rhs[i] = -f[i];
+        }
+        let lu = Lu::new(jac);
+        if !(lu.det.abs() / (mean * mean * mean) >= T::SINGULAR_DET) {
+            return Err(pose_system_singular(lu.det / (mean * mean * mean)));
+        }
+        advance(&mut pose, &lu.solve(&rhs));
+        it += 1;
+    }
+}
+
+fn forward_dh<T: Real>(
+    m: &Manipulator<T>,
+    pivot_shift: bool,
+    act: &Actuators<T>,
+) -> Result<ForwardSolution<T>, Error> {
+    let mut neutral = [Neutral::of(&m.arms[0]); 6];
+    let mut mean = T::ZERO;
+    for (n, arm) in neutral.iter_mut().zip(&m.arms) {
+        *n = Neutral::of(arm);
+        mean += n.length;
+    }
+    mean *= T::from_f64(1.0 / 6.0);
+    let mut angles = [Angles::zero(); 6];
+    let mut pose = Pose::NEUTRAL;
+    let mut it = 0u8;
+    loop {
+        let lam = lambda_at(&pose, it)?;
+        let rm1 = rotation_minus_identity(&lam.q);
+        let t = pose.translation();
+        let e = omega_map(&lam);
+
+        // Each arm: J [0; dθ] = M dpose − d. Its z row (the only one with the
+        // prismatic column) gives one equation in dpose after eliminating dθ
+        // with the other five rows. The linearisation is formed for every arm
+        // before the convergence test: that wastes it once, at the end, but
+        // saves storing six chains per iteration.
+        let mut jac = [[T::ZERO; 6]; 6];
+        let mut rhs = [T::ZERO; 6];
+        let mut lus: [Option<ArmSolver<T>>; 6] = [const { None }; 6];
+        let mut resid = [[T::ZERO; 6]; 6];
+        let mut moved_all = [[T::ZERO; 3]; 6];
+        let mut res = T::ZERO;
+        for i in 0..6 {
+            let (arm, n) = (&m.arms[i], &neutral[i]);
+            let g = chain::goal(arm, n, t, &rm1);
+            let ch = chain::eval(arm, pivot_shift, n.length, act[i], &angles[i]);
+            let d = chain::residual(&ch, &g);
+            res = max_nan(
+                res,
+                max_nan(
+                    max_abs3([d[0], d[1], d[2]]) * n.inv_length,
+                    max_abs3([d[3], d[4], d[5]]),
+                ),
+            );
+            let (a, vz) = chain::reduced_jacobian(&ch, n.inv_length);
+            let lu = ArmSolver::new(&a);
+            // g = first row of J⁻¹ over (Δx, Δy, Δz, ωx, ωy, ωz).
+            let y = lu.solve_transposed(&vz);
+            let gp = [-y[0] * n.inv_length, -y[1] * n.inv_length, T::ONE];
+            let gw = [-y[2], -y[3], -y[4]];
+            rhs[i] = dot(gp, [d[0], d[1], d[2]]) + dot(gw, [d[3], d[4], d[5]]);
+            // Goal derivative: dΔ = R_bᵀ (dt + ω × P'), dω_local = R_bᵀ ω.
+            let hp = mul_cols(&arm.base_frame, gp);
+            let hw = mul_cols(&arm.base_frame, gw);
+            let moved = add(arm.attach, mul_mv(&rm1, arm.attach));
+            let rot = mul_t(&e, add(cross(moved, hp), hw));
+            jac[i] = [hp[0], hp[1], hp[2], rot[0], rot[1], rot[2]];
+            lus[i] = Some(lu);
+            moved_all[i] = moved;
+            resid[i] = d;
+        }
+        if res <= T::TOLERANCE {
+            let mut joints = [[T::ZERO; 6]; 6];
+            for i in 0..6 {
+                let a = &angles[i].th;
+                if pivot_shift {
+                    check_range(&m.arms[i], a, i as u8 + 1)?;
+                }
+                joints[i] = [act[i], a[0], a[1], a[2], a[3], a[4]];
+            }
+            return Ok(ForwardSolution {
+                pose,
+                joints,
+                iterations: it,
+            });
+        }
+        if !res.is_finite() {
+            return Err(Error::Overflow { arm: None });
+        }
+        if it >= FORWARD_MAX_ITERATIONS {
+            return Err(Error::NotConverged {
+                arm: None,
+                iterations: it,
+                residual: res.to_f64(),
+            });
+        }
+        for (i, lu) in lus.iter().enumerate() {
+            let det = lu.as_ref().map_or(T::ZERO, |l| l.det());
+            if !(det.abs() >= T::SINGULAR_DET) {
+                return Err(Error::SingularJacobian {
+                    arm: Some(i as u8 + 1),
+                    determinant: det.abs().to_f64(),
+                    threshold: T::SINGULAR_DET.to_f64(),
+                });
+            }
+        }
+        let lu = Lu::new(jac);
+        let scale3 = mean * mean * mean;
+        if !(lu.det.abs() / scale3 >= T::SINGULAR_DET) {
+            return Err(pose_system_singular(lu.det / scale3));
+        }
+        let dp = lu.solve(&rhs);
+        let dt = [dp[0], dp[1], dp[2]];
+        let w = mul_mv(&e, [dp[3], dp[4], dp[5]]);
+        for i in 0..6 {
+            let (arm, n) = (&m.arms[i], &neutral[i]);
+            let Some(lu) = &lus[i] else { continue };
+            let dg = mul_cols_t(&arm.base_frame, add(dt, cross(w, moved_all[i])));
+            let dw = mul_cols_t(&arm.base_frame, w);
+            let d = &resid[i];
+            let dth = lu.solve(&[
+                (dg[0] - d[0]) * n.inv_length,
+                (dg[1] - d[1]) * n.inv_length,
+                dw[0] - d[3],
+                dw[1] - d[4],
+                dw[2] - d[5],
+            ]);
+            angles[i].step(&dth);
+        }
+        advance(&mut pose, &dp);
+        it += 1;
+    }
+}

@@ -1,0 +1,294 @@
+//! The reference design of issue 3, built independently of the geometry file.
+#![allow(dead_code)]
+
+use flexfit_kinematics::{ArmParams, HingeShift, MAX_TERMS, Manipulator, Pose};
+
+/// Azimuths of arms 1 … 6, degrees.
+pub const AZIMUTH_DEG: [f64; 6] = [90.0, 30.0, 210.0, 150.0, 330.0, 270.0];
+/// l1 … l6, m.
+pub const LENGTHS: [f64; 6] = [9.75e-3, 12.5e-3, 14.75e-3, 14.75e-3, 12.5e-3, 9.75e-3];
+/// Arm length, m.
+pub const ARM: f64 = 74e-3;
+/// Attachment radius, m.
+pub const RADIUS: f64 = 25e-3;
+/// Half-ranges of the workspace: x, y, z [m], a, b, c [rad].
+pub const WORKSPACE: [f64; 6] = [2.5e-3, 2.5e-3, 0.5e-3, 45e-3, 45e-3, 10e-3];
+
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Pivot shift of an x-hinge (in the arm axes before the joint): ε_y, ε_z as
+/// in the paper's fit (converted to m) plus a cubic and a quadratic term of a
+/// cross-spring pivot's size.
+pub fn x_hinge() -> HingeShift {
+    let mut c = [[0.0; MAX_TERMS]; 3];
+    c[1][1] = 7.005e-6;
+    c[1][2] = -2.028e-7;
+    c[1][3] = 3e-5;
+    c[2][1] = -3.25e-9;
+    c[2][2] = -1.6e-3;
+    HingeShift {
+        coefficients: c,
+        degree: 3,
+        range: [-0.35, 0.35],
+    }
+}
+
+/// The same hinge turned by Rz(+90°) about the arm axis: a y-hinge.
+pub fn y_hinge() -> HingeShift {
+    let x = x_hinge();
+    let mut c = [[0.0; MAX_TERMS]; 3];
+    for i in 0..MAX_TERMS {
+        c[0][i] = -x.coefficients[1][i];
+        c[1][i] = x.coefficients[0][i];
+        c[2][i] = x.coefficients[2][i];
+    }
+    HingeShift {
+        coefficients: c,
+        ..x
+    }
+}
+
+pub fn arm(i: usize, hinges: [HingeShift; 4]) -> ArmParams {
+    let phi = AZIMUTH_DEG[i].to_radians();
+    let (s, c) = phi.sin_cos();
+    let p = [RADIUS * c, RADIUS * s, 0.0];
+    let (x, z) = if i & 1 == 0 {
+        ([c, s, 0.0], [0.0, 0.0, 1.0])
+    } else {
+        ([0.0, 0.0, 1.0], [-s, c, 0.0])
+    };
+    let y = cross(z, x);
+    let b = [p[0] - ARM * z[0], p[1] - ARM * z[1], p[2] - ARM * z[2]];
+    ArmParams {
+        base: b,
+        attach: p,
+        frame: [x, y, z],
+        base_frame: [x, y, z],
+        lengths: LENGTHS,
+        hinges,
+    }
+}
+
+/// The reference manipulator with pivot-shifting hinges.
+pub fn reference() -> Manipulator {
+    let h = [x_hinge(), y_hinge(), x_hinge(), y_hinge()];
+    Manipulator {
+        arms: core::array::from_fn(|i| arm(i, h)),
+    }
+}
+
+/// The reference manipulator with ideal hinges (ε ≡ 0).
+pub fn reference_ideal() -> Manipulator {
+    let h = [HingeShift::IDEAL; 4];
+    Manipulator {
+        arms: core::array::from_fn(|i| arm(i, h)),
+    }
+}
+
+/// A pose from fractions u ∈ [−1, 1]⁶ of the workspace half-ranges.
+pub fn workspace_pose(u: [f64; 6]) -> Pose {
+    Pose::from_array(core::array::from_fn(|k| u[k] * WORKSPACE[k]))
+}
+
+/// Small deterministic generator (xorshift64*), for sweeps outside proptest.
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next_f64(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let v = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
+        (v >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in [−1, 1].
+    pub fn sym(&mut self) -> f64 {
+        2.0 * self.next_f64() - 1.0
+    }
+}
+
+/// 4×4 homogeneous transforms, written out here so that the tests check the
+/// crate's chain against an independent product (row-major).
+pub type M4 = [[f64; 4]; 4];
+
+pub fn mat4_mul(a: &M4, b: &M4) -> M4 {
+    let mut c = [[0.0; 4]; 4];
+    for i in 0..4 {
+        for j in 0..4 {
+            for k in 0..4 {
+                c[i][j] += a[i][k] * b[k][j];
+            }
+        }
+    }
+    c
+}
+
+pub fn trans(v: [f64; 3]) -> M4 {
+    [
+        [1.0, 0.0, 0.0, v[0]],
+        [0.0, 1.0, 0.0, v[1]],
+        [0.0, 0.0, 1.0, v[2]],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+pub fn tz(l: f64) -> M4 {
+    trans([0.0, 0.0, l])
+}
+
+pub fn rx(t: f64) -> M4 {
+    let (s, c) = t.sin_cos();
+    [
+        [1.0, 0.0, 0.0, 0.0],
+        [0.0, c, -s, 0.0],
+        [0.0, s, c, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+pub fn ry(t: f64) -> M4 {
+    let (s, c) = t.sin_cos();
+    [
+        [c, 0.0, s, 0.0],
+        [0.0, 1.0, 0.0, 0.0],
+        [-s, 0.0, c, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+pub fn rz(t: f64) -> M4 {
+    let (s, c) = t.sin_cos();
+    [
+        [c, -s, 0.0, 0.0],
+        [s, c, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+/// Polynomial Σ c_i θ^i, naive powers (not Horner, to be independent).
+pub fn poly(c: &[f64], degree: usize, t: f64) -> f64 {
+    (0..=degree).map(|i| c[i] * t.powi(i as i32)).sum()
+}
+
+/// The arm's chain T(q) = [R, b] Tz(r+l1) X1 Tz(l2) Y2 Tz(l3) Rz3 Tz(l4) X4
+/// Tz(l5) Y5 Tz(l6) [Rᵀ, −Rᵀp], with X(θ) = Trans(ε(θ)) Rx(θ) and
+/// Y(θ) = Trans(ε(θ)) Ry(θ) when `shift`.
+pub fn chain_4x4(arm: &ArmParams, shift: bool, q: &[f64; 6]) -> M4 {
+    let f = &arm.frame;
+    let fb = &arm.base_frame;
+    let base: M4 = [
+        [fb[0][0], fb[1][0], fb[2][0], arm.base[0]],
+        [fb[0][1], fb[1][1], fb[2][1], arm.base[1]],
+        [fb[0][2], fb[1][2], fb[2][2], arm.base[2]],
+        [0.0, 0.0, 0.0, 1.0],
+    ];
+    // [R_aᵀ, −R_aᵀ p]: rows of R_aᵀ are the frame columns.
+    let rtp: [f64; 3] =
+        core::array::from_fn(|k| -(0..3).map(|j| f[k][j] * arm.attach[j]).sum::<f64>());
+    let end: M4 = [
+        [f[0][0], f[0][1], f[0][2], rtp[0]],
+        [f[1][0], f[1][1], f[1][2], rtp[1]],
+        [f[2][0], f[2][1], f[2][2], rtp[2]],
+        [0.0, 0.0, 0.0, 1.0],
+    ];
+    let eps = |h: usize, t: f64| -> M4 {
+        if !shift {
+            return trans([0.0; 3]);
+        }
+        let hs = &arm.hinges[h];
+        trans(core::array::from_fn(|k| {
+            poly(&hs.coefficients[k], hs.degree, t)
+        }))
+    };
+    let l = &arm.lengths;
+    let factors = [
+        base,
+        tz(q[0] + l[0]),
+        eps(0, q[1]),
+        rx(q[1]),
+        tz(l[1]),
+        eps(1, q[2]),
+        ry(q[2]),
+        tz(l[2]),
+        rz(q[3]),
+        tz(l[3]),
+        eps(2, q[4]),
+        rx(q[4]),
+        tz(l[4]),
+        eps(3, q[5]),
+        ry(q[5]),
+        tz(l[5]),
+        end,
+    ];
+    factors
+        .iter()
+        .skip(1)
+        .fold(factors[0], |acc, m| mat4_mul(&acc, m))
+}
+
+/// The mirror transform of a pose, from the paper's eq. 6–7 written out.
+pub fn pose_4x4(p: &Pose) -> M4 {
+    let l1 = (p.a / 2.0).sin();
+    let l2 = (p.b / 2.0).sin();
+    let l3 = (p.c / 2.0).sin();
+    let l0 = (1.0 - l1 * l1 - l2 * l2 - l3 * l3).sqrt();
+    [
+        [
+            1.0 - 2.0 * (l2 * l2 + l3 * l3),
+            2.0 * (l1 * l2 - l0 * l3),
+            2.0 * (l1 * l3 + l0 * l2),
+            p.x,
+        ],
+        [
+            2.0 * (l1 * l2 + l0 * l3),
+            1.0 - 2.0 * (l1 * l1 + l3 * l3),
+            2.0 * (l2 * l3 - l0 * l1),
+            p.y,
+        ],
+        [
+            2.0 * (l1 * l3 - l0 * l2),
+            2.0 * (l2 * l3 + l0 * l1),
+            1.0 - 2.0 * (l1 * l1 + l2 * l2),
+            p.z,
+        ],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+/// Largest |a − b| over the top three rows.
+pub fn max_diff(a: &M4, b: &M4) -> (f64, f64) {
+    let mut rot: f64 = 0.0;
+    let mut pos: f64 = 0.0;
+    for i in 0..3 {
+        for j in 0..3 {
+            rot = rot.max((a[i][j] - b[i][j]).abs());
+        }
+        pos = pos.max((a[i][3] - b[i][3]).abs());
+    }
+    (pos, rot)
+}
+
+/// The f64 manipulator rounded to f32.
+pub fn to_f32(m: &Manipulator) -> Manipulator<f32> {
+    let v3 = |v: [f64; 3]| v.map(|x| x as f32);
+    Manipulator {
+        arms: m.arms.map(|a| ArmParams {
+            base: v3(a.base),
+            attach: v3(a.attach),
+            frame: a.frame.map(v3),
+            base_frame: a.base_frame.map(v3),
+            lengths: a.lengths.map(|x| x as f32),
+            hinges: a.hinges.map(|h| HingeShift {
+                coefficients: h.coefficients.map(|c| c.map(|x| x as f32)),
+                degree: h.degree,
+                range: h.range.map(|x| x as f32),
+            }),
+        }),
+    }
+}
