@@ -1,1 +1,52 @@
-fn main() {}
+//! Project automation: `cargo xtask regenerate [--geometry FILE] [--check]`.
+
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+mod regenerate;
+
+#[derive(Debug, Parser)]
+#[command(name = "xtask")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Sweep and fit the hinges of a geometry and write the generated firmware crate.
+    Regenerate {
+        /// The geometry file (default: geometry/reference.toml of the workspace).
+        #[arg(long)]
+        geometry: Option<PathBuf>,
+        /// Do not write; exit non-zero when the checked-in crate differs.
+        #[arg(long)]
+        check: bool,
+    },
+}
+
+/// The workspace root (the parent of this crate).
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Regenerate { geometry, check } => regenerate::run(geometry.as_deref(), check),
+    };
+    match result {
+        Ok(message) => {
+            eprintln!("{message}");
+            ExitCode::SUCCESS
+        }
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::from(2)
+        }
+    }
+}
