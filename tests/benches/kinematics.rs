@@ -1,0 +1,31 @@
+//! Inverse kinematics of every model and the generated crate in one run, so the ratios
+//! are measured under the same conditions; forward of the generated crate.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use flexfit_generated::{MANIPULATOR, Model, Pose, forward, inverse};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let pose = Pose::new(1.7e-3, -2.1e-3, 3.0e-4, 30e-3, -25e-3, 6e-3);
+    let mut g = c.benchmark_group("inverse (six arms)");
+    for (name, model) in [
+        ("first-order", Model::FirstOrder),
+        ("basic D-H", Model::BasicDh),
+        ("improved D-H", Model::ImprovedDh),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| MANIPULATOR.inverse(model, black_box(&pose)).unwrap())
+        });
+    }
+    g.bench_function("generated", |b| {
+        b.iter(|| inverse(black_box(&pose)).unwrap())
+    });
+    g.finish();
+    let r = inverse(&pose).unwrap();
+    c.bench_function("forward generated", |b| {
+        b.iter(|| forward(black_box(&r)).unwrap())
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
