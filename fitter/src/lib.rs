@@ -1,6 +1,6 @@
 //! Sweeps, fits, comparison and calibration on top of the reference solver.
 pub mod cli;
 pub mod fit;
-pub mod sweep;
 pub mod hinge_fit;
 pub mod params;
+pub mod sweep;

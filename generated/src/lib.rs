@@ -262,7 +262,6 @@ pub const MANIPULATOR: Manipulator = Manipulator {
 /// # Errors
 /// Non-finite input, a pose that is not representable, a hinge angle outside the fitted
 /// range, a singular arm Jacobian or no convergence within the fixed iteration cap.
-#[inline]
 pub fn inverse(pose: &Pose) -> Result<Actuators, Error> {
     MANIPULATOR.inverse(Model::ImprovedDh, pose)
 }
@@ -272,7 +271,6 @@ pub fn inverse(pose: &Pose) -> Result<Actuators, Error> {
 ///
 /// # Errors
 /// As [`inverse`], for the pose iterate.
-#[inline]
 pub fn forward(actuators: &Actuators) -> Result<Pose, Error> {
     MANIPULATOR.forward(Model::ImprovedDh, actuators)
 }

@@ -580,7 +580,7 @@ impl Solver {
                 &shots[m],
             );
             for k in 0..6 {
-                // unscale: member_terms returns body terms in N and N m
+                // member_terms returns the body terms unscaled, in N and N m
                 generalised[a][k] += out[6 + k];
                 generalised[b][k] += out[12 + k];
             }
@@ -696,21 +696,19 @@ impl Solver {
                 }
             }
         }
-        for (j, mult) in self.layout.multipliers.iter().enumerate() {
+        for mult in &self.layout.multipliers {
             let bl = &self.layout.bodies[mult.body];
             let RotationDofs::Partial(r) = bl.rotation else {
                 continue;
             };
             let rot = state.bodies[mult.body].rotation;
             let (_, grad) = self.multiplier_terms(mult, &rot, state);
-            let ms = bl.force_scale * bl.length_scale;
             for k in 0..3 {
                 // constraint row w.r.t. the rotation increment
                 triplets.push(Triplet::new(mult.index, r[k], grad[k]));
                 // reaction in the moment equations w.r.t. the multiplier (scaled unknown)
                 triplets.push(Triplet::new(r[k], mult.index, grad[k]));
             }
-            let _ = (j, ms);
         }
         triplets
     }
@@ -761,7 +759,7 @@ impl Solver {
             }
         };
         // body pose columns (no new shot needed: the map is independent of rigid motion)
-        for (body_index, bl, is_start) in [(a, la, true), (b, lb, false)] {
+        for (bl, is_start) in [(la, true), (lb, false)] {
             for k in 0..3 {
                 if let Some(col) = bl.translation[k] {
                     let h = FD_STEP;
@@ -795,7 +793,6 @@ impl Solver {
                     push_column(r[k], &plus, h);
                 }
             }
-            let _ = body_index;
         }
         // member force columns: reshoot
         for k in 0..6 {

@@ -1,0 +1,70 @@
+//! `flexfit beam` as a user runs it: the checked-in example, JSON output, exit codes.
+
+use std::process::Command;
+
+fn flexfit(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_flexfit"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+const EXAMPLE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../reference/problems/cantilever.toml"
+);
+
+#[test]
+fn beam_json_reports_nodes_reactions_and_discretisation() {
+    let (code, stdout, _) = flexfit(&["beam", EXAMPLE, "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let tip = &v["nodes"][1];
+    // Mattiasson (1981), PL²/EI = 1: v/L = 0.30172
+    let dz = tip["displacement"][2].as_f64().unwrap();
+    assert!((-dz / 0.02 - 0.30172).abs() < 1e-5);
+    let q: Vec<f64> = tip["rotation"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!((q.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-15);
+    assert!(v["iterations"].as_u64().unwrap() > 0);
+    assert!(v["load_steps"].as_u64().unwrap() >= 1);
+    assert!(v["discretisation"]["segments_per_member"].is_array());
+    assert_eq!(v["reactions"].as_array().unwrap().len(), 1);
+}
+
+#[test]
+fn beam_table_is_the_default_and_bad_files_exit_2_with_one_line() {
+    let (code, stdout, _) = flexfit(&["beam", EXAMPLE]);
+    assert_eq!(code, 0);
+    assert!(stdout.contains("uz [µm]"));
+    let dir = std::env::temp_dir().join(format!("flexfit-beam-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        std::fs::read_to_string(EXAMPLE)
+            .unwrap()
+            .replace("nu = 0.3", "nu = 0.7"),
+    )
+    .unwrap();
+    let (code, _, stderr) = flexfit(&["beam", bad.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("bad.toml") && stderr.contains("material[0].nu"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    let (code, _, stderr) = flexfit(&["beam", dir.join("missing.toml").to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("missing.toml"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
