@@ -10,7 +10,7 @@
 //! on the whole system (quadratic convergence from the neutral pose).
 
 use crate::chain::{self, Angles, ArmSolver, Neutral};
-use crate::inverse::{check_range, first_order_setpoint};
+use crate::inverse::{check_range, first_order_setpoint, step_limit};
 use crate::linalg::{
     Lu, M3, V3, add, cross, dot, max_abs3, max_nan, mul_cols, mul_cols_t, mul_mv, scale, sub,
 };
@@ -306,6 +306,10 @@ fn forward_dh<T: Real>(
         let dp = lu.solve(&rhs);
         let dt = [dp[0], dp[1], dp[2]];
         let w = mul_mv(&e, [dp[3], dp[4], dp[5]]);
+        // Largest step component, non-dimensional (translation / mean arm
+        // length, angles in rad); NaN-propagating.
+        let inv_mean = T::ONE / mean;
+        let mut step = max_nan(max_abs3(dt) * inv_mean, max_abs3([dp[3], dp[4], dp[5]]));
         for i in 0..6 {
             let (arm, n) = (&m.arms[i], &neutral[i]);
             let Some(lu) = &lus[i] else { continue };
@@ -320,8 +324,30 @@ fn forward_dh<T: Real>(
                 dw[2] - d[5],
             ]);
             angles[i].step(&dth);
+            for d in dth {
+                step = max_nan(step, d.abs());
+            }
         }
         advance(&mut pose, &dp);
         it += 1;
+        // Newton on the whole system: the residual this step leaves is of
+        // second order in it, so a step this small has converged without
+        // another linearisation (as in the inverse kinematics; never in f32).
+        if step <= step_limit::<T>() {
+            lambda_at(&pose, it)?;
+            let mut joints = [[T::ZERO; 6]; 6];
+            for i in 0..6 {
+                let a = &angles[i].th;
+                if pivot_shift {
+                    check_range(&m.arms[i], a, i as u8 + 1)?;
+                }
+                joints[i] = [act[i], a[0], a[1], a[2], a[3], a[4]];
+            }
+            return Ok(ForwardSolution {
+                pose,
+                joints,
+                iterations: it,
+            });
+        }
     }
 }

@@ -165,6 +165,33 @@ fn residual_norm<T: Real>(d: &[T; 6], inv_len: T) -> T {
     }
 }
 
+/// Whether a Newton step (angle components \[rad\] and the non-dimensional
+/// `dr / L`) was small enough to stop without evaluating the residual it
+/// leaves.
+///
+/// The chain is smooth with second derivatives of order 1 in these units
+/// (lever arms ≤ L, r enters linearly), so the residual after a step δ from
+/// a point where the linearisation was exact to round-off is ≲ 12 |δ|²: with
+/// |δ| ≤ 1e-8 that is ≤ 1.2e-15, eighty times below [`Real::TOLERANCE`] (f64).
+/// A NaN never passes. f32 keeps verifying every iterate (its residual is at
+/// the round-off level of the tolerance, so a small step proves nothing).
+#[inline(always)]
+pub(crate) fn newton_step_converged<T: Real>(dth: &[T; 5], dr: T) -> bool {
+    let limit = step_limit::<T>();
+    dth.iter().all(|d| d.abs() <= limit) && dr.abs() <= limit
+}
+
+/// The step below which [`newton_step_converged`] holds: 1e-8 in f64, −1
+/// (never) in f32.
+#[inline(always)]
+pub(crate) fn step_limit<T: Real>() -> T {
+    T::from_f64(if T::EPSILON.to_f64() < 1e-10 {
+        1e-8
+    } else {
+        -1.0
+    })
+}
+
 /// Closed-form ideal-hinge estimate of (r, θ1 … θ5) for the goal `g`,
 /// accurate to second order in the angles.
 ///
@@ -263,6 +290,13 @@ pub(crate) fn solve_arms<T: Real>(
             }
             s.r += dr;
             s.angles.step(&dth);
+            // The residual after a Newton step is of second order in the
+            // step: a step this small has put it far below the tolerance, so
+            // the verifying chain evaluation is skipped (see `newton_step_converged`).
+            if newton_step_converged(&dth, dr * inv_len) {
+                s.done = true;
+                s.iterations = it + 1;
+            }
         }
         if all_done {
             break;
