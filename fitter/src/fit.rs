@@ -332,6 +332,7 @@ pub fn fit_auto(theta: &[f64], values: &[f64], opts: &FitOptions) -> Result<Poly
     let scaled = Scaled::new(theta, values, opts.parity);
     let mut best: Option<PolyFit> = None;
     let mut highest_tried = 0;
+    let mut solver_failure: Option<FitError> = None;
     for degree in (0..=opts.max_degree).filter(|&d| opts.parity.allows(d)) {
         let fit = match fit_scaled(&scaled, theta, values, degree, opts) {
             Ok(fit) => fit,
@@ -343,6 +344,12 @@ pub fn fit_auto(theta: &[f64], values: &[f64], opts: &FitOptions) -> Result<Poly
             {
                 break;
             }
+            // the interior-point solver can stall on a degree too low to meet the target
+            // (a large, nearly flat optimum); a higher degree may still succeed
+            Err(e @ FitError::SolverFailed { .. }) => {
+                solver_failure = Some(e);
+                continue;
+            }
             Err(e) => return Err(e),
         };
         highest_tried = degree;
@@ -352,6 +359,9 @@ pub fn fit_auto(theta: &[f64], values: &[f64], opts: &FitOptions) -> Result<Poly
         if best.as_ref().is_none_or(|b| fit.max_error < b.max_error) {
             best = Some(fit);
         }
+    }
+    if let (None, Some(e)) = (&best, solver_failure) {
+        return Err(e);
     }
     match best {
         Some(best) => Err(FitError::DegreeLimit {

@@ -3,4 +3,5 @@ pub mod cli;
 pub mod fit;
 pub mod hinge_fit;
 pub mod params;
+pub mod plot;
 pub mod sweep;

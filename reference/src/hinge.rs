@@ -173,22 +173,8 @@ impl HingeModel {
         let psi = rotation::log(&pose.rotation);
         let k = axis_index(self.axis);
         let others: Vec<usize> = (0..3).filter(|&i| i != k).collect();
-        let mut stress: f64 = 0.0;
-        for (m, member) in self.solver.model().members.iter().enumerate() {
-            let w = state.member_forces[m];
-            let stations = member.rod.stations(
-                32,
-                &Vector3::new(w[0], w[1], w[2]),
-                &Vector3::new(w[3], w[4], w[5]),
-            );
-            let (hy, hz) = member.half_extent;
-            for s in stations {
-                let sigma = s.force_local.x.abs() / member.section.area
-                    + s.moment_local.y.abs() * hz / member.section.iy
-                    + s.moment_local.z.abs() * hy / member.section.iz;
-                stress = stress.max(sigma);
-            }
-        }
+        let members: Vec<usize> = (0..self.solver.model().members.len()).collect();
+        let stress = peak_stress(&self.solver, &members);
         HingeSample {
             theta,
             eps: eps.into(),
@@ -197,4 +183,28 @@ impl HingeModel {
             stress,
         }
     }
+}
+
+/// Peak stress (Pa) over the stations of `members`: axial plus bending about both section
+/// axes at the outer fibre, the conservative corner value of a rectangle.
+pub fn peak_stress(solver: &Solver, members: &[usize]) -> f64 {
+    let state = solver.state();
+    let mut stress: f64 = 0.0;
+    for &m in members {
+        let member = &solver.model().members[m];
+        let w = state.member_forces[m];
+        let stations = member.rod.stations(
+            32,
+            &Vector3::new(w[0], w[1], w[2]),
+            &Vector3::new(w[3], w[4], w[5]),
+        );
+        let (hy, hz) = member.half_extent;
+        for s in stations {
+            let sigma = s.force_local.x.abs() / member.section.area
+                + s.moment_local.y.abs() * hz / member.section.iy
+                + s.moment_local.z.abs() * hy / member.section.iz;
+            stress = stress.max(sigma);
+        }
+    }
+    stress
 }

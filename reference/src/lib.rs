@@ -9,7 +9,9 @@
 
 pub mod geometry;
 pub mod hinge;
+pub mod mechanism;
 pub mod model;
+pub mod pose;
 pub mod problem;
 pub mod rod;
 pub mod rotation;

@@ -77,6 +77,9 @@ pub struct Constraint {
     pub body: BodyId,
     /// Held DOF: ux, uy, uz, rx, ry, rz.
     pub dofs: [bool; 6],
+    /// Axes of the translation components (columns, global): identity for global
+    /// components; e.g. an actuator slides along the third column of its frame.
+    pub axes: Matrix3<f64>,
 }
 
 /// A dead load on a body: fixed global direction and magnitude per solve (values in [`Actions`]).
@@ -227,7 +230,18 @@ impl Model {
 
     /// Holds the DOF `dofs` (ux, uy, uz, rx, ry, rz) of body `body`.
     pub fn add_constraint(&mut self, body: BodyId, dofs: [bool; 6]) -> ConstraintId {
-        self.constraints.push(Constraint { body, dofs });
+        self.add_constraint_along(body, dofs, Matrix3::identity())
+    }
+
+    /// Holds the DOF `dofs` of body `body` with the translation components taken along the
+    /// columns of the rotation `axes` (the rotation components stay global).
+    pub fn add_constraint_along(
+        &mut self,
+        body: BodyId,
+        dofs: [bool; 6],
+        axes: Matrix3<f64>,
+    ) -> ConstraintId {
+        self.constraints.push(Constraint { body, dofs, axes });
         ConstraintId(self.constraints.len() - 1)
     }
 

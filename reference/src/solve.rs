@@ -142,6 +142,8 @@ struct BodyLayout {
     held_by: [Option<usize>; 6],
     force_scale: f64,
     length_scale: f64,
+    /// Axes of the translation unknowns and equations (columns, global).
+    axes: Matrix3<f64>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -277,20 +279,21 @@ impl Solver {
                         step *= 2.0;
                     }
                 }
-                Err(Failure::Singular(body)) => {
-                    return Err(SolveError::Singular {
-                        body: self.model.bodies[body].name.clone(),
-                    });
-                }
-                Err(Failure::Diverged(residual)) => {
+                Err(failure) => {
                     report.cuts += 1;
                     step *= 0.5;
                     previous = None;
                     if step < min_step {
-                        return Err(SolveError::NotConverged {
-                            load_factor: lambda,
-                            cuts: report.cuts,
-                            residual,
+                        return Err(match failure {
+                            // still a huge step at a tiny load increment: nothing resists
+                            Failure::Huge(body, _) | Failure::Singular(body) => SolveError::Singular {
+                                body: self.model.bodies[body].name.clone(),
+                            },
+                            Failure::Diverged(residual) => SolveError::NotConverged {
+                                load_factor: lambda,
+                                cuts: report.cuts,
+                                residual,
+                            },
                         });
                     }
                 }
@@ -327,7 +330,7 @@ impl Solver {
                         body: self.model.bodies[body].name.clone(),
                     });
                 }
-                Err(Failure::Diverged(residual)) => {
+                Err(Failure::Diverged(residual) | Failure::Huge(_, residual)) => {
                     return Err(SolveError::NotConverged {
                         load_factor: 1.0,
                         cuts: report.cuts,
@@ -388,12 +391,15 @@ impl Solver {
     /// Sets the held DOF of every body to the values of `state.actions`.
     fn apply_prescribed(&self, state: &mut State) {
         for (b, bl) in self.layout.bodies.iter().enumerate() {
+            // translation components along the body's axes: held ones take their values
+            let origin = self.model.bodies[b].origin;
+            let mut local = bl.axes.transpose() * (state.bodies[b].position - origin);
             for k in 0..3 {
                 if let Some(c) = bl.held_by[k] {
-                    state.bodies[b].position[k] =
-                        self.model.bodies[b].origin[k] + state.actions.prescribed[c][k];
+                    local[k] = state.actions.prescribed[c][k];
                 }
             }
+            state.bodies[b].position = origin + bl.axes * local;
             if let RotationDofs::Held = bl.rotation {
                 let mut psi = Vector3::zeros();
                 for k in 0..3 {
@@ -447,8 +453,13 @@ impl Solver {
                     f64::INFINITY
                 })
             });
-            if !big.is_finite() || big > 1e8 {
+            if !big.is_finite() {
                 return Err(Failure::Singular(self.loosest_body(Some(&delta))));
+            }
+            if big > 1e8 {
+                // a step this large is either a load step that is too big or a free
+                // mechanism; cutting the step tells them apart
+                return Err(Failure::Huge(self.loosest_body(Some(&delta)), norm));
             }
             self.update(state, &delta);
         }
@@ -490,7 +501,7 @@ impl Solver {
         for (b, bl) in self.layout.bodies.iter().enumerate() {
             for k in 0..3 {
                 if let Some(i) = bl.translation[k] {
-                    state.bodies[b].position[k] += delta[i] * bl.length_scale;
+                    state.bodies[b].position += bl.axes.column(k) * (delta[i] * bl.length_scale);
                 }
             }
             if let RotationDofs::Free(r) | RotationDofs::Partial(r) = bl.rotation {
@@ -549,9 +560,11 @@ impl Solver {
             }
         }
         for (b, bl) in self.layout.bodies.iter().enumerate() {
+            let force = bl.axes.transpose()
+                * Vector3::new(generalised[b][0], generalised[b][1], generalised[b][2]);
             for k in 0..3 {
                 if let Some(i) = bl.translation[k] {
-                    r[i] = generalised[b][k] / bl.force_scale;
+                    r[i] = force[k] / bl.force_scale;
                 }
             }
             if let RotationDofs::Free(idx) | RotationDofs::Partial(idx) = bl.rotation {
@@ -727,7 +740,17 @@ impl Solver {
         let lb = &self.layout.bodies[b];
         let (fs, ls) = self.member_scales(m);
         let w = state.member_forces[m];
-        let base = self.member_terms(m, &state.bodies[a], &state.bodies[b], &w, shot);
+        // translation equations are taken along each body's axes
+        let terms = |pa: &BodyPose, pb: &BodyPose, w: &[f64; 6], shot: &Shot| {
+            let mut out = self.member_terms(m, pa, pb, w, shot);
+            for (offset, axes) in [(6, &la.axes), (12, &lb.axes)] {
+                let f =
+                    axes.transpose() * Vector3::new(out[offset], out[offset + 1], out[offset + 2]);
+                out[offset..offset + 3].copy_from_slice(f.as_slice());
+            }
+            out
+        };
+        let base = terms(&state.bodies[a], &state.bodies[b], &w, shot);
         // rows: compat (already scaled), then body a and body b equilibrium (scale here)
         let mut rows: [Option<(usize, f64)>; 18] = [None; 18];
         let start = self.layout.members[m];
@@ -766,13 +789,14 @@ impl Solver {
                     let mut pa = state.bodies[a];
                     let mut pb = state.bodies[b];
                     let target = if is_start { &mut pa } else { &mut pb };
-                    target.position[k] += h * bl.length_scale;
+                    target.position += bl.axes.column(k) * (h * bl.length_scale);
                     // same body at both ends: move both
                     if a == b {
-                        pa.position[k] = state.bodies[a].position[k] + h * bl.length_scale;
+                        pa.position =
+                            state.bodies[a].position + bl.axes.column(k) * (h * bl.length_scale);
                         pb = pa;
                     }
-                    let plus = self.member_terms(m, &pa, &pb, &w, shot);
+                    let plus = terms(&pa, &pb, &w, shot);
                     push_column(col, &plus, h);
                 }
             }
@@ -789,7 +813,7 @@ impl Solver {
                         pa.rotation = rotation::exp(&d) * state.bodies[a].rotation;
                         pb = pa;
                     }
-                    let plus = self.member_terms(m, &pa, &pb, &w, shot);
+                    let plus = terms(&pa, &pb, &w, shot);
                     push_column(r[k], &plus, h);
                 }
             }
@@ -805,7 +829,7 @@ impl Solver {
                 &Vector3::new(wp[0], wp[1], wp[2]),
                 &Vector3::new(wp[3], wp[4], wp[5]),
             );
-            let plus = self.member_terms(m, &state.bodies[a], &state.bodies[b], &wp, &sp);
+            let plus = terms(&state.bodies[a], &state.bodies[b], &wp, &sp);
             push_column(start + k, &plus, h);
         }
         out
@@ -813,8 +837,12 @@ impl Solver {
 }
 
 enum Failure {
+    /// The tangent cannot be factorised or gives a non-finite step (body index).
     Singular(usize),
+    /// Newton did not converge (last residual).
     Diverged(f64),
+    /// Newton asked for an enormous step (body index, residual).
+    Huge(usize, f64),
 }
 
 fn interpolate(from: &Actions, to: &Actions, t: f64) -> Actions {
@@ -934,9 +962,15 @@ fn layout(model: &Model) -> Result<Layout, SolveError> {
                 RotationDofs::Partial(r)
             }
         };
+        // the translation axes of the constraint that holds a translation, if any
+        let axes = (0..3)
+            .find_map(|k| held[b][k])
+            .map(|c| model.constraints[c].axes)
+            .unwrap_or_else(Matrix3::identity);
         bodies.push(BodyLayout {
             translation,
             rotation,
+            axes,
             held_by: held[b],
             force_scale: if force_scale[b].is_finite() {
                 force_scale[b]

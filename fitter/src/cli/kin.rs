@@ -1,0 +1,464 @@
+//! `flexfit ik` and `flexfit fk`: inverse and forward kinematics of one input or a CSV
+//! batch, by any of the models.
+
+use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
+use crate::fit::Objective;
+use crate::hinge_fit::ParityChoice;
+use flexfit_kinematics::{Manipulator, Model, Pose};
+use serde::Serialize;
+use std::fmt::Write;
+use std::path::Path;
+
+/// Column names of a pose file, in order (m, m, m, rad, rad, rad).
+pub const POSE_COLUMNS: [&str; 6] = ["x", "y", "z", "a", "b", "c"];
+
+/// Column names of a set-point file, in order (m).
+pub const ACTUATOR_COLUMNS: [&str; 6] = ["r1", "r2", "r3", "r4", "r5", "r6"];
+
+/// `--model` as the command line spells it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelArg {
+    /// Rigid links between spherical joints (paper section 2.3).
+    FirstOrder,
+    /// Serial chains with ideal hinges.
+    BasicDh,
+    /// Serial chains with pivot-shifting hinges, fitted from the geometry's sweeps now.
+    ImprovedDh,
+    /// The improved model with the constants baked into the flexfit-generated crate.
+    Generated,
+}
+
+impl ModelArg {
+    /// The name used on the command line and in the JSON output.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelArg::FirstOrder => "first-order",
+            ModelArg::BasicDh => "basic-dh",
+            ModelArg::ImprovedDh => "improved-dh",
+            ModelArg::Generated => "generated",
+        }
+    }
+}
+
+/// Parses exactly six comma-separated finite numbers; `names` label them in messages.
+fn parse_list(s: &str, names: [&str; 6], unit: &str) -> Result<[f64; 6], String> {
+    let fields: Vec<&str> = s.split(',').map(str::trim).collect();
+    if fields.len() != 6 {
+        return Err(format!(
+            "expected exactly 6 comma-separated numbers {} ({unit}), got {} field{}",
+            names.join(","),
+            fields.len(),
+            if fields.len() == 1 { "" } else { "s" }
+        ));
+    }
+    let mut out = [0.0; 6];
+    for ((v, f), name) in out.iter_mut().zip(&fields).zip(names) {
+        *v = parse_number(f).map_err(|why| format!("{name}: {why}"))?;
+    }
+    Ok(out)
+}
+
+/// One finite number, or why not.
+fn parse_number(field: &str) -> Result<f64, String> {
+    if field.is_empty() {
+        return Err("empty field, expected a number".into());
+    }
+    // Rust's parser also accepts "nan" and "inf"; neither is a usable input.
+    match field.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(format!("`{field}` is not finite")),
+        Err(_) => Err(format!("`{field}` is not a number")),
+    }
+}
+
+/// clap value parser of `--pose X,Y,Z,A,B,C` (m, rad).
+pub fn parse_pose(s: &str) -> Result<[f64; 6], String> {
+    parse_list(s, POSE_COLUMNS, "m, m, m, rad, rad, rad")
+}
+
+/// clap value parser of `--actuators R1,...,R6` (m).
+pub fn parse_actuators(s: &str) -> Result<[f64; 6], String> {
+    parse_list(s, ACTUATOR_COLUMNS, "m")
+}
+
+/// Reads a CSV batch whose header is exactly `columns` (whitespace around fields allowed),
+/// one row of six finite numbers a line; returns each row with its 1-based line. Errors
+/// name the file, the line (the header is line 1) and the column.
+pub fn read_batch(path: &Path, columns: [&str; 6]) -> Result<Vec<(u64, [f64; 6])>, CliError> {
+    let file = path.display();
+    let expected = columns.join(",");
+    // Read whole (batch files are small) so that lines can be counted from byte offsets:
+    // csv's own record line numbers point before skipped blank lines and count CRLF late.
+    let bytes = std::fs::read(path).map_err(|e| CliError(format!("{file}: cannot read: {e}")))?;
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .trim(csv::Trim::All)
+        // row lengths are checked here, to name the missing or extra column
+        .flexible(true)
+        .from_reader(bytes);
+    let line_at = |p: Option<&csv::Position>| p.map_or(0, |p| line_of_record(bytes, p.byte()));
+    let csv_error = |e: csv::Error| match e.position() {
+        Some(p) => CliError(format!(
+            "{file}: line {}: {}",
+            line_at(Some(p)),
+            csv_cause(&e, columns)
+        )),
+        None => CliError(format!("{file}: {}", csv_cause(&e, columns))),
+    };
+    let line_of = |r: &csv::StringRecord| line_at(r.position());
+    // a line of only spaces is as blank as an empty one, which csv skips itself
+    let mut records = reader
+        .records()
+        .filter(|r| !matches!(r, Ok(r) if r.len() == 1 && r[0].is_empty()));
+    let header = match records.next() {
+        None => {
+            return Err(CliError(format!(
+                "{file}: the file is empty; expected the header `{expected}` on line 1"
+            )));
+        }
+        Some(r) => r.map_err(csv_error)?,
+    };
+    let got: Vec<&str> = header.iter().collect();
+    if got != columns {
+        let why = match columns.iter().zip(&got).position(|(a, b)| a != b) {
+            Some(k) => format!(
+                "column {} is `{}`, expected `{}`",
+                k + 1,
+                got[k],
+                columns[k]
+            ),
+            None if got.len() < 6 => format!("column `{}` is missing", columns[got.len()]),
+            None => format!("an extra column `{}` after `{}`", got[6], columns[5]),
+        };
+        return Err(CliError(format!(
+            "{file}: line {}: the header must be exactly `{expected}` (SI units): {why}",
+            line_of(&header)
+        )));
+    }
+    let mut rows = Vec::new();
+    for r in records {
+        let r = r.map_err(csv_error)?;
+        let line = line_of(&r);
+        if r.len() != 6 {
+            let why = if r.len() < 6 {
+                format!("column `{}` is missing", columns[r.len()])
+            } else {
+                format!("an extra field after column `{}`", columns[5])
+            };
+            return Err(CliError(format!(
+                "{file}: line {line}: {} fields, expected 6 ({expected}): {why}",
+                r.len()
+            )));
+        }
+        let mut row = [0.0; 6];
+        for ((v, field), name) in row.iter_mut().zip(r.iter()).zip(columns) {
+            *v = parse_number(field)
+                .map_err(|why| CliError(format!("{file}: line {line}, column `{name}`: {why}")))?;
+        }
+        rows.push((line, row));
+    }
+    if rows.is_empty() {
+        return Err(CliError(format!(
+            "{file}: no rows after the header; expected one row of `{expected}` a line"
+        )));
+    }
+    Ok(rows)
+}
+
+/// The 1-based line of the record whose csv position is `byte`: csv reports the offset just
+/// after the previous record, so line breaks there (blank lines) are skipped first. `\n`,
+/// `\r\n` and a lone `\r` each end a line, as for csv.
+fn line_of_record(bytes: &[u8], byte: u64) -> u64 {
+    let mut start = usize::try_from(byte).map_or(bytes.len(), |b| b.min(bytes.len()));
+    while start < bytes.len() && matches!(bytes[start], b'\n' | b'\r') {
+        start += 1;
+    }
+    let head = &bytes[..start];
+    let breaks = head
+        .iter()
+        .enumerate()
+        .filter(|&(i, &b)| b == b'\n' || (b == b'\r' && head.get(i + 1) != Some(&b'\n')))
+        .count();
+    1 + breaks as u64
+}
+
+/// The cause of a csv error, naming the column; the caller adds the file and line.
+fn csv_cause(e: &csv::Error, columns: [&str; 6]) -> String {
+    match e.kind() {
+        csv::ErrorKind::Utf8 { err, .. } => match columns.get(err.field()) {
+            Some(name) => format!("column `{name}`: not valid UTF-8"),
+            None => format!("field {}: not valid UTF-8", err.field() + 1),
+        },
+        _ => e.to_string(),
+    }
+}
+
+/// A model ready to evaluate, and what it was built from (for the table header).
+struct Solver {
+    manipulator: Manipulator,
+    model: Model,
+    source: String,
+}
+
+fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> {
+    let kinematic = match model {
+        ModelArg::FirstOrder => Model::FirstOrder,
+        ModelArg::BasicDh => Model::BasicDh,
+        ModelArg::ImprovedDh => Model::ImprovedDh,
+        ModelArg::Generated => return generated(geometry),
+    };
+    let path = geometry.unwrap_or(Path::new(DEFAULT_GEOMETRY));
+    let g = load_geometry(path)?;
+    let fits = if kinematic.pivot_shift() {
+        // the same fit settings as `flexfit fit` with its defaults
+        let (_, fits) =
+            super::fit::fit_geometry(&g, path, Objective::L2, ParityChoice::Geometry, None)?;
+        Some(fits)
+    } else {
+        None
+    };
+    let manipulator = crate::params::manipulator(&g, fits.as_deref())
+        .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+    Ok(Solver {
+        manipulator,
+        model: kinematic,
+        source: format!(
+            "{}{}",
+            path.display(),
+            if fits.is_some() {
+                ", pivot shifts fitted now"
+            } else {
+                ""
+            }
+        ),
+    })
+}
+
+/// The model baked into flexfit-generated: its parameters with the improved D–H model,
+/// which is what `flexfit_generated::inverse`/`forward` evaluate (here also the joints).
+fn generated(geometry: Option<&Path>) -> Result<Solver, CliError> {
+    // Silently ignoring the file would print numbers of a different geometry.
+    if let Some(g) = geometry {
+        return Err(CliError(format!(
+            "--model generated uses the constants baked into the flexfit-generated crate, so \
+             --geometry {} does not apply; regenerate it with `cargo xtask regenerate \
+             --geometry {}` or use --model improved-dh",
+            g.display(),
+            g.display()
+        )));
+    }
+    Ok(Solver {
+        manipulator: flexfit_generated::MANIPULATOR,
+        model: Model::ImprovedDh,
+        source: "the constants baked into flexfit-generated".into(),
+    })
+}
+
+/// JSON output of both commands, SI units.
+#[derive(Serialize)]
+struct Output<R> {
+    model: &'static str,
+    results: Vec<R>,
+}
+
+/// One row of `flexfit ik --json`: either actuators and joints, or an error.
+#[derive(Serialize)]
+struct IkRow {
+    /// x, y, z (m), a, b, c (rad).
+    pose: [f64; 6],
+    /// Set-points r1 … r6, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    actuators: Option<[f64; 6]>,
+    /// Per arm (r \[m\], θ1 … θ5 \[rad\]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    joints: Option<[[f64; 6]; 6]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    error: Option<String>,
+}
+
+/// One row of `flexfit fk --json`: either the pose, or an error.
+#[derive(Serialize)]
+struct FkRow {
+    /// Set-points r1 … r6, m.
+    actuators: [f64; 6],
+    /// x, y, z (m), a, b, c (rad).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pose: Option<[f64; 6]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    error: Option<String>,
+}
+
+/// The inputs of a run with their labels for the table: the single value given on the
+/// command line (row 1), or the file's rows (labelled by their line in the file, so that a
+/// failed row is easy to find).
+struct Inputs {
+    label: &'static str,
+    rows: Vec<(u64, [f64; 6])>,
+}
+
+fn inputs(
+    single: Option<[f64; 6]>,
+    file: Option<&Path>,
+    columns: [&str; 6],
+) -> Result<Inputs, CliError> {
+    match (single, file) {
+        (Some(v), None) => Ok(Inputs {
+            label: "row",
+            rows: vec![(1, v)],
+        }),
+        (None, Some(path)) => Ok(Inputs {
+            label: "line",
+            rows: read_batch(path, columns)?,
+        }),
+        // clap's argument group makes exactly one of them present
+        _ => Err(CliError("give exactly one input".into())),
+    }
+}
+
+fn to_json<T: Serialize>(value: &T) -> Result<String, CliError> {
+    let mut s = serde_json::to_string_pretty(value).map_err(|e| CliError(e.to_string()))?;
+    s.push('\n');
+    Ok(s)
+}
+
+/// `flexfit ik`: set-points for each pose (`pose` or the rows of `poses`).
+pub fn run_ik(
+    model: ModelArg,
+    pose: Option<[f64; 6]>,
+    poses: Option<&Path>,
+    geometry: Option<&Path>,
+    json: bool,
+) -> Result<String, CliError> {
+    // Read the input first: a malformed file should not wait for the sweeps.
+    let inputs = inputs(pose, poses, POSE_COLUMNS)?;
+    let s = solver(model, geometry)?;
+    let results: Vec<IkRow> = inputs
+        .rows
+        .iter()
+        .map(|&(_, p)| {
+            match s
+                .manipulator
+                .inverse_with_stats(s.model, &Pose::from_array(p))
+            {
+                Ok(sol) => IkRow {
+                    pose: p,
+                    actuators: Some(sol.actuators),
+                    joints: Some(sol.joints),
+                    error: None,
+                },
+                Err(e) => IkRow {
+                    pose: p,
+                    actuators: None,
+                    joints: None,
+                    error: Some(e.to_string()),
+                },
+            }
+        })
+        .collect();
+    if json {
+        return to_json(&Output {
+            model: model.name(),
+            results,
+        });
+    }
+    let mut out = String::new();
+    let _ = writeln!(out, "model {} ({})", model.name(), s.source);
+    let _ = write!(out, "{:>5}", inputs.label);
+    for h in ["x [mm]", "y [mm]", "z [mm]"] {
+        let _ = write!(out, " {h:>12}");
+    }
+    for h in ["a [mrad]", "b [mrad]", "c [mrad]"] {
+        let _ = write!(out, " {h:>12}");
+    }
+    for i in 1..=6 {
+        let _ = write!(out, " {:>13}", format!("r{i} [µm]"));
+    }
+    out.push('\n');
+    for ((line, _), r) in inputs.rows.iter().zip(&results) {
+        let _ = write!(out, "{line:>5}");
+        // mm and mrad: both are 1e3 × the SI value
+        for v in &r.pose {
+            let _ = write!(out, " {:>12.6}", v * 1e3);
+        }
+        match (&r.actuators, &r.error) {
+            (Some(a), _) => {
+                for v in a {
+                    let _ = write!(out, " {:>13.6}", v * 1e6);
+                }
+            }
+            (None, Some(e)) => {
+                let _ = write!(out, " error: {e}");
+            }
+            (None, None) => {}
+        }
+        out.push('\n');
+    }
+    Ok(out)
+}
+
+/// `flexfit fk`: the pose for each set of set-points (`actuators` or the rows of `file`).
+pub fn run_fk(
+    model: ModelArg,
+    actuators: Option<[f64; 6]>,
+    file: Option<&Path>,
+    geometry: Option<&Path>,
+    json: bool,
+) -> Result<String, CliError> {
+    let inputs = inputs(actuators, file, ACTUATOR_COLUMNS)?;
+    let s = solver(model, geometry)?;
+    let results: Vec<FkRow> = inputs
+        .rows
+        .iter()
+        .map(|&(_, a)| match s.manipulator.forward(s.model, &a) {
+            Ok(p) => FkRow {
+                actuators: a,
+                pose: Some(p.to_array()),
+                error: None,
+            },
+            Err(e) => FkRow {
+                actuators: a,
+                pose: None,
+                error: Some(e.to_string()),
+            },
+        })
+        .collect();
+    if json {
+        return to_json(&Output {
+            model: model.name(),
+            results,
+        });
+    }
+    let mut out = String::new();
+    let _ = writeln!(out, "model {} ({})", model.name(), s.source);
+    let _ = write!(out, "{:>5}", inputs.label);
+    for i in 1..=6 {
+        let _ = write!(out, " {:>13}", format!("r{i} [µm]"));
+    }
+    for h in [
+        "x [mm]", "y [mm]", "z [mm]", "a [mrad]", "b [mrad]", "c [mrad]",
+    ] {
+        let _ = write!(out, " {h:>12}");
+    }
+    out.push('\n');
+    for ((line, _), r) in inputs.rows.iter().zip(&results) {
+        let _ = write!(out, "{line:>5}");
+        for v in &r.actuators {
+            let _ = write!(out, " {:>13.6}", v * 1e6);
+        }
+        match (&r.pose, &r.error) {
+            (Some(p), _) => {
+                // mm and mrad: both are 1e3 × the SI value
+                for v in p {
+                    let _ = write!(out, " {:>12.6}", v * 1e3);
+                }
+            }
+            (None, Some(e)) => {
+                let _ = write!(out, " error: {e}");
+            }
+            (None, None) => {}
+        }
+        out.push('\n');
+    }
+    Ok(out)
+}

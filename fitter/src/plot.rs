@@ -1,0 +1,312 @@
+//! SVG plots of a hinge's pivot shift ε(θ) with its fit, and of the fit residual
+//! (`flexfit fit --plot DIR`).
+//!
+//! The plots are for people, so they use µm, nm and degrees; the data behind them stay SI.
+
+use crate::hinge_fit::HingeFit;
+use crate::sweep::Sweep;
+use plotters::prelude::*;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Width and height of a plot, pixels.
+pub const PLOT_SIZE: (u32, u32) = (1000, 1000);
+
+/// Points at which the fitted polynomials are drawn, over the fitted range.
+const CURVE_POINTS: usize = 401;
+
+/// Colours of ε_x, ε_y, ε_z.
+const COLOURS: [RGBColor; 3] = [
+    RGBColor(200, 40, 40),
+    RGBColor(30, 140, 50),
+    RGBColor(40, 70, 200),
+];
+
+const NAMES: [&str; 3] = ["ε_x", "ε_y", "ε_z"];
+
+/// Why a plot could not be made or written.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// plotters failed while drawing (should not happen with the SVG backend).
+    #[error("drawing the plot of hinge '{hinge}': {message}")]
+    Draw {
+        /// Hinge type and axis.
+        hinge: String,
+        /// plotters' message.
+        message: String,
+    },
+    /// A sweep has no fit of the same hinge (name and axis).
+    #[error("no fit for the sweep of hinge '{name}' about {axis}")]
+    MissingFit {
+        /// Hinge type.
+        name: String,
+        /// Axis.
+        axis: String,
+    },
+    /// The directory or a file could not be written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The path that failed.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+/// `lo..hi` widened by 5 % on each side, and to a unit span around the value if empty,
+/// so that plotters gets a non-degenerate axis.
+fn padded(lo: f64, hi: f64) -> std::ops::Range<f64> {
+    if !(lo.is_finite() && hi.is_finite()) || hi - lo <= 1e-12 * hi.abs().max(lo.abs()) {
+        let mid = if lo.is_finite() { lo } else { 0.0 };
+        return (mid - 1.0)..(mid + 1.0);
+    }
+    let pad = 0.05 * (hi - lo);
+    (lo - pad)..(hi + pad)
+}
+
+fn min_max(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    values
+        .into_iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        })
+}
+
+/// The SVG document of one hinge: top panel ε components \[µm\] against θ \[°\], the sweep
+/// samples as points and the fitted polynomials as lines; bottom panel the residual
+/// fit − sample \[nm\] of each component at the samples.
+pub fn hinge_svg(sweep: &Sweep, fit: &HingeFit) -> Result<String, PlotError> {
+    let label = format!("{} about {}", fit.name, fit.axis);
+    let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
+        hinge: label.clone(),
+        message: e.to_string(),
+    };
+    let theta_deg: Vec<f64> = sweep.samples.iter().map(|s| s.theta.to_degrees()).collect();
+    // ε in µm, residual in nm, per component
+    let eps_um: [Vec<f64>; 3] =
+        std::array::from_fn(|k| sweep.samples.iter().map(|s| s.eps[k] * 1e6).collect());
+    let resid_nm: [Vec<f64>; 3] = std::array::from_fn(|k| {
+        sweep
+            .samples
+            .iter()
+            .map(|s| (fit.components[k].eval(s.theta) - s.eps[k]) * 1e9)
+            .collect()
+    });
+    let (t0, t1) = fit.range;
+    let curve: Vec<(f64, [f64; 3])> = (0..CURVE_POINTS)
+        .map(|i| {
+            let t = t0 + (t1 - t0) * i as f64 / (CURVE_POINTS - 1) as f64;
+            (
+                t.to_degrees(),
+                std::array::from_fn(|k| fit.components[k].eval(t) * 1e6),
+            )
+        })
+        .collect();
+
+    let x_range = {
+        let (lo, hi) = min_max(
+            theta_deg
+                .iter()
+                .copied()
+                .chain([t0.to_degrees(), t1.to_degrees()]),
+        );
+        padded(lo, hi)
+    };
+    let eps_range = {
+        let (lo, hi) = min_max(
+            eps_um
+                .iter()
+                .flatten()
+                .copied()
+                .chain(curve.iter().flat_map(|(_, e)| *e)),
+        );
+        let r = padded(lo, hi);
+        // headroom above the data for the legend
+        r.start..(r.end + 0.3 * (r.end - r.start))
+    };
+    let resid_range = {
+        // symmetric about 0, so that the sign of the residual reads at a glance
+        let m = resid_nm
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        // 1.4: headroom above the data for the legend
+        let m = if m > 0.0 && m.is_finite() {
+            1.4 * m
+        } else {
+            1.0
+        };
+        -m..m
+    };
+
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, PLOT_SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw_err(&e))?;
+        let (top, bottom) = root.split_vertically(PLOT_SIZE.1 * 11 / 20);
+
+        let mut chart = ChartBuilder::on(&top)
+            .caption(
+                format!("hinge '{}' about {}: pivot shift ε(θ)", fit.name, fit.axis),
+                ("sans-serif", 24),
+            )
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x_range.clone(), eps_range)
+            .map_err(|e| draw_err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("θ [°]")
+            .y_desc("ε [µm]")
+            .draw()
+            .map_err(|e| draw_err(&e))?;
+        for k in 0..3 {
+            let colour = COLOURS[k];
+            let c = &fit.components[k];
+            chart
+                .draw_series(LineSeries::new(
+                    curve.iter().map(|(t, e)| (*t, e[k])),
+                    colour.stroke_width(2),
+                ))
+                .map_err(|e| draw_err(&e))?
+                .label(format!("{} fit, degree {}", NAMES[k], c.degree))
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+            chart
+                .draw_series(
+                    theta_deg
+                        .iter()
+                        .zip(&eps_um[k])
+                        .map(|(&t, &e)| Circle::new((t, e), 3, colour.filled())),
+                )
+                .map_err(|e| draw_err(&e))?
+                .label(format!("{} samples", NAMES[k]))
+                .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperMiddle)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| draw_err(&e))?;
+
+        let mut chart = ChartBuilder::on(&bottom)
+            .caption(
+                format!("residual fit − sample, max {:.3} nm", fit.max_error * 1e9),
+                ("sans-serif", 20),
+            )
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x_range, resid_range)
+            .map_err(|e| draw_err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("θ [°]")
+            .y_desc("residual [nm]")
+            .draw()
+            .map_err(|e| draw_err(&e))?;
+        for k in 0..3 {
+            let colour = COLOURS[k];
+            let points = || theta_deg.iter().copied().zip(resid_nm[k].iter().copied());
+            chart
+                .draw_series(LineSeries::new(points(), colour.stroke_width(1)))
+                .map_err(|e| draw_err(&e))?
+                .label(NAMES[k])
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+            chart
+                .draw_series(points().map(|p| Circle::new(p, 2, colour.filled())))
+                .map_err(|e| draw_err(&e))?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperMiddle)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| draw_err(&e))?;
+        root.present().map_err(|e| draw_err(&e))?;
+    }
+    Ok(svg)
+}
+
+/// The file name of a hinge's plot, `<name>_<axis>.svg`, with every character other than
+/// ASCII letters, digits, `-`, `_` and `.` replaced by `_` so that a hinge name can never
+/// leave the directory.
+pub fn plot_file_name(name: &str, axis: &str) -> String {
+    let clean = |s: &str| -> String {
+        s.chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect()
+    };
+    format!("{}_{}.svg", clean(name), clean(axis))
+}
+
+/// Writes `contents` to `path` atomically: to a temporary file in the same directory,
+/// flushed to disk, then renamed over `path`, so that a reader never sees a partial file.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), PlotError> {
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |source| PlotError::Io { path: p, source }
+    };
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let file_name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    // same directory, so the rename cannot cross file systems
+    let tmp = dir.join(format!(".{file_name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
+        f.write_all(contents).map_err(io(&tmp))?;
+        f.sync_all().map_err(io(&tmp))?;
+        drop(f);
+        std::fs::rename(&tmp, path).map_err(io(path))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Creates `dir` if needed and writes one plot per hinge ([`hinge_svg`]) to
+/// `dir/<name>_<axis>.svg`; returns the paths written, in the order of `sweeps`.
+pub fn write_hinge_plots(
+    dir: &Path,
+    sweeps: &[Sweep],
+    fits: &[HingeFit],
+) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut written = Vec::with_capacity(sweeps.len());
+    for s in sweeps {
+        let fit = fits
+            .iter()
+            .find(|f| f.name == s.name && f.axis == s.axis)
+            .ok_or_else(|| PlotError::MissingFit {
+                name: s.name.clone(),
+                axis: s.axis.clone(),
+            })?;
+        let svg = hinge_svg(s, fit)?;
+        let path = dir.join(plot_file_name(&s.name, &s.axis));
+        write_atomic(&path, svg.as_bytes())?;
+        written.push(path);
+    }
+    Ok(written)
+}

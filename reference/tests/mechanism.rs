@@ -1,0 +1,110 @@
+//! The full flexure model of the manipulator: exact limits and discretisation convergence.
+
+use flexfit_reference::geometry::Geometry;
+use flexfit_reference::mechanism::{Forward, Inverse};
+use flexfit_reference::solve::SolverOptions;
+
+fn reference() -> Geometry {
+    Geometry::from_path(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../geometry/reference.toml"
+    )))
+    .unwrap()
+}
+
+#[test]
+fn neutral_pose_needs_no_travel_and_a_z_lift_moves_the_vertical_arms_rigidly() {
+    let g = reference();
+    let mut inv = Inverse::new(&g, SolverOptions::default()).unwrap();
+    let r = inv.solve(&[0.0; 6]).unwrap();
+    assert_eq!(r.actuators, [0.0; 6]);
+    // arms 1, 3, 5 slide along +z: a pure lift translates them rigidly
+    let dz = 1e-4;
+    let r = inv.solve(&[0.0, 0.0, dz, 0.0, 0.0, 0.0]).unwrap();
+    for i in [0, 2, 4] {
+        assert!(
+            (r.actuators[i] - dz).abs() < 1e-15,
+            "arm {}: {}",
+            i + 1,
+            r.actuators[i]
+        );
+        assert!(r.joints[i][1..].iter().all(|t| t.abs() < 1e-13));
+    }
+    // the horizontal arms tilt by ~dz / 74 mm and the pivot shift pulls them in: a set-point
+    // of the order of the second-order shift, positive and the same for the three of them
+    for i in [1, 3, 5] {
+        assert!(
+            r.actuators[i] > 0.0 && r.actuators[i] < 1e-6,
+            "arm {}: {}",
+            i + 1,
+            r.actuators[i]
+        );
+        assert!((r.actuators[i] - r.actuators[1]).abs() < 1e-14);
+    }
+}
+
+#[test]
+fn set_points_are_converged_in_the_discretisation_to_a_tenth_of_a_nanometre() {
+    let g = reference();
+    let pose = [2.5e-3, -2.5e-3, 5e-4, 45e-3, -45e-3, 1e-2];
+    let coarse = Inverse::new(&g, SolverOptions::default())
+        .unwrap()
+        .solve(&pose)
+        .unwrap();
+    let fine = Inverse::new(
+        &g,
+        SolverOptions {
+            initial_segments: 8,
+            ..SolverOptions::default()
+        },
+    )
+    .unwrap()
+    .solve(&pose)
+    .unwrap();
+    for i in 0..6 {
+        assert!(
+            (coarse.actuators[i] - fine.actuators[i]).abs() < 1e-10,
+            "arm {}: {} vs {}",
+            i + 1,
+            coarse.actuators[i],
+            fine.actuators[i]
+        );
+    }
+    assert!(coarse.stress.iter().all(|s| *s > 0.0 && *s < 1e9));
+}
+
+#[test]
+fn forward_analysis_recovers_the_pose_up_to_the_mirror_reaction_of_the_inverse() {
+    // The inverse holds the mirror (it needs a reaction to bend the hinges) and leaves the
+    // actuators force-free; the forward analysis leaves the mirror unloaded and the
+    // actuators take axial forces. The two states differ by the arms' compliance under
+    // those loads (the cross hinges soften along the arm as they bend): at this corner by
+    // tens of nanometres and about 20 µrad. The bound catches a broken analysis, not the
+    // physics, which the comparison with the kinematic models quantifies.
+    let g = reference();
+    let pose = [2.5e-3, 2.5e-3, -5e-4, -45e-3, 45e-3, -1e-2];
+    let r = Inverse::new(&g, SolverOptions::default())
+        .unwrap()
+        .solve(&pose)
+        .unwrap();
+    let f = Forward::new(&g, SolverOptions::default())
+        .unwrap()
+        .solve(&r.actuators)
+        .unwrap();
+    for k in 0..3 {
+        assert!((f.pose[k] - pose[k]).abs() < 2e-7, "{k}: {:?}", f.pose);
+        assert!(
+            (f.pose[3 + k] - pose[3 + k]).abs() < 5e-5,
+            "{k}: {:?}",
+            f.pose
+        );
+    }
+}
+
+#[test]
+fn a_pose_outside_the_mechanism_gives_an_error_not_a_panic() {
+    let g = reference();
+    let mut inv = Inverse::new(&g, SolverOptions::default()).unwrap();
+    assert!(inv.solve(&[f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]).is_err());
+    assert!(inv.solve(&[0.0, 0.0, 0.0, 4.0, 0.0, 0.0]).is_err());
+}
