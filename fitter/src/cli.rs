@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
 mod beam;
+pub mod compare;
 mod fit;
 mod hinge;
 mod kin;
@@ -23,6 +24,15 @@ enum Command {
         /// The problem file.
         problem: PathBuf,
         /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Compare every kinematic model with the full flexure model on a workspace grid.
+    Compare {
+        /// The geometry file.
+        #[arg(long, default_value = DEFAULT_GEOMETRY)]
+        geometry: PathBuf,
+        /// Print JSON (SI units) instead of a table.
         #[arg(long)]
         json: bool,
     },
@@ -142,6 +152,7 @@ pub fn main() -> i32 {
         }
     };
     let result = match cli.command {
+        Command::Compare { geometry, json } => compare::run(&geometry, json),
         Command::Beam { problem, json } => beam::run(&problem, json),
         Command::Hinge {
             geometry,

@@ -1,7 +1,10 @@
 //! Sweeps, fits, comparison and calibration on top of the reference solver.
+pub mod calibrate;
 pub mod cli;
+pub mod compare;
 pub mod fit;
 pub mod hinge_fit;
+pub mod measure;
 pub mod params;
 pub mod plot;
 pub mod sweep;

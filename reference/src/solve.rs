@@ -269,6 +269,12 @@ impl Solver {
             }
             trial.actions = actions;
             match self.newton(&mut trial) {
+                Ok((iterations, _)) if self.refine_if_coarse(&mut trial) => {
+                    // converged on a discretisation far too coarse for this shape: such a
+                    // solution may be an artefact, so redo the step on the refined members
+                    report.iterations += iterations;
+                    self.state.segments = trial.segments;
+                }
                 Ok((iterations, residual)) => {
                     report.iterations += iterations;
                     report.load_steps += 1;
@@ -286,9 +292,11 @@ impl Solver {
                     if step < min_step {
                         return Err(match failure {
                             // still a huge step at a tiny load increment: nothing resists
-                            Failure::Huge(body, _) | Failure::Singular(body) => SolveError::Singular {
-                                body: self.model.bodies[body].name.clone(),
-                            },
+                            Failure::Huge(body, _) | Failure::Singular(body) => {
+                                SolveError::Singular {
+                                    body: self.model.bodies[body].name.clone(),
+                                }
+                            }
                             Failure::Diverged(residual) => SolveError::NotConverged {
                                 load_factor: lambda,
                                 cuts: report.cuts,
@@ -341,6 +349,23 @@ impl Solver {
         }
         report.segments = self.state.segments.clone();
         Ok(report)
+    }
+
+    /// Doubles the segments of every automatically discretised member of `state` whose
+    /// estimated error exceeds a coarse bound (1e4 × the target); true when any was.
+    fn refine_if_coarse(&self, state: &mut State) -> bool {
+        let bound = 1e4 * self.options.discretisation_tolerance;
+        let mut refined = false;
+        for (i, shot) in self.shots(state).iter().enumerate() {
+            if self.model.members[i].segments.is_none()
+                && shot.error > bound
+                && state.segments[i] < self.options.max_segments
+            {
+                state.segments[i] *= 2;
+                refined = true;
+            }
+        }
+        refined
     }
 
     fn check_actions(&self, a: &Actions) -> Result<(), SolveError> {

@@ -1,0 +1,232 @@
+//! The comparison of the kinematic models with the full flexure model (paper sections
+//! 2.3–2.7) on a fixed grid of the workspace.
+
+use flexfit_kinematics::{Manipulator, Model, Pose};
+use flexfit_reference::geometry::Geometry;
+use flexfit_reference::mechanism::{Inverse, MechanismError};
+use flexfit_reference::solve::SolverOptions;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Which part of the grid a pose belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PoseKind {
+    /// Pure translation.
+    Translation,
+    /// With rotations.
+    Rotation,
+}
+
+/// The fixed grid, ordered so that neighbours are close (warm starts): pure translations
+/// over the corners, edges, faces and centre of the (x, y, z) box, then rotations: every
+/// xy corner with a, b = ±max and c = ±max, and interior points at half the ranges.
+pub fn grid(geometry: &Geometry) -> Vec<([f64; 6], PoseKind)> {
+    let h = geometry.workspace().half_ranges();
+    let mut out = vec![];
+    for (iz, z) in [-1.0, 0.0, 1.0].into_iter().enumerate() {
+        for (iy, y) in [-1.0, 0.0, 1.0].into_iter().enumerate() {
+            let xs = [-1.0, 0.0, 1.0];
+            // serpentine order keeps consecutive poses adjacent
+            let forward = (iz * 3 + iy) % 2 == 0;
+            for k in 0..3 {
+                let x = if forward { xs[k] } else { xs[2 - k] };
+                out.push((
+                    [x * h[0], y * h[1], z * h[2], 0.0, 0.0, 0.0],
+                    PoseKind::Translation,
+                ));
+            }
+        }
+    }
+    for (x, y) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+        for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            for c in [-1.0, 1.0] {
+                out.push((
+                    [x * h[0], y * h[1], 0.0, a * h[3], b * h[4], c * h[5]],
+                    PoseKind::Rotation,
+                ));
+            }
+        }
+    }
+    for (x, y, z) in [
+        (0.5, 0.5, 0.5),
+        (-0.5, 0.5, -0.5),
+        (-0.5, -0.5, 0.5),
+        (0.5, -0.5, -0.5),
+    ] {
+        for (a, b, c) in [(0.5, -0.5, 0.5), (-0.5, 0.5, -0.5)] {
+            out.push((
+                [x * h[0], y * h[1], z * h[2], a * h[3], b * h[4], c * h[5]],
+                PoseKind::Rotation,
+            ));
+        }
+    }
+    out
+}
+
+/// Error statistics of one model over part of the grid; set-point errors in m.
+#[derive(Debug, Clone, Serialize)]
+pub struct Stats {
+    /// Poses counted.
+    pub poses: usize,
+    /// Largest |r_model − r_reference| over the poses and arms, m.
+    pub max: f64,
+    /// Mean |r_model − r_reference| over the poses and arms, m.
+    pub mean: f64,
+    /// Largest error as a percentage of that arm's stroke (its largest |r_reference| over
+    /// the whole grid), %.
+    pub max_percent: f64,
+    /// Mean error as a percentage of the stroke, %.
+    pub mean_percent: f64,
+    /// The pose (m, rad) of the largest error.
+    pub worst_pose: [f64; 6],
+    /// The arm (1 … 6) of the largest error.
+    pub worst_arm: usize,
+}
+
+/// One model against the reference.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModelErrors {
+    /// Model name as on the command line.
+    pub model: String,
+    /// Over the pure translations.
+    pub translations: Stats,
+    /// Over the poses with rotations.
+    pub rotations: Stats,
+    /// Over the whole grid.
+    pub all: Stats,
+    /// Poses the model could not solve.
+    pub failures: usize,
+    /// Wall time per pose in this run (inverse of all six arms), s.
+    pub time_per_pose: f64,
+}
+
+/// The whole comparison (what `flexfit compare --json` prints), SI units.
+#[derive(Debug, Clone, Serialize)]
+pub struct Comparison {
+    /// The grid.
+    pub poses: Vec<[f64; 6]>,
+    /// Reference set-points per pose, m.
+    pub reference: Vec<[f64; 6]>,
+    /// Stroke per arm: largest |r_reference| over the grid, m.
+    pub stroke: [f64; 6],
+    /// Wall time per pose of the reference inverse analysis (warm-started along the grid), s.
+    pub reference_time_per_pose: f64,
+    /// Largest estimated discretisation error of the reference over the grid.
+    pub reference_discretisation_error: f64,
+    /// Per model.
+    pub models: Vec<ModelErrors>,
+}
+
+fn stats(errors: &[(usize, [f64; 6])], poses: &[[f64; 6]], stroke: &[f64; 6]) -> Stats {
+    let mut s = Stats {
+        poses: errors.len(),
+        max: 0.0,
+        mean: 0.0,
+        max_percent: 0.0,
+        mean_percent: 0.0,
+        worst_pose: [0.0; 6],
+        worst_arm: 0,
+    };
+    let mut n = 0usize;
+    for (p, e) in errors {
+        for arm in 0..6 {
+            let pct = if stroke[arm] > 0.0 {
+                100.0 * e[arm] / stroke[arm]
+            } else {
+                0.0
+            };
+            s.mean += e[arm];
+            s.mean_percent += pct;
+            n += 1;
+            s.max_percent = s.max_percent.max(pct);
+            if e[arm] > s.max || s.worst_arm == 0 {
+                s.max = e[arm];
+                s.worst_pose = poses[*p];
+                s.worst_arm = arm + 1;
+            }
+        }
+    }
+    if n > 0 {
+        s.mean /= n as f64;
+        s.mean_percent /= n as f64;
+    }
+    s
+}
+
+/// The kinematic models to compare, with their parameters.
+pub struct Candidate<'a> {
+    /// Name for the tables.
+    pub name: &'a str,
+    /// Parameters.
+    pub manipulator: &'a Manipulator,
+    /// Model.
+    pub model: Model,
+}
+
+/// Runs the reference inverse analysis over the grid and every candidate against it.
+pub fn compare(
+    geometry: &Geometry,
+    candidates: &[Candidate],
+) -> Result<Comparison, MechanismError> {
+    let grid = grid(geometry);
+    let poses: Vec<[f64; 6]> = grid.iter().map(|(p, _)| *p).collect();
+    let mut inverse = Inverse::new(geometry, SolverOptions::default())?;
+    let start = Instant::now();
+    let mut reference = Vec::with_capacity(poses.len());
+    let mut disc: f64 = 0.0;
+    for p in &poses {
+        let r = inverse.solve(p)?;
+        disc = disc.max(r.discretisation_error);
+        reference.push(r.actuators);
+    }
+    let reference_time_per_pose = start.elapsed().as_secs_f64() / poses.len() as f64;
+    let mut stroke = [0.0f64; 6];
+    for r in &reference {
+        for arm in 0..6 {
+            stroke[arm] = stroke[arm].max(r[arm].abs());
+        }
+    }
+    let mut models = vec![];
+    for c in candidates {
+        let start = Instant::now();
+        let results: Vec<_> = poses
+            .iter()
+            .map(|p| c.manipulator.inverse(c.model, &Pose::from_array(*p)))
+            .collect();
+        let time_per_pose = start.elapsed().as_secs_f64() / poses.len() as f64;
+        let mut by_kind = [vec![], vec![]];
+        let mut all = vec![];
+        let mut failures = 0;
+        for (i, r) in results.iter().enumerate() {
+            match r {
+                Ok(a) => {
+                    let e: [f64; 6] = std::array::from_fn(|arm| (a[arm] - reference[i][arm]).abs());
+                    let k = match grid[i].1 {
+                        PoseKind::Translation => 0,
+                        PoseKind::Rotation => 1,
+                    };
+                    by_kind[k].push((i, e));
+                    all.push((i, e));
+                }
+                Err(_) => failures += 1,
+            }
+        }
+        models.push(ModelErrors {
+            model: c.name.to_string(),
+            translations: stats(&by_kind[0], &poses, &stroke),
+            rotations: stats(&by_kind[1], &poses, &stroke),
+            all: stats(&all, &poses, &stroke),
+            failures,
+            time_per_pose,
+        });
+    }
+    Ok(Comparison {
+        poses,
+        reference,
+        stroke,
+        reference_time_per_pose,
+        reference_discretisation_error: disc,
+        models,
+    })
+}
