@@ -1,0 +1,109 @@
+//! Snapshots of the model comparison against the full flexure model: the table (errors
+//! to 1 nm, no timings) and reference vs generated set-points at 20 fixed poses. After a
+//! geometry change `cargo insta review` shows how the accuracy moved.
+
+use flexfit_fitter::compare::{Candidate, compare, grid};
+use flexfit_fitter::params::manipulator;
+use flexfit_kinematics::Model;
+use flexfit_reference::mechanism::Inverse;
+use flexfit_reference::solve::SolverOptions;
+use flexfit_tests::{fits, reference_geometry};
+use std::fmt::Write;
+
+fn nm(v: f64) -> String {
+    format!("{:.0}", v * 1e9)
+}
+
+#[test]
+fn comparison_table_of_the_reference_geometry() {
+    let g = reference_geometry();
+    let ideal = manipulator(&g, None).unwrap();
+    let shifted = manipulator(&g, Some(&fits(&g))).unwrap();
+    let candidates = [
+        Candidate {
+            name: "first-order",
+            manipulator: &ideal,
+            model: Model::FirstOrder,
+        },
+        Candidate {
+            name: "basic-dh",
+            manipulator: &ideal,
+            model: Model::BasicDh,
+        },
+        Candidate {
+            name: "improved-dh",
+            manipulator: &shifted,
+            model: Model::ImprovedDh,
+        },
+        Candidate {
+            name: "generated",
+            manipulator: &flexfit_generated::MANIPULATOR,
+            model: Model::ImprovedDh,
+        },
+    ];
+    let c = compare(&g, &candidates).unwrap();
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{} poses, stroke per arm [nm]: {}",
+        c.poses.len(),
+        c.stroke
+            .iter()
+            .map(|s| nm(*s))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for m in &c.models {
+        let _ = writeln!(out, "{} (failures {})", m.model, m.failures);
+        for (part, s) in [
+            ("translations", &m.translations),
+            ("rotations", &m.rotations),
+            ("all", &m.all),
+        ] {
+            let _ = writeln!(
+                out,
+                "  {part:<12} max {:>8} nm  mean {:>8} nm  max {:>7.3} %  worst arm {} at {:?}",
+                nm(s.max),
+                nm(s.mean),
+                s.max_percent,
+                s.worst_arm,
+                s.worst_pose.map(|v| (v * 1e7).round() / 1e7)
+            );
+        }
+    }
+    insta::assert_snapshot!(out);
+}
+
+#[test]
+fn reference_and_generated_set_points_at_20_poses() {
+    let g = reference_geometry();
+    let poses: Vec<[f64; 6]> = grid(&g)
+        .into_iter()
+        .map(|(p, _)| p)
+        .step_by(3)
+        .take(20)
+        .collect();
+    assert_eq!(poses.len(), 20);
+    let mut inverse = Inverse::new(&g, SolverOptions::default()).unwrap();
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "pose (mm, mrad) | arm: reference, generated, difference [nm]"
+    );
+    for p in &poses {
+        let r = inverse.solve(p).unwrap().actuators;
+        let q = flexfit_generated::inverse(&flexfit_generated::Pose::from_array(*p)).unwrap();
+        let _ = writeln!(out, "{:?}", p.map(|v| (v * 1e4).round() / 10.0));
+        for arm in 0..6 {
+            let _ = writeln!(
+                out,
+                "  {}: {:>10} {:>10} {:>6}",
+                arm + 1,
+                nm(r[arm]),
+                nm(q[arm]),
+                nm(q[arm] - r[arm])
+            );
+        }
+    }
+    insta::assert_snapshot!(out);
+}
