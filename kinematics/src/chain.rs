@@ -10,7 +10,7 @@
 //! zeros and small motions keep their full relative precision.
 
 use crate::linalg::{Lu, M3, V3, add, axpy, cross, dot, mul_cols, mul_cols_t, mul_mv, scale, sub};
-use crate::{ArmParams, Error, Joints, Real};
+use crate::{ArmParams, Error, HingeShift, Joints, Real};
 
 /// θ1 … θ5 \[rad\] with their sines and cosines, kept consistent by updating
 /// them with the angle-addition formulas so that Newton steps need no
@@ -54,12 +54,22 @@ impl<T: Real> Angles<T> {
             self.th[k] += d[k];
         }
     }
+
+    /// θ += d, leaving (sin, cos) stale: for the last step of an iteration,
+    /// after which only the angles are read.
+    #[inline(always)]
+    pub fn step_angles_only(&mut self, d: &[T; 5]) {
+        for k in 0..5 {
+            self.th[k] += d[k];
+        }
+    }
 }
 
 /// (sin x, cos x). Hinge angles and Newton steps are small, so Taylor
 /// polynomials replace libm there: for |x| ≤ 0.01 to x⁷ / x⁸ (truncation
-/// < 1e-21), for |x| ≤ 0.25 to x¹³ / x¹⁴ (truncation < 3e-20), evaluated in
-/// powers of x² (Estrin) for a short dependency chain; beyond that libm.
+/// < 1e-21) by Horner's scheme in x², for |x| ≤ 0.25 to x¹³ / x¹⁴
+/// (truncation < 3e-20) in powers of x² (Estrin) for a short dependency
+/// chain; beyond that libm.
 /// Plain arithmetic, so still bit-identical on every target.
 #[inline(always)]
 pub(crate) fn sin_cos<T: Real>(x: T) -> (T, T) {
@@ -68,11 +78,10 @@ pub(crate) fn sin_cos<T: Real>(x: T) -> (T, T) {
     let ax = x.abs();
     let z = x * x;
     if ax <= f(0.01) {
-        let s =
-            x * (one - z * f(1.0 / 6.0) * (one - z * f(1.0 / 20.0) * (one - z * f(1.0 / 42.0))));
+        // Horner in z with the Taylor coefficients.
+        let s = x + (x * z) * (f(-1.0 / 6.0) + z * (f(1.0 / 120.0) + z * f(-1.0 / 5040.0)));
         let c = one
-            - z * f(0.5)
-                * (one - z * f(1.0 / 12.0) * (one - z * f(1.0 / 30.0) * (one - z * f(1.0 / 56.0))));
+            + z * (f(-0.5) + z * (f(1.0 / 24.0) + z * (f(-1.0 / 720.0) + z * f(1.0 / 40_320.0))));
         (s, c)
     } else if ax <= f(0.25) {
         let z2 = z * z;
@@ -185,23 +194,59 @@ pub(crate) struct Chain<T> {
     pub dshift: [V3<T>; 5],
 }
 
-/// Pivot shift (ε, dε/dθ) of hinge `h` at `th`; exact +0 without pivot shift,
-/// the same numbers a zero polynomial gives, so the basic and the improved
-/// model run identical arithmetic.
-#[inline(always)]
-fn shift<T: Real>(arm: &ArmParams<T>, pivot_shift: bool, h: usize, th: T) -> (V3<T>, V3<T>) {
-    if pivot_shift {
-        arm.hinges[h].eval(th)
-    } else {
-        ([T::ZERO; 3], [T::ZERO; 3])
-    }
+/// How the chain evaluates a hinge's pivot shift.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Shift {
+    /// Not at all: the basic model, or an ideal hinge (degree 0 and
+    /// ε(0) = 0, e.g. [`HingeShift::IDEAL`]), skipped exactly as in the basic
+    /// model so that the two run identical arithmetic.
+    None,
+    /// All three components.
+    Full,
+    /// Without the component along the hinge's own axis (ε_x of an x-hinge,
+    /// ε_y of a y-hinge), which is identically zero.
+    Reduced,
 }
 
-/// Evaluates the chain at (r, θ) in the local base frame.
+/// [`Shift`] of each hinge θ1, θ2, θ4, θ5 of `arm`; computed once per call.
+/// `reduce` selects whether to look for a [`Shift::Reduced`] component
+/// (a scan of the coefficients that only pays off with many evaluations).
 #[inline(always)]
-pub(crate) fn eval<T: Real>(
+pub(crate) fn hinge_shifts<T: Real>(
     arm: &ArmParams<T>,
     pivot_shift: bool,
+    reduce: bool,
+) -> [Shift; 4] {
+    let mode = |h: &HingeShift<T>, axis: usize| {
+        let c = &h.coefficients;
+        if !pivot_shift
+            || (h.degree == 0 && c[0][0] == T::ZERO && c[1][0] == T::ZERO && c[2][0] == T::ZERO)
+        {
+            Shift::None
+        } else if reduce && h.is_zero(axis) {
+            Shift::Reduced
+        } else {
+            Shift::Full
+        }
+    };
+    let h = &arm.hinges;
+    [
+        mode(&h[0], 0),
+        mode(&h[1], 1),
+        mode(&h[2], 0),
+        mode(&h[3], 1),
+    ]
+}
+
+/// Evaluates the chain at (r, θ) in the local base frame, with the pivot
+/// shifts of the hinges as `shifts` says (see [`hinge_shifts`]).
+///
+/// The structural zeros of the first two rotations (Rx(θ1) and
+/// Rx(θ1) Ry(θ2)) are folded out of the arithmetic.
+#[inline(always)]
+pub(crate) fn eval<T: Real, const REDUCE: bool>(
+    arm: &ArmParams<T>,
+    shifts: &[Shift; 4],
     length: T,
     r: T,
     a: &Angles<T>,
@@ -213,46 +258,89 @@ pub(crate) fn eval<T: Real>(
     let mut dshift = [zero; 5];
 
     // Tz(r + l1), then X(θ1) with R = I.
-    let (e, de) = shift(arm, pivot_shift, 0, a.th[0]);
-    let mut o = add([T::ZERO, T::ZERO, r + l[0]], e);
+    let mut o = [T::ZERO, T::ZERO, r + l[0]];
+    let h = &arm.hinges;
+    let e = match shifts[0] {
+        Shift::None => None,
+        Shift::Reduced if REDUCE => Some(h[0].eval_without::<0>(a.th[0])),
+        Shift::Full | Shift::Reduced => Some(h[0].eval(a.th[0])),
+    };
+    if let Some((e, de)) = e {
+        o = add(o, e);
+        dshift[0] = de;
+    }
     axis[0] = [T::ONE, T::ZERO, T::ZERO];
     pivot[0] = o;
-    dshift[0] = de;
-    let (s, c) = (a.s[0], a.c[0]);
-    let mut rc = [
-        [T::ONE, T::ZERO, T::ZERO],
-        [T::ZERO, c, s],
-        [T::ZERO, -s, c],
-    ];
-    o = axpy(o, rc[2], l[1]);
+    let (s1, c1) = (a.s[0], a.c[0]);
+    // Rx(θ1) = [e_x, (0, c1, s1), (0, −s1, c1)].
+    o = [o[0], o[1] - s1 * l[1], o[2] + c1 * l[1]];
 
     // Y(θ2).
-    let (e, de) = shift(arm, pivot_shift, 1, a.th[1]);
-    o = add(o, mul_cols(&rc, e));
-    axis[1] = rc[1];
+    // Rx(θ1) e, in full or with e_y ≡ 0.
+    let e = match shifts[1] {
+        Shift::None => None,
+        Shift::Reduced if REDUCE => {
+            let rx = |v: V3<T>| [v[0], -(v[2] * s1), v[2] * c1];
+            let (e, de) = h[1].eval_without::<1>(a.th[1]);
+            Some((rx(e), rx(de)))
+        }
+        Shift::Full | Shift::Reduced => {
+            let rx = |v: V3<T>| [v[0], v[1] * c1 - v[2] * s1, v[1] * s1 + v[2] * c1];
+            let (e, de) = h[1].eval(a.th[1]);
+            Some((rx(e), rx(de)))
+        }
+    };
+    if let Some((e, de)) = e {
+        o = add(o, e);
+        dshift[1] = de;
+    }
+    axis[1] = [T::ZERO, c1, s1];
     pivot[1] = o;
-    dshift[1] = mul_cols(&rc, de);
-    let (s, c) = (a.s[1], a.c[1]);
-    let c0 = sub(scale(rc[0], c), scale(rc[2], s));
-    rc[2] = add(scale(rc[0], s), scale(rc[2], c));
-    rc[0] = c0;
+    let (s2, c2) = (a.s[1], a.c[1]);
+    // Rx(θ1) Ry(θ2): x = (c2, s1 s2, −c1 s2), y = (0, c1, s1), z = (s2, −s1 c2, c1 c2).
+    let mut rc = [
+        [c2, s1 * s2, -(c1 * s2)],
+        [T::ZERO, c1, s1],
+        [s2, -(s1 * c2), c1 * c2],
+    ];
     o = axpy(o, rc[2], l[2]);
 
     // Rz(θ3): the torsion link has no pivot shift.
     axis[2] = rc[2];
     pivot[2] = o;
     let (s, c) = (a.s[2], a.c[2]);
-    let c0 = add(scale(rc[0], c), scale(rc[1], s));
-    rc[1] = sub(scale(rc[1], c), scale(rc[0], s));
+    let c0 = [
+        rc[0][0] * c,
+        rc[0][1] * c + rc[1][1] * s,
+        rc[0][2] * c + rc[1][2] * s,
+    ];
+    rc[1] = [
+        -(rc[0][0] * s),
+        rc[1][1] * c - rc[0][1] * s,
+        rc[1][2] * c - rc[0][2] * s,
+    ];
     rc[0] = c0;
     o = axpy(o, rc[2], l[3]);
 
     // X(θ4).
-    let (e, de) = shift(arm, pivot_shift, 2, a.th[3]);
-    o = add(o, mul_cols(&rc, e));
+    let e = match shifts[2] {
+        Shift::None => None,
+        Shift::Reduced if REDUCE => {
+            let (e, de) = h[2].eval_without::<0>(a.th[3]);
+            let m = |v: V3<T>| axpy(scale(rc[1], v[1]), rc[2], v[2]);
+            Some((m(e), m(de)))
+        }
+        Shift::Full | Shift::Reduced => {
+            let (e, de) = h[2].eval(a.th[3]);
+            Some((mul_cols(&rc, e), mul_cols(&rc, de)))
+        }
+    };
+    if let Some((e, de)) = e {
+        o = add(o, e);
+        dshift[3] = de;
+    }
     axis[3] = rc[0];
     pivot[3] = o;
-    dshift[3] = mul_cols(&rc, de);
     let (s, c) = (a.s[3], a.c[3]);
     let c1 = add(scale(rc[1], c), scale(rc[2], s));
     rc[2] = sub(scale(rc[2], c), scale(rc[1], s));
@@ -260,11 +348,24 @@ pub(crate) fn eval<T: Real>(
     o = axpy(o, rc[2], l[4]);
 
     // Y(θ5).
-    let (e, de) = shift(arm, pivot_shift, 3, a.th[4]);
-    o = add(o, mul_cols(&rc, e));
+    let e = match shifts[3] {
+        Shift::None => None,
+        Shift::Reduced if REDUCE => {
+            let (e, de) = h[3].eval_without::<1>(a.th[4]);
+            let m = |v: V3<T>| axpy(scale(rc[0], v[0]), rc[2], v[2]);
+            Some((m(e), m(de)))
+        }
+        Shift::Full | Shift::Reduced => {
+            let (e, de) = h[3].eval(a.th[4]);
+            Some((mul_cols(&rc, e), mul_cols(&rc, de)))
+        }
+    };
+    if let Some((e, de)) = e {
+        o = add(o, e);
+        dshift[4] = de;
+    }
     axis[4] = rc[1];
     pivot[4] = o;
-    dshift[4] = mul_cols(&rc, de);
     let (s, c) = (a.s[4], a.c[4]);
     let c0 = sub(scale(rc[0], c), scale(rc[2], s));
     rc[2] = add(scale(rc[0], s), scale(rc[2], c));
@@ -305,7 +406,16 @@ pub(crate) fn reduced_jacobian<T: Real>(ch: &Chain<T>, inv_len: T) -> ([[T; 5]; 
     let mut a = [[T::ZERO; 5]; 5];
     let mut vz = [T::ZERO; 5];
     for k in 0..5 {
-        let v = add(cross(ch.axis[k], sub(ch.end, ch.pivot[k])), ch.dshift[k]);
+        let w = sub(ch.end, ch.pivot[k]);
+        let u = ch.axis[k];
+        // axis × w, with the structural zeros of axis θ1 = e_x and axis
+        // θ2 = (0, c1, s1) folded out.
+        let m = match k {
+            0 => [T::ZERO, -w[2], w[1]],
+            1 => [u[1] * w[2] - u[2] * w[1], u[2] * w[0], -(u[1] * w[0])],
+            _ => cross(u, w),
+        };
+        let v = add(m, ch.dshift[k]);
         a[0][k] = v[0] * inv_len;
         a[1][k] = v[1] * inv_len;
         a[2][k] = ch.axis[k][0];
@@ -344,9 +454,12 @@ impl<T: Real> ArmSolver<T> {
     #[inline(always)]
     pub fn new(a: &[[T; 5]; 5]) -> Self {
         let u = |k: usize| [a[2][k], a[3][k], a[4][k]];
-        let (u1, u2, u3) = (u(0), u(1), u(2));
-        let n = [cross(u2, u3), cross(u3, u1), cross(u1, u2)];
-        let det_a = dot(u1, n[0]);
+        let (u2, u3) = (u(1), u(2));
+        // u1 = e_x, the axis of θ1 (see `reduced_jacobian`): its crosses and
+        // det U_a = u1 · (u2 × u3) with the zeros folded out.
+        let n0 = cross(u2, u3);
+        let n = [n0, [T::ZERO, u3[2], -u3[1]], [T::ZERO, -u2[2], u2[1]]];
+        let det_a = n0[0];
         if !(det_a.abs() >= T::from_f64(0.25)) {
             return ArmSolver::General(Lu::new(*a));
         }
@@ -359,7 +472,12 @@ impl<T: Real> ArmSolver<T> {
             [a[1][3] * det_a, a[1][4] * det_a],
         ];
         for j in 0..2 {
-            let col = mul_mv(&n, u(3 + j));
+            let uj = u(3 + j);
+            let col = [
+                dot(n[0], uj),
+                n[1][1] * uj[1] + n[1][2] * uj[2],
+                n[2][1] * uj[1] + n[2][2] * uj[2],
+            ];
             for i in 0..3 {
                 g[i][j] = col[i];
             }
@@ -409,7 +527,12 @@ impl<T: Real> ArmSolver<T> {
                 s_inv,
                 ..
             } => {
-                let w = mul_mv(ua_inv, [b[2], b[3], b[4]]);
+                // Rows 1 and 2 of U_a⁻¹ start with a structural zero.
+                let w = [
+                    dot(ua_inv[0], [b[2], b[3], b[4]]),
+                    ua_inv[1][1] * b[3] + ua_inv[1][2] * b[4],
+                    ua_inv[2][1] * b[3] + ua_inv[2][2] * b[4],
+                ];
                 let r = [b[0] - dot(va[0], w), b[1] - dot(va[1], w)];
                 let x3 = s_inv[0][0] * r[0] + s_inv[0][1] * r[1];
                 let x4 = s_inv[1][0] * r[0] + s_inv[1][1] * r[1];
@@ -447,10 +570,12 @@ impl<T: Real> ArmSolver<T> {
                     s_inv[0][1] * rb[0] + s_inv[1][1] * rb[1],
                 ];
                 let z = sub(ca, add(scale(va[0], yp[0]), scale(va[1], yp[1])));
-                let yw = add(
-                    add(scale(ua_inv[0], z[0]), scale(ua_inv[1], z[1])),
-                    scale(ua_inv[2], z[2]),
-                );
+                // (U_a⁻¹)ᵀ z; rows 1 and 2 of U_a⁻¹ start with a structural zero.
+                let yw = [
+                    ua_inv[0][0] * z[0],
+                    (ua_inv[0][1] * z[0] + ua_inv[1][1] * z[1]) + ua_inv[2][1] * z[2],
+                    (ua_inv[0][2] * z[0] + ua_inv[1][2] * z[1]) + ua_inv[2][2] * z[2],
+                ];
                 [yp[0], yp[1], yw[0], yw[1], yw[2]]
             }
             ArmSolver::General(lu) => lu.solve_transposed(c),
@@ -482,9 +607,9 @@ impl<T: Real> ArmParams<T> {
             }
         }
         let th = [joints[1], joints[2], joints[3], joints[4], joints[5]];
-        let ch = eval(
+        let ch = eval::<_, false>(
             self,
-            pivot_shift,
+            &hinge_shifts(self, pivot_shift, false),
             self.length(),
             joints[0],
             &Angles::from_angles(th),

@@ -7,10 +7,12 @@
 //! derivative), solves the 6×6 pose system and then updates each arm's
 //! angles from the same linearisation. So the arms are never solved to full
 //! accuracy at an intermediate pose, and the iteration is a true Newton method
-//! on the whole system (quadratic convergence from the neutral pose).
+//! on the whole system (quadratic convergence from the neutral pose). It
+//! starts one rigid-rod (first-order) Newton step away from the neutral pose,
+//! which saves a whole chain iteration over the workspace.
 
-use crate::chain::{self, Angles, ArmSolver, Neutral};
-use crate::inverse::{check_range, first_order_setpoint, step_limit};
+use crate::chain::{self, Angles, ArmSolver, Neutral, Shift};
+use crate::inverse::{check_range, estimate, first_order_setpoint, step_limit};
 use crate::linalg::{
     Lu, M3, V3, add, cross, dot, max_abs3, max_nan, mul_cols, mul_cols_t, mul_mv, scale, sub,
 };
@@ -44,10 +46,13 @@ impl<T: Real> Manipulator<T> {
 
     /// Forward kinematics with the joint vectors and the iteration count.
     ///
-    /// Starts from the neutral pose; converged when every arm's chain reaches
-    /// the pose to within the tolerance of the inverse kinematics (first-order
-    /// model: every set-point is matched to [`Real::TOLERANCE`] × arm length);
-    /// at most [`FORWARD_MAX_ITERATIONS`] iterations.
+    /// Starts from the neutral pose (D–H models: one Newton step of the
+    /// first-order model off it, with every arm's closed-form joint estimate
+    /// there; that step is not counted in the iterations); converged when
+    /// every arm's chain reaches the pose to within the tolerance of the
+    /// inverse kinematics (first-order model: every set-point is matched to
+    /// [`Real::TOLERANCE`] × arm length); at most [`FORWARD_MAX_ITERATIONS`]
+    /// iterations.
     pub fn forward_with_stats(
         &self,
         model: Model,
@@ -202,20 +207,100 @@ fn forward_first_order<T: Real>(
     }
 }
 
+/// [`FIRST_ORDER_START_STEPS`] Newton steps of the first-order model from
+/// the neutral pose, as the start of the chain models' iteration, with its
+/// Euler parameters. `None` when the set-points are all zero (the neutral
+/// pose is then exact), or a step fails (singular, non-finite) or goes
+/// further than [`FIRST_ORDER_START_MAX`] (far outside any workspace): the
+/// chain iteration then starts from the neutral pose, as without this start.
+#[inline(always)]
+fn first_order_start<T: Real>(
+    m: &Manipulator<T>,
+    act: &Actuators<T>,
+    mean_length: T,
+) -> Option<(Pose<T>, Lambda<T>)> {
+    if act.iter().all(|&a| a == T::ZERO) {
+        return None;
+    }
+    let mut pose = Pose::NEUTRAL;
+    let inv_mean = T::ONE / mean_length;
+    let max = T::from_f64(FIRST_ORDER_START_MAX);
+    for _ in 0..FIRST_ORDER_START_STEPS {
+        let lam = pose.lambda().ok()?;
+        let rm1 = rotation_minus_identity(&lam.q);
+        let t = pose.translation();
+        let e = omega_map(&lam);
+        let mut jac = [[T::ZERO; 6]; 6];
+        let mut rhs = [T::ZERO; 6];
+        for i in 0..6 {
+            let arm = &m.arms[i];
+            rhs[i] = act[i] - first_order_setpoint(arm, t, &rm1);
+            let moved = add(arm.attach, mul_mv(&rm1, arm.attach));
+            let w = sub(add(t, moved), arm.base);
+            let n = scale(w, T::ONE / dot(w, w).sqrt());
+            let rot = mul_t(&e, cross(moved, n));
+            jac[i] = [n[0], n[1], n[2], rot[0], rot[1], rot[2]];
+        }
+        let lu = Lu::new(jac);
+        if !(lu.det.abs() > T::ZERO) {
+            return None;
+        }
+        let dp = lu.solve(&rhs);
+        let step = max_nan(
+            max_abs3([dp[0], dp[1], dp[2]]) * inv_mean,
+            max_abs3([dp[3], dp[4], dp[5]]),
+        );
+        if !(step <= max) {
+            return None;
+        }
+        advance(&mut pose, &dp);
+    }
+    let lam = pose.lambda().ok()?;
+    Some((pose, lam))
+}
+
+/// Largest rigid-rod step accepted by [`first_order_start`]:
+/// translation / mean arm length and rotation \[rad\]; the workspace needs
+/// ≲ 0.15.
+const FIRST_ORDER_START_MAX: f64 = 0.5;
+
+/// Rigid-rod steps before the chain iteration (see [`first_order_start`]).
+const FIRST_ORDER_START_STEPS: usize = 1;
+
 fn forward_dh<T: Real>(
     m: &Manipulator<T>,
     pivot_shift: bool,
     act: &Actuators<T>,
 ) -> Result<ForwardSolution<T>, Error> {
     let mut neutral = [Neutral::of(&m.arms[0]); 6];
+    let mut shifts = [[Shift::None; 4]; 6];
     let mut mean = T::ZERO;
-    for (n, arm) in neutral.iter_mut().zip(&m.arms) {
+    for ((n, sh), arm) in neutral.iter_mut().zip(&mut shifts).zip(&m.arms) {
         *n = Neutral::of(arm);
+        *sh = chain::hinge_shifts(arm, pivot_shift, true);
         mean += n.length;
     }
     mean *= T::from_f64(1.0 / 6.0);
     let mut angles = [Angles::zero(); 6];
     let mut pose = Pose::NEUTRAL;
+    // Start from the rigid-rod (first-order) model's pose, which differs from
+    // the chain's by the arms' bending, second order in the motion (≈ 2e-3
+    // over the workspace), with every arm's closed-form joint estimate there:
+    // a cheap rigid-rod step saves a whole chain iteration. Exactly the
+    // neutral start when the set-points are all zero; the neutral start if
+    // the rigid-rod steps fail.
+    if let Some((p, lam)) = first_order_start(m, act, mean) {
+        let rm1 = rotation_minus_identity(&lam.q);
+        let t = p.translation();
+        for i in 0..6 {
+            let g = chain::goal(&m.arms[i], &neutral[i], t, &rm1);
+            angles[i] = Angles::from_angles(estimate(&m.arms[i].lengths, &g).1);
+        }
+        pose = p;
+    }
+    // Every arm's factored Jacobian is rewritten in place each iteration
+    // (kept across iterations so that no large value is moved).
+    let mut lus: [Option<ArmSolver<T>>; 6] = [const { None }; 6];
     let mut it = 0u8;
     loop {
         let lam = lambda_at(&pose, it)?;
@@ -230,14 +315,13 @@ fn forward_dh<T: Real>(
         // saves storing six chains per iteration.
         let mut jac = [[T::ZERO; 6]; 6];
         let mut rhs = [T::ZERO; 6];
-        let mut lus: [Option<ArmSolver<T>>; 6] = [const { None }; 6];
         let mut resid = [[T::ZERO; 6]; 6];
         let mut moved_all = [[T::ZERO; 3]; 6];
         let mut res = T::ZERO;
         for i in 0..6 {
             let (arm, n) = (&m.arms[i], &neutral[i]);
             let g = chain::goal(arm, n, t, &rm1);
-            let ch = chain::eval(arm, pivot_shift, n.length, act[i], &angles[i]);
+            let ch = chain::eval::<_, true>(arm, &shifts[i], n.length, act[i], &angles[i]);
             let d = chain::residual(&ch, &g);
             res = max_nan(
                 res,
@@ -247,7 +331,7 @@ fn forward_dh<T: Real>(
                 ),
             );
             let (a, vz) = chain::reduced_jacobian(&ch, n.inv_length);
-            let lu = ArmSolver::new(&a);
+            let lu = lus[i].insert(ArmSolver::new(&a));
             // g = first row of J⁻¹ over (Δx, Δy, Δz, ωx, ωy, ωz).
             let y = lu.solve_transposed(&vz);
             let gp = [-y[0] * n.inv_length, -y[1] * n.inv_length, T::ONE];
@@ -259,7 +343,6 @@ fn forward_dh<T: Real>(
             let moved = add(arm.attach, mul_mv(&rm1, arm.attach));
             let rot = mul_t(&e, add(cross(moved, hp), hw));
             jac[i] = [hp[0], hp[1], hp[2], rot[0], rot[1], rot[2]];
-            lus[i] = Some(lu);
             moved_all[i] = moved;
             resid[i] = d;
         }
@@ -310,6 +393,7 @@ fn forward_dh<T: Real>(
         // length, angles in rad); NaN-propagating.
         let inv_mean = T::ONE / mean;
         let mut step = max_nan(max_abs3(dt) * inv_mean, max_abs3([dp[3], dp[4], dp[5]]));
+        let mut dths = [[T::ZERO; 5]; 6];
         for i in 0..6 {
             let (arm, n) = (&m.arms[i], &neutral[i]);
             let Some(lu) = &lus[i] else { continue };
@@ -323,17 +407,26 @@ fn forward_dh<T: Real>(
                 dw[1] - d[4],
                 dw[2] - d[5],
             ]);
-            angles[i].step(&dth);
             for d in dth {
                 step = max_nan(step, d.abs());
             }
+            dths[i] = dth;
         }
         advance(&mut pose, &dp);
         it += 1;
         // Newton on the whole system: the residual this step leaves is of
         // second order in it, so a step this small has converged without
-        // another linearisation (as in the inverse kinematics; never in f32).
-        if step <= step_limit::<T>() {
+        // another linearisation (as in the inverse kinematics; never in f32),
+        // and the sines and cosines of the final angles are not needed.
+        let converged = step <= step_limit::<T>();
+        for (a, dth) in angles.iter_mut().zip(&dths) {
+            if converged {
+                a.step_angles_only(dth);
+            } else {
+                a.step(dth);
+            }
+        }
+        if converged {
             lambda_at(&pose, it)?;
             let mut joints = [[T::ZERO; 6]; 6];
             for i in 0..6 {

@@ -77,4 +77,50 @@ impl<T: Real> HingeShift<T> {
         }
         (v, d)
     }
+
+    /// Whether component `k` of ε is identically zero within the degree
+    /// (ε_x of an x-hinge, ε_y of a y-hinge): [`eval_without`](Self::eval_without)
+    /// may then skip it. `==` is false for NaN, so a corrupted coefficient is
+    /// still evaluated.
+    #[inline(always)]
+    pub(crate) fn is_zero(&self, k: usize) -> bool {
+        let n = if self.degree < MAX_TERMS {
+            self.degree
+        } else {
+            MAX_TERMS - 1
+        };
+        self.coefficients
+            .get(k)
+            .is_some_and(|c| c[..=n].iter().all(|&c| c == T::ZERO))
+    }
+
+    /// [`eval`](Self::eval) for a hinge whose component `Z` (0 or 1) is
+    /// identically zero ([`is_zero`](Self::is_zero)): that component is
+    /// returned as +0, the other two bit for bit as `eval` computes them
+    /// (leading zero coefficients add exact zeros to Horner's scheme).
+    #[inline(always)]
+    pub(crate) fn eval_without<const Z: usize>(&self, theta: T) -> ([T; 3], [T; 3]) {
+        let n = if self.degree < MAX_TERMS {
+            self.degree
+        } else {
+            MAX_TERMS - 1
+        };
+        let a = if Z == 0 { 1 } else { 0 };
+        let c = &self.coefficients;
+        let mut v = [c[a][n], c[2][n]];
+        let mut d = [T::ZERO; 2];
+        for i in (0..n).rev() {
+            d[0] = d[0] * theta + v[0];
+            v[0] = v[0] * theta + c[a][i];
+            d[1] = d[1] * theta + v[1];
+            v[1] = v[1] * theta + c[2][i];
+        }
+        let mut e = [T::ZERO; 3];
+        let mut de = [T::ZERO; 3];
+        e[a] = v[0];
+        e[2] = v[1];
+        de[a] = d[0];
+        de[2] = d[1];
+        (e, de)
+    }
 }

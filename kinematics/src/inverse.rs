@@ -1,6 +1,6 @@
 //! Inverse kinematics: mirror pose → actuator set-points.
 
-use crate::chain::{self, Angles, ArmSolver, Goal, Neutral};
+use crate::chain::{self, Angles, ArmSolver, Goal, Neutral, Shift};
 use crate::linalg::{V3, add, dot, mul_mv, sub};
 use crate::pose::rotation_minus_identity;
 use crate::{Actuators, ArmParams, Error, Joints, Manipulator, Model, Pose, Real};
@@ -28,7 +28,11 @@ impl<T: Real> Manipulator<T> {
     /// The same as [`inverse_with_stats`](Self::inverse_with_stats) without
     /// the extra information.
     pub fn inverse(&self, model: Model, pose: &Pose<T>) -> Result<Actuators<T>, Error> {
-        self.inverse_with_stats(model, pose).map(|s| s.actuators)
+        // The solver inlined here rather than called: its joints and counts
+        // are then dead stores instead of a copied-out `InverseSolution`.
+        let mut out = InverseSolution::ZERO;
+        self.inverse_into(model, pose, &mut out)?;
+        Ok(out.actuators)
     }
 
     /// Inverse kinematics with the joint vectors and iteration counts.
@@ -44,15 +48,24 @@ impl<T: Real> Manipulator<T> {
         model: Model,
         pose: &Pose<T>,
     ) -> Result<InverseSolution<T>, Error> {
+        let mut out = InverseSolution::ZERO;
+        self.inverse_into(model, pose, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`inverse_with_stats`](Self::inverse_with_stats) into `out` (which
+    /// must be [`InverseSolution::ZERO`]).
+    #[inline(always)]
+    fn inverse_into(
+        &self,
+        model: Model,
+        pose: &Pose<T>,
+        out: &mut InverseSolution<T>,
+    ) -> Result<(), Error> {
         pose.check_finite()?;
         let lambda = pose.lambda()?;
         let rm1 = rotation_minus_identity(&lambda.q);
         let t = pose.translation();
-        let mut out = InverseSolution {
-            actuators: [T::ZERO; 6],
-            joints: [[T::ZERO; 6]; 6],
-            iterations: [0; 6],
-        };
         match model {
             Model::FirstOrder => {
                 for (i, arm) in self.arms.iter().enumerate() {
@@ -72,9 +85,9 @@ impl<T: Real> Manipulator<T> {
                 // costs more in copies than the whole first-order model.
                 let mut arms = [ArmNewton::<T>::EMPTY; 6];
                 for (s, arm) in arms.iter_mut().zip(&self.arms) {
-                    s.start(arm, t, &rm1);
+                    s.start(arm, shift, t, &rm1);
                 }
-                solve_arms(&self.arms, shift, &mut arms)?;
+                solve_arms(&self.arms, &mut arms)?;
                 for (i, (s, arm)) in arms.iter().zip(&self.arms).enumerate() {
                     let a = &s.angles.th;
                     if shift {
@@ -86,8 +99,17 @@ impl<T: Real> Manipulator<T> {
                 }
             }
         }
-        Ok(out)
+        Ok(())
     }
+}
+
+impl<T: Real> InverseSolution<T> {
+    /// All zeros, the start of [`Manipulator::inverse_into`].
+    const ZERO: Self = InverseSolution {
+        actuators: [T::ZERO; 6],
+        joints: [[T::ZERO; 6]; 6],
+        iterations: [0; 6],
+    };
 }
 
 /// |p' − b| − |p − b| with p' = p + Δ, Δ = t + (R − I) p, written as
@@ -110,6 +132,8 @@ pub(crate) struct ArmNewton<T> {
     pub goal: Goal<T>,
     pub r: T,
     pub angles: Angles<T>,
+    /// How each hinge's pivot shift is evaluated ([`chain::hinge_shifts`]).
+    pub shifts: [Shift; 4],
     pub iterations: u8,
     pub done: bool,
 }
@@ -134,6 +158,7 @@ impl<T: Real> ArmNewton<T> {
                 s: [T::ZERO; 5],
                 c: [T::ONE; 5],
             },
+            shifts: [Shift::None; 4],
             iterations: 0,
             done: false,
         }
@@ -141,8 +166,10 @@ impl<T: Real> ArmNewton<T> {
 
     /// Goal of the pose (t, R − I) and the closed-form start.
     #[inline(always)]
-    pub fn start(&mut self, arm: &ArmParams<T>, t: V3<T>, rm1: &[[T; 3]; 3]) {
+    pub fn start(&mut self, arm: &ArmParams<T>, pivot_shift: bool, t: V3<T>, rm1: &[[T; 3]; 3]) {
         self.neutral = Neutral::of(arm);
+        // Two evaluations per arm do not repay the scan for zero components.
+        self.shifts = chain::hinge_shifts(arm, pivot_shift, false);
         self.goal = chain::goal(arm, &self.neutral, t, rm1);
         let (r, th) = estimate(&arm.lengths, &self.goal);
         self.r = r;
@@ -205,7 +232,7 @@ pub(crate) fn step_limit<T: Real>() -> T {
 /// small enough that two Newton steps reach the tolerance everywhere in the
 /// workspace (residual ≈ 1e-8 after the first, ≈ 1e-16 after the second).
 #[inline(always)]
-fn estimate<T: Real>(l: &[T; 6], g: &Goal<T>) -> (T, [T; 5]) {
+pub(crate) fn estimate<T: Real>(l: &[T; 6], g: &Goal<T>) -> (T, [T; 5]) {
     let k = &g.k;
     let h = T::from_f64(0.5);
     let phi = [
@@ -244,7 +271,6 @@ fn estimate<T: Real>(l: &[T; 6], g: &Goal<T>) -> (T, [T; 5]) {
 #[inline(always)]
 pub(crate) fn solve_arms<T: Real>(
     params: &[ArmParams<T>; 6],
-    pivot_shift: bool,
     arms: &mut [ArmNewton<T>; 6],
 ) -> Result<(), Error> {
     for it in 0..=INVERSE_MAX_ITERATIONS {
@@ -254,7 +280,7 @@ pub(crate) fn solve_arms<T: Real>(
                 continue;
             }
             let no = i as u8 + 1;
-            let ch = chain::eval(arm, pivot_shift, s.neutral.length, s.r, &s.angles);
+            let ch = chain::eval::<_, false>(arm, &s.shifts, s.neutral.length, s.r, &s.angles);
             let d = chain::residual(&ch, &s.goal);
             let inv_len = s.neutral.inv_length;
             let res = residual_norm(&d, inv_len);
@@ -289,13 +315,16 @@ pub(crate) fn solve_arms<T: Real>(
                 dr -= vz[k] * dth[k];
             }
             s.r += dr;
-            s.angles.step(&dth);
             // The residual after a Newton step is of second order in the
             // step: a step this small has put it far below the tolerance, so
-            // the verifying chain evaluation is skipped (see `newton_step_converged`).
+            // the verifying chain evaluation is skipped (see `newton_step_converged`),
+            // and so are the sines and cosines of the final angles.
             if newton_step_converged(&dth, dr * inv_len) {
+                s.angles.step_angles_only(&dth);
                 s.done = true;
                 s.iterations = it + 1;
+            } else {
+                s.angles.step(&dth);
             }
         }
         if all_done {

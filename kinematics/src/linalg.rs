@@ -116,42 +116,78 @@ impl<T: Real, const N: usize> Lu<T, N> {
     fn factor(mut a: [[T; N]; N], mut perm: [usize; N]) -> Self {
         let mut det = T::ONE;
         let mut inv_pivot = [T::ZERO; N];
-        for k in 0..N {
-            let mut p = k;
-            let mut best = a[k][k].abs();
-            for i in (k + 1)..N {
-                let v = a[i][k].abs();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            if p != k {
-                a.swap(p, k);
-                perm.swap(p, k);
-                det = -det;
-            }
-            let pivot = a[k][k];
-            det *= pivot;
-            if pivot == T::ZERO {
-                inv_pivot[k] = T::INFINITY;
-                continue;
-            }
-            let inv = T::ONE / pivot;
-            inv_pivot[k] = inv;
-            for i in (k + 1)..N {
-                let f = a[i][k] * inv;
-                a[i][k] = f;
-                for j in (k + 1)..N {
-                    a[i][j] -= f * a[k][j];
-                }
-            }
+        // The elimination steps with the step index a constant (N is 5 or 6
+        // here), so that every loop has a constant trip count and unrolls
+        // into straight-line code; a generic loop takes any further steps.
+        macro_rules! steps {
+            ($($k:literal)*) => {
+                $(
+                    if $k < N {
+                        Self::step::<$k>(&mut a, &mut perm, &mut inv_pivot, &mut det);
+                    }
+                )*
+            };
+        }
+        steps!(0 1 2 3 4 5);
+        for k in 6..N {
+            Self::step_at(k, &mut a, &mut perm, &mut inv_pivot, &mut det);
         }
         Lu {
             lu: a,
             inv_pivot,
             perm,
             det,
+        }
+    }
+
+    /// Elimination step `K` (see [`step_at`](Self::step_at)).
+    #[inline(always)]
+    fn step<const K: usize>(
+        a: &mut [[T; N]; N],
+        perm: &mut [usize; N],
+        inv_pivot: &mut [T; N],
+        det: &mut T,
+    ) {
+        Self::step_at(K, a, perm, inv_pivot, det);
+    }
+
+    /// Elimination step k: partial pivoting on column k, then the rows below.
+    #[inline(always)]
+    fn step_at(
+        k: usize,
+        a: &mut [[T; N]; N],
+        perm: &mut [usize; N],
+        inv_pivot: &mut [T; N],
+        det: &mut T,
+    ) {
+        let mut p = k;
+        let mut best = a[k][k].abs();
+        for i in (k + 1)..N {
+            let v = a[i][k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if p != k {
+            a.swap(p, k);
+            perm.swap(p, k);
+            *det = -*det;
+        }
+        let pivot = a[k][k];
+        *det *= pivot;
+        if pivot == T::ZERO {
+            inv_pivot[k] = T::INFINITY;
+            return;
+        }
+        let inv = T::ONE / pivot;
+        inv_pivot[k] = inv;
+        for i in (k + 1)..N {
+            let f = a[i][k] * inv;
+            a[i][k] = f;
+            for j in (k + 1)..N {
+                a[i][j] -= f * a[k][j];
+            }
         }
     }
 

@@ -5,14 +5,22 @@ use flexfit_generated::{Actuators, MANIPULATOR, Model, Pose, forward, inverse};
 use flexfit_tests::{fits, reference_geometry};
 use proptest::prelude::*;
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    // only the measuring thread counts: the test harness runs other tests concurrently
+    static MEASURING: Cell<bool> = const { Cell::new(false) };
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        if MEASURING.with(|m| m.get()) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -80,10 +88,12 @@ fn inverse_and_forward_do_not_allocate() {
     let poses = workspace_poses();
     let mut sink = 0.0;
     let before = ALLOCATIONS.load(Ordering::SeqCst);
+    MEASURING.with(|m| m.set(true));
     for p in &poses {
         let r: Actuators = inverse(p).unwrap();
         sink += forward(&r).unwrap().x;
     }
+    MEASURING.with(|m| m.set(false));
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert_eq!(
         after - before,

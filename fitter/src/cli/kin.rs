@@ -5,6 +5,8 @@ use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
 use crate::fit::Objective;
 use crate::hinge_fit::ParityChoice;
 use flexfit_kinematics::{Manipulator, Model, Pose};
+use flexfit_reference::mechanism::{Forward, Inverse};
+use flexfit_reference::solve::SolverOptions;
 use serde::Serialize;
 use std::fmt::Write;
 use std::path::Path;
@@ -26,6 +28,9 @@ pub enum ModelArg {
     ImprovedDh,
     /// The improved model with the constants baked into the flexfit-generated crate.
     Generated,
+    /// The full flexure model (78 beam members), solved by the reference solver; batch
+    /// rows continue from the previous row's solution.
+    Reference,
 }
 
 impl ModelArg {
@@ -36,6 +41,7 @@ impl ModelArg {
             ModelArg::BasicDh => "basic-dh",
             ModelArg::ImprovedDh => "improved-dh",
             ModelArg::Generated => "generated",
+            ModelArg::Reference => "reference",
         }
     }
 }
@@ -196,9 +202,69 @@ fn csv_cause(e: &csv::Error, columns: [&str; 6]) -> String {
 
 /// A model ready to evaluate, and what it was built from (for the table header).
 struct Solver {
-    manipulator: Manipulator,
-    model: Model,
+    backend: Backend,
     source: String,
+}
+
+/// What evaluates the kinematics: a kinematic model over its parameters, or the full
+/// flexure model (whose analyses are built on first use and then warm-started).
+enum Backend {
+    Kinematic(Manipulator, Model),
+    Reference {
+        geometry: Box<flexfit_reference::geometry::Geometry>,
+        inverse: Option<Inverse>,
+        forward: Option<Forward>,
+    },
+}
+
+impl Solver {
+    /// Set-points (m) and joints of every arm for `pose`.
+    fn ik(&mut self, pose: &[f64; 6]) -> Result<([f64; 6], [[f64; 6]; 6]), String> {
+        match &mut self.backend {
+            Backend::Kinematic(m, model) => m
+                .inverse_with_stats(*model, &Pose::from_array(*pose))
+                .map(|s| (s.actuators, s.joints))
+                .map_err(|e| e.to_string()),
+            Backend::Reference {
+                geometry, inverse, ..
+            } => {
+                if inverse.is_none() {
+                    *inverse = Some(
+                        Inverse::new(geometry, SolverOptions::default())
+                            .map_err(|e| e.to_string())?,
+                    );
+                }
+                let inv = inverse.as_mut().expect("built above");
+                inv.solve(pose)
+                    .map(|r| (r.actuators, r.joints))
+                    .map_err(|e| e.to_string())
+            }
+        }
+    }
+
+    /// The pose (m, rad) for the set-points `actuators` (m).
+    fn fk(&mut self, actuators: &[f64; 6]) -> Result<[f64; 6], String> {
+        match &mut self.backend {
+            Backend::Kinematic(m, model) => m
+                .forward(*model, actuators)
+                .map(|p| p.to_array())
+                .map_err(|e| e.to_string()),
+            Backend::Reference {
+                geometry, forward, ..
+            } => {
+                if forward.is_none() {
+                    *forward = Some(
+                        Forward::new(geometry, SolverOptions::default())
+                            .map_err(|e| e.to_string())?,
+                    );
+                }
+                let f = forward.as_mut().expect("built above");
+                f.solve(actuators)
+                    .map(|r| r.pose)
+                    .map_err(|e| e.to_string())
+            }
+        }
+    }
 }
 
 fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> {
@@ -207,6 +273,17 @@ fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> 
         ModelArg::BasicDh => Model::BasicDh,
         ModelArg::ImprovedDh => Model::ImprovedDh,
         ModelArg::Generated => return generated(geometry),
+        ModelArg::Reference => {
+            let path = geometry.unwrap_or(Path::new(DEFAULT_GEOMETRY));
+            return Ok(Solver {
+                backend: Backend::Reference {
+                    geometry: Box::new(load_geometry(path)?),
+                    inverse: None,
+                    forward: None,
+                },
+                source: format!("{}, full flexure model", path.display()),
+            });
+        }
     };
     let path = geometry.unwrap_or(Path::new(DEFAULT_GEOMETRY));
     let g = load_geometry(path)?;
@@ -221,8 +298,7 @@ fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> 
     let manipulator = crate::params::manipulator(&g, fits.as_deref())
         .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
     Ok(Solver {
-        manipulator,
-        model: kinematic,
+        backend: Backend::Kinematic(manipulator, kinematic),
         source: format!(
             "{}{}",
             path.display(),
@@ -249,8 +325,7 @@ fn generated(geometry: Option<&Path>) -> Result<Solver, CliError> {
         )));
     }
     Ok(Solver {
-        manipulator: flexfit_generated::MANIPULATOR,
-        model: Model::ImprovedDh,
+        backend: Backend::Kinematic(flexfit_generated::MANIPULATOR, Model::ImprovedDh),
         source: "the constants baked into flexfit-generated".into(),
     })
 }
@@ -332,28 +407,23 @@ pub fn run_ik(
 ) -> Result<String, CliError> {
     // Read the input first: a malformed file should not wait for the sweeps.
     let inputs = inputs(pose, poses, POSE_COLUMNS)?;
-    let s = solver(model, geometry)?;
+    let mut s = solver(model, geometry)?;
     let results: Vec<IkRow> = inputs
         .rows
         .iter()
-        .map(|&(_, p)| {
-            match s
-                .manipulator
-                .inverse_with_stats(s.model, &Pose::from_array(p))
-            {
-                Ok(sol) => IkRow {
-                    pose: p,
-                    actuators: Some(sol.actuators),
-                    joints: Some(sol.joints),
-                    error: None,
-                },
-                Err(e) => IkRow {
-                    pose: p,
-                    actuators: None,
-                    joints: None,
-                    error: Some(e.to_string()),
-                },
-            }
+        .map(|&(_, p)| match s.ik(&p) {
+            Ok((actuators, joints)) => IkRow {
+                pose: p,
+                actuators: Some(actuators),
+                joints: Some(joints),
+                error: None,
+            },
+            Err(e) => IkRow {
+                pose: p,
+                actuators: None,
+                joints: None,
+                error: Some(e),
+            },
         })
         .collect();
     if json {
@@ -406,20 +476,20 @@ pub fn run_fk(
     json: bool,
 ) -> Result<String, CliError> {
     let inputs = inputs(actuators, file, ACTUATOR_COLUMNS)?;
-    let s = solver(model, geometry)?;
+    let mut s = solver(model, geometry)?;
     let results: Vec<FkRow> = inputs
         .rows
         .iter()
-        .map(|&(_, a)| match s.manipulator.forward(s.model, &a) {
+        .map(|&(_, a)| match s.fk(&a) {
             Ok(p) => FkRow {
                 actuators: a,
-                pose: Some(p.to_array()),
+                pose: Some(p),
                 error: None,
             },
             Err(e) => FkRow {
                 actuators: a,
                 pose: None,
-                error: Some(e.to_string()),
+                error: Some(e),
             },
         })
         .collect();

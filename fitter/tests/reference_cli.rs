@@ -1,0 +1,89 @@
+//! `flexfit ik/fk --model reference`: the full flexure model through the command line.
+
+use std::process::Command;
+
+fn flexfit(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_flexfit"))
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn reference_ik_lifts_the_vertical_arms_by_exactly_the_lift() {
+    let (code, stdout, stderr) = flexfit(&[
+        "ik",
+        "--model",
+        "reference",
+        "--pose",
+        "0,0,1e-4,0,0,0",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["model"], "reference");
+    let r = &v["results"][0]["actuators"];
+    // arms 1, 3, 5 slide along +z and translate rigidly with the mirror
+    for i in [0, 2, 4] {
+        assert!((r[i].as_f64().unwrap() - 1e-4).abs() < 1e-15, "{r}");
+    }
+    assert_eq!(v["results"][0]["joints"].as_array().unwrap().len(), 6);
+}
+
+#[test]
+fn reference_fk_of_equal_vertical_travels_is_a_lift() {
+    // equal travels of the vertical arms with the horizontal ones at zero: by the three-fold
+    // symmetry of the design the mirror rises without tilting (a, b = 0 to round-off)
+    let (code, stdout, stderr) = flexfit(&[
+        "fk",
+        "--model",
+        "reference",
+        "--actuators",
+        "1e-4,0,1e-4,0,1e-4,0",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let p: Vec<f64> = v["results"][0]["pose"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(p[0].abs() < 1e-12 && p[1].abs() < 1e-12, "{p:?}");
+    assert!((p[2] - 1e-4).abs() < 1e-8, "{p:?}");
+    assert!(p[3].abs() < 1e-12 && p[4].abs() < 1e-12, "{p:?}");
+}
+
+#[test]
+fn reference_ik_reports_an_unreachable_row_and_goes_on() {
+    let dir = std::env::temp_dir().join(format!("flexfit-ref-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("poses.csv");
+    std::fs::write(
+        &file,
+        "x,y,z,a,b,c\n0,0,1e-4,0,0,0\n0,0,0,4.0,0,0\n0,0,2e-4,0,0,0\n",
+    )
+    .unwrap();
+    let (code, stdout, stderr) = flexfit(&[
+        "ik",
+        "--model",
+        "reference",
+        "--poses",
+        file.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let rows = v["results"].as_array().unwrap();
+    assert!(rows[0]["actuators"].is_array());
+    assert!(rows[1]["error"].is_string());
+    assert!((rows[2]["actuators"][0].as_f64().unwrap() - 2e-4).abs() < 1e-15);
+    let _ = std::fs::remove_dir_all(&dir);
+}
