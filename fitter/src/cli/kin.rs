@@ -209,11 +209,11 @@ struct Solver {
 /// What evaluates the kinematics: a kinematic model over its parameters, or the full
 /// flexure model (whose analyses are built on first use and then warm-started).
 enum Backend {
-    Kinematic(Manipulator, Model),
+    Kinematic(Box<Manipulator>, Model),
     Reference {
         geometry: Box<flexfit_reference::geometry::Geometry>,
-        inverse: Option<Inverse>,
-        forward: Option<Forward>,
+        inverse: Option<Box<Inverse>>,
+        forward: Option<Box<Forward>>,
     },
 }
 
@@ -229,10 +229,10 @@ impl Solver {
                 geometry, inverse, ..
             } => {
                 if inverse.is_none() {
-                    *inverse = Some(
+                    *inverse = Some(Box::new(
                         Inverse::new(geometry, SolverOptions::default())
                             .map_err(|e| e.to_string())?,
-                    );
+                    ));
                 }
                 let inv = inverse.as_mut().expect("built above");
                 inv.solve(pose)
@@ -253,10 +253,10 @@ impl Solver {
                 geometry, forward, ..
             } => {
                 if forward.is_none() {
-                    *forward = Some(
+                    *forward = Some(Box::new(
                         Forward::new(geometry, SolverOptions::default())
                             .map_err(|e| e.to_string())?,
-                    );
+                    ));
                 }
                 let f = forward.as_mut().expect("built above");
                 f.solve(actuators)
@@ -298,7 +298,7 @@ fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> 
     let manipulator = crate::params::manipulator(&g, fits.as_deref())
         .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
     Ok(Solver {
-        backend: Backend::Kinematic(manipulator, kinematic),
+        backend: Backend::Kinematic(Box::new(manipulator), kinematic),
         source: format!(
             "{}{}",
             path.display(),
@@ -325,7 +325,7 @@ fn generated(geometry: Option<&Path>) -> Result<Solver, CliError> {
         )));
     }
     Ok(Solver {
-        backend: Backend::Kinematic(flexfit_generated::MANIPULATOR, Model::ImprovedDh),
+        backend: Backend::Kinematic(Box::new(flexfit_generated::MANIPULATOR), Model::ImprovedDh),
         source: "the constants baked into flexfit-generated".into(),
     })
 }

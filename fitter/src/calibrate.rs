@@ -1,0 +1,988 @@
+//! Kinematic calibration (paper sections 4–5): the parameters to identify, simulated
+//! measurements, the identification Jacobian Φ, its weighting and SVD, and the iterated
+//! truncated-SVD least-squares update (eq. 13–15).
+//!
+//! # Linearisation
+//! Per pose i the measurement is the commanded set-points q_i and the PSD readings; the
+//! set-up model with the nominal l1, l2, φz1, φz2 turns the readings into the measured
+//! m_i = (x, y, a, b) ([`Setup::reconstruct`]). The model predicts p_i(θ): forward
+//! kinematics of the model with the parameter estimate θ applied, from q_i, then the
+//! set-up with θ's set-up errors gives readings, reconstructed like the measurement.
+//! The residual ε = m − p(θ) (4N, per pose x, y, a, b) is linearised as ε ≈ Φ Δθ.
+//!
+//! Φ is formed by central differences, ∂p/∂θ_j ≈ (p(θ + h_j e_j) − p(θ − h_j e_j)) /
+//! 2h_j, with h_j = [`Options::step_factor`] × the parameter's expected error (paper
+//! section 4.2: Δz 100 µm, Δl 1 mm, Δφ 8.5 mrad; mounting 1 mrad). The default factor
+//! is 0.01 (Δz: 1 µm): central differences cancel the second-order term, so the
+//! truncation error is of order (h/L)² ≈ 1e-9 (L ≈ the arm length) and the rounding
+//! error ≈ 1e-15 m / h ≈ 1e-9, relative. The paper's full step (factor 1, error ≈ 1e-5)
+//! also works but can push a spot near a PSD edge off the sensor (the paper
+//! trajectory's ±45 mrad poses are 25 µm from the edge). A Jacobian error only slows
+//! Gauss–Newton's convergence, never changes its limit.
+//!
+//! # Weights and update
+//! Φ_w = W Φ D with W = diag(w_t for x, y rows; 1 for a, b rows) and D = diag(c_j),
+//! one column weight per parameter kind (Δz: 1, Δl, Δφ, mounting) chosen, like w_t, to
+//! minimise cond(Φ_w) ([`optimal_weights`]). With Φ_w = U S Vᵀ and the k largest
+//! singular values kept, the update is Δθ = D V_k S_k⁻¹ U_kᵀ W ε (eq. 15; θ = D θ′,
+//! the paper's "divide by the weight factors"). Iterate until max_j |Δθ_j| / h_j is
+//! below the tolerance.
+//!
+//! # Standard deviations
+//! σ̂² = ‖W ε‖² / (4N − k) from the final residual; cov(θ) = σ̂² D V_k S_k⁻² V_kᵀ D.
+
+// Index loops over small fixed-size arrays (3-vectors, matrix rows, the two PSDs)
+// read more plainly than zipped iterators.
+#![allow(clippy::needless_range_loop)]
+use crate::measure::{Gaussian, MeasureError, Setup};
+use faer::Mat;
+use flexfit_kinematics::{Manipulator, Model, Pose};
+use serde::{Deserialize, Serialize};
+
+/// Expected error of an actuator offset Δz, m (paper section 4.4).
+pub const EXPECTED_DZ: f64 = 1e-4;
+/// Expected error of a set-up length Δl, m.
+pub const EXPECTED_DL: f64 = 1e-3;
+/// Expected error of a PSD rotation Δφ, rad.
+pub const EXPECTED_DPHI: f64 = 8.5e-3;
+/// Expected error of a mounting rotation, rad.
+pub const EXPECTED_MOUNT: f64 = 1e-3;
+
+/// One identifiable parameter; arm indices are 0-based (arm `i + 1`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ParamId {
+    /// Offset of arm i's frame along its actuation direction z_i, m.
+    Dz(usize),
+    /// Error of the optical path length to PSD 1, m.
+    Dl1,
+    /// Error of the optical path length to PSD 2, m.
+    Dl2,
+    /// Error of PSD 1's rotation about the beam, rad.
+    Dphiz1,
+    /// Error of PSD 2's rotation about the beam, rad.
+    Dphiz2,
+    /// Rotation of arm i's actuator mounting about its local x, rad.
+    MountRx(usize),
+    /// Rotation of arm i's actuator mounting about its local y, rad.
+    MountRy(usize),
+}
+
+/// Kinds of parameters sharing one column weight.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+pub enum Kind {
+    /// Actuator offsets (column weight fixed at 1).
+    Dz,
+    /// Set-up lengths.
+    Length,
+    /// PSD rotations.
+    Angle,
+    /// Mounting rotations.
+    Mount,
+}
+
+impl ParamId {
+    /// The key as in ERRORS.toml, with the arm number (1-based) for arrays: `dz[2]`.
+    pub fn name(&self) -> String {
+        match self {
+            ParamId::Dz(i) => format!("dz[{}]", i + 1),
+            ParamId::Dl1 => "dl1".into(),
+            ParamId::Dl2 => "dl2".into(),
+            ParamId::Dphiz1 => "dphiz1".into(),
+            ParamId::Dphiz2 => "dphiz2".into(),
+            ParamId::MountRx(i) => format!("mount_rx[{}]", i + 1),
+            ParamId::MountRy(i) => format!("mount_ry[{}]", i + 1),
+        }
+    }
+
+    /// The expected error (paper section 4.2/4.4), SI units.
+    pub fn expected(&self) -> f64 {
+        match self.kind() {
+            Kind::Dz => EXPECTED_DZ,
+            Kind::Length => EXPECTED_DL,
+            Kind::Angle => EXPECTED_DPHI,
+            Kind::Mount => EXPECTED_MOUNT,
+        }
+    }
+
+    /// Which column weight it shares.
+    pub fn kind(&self) -> Kind {
+        match self {
+            ParamId::Dz(_) => Kind::Dz,
+            ParamId::Dl1 | ParamId::Dl2 => Kind::Length,
+            ParamId::Dphiz1 | ParamId::Dphiz2 => Kind::Angle,
+            ParamId::MountRx(_) | ParamId::MountRy(_) => Kind::Mount,
+        }
+    }
+
+    /// Its value in `p`.
+    pub fn get(&self, p: &Parameters) -> f64 {
+        match *self {
+            ParamId::Dz(i) => p.dz[i],
+            ParamId::Dl1 => p.dl1,
+            ParamId::Dl2 => p.dl2,
+            ParamId::Dphiz1 => p.dphiz1,
+            ParamId::Dphiz2 => p.dphiz2,
+            ParamId::MountRx(i) => p.mount_rx[i],
+            ParamId::MountRy(i) => p.mount_ry[i],
+        }
+    }
+
+    /// A mutable reference to its value in `p`.
+    pub fn get_mut<'a>(&self, p: &'a mut Parameters) -> &'a mut f64 {
+        match *self {
+            ParamId::Dz(i) => &mut p.dz[i],
+            ParamId::Dl1 => &mut p.dl1,
+            ParamId::Dl2 => &mut p.dl2,
+            ParamId::Dphiz1 => &mut p.dphiz1,
+            ParamId::Dphiz2 => &mut p.dphiz2,
+            ParamId::MountRx(i) => &mut p.mount_rx[i],
+            ParamId::MountRy(i) => &mut p.mount_ry[i],
+        }
+    }
+}
+
+/// The geometric errors, SI units, keys as in ERRORS.toml (all optional there).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Parameters {
+    /// Actuator frame offsets along z_i (third column of `base_frame`), m.
+    pub dz: [f64; 6],
+    /// Error of l1, m.
+    pub dl1: f64,
+    /// Error of l2, m.
+    pub dl2: f64,
+    /// Error of φz1, rad.
+    pub dphiz1: f64,
+    /// Error of φz2, rad.
+    pub dphiz2: f64,
+    /// Mounting rotations about each arm's local x, rad.
+    pub mount_rx: [f64; 6],
+    /// Mounting rotations about each arm's local y, rad.
+    pub mount_ry: [f64; 6],
+}
+
+fn rx(t: f64) -> [[f64; 3]; 3] {
+    let (s, c) = t.sin_cos();
+    [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]
+}
+
+fn ry(t: f64) -> [[f64; 3]; 3] {
+    let (s, c) = t.sin_cos();
+    [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
+}
+
+impl Parameters {
+    /// `m` with the manipulator errors applied: b_i += Δz_i z_i (z_i the nominal third
+    /// column of `base_frame`), then base_frame ← base_frame · Rx(rx_i) · Ry(ry_i).
+    pub fn apply(&self, m: &Manipulator) -> Manipulator {
+        let mut out = *m;
+        for (i, arm) in out.arms.iter_mut().enumerate() {
+            let z = arm.base_frame[2];
+            for k in 0..3 {
+                arm.base[k] += self.dz[i] * z[k];
+            }
+            if self.mount_rx[i] != 0.0 || self.mount_ry[i] != 0.0 {
+                // Columns: B[:, j] → Σ_k B[:, k] M[k][j] with M = Rx · Ry (row-major).
+                let (a, b) = (rx(self.mount_rx[i]), ry(self.mount_ry[i]));
+                let mut mm = [[0.0; 3]; 3];
+                for r in 0..3 {
+                    for c in 0..3 {
+                        mm[r][c] = (0..3).map(|k| a[r][k] * b[k][c]).sum();
+                    }
+                }
+                let old = arm.base_frame;
+                for j in 0..3 {
+                    for row in 0..3 {
+                        arm.base_frame[j][row] = (0..3).map(|k| old[k][row] * mm[k][j]).sum();
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// `setup` with the set-up errors applied.
+    pub fn apply_setup(&self, setup: &Setup) -> Setup {
+        setup.with_errors([self.dl1, self.dl2], [self.dphiz1, self.dphiz2])
+    }
+}
+
+/// Which parameters are estimated, in column order of Φ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Selection(pub Vec<ParamId>);
+
+impl Selection {
+    /// The paper's eight: Δz1 … Δz6, Δl1, Δφz2.
+    pub fn paper() -> Selection {
+        let mut v: Vec<ParamId> = (0..6).map(ParamId::Dz).collect();
+        v.extend([ParamId::Dl1, ParamId::Dphiz2]);
+        Selection(v)
+    }
+
+    /// From ERRORS.toml keys (`dz`, `dl1`, `dl2`, `dphiz1`, `dphiz2`, `mount_rx`,
+    /// `mount_ry`; an array key selects all six arms).
+    pub fn from_keys<S: AsRef<str>>(keys: &[S]) -> Result<Selection, CalibrationError> {
+        let mut v = Vec::new();
+        for k in keys {
+            match k.as_ref().trim() {
+                "dz" => v.extend((0..6).map(ParamId::Dz)),
+                "dl1" => v.push(ParamId::Dl1),
+                "dl2" => v.push(ParamId::Dl2),
+                "dphiz1" => v.push(ParamId::Dphiz1),
+                "dphiz2" => v.push(ParamId::Dphiz2),
+                "mount_rx" => v.extend((0..6).map(ParamId::MountRx)),
+                "mount_ry" => v.extend((0..6).map(ParamId::MountRy)),
+                other => {
+                    return Err(CalibrationError::UnknownParameter(other.to_string()));
+                }
+            }
+        }
+        let mut seen = std::collections::HashSet::new();
+        v.retain(|p| seen.insert(*p));
+        if v.is_empty() {
+            return Err(CalibrationError::EmptySelection);
+        }
+        Ok(Selection(v))
+    }
+
+    /// Number of parameters d.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether nothing is selected.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The selected values of `p`.
+    pub fn values(&self, p: &Parameters) -> Vec<f64> {
+        self.0.iter().map(|id| id.get(p)).collect()
+    }
+
+    /// `p` with `delta` added to the selected parameters.
+    pub fn add(&self, p: &Parameters, delta: &[f64]) -> Parameters {
+        let mut out = *p;
+        for (id, d) in self.0.iter().zip(delta) {
+            *id.get_mut(&mut out) += d;
+        }
+        out
+    }
+
+    /// A [`Parameters`] holding `values` for the selected parameters, zero elsewhere.
+    pub fn to_parameters(&self, values: &[f64]) -> Parameters {
+        self.add(&Parameters::default(), values)
+    }
+}
+
+/// Why a simulation or calibration failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CalibrationError {
+    /// The kinematics failed at a pose (row numbers are 1-based).
+    #[error("pose {row}: {what}: {message}")]
+    Kinematics {
+        /// 1-based pose / measurement row.
+        row: usize,
+        /// What was being computed.
+        what: String,
+        /// The kinematics error.
+        message: String,
+    },
+    /// The set-up model failed at a pose.
+    #[error("pose {row}: {source}")]
+    Measure {
+        /// 1-based pose / measurement row.
+        row: usize,
+        /// The set-up error.
+        source: MeasureError,
+    },
+    /// A parameter key is not known.
+    #[error("unknown parameter '{0}' (known: dz, dl1, dl2, dphiz1, dphiz2, mount_rx, mount_ry)")]
+    UnknownParameter(String),
+    /// No parameters selected.
+    #[error("no parameters selected")]
+    EmptySelection,
+    /// Fewer equations than unknowns.
+    #[error("{rows} equations (4 per pose) for {params} parameters: give more poses")]
+    TooFewRows {
+        /// 4N.
+        rows: usize,
+        /// d.
+        params: usize,
+    },
+    /// The requested rank is impossible.
+    #[error("rank {requested} requested but only {available} singular values exist")]
+    BadRank {
+        /// Requested.
+        requested: usize,
+        /// Available.
+        available: usize,
+    },
+    /// The SVD failed or produced non-finite numbers.
+    #[error("the SVD of the weighted regression matrix failed: {0}")]
+    Svd(String),
+}
+
+/// One measurement: the set-points sent and what the PSDs read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// The commanded pose.
+    pub commanded: Pose,
+    /// Actuator set-points (encoder readings), m.
+    pub setpoints: [f64; 6],
+    /// PSD readings [x1, y1, x2, y2], m.
+    pub readings: [f64; 4],
+}
+
+/// Noise of a simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Noise {
+    /// Seed of the Gaussian generator.
+    pub seed: u64,
+    /// Multiplies the set-up's PSD noise; encoders are quantised when > 0.
+    pub scale: f64,
+}
+
+/// The paper trajectory (section 4.4): the four corners (±`half`, ±`half`) of the task
+/// space, at each the neutral orientation and ±`angle` about x and about y (20 poses).
+pub fn paper_trajectory(half: f64, angle: f64) -> Vec<Pose> {
+    let mut out = Vec::with_capacity(20);
+    for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
+        let (x, y) = (sx * half, sy * half);
+        for (a, b) in [
+            (0.0, 0.0),
+            (angle, 0.0),
+            (-angle, 0.0),
+            (0.0, angle),
+            (0.0, -angle),
+        ] {
+            out.push(Pose::new(x, y, 0.0, a, b, 0.0));
+        }
+    }
+    out
+}
+
+fn kin_err(row: usize, what: &str, e: impl std::fmt::Display) -> CalibrationError {
+    CalibrationError::Kinematics {
+        row,
+        what: what.to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Simulated measurements: set-points from `nominal`'s inverse (`model`) of each
+/// commanded pose (quantised to the encoder resolution when noise is on), the attained
+/// pose from `truth` (e.g. the forward kinematics of a manipulator with injected
+/// errors), readings from `setup` with `errors`' set-up errors plus Gaussian noise.
+pub fn simulate(
+    nominal: &Manipulator,
+    model: Model,
+    truth: &dyn Fn(&[f64; 6]) -> Result<Pose, String>,
+    setup: &Setup,
+    errors: &Parameters,
+    poses: &[Pose],
+    noise: Option<Noise>,
+) -> Result<Vec<Measurement>, CalibrationError> {
+    let true_setup = errors.apply_setup(setup);
+    let mut rng = noise.map(|n| Gaussian::new(n.seed));
+    let scale = noise.map_or(0.0, |n| n.scale);
+    let mut out = Vec::with_capacity(poses.len());
+    for (i, pose) in poses.iter().enumerate() {
+        let row = i + 1;
+        let mut q = nominal
+            .inverse(model, pose)
+            .map_err(|e| kin_err(row, "nominal inverse kinematics", e))?;
+        if scale > 0.0 && setup.encoder_resolution > 0.0 {
+            for v in &mut q {
+                *v = (*v / setup.encoder_resolution).round() * setup.encoder_resolution;
+            }
+        }
+        let attained = truth(&q).map_err(|e| kin_err(row, "true forward kinematics", e))?;
+        let mut readings = true_setup
+            .readings(&attained)
+            .map_err(|source| CalibrationError::Measure { row, source })?;
+        if let Some(rng) = rng.as_mut() {
+            for (k, r) in readings.iter_mut().enumerate() {
+                *r += scale * setup.noise[k / 2] * rng.normal();
+            }
+        }
+        out.push(Measurement {
+            commanded: *pose,
+            setpoints: q,
+            readings,
+        });
+    }
+    Ok(out)
+}
+
+/// Row weights (x, y vs a, b) and per-column weights of Φ.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Weights {
+    /// Weight of the x, y rows (the a, b rows have weight 1), rad/m.
+    pub translation: f64,
+    /// Column weight per parameter kind (Δz is 1).
+    pub kinds: Vec<(Kind, f64)>,
+}
+
+impl Weights {
+    /// All ones.
+    pub fn unit(selection: &Selection) -> Weights {
+        Weights::with(selection, |_| 1.0)
+    }
+
+    /// Translation weight 1, column weights expected error / expected Δz (Φ D is then
+    /// the sensitivity to an error of the expected size, per 100 µm).
+    pub fn expected(selection: &Selection) -> Weights {
+        Weights::with(selection, |id| id.expected() / EXPECTED_DZ)
+    }
+
+    fn with(selection: &Selection, f: impl Fn(ParamId) -> f64) -> Weights {
+        let mut kinds: Vec<(Kind, f64)> = Vec::new();
+        for id in &selection.0 {
+            if !kinds.iter().any(|(k, _)| *k == id.kind()) {
+                kinds.push((id.kind(), f(*id)));
+            }
+        }
+        Weights {
+            translation: 1.0,
+            kinds,
+        }
+    }
+
+    /// The column weight of `id`.
+    pub fn column(&self, id: ParamId) -> f64 {
+        self.kinds
+            .iter()
+            .find(|(k, _)| *k == id.kind())
+            .map_or(1.0, |(_, w)| *w)
+    }
+}
+
+/// Singular value decomposition of a weighted Φ.
+#[derive(Debug, Clone)]
+pub struct Decomposition {
+    /// U (4N × d).
+    pub u: Mat<f64>,
+    /// Singular values, descending.
+    pub s: Vec<f64>,
+    /// V (d × d), columns = right singular vectors in weighted units.
+    pub v: Mat<f64>,
+}
+
+impl Decomposition {
+    /// The SVD of `a`.
+    pub fn of(a: &Mat<f64>) -> Result<Decomposition, CalibrationError> {
+        let svd = a
+            .thin_svd()
+            .map_err(|e| CalibrationError::Svd(format!("{e:?}")))?;
+        let s: Vec<f64> = svd.S().column_vector().iter().copied().collect();
+        if !s.iter().all(|v| v.is_finite()) {
+            return Err(CalibrationError::Svd("non-finite singular values".into()));
+        }
+        Ok(Decomposition {
+            u: svd.U().to_owned(),
+            s,
+            v: svd.V().to_owned(),
+        })
+    }
+
+    /// σ_max / σ_min (∞ if σ_min = 0).
+    pub fn condition_number(&self) -> f64 {
+        let (max, min) = (self.s[0], *self.s.last().unwrap_or(&0.0));
+        if min > 0.0 { max / min } else { f64::INFINITY }
+    }
+
+    /// Number of singular values above `rtol` × σ_max.
+    pub fn rank(&self, rtol: f64) -> usize {
+        self.s.iter().filter(|&&v| v > rtol * self.s[0]).count()
+    }
+
+    /// V_k S_k⁻¹ U_kᵀ b with the `k` largest singular values.
+    pub fn solve(&self, b: &[f64], k: usize) -> Vec<f64> {
+        let d = self.v.nrows();
+        let mut out = vec![0.0; d];
+        for j in 0..k {
+            let c: f64 = (0..b.len()).map(|i| self.u[(i, j)] * b[i]).sum::<f64>() / self.s[j];
+            for (r, o) in out.iter_mut().enumerate() {
+                *o += self.v[(r, j)] * c;
+            }
+        }
+        out
+    }
+}
+
+/// Condition number of W Φ D for the given weights.
+pub fn weighted_condition(phi: &Mat<f64>, selection: &Selection, weights: &Weights) -> f64 {
+    match Decomposition::of(&weighted(phi, selection, weights)) {
+        Ok(d) => d.condition_number(),
+        Err(_) => f64::INFINITY,
+    }
+}
+
+/// W Φ D.
+pub fn weighted(phi: &Mat<f64>, selection: &Selection, weights: &Weights) -> Mat<f64> {
+    Mat::from_fn(phi.nrows(), phi.ncols(), |i, j| {
+        let w = if i % 4 < 2 { weights.translation } else { 1.0 };
+        w * phi[(i, j)] * weights.column(selection.0[j])
+    })
+}
+
+/// Weights minimising cond(W Φ D): coordinate descent (4 sweeps) over the translation
+/// row weight and each non-Δz column weight, each by a scan over powers of 2 then a
+/// golden-section refinement of log₂ w within ±1. The translation weight is searched
+/// over 2⁻²⁰ … 2²⁰; a column weight only within 2⁻⁸ … 2⁸ times its
+/// [`Weights::expected`] value, so that a column with no effect (a rank deficiency) is
+/// not blown up to hide it.
+pub fn optimal_weights(phi: &Mat<f64>, selection: &Selection) -> Weights {
+    let start = Weights::expected(selection);
+    let mut w = start.clone();
+    let n = 1 + w.kinds.len();
+    let get = |w: &Weights, c: usize| {
+        if c == 0 {
+            w.translation
+        } else {
+            w.kinds[c - 1].1
+        }
+    };
+    let set = |w: &mut Weights, c: usize, v: f64| {
+        if c == 0 {
+            w.translation = v
+        } else {
+            w.kinds[c - 1].1 = v
+        }
+    };
+    for _sweep in 0..4 {
+        for c in 0..n {
+            if c > 0 && w.kinds[c - 1].0 == Kind::Dz {
+                continue;
+            }
+            let cond_at = |w: &Weights, e: f64| {
+                let mut t = w.clone();
+                set(&mut t, c, e.exp2());
+                weighted_condition(phi, selection, &t)
+            };
+            let (e0, span) = if c == 0 {
+                (0.0, 20)
+            } else {
+                (start.kinds[c - 1].1.log2(), 8)
+            };
+            let cur = get(&w, c).log2();
+            let mut best = (cur, cond_at(&w, cur));
+            for k in -span..=span {
+                let e = e0 + k as f64;
+                let v = cond_at(&w, e);
+                if v < best.1 {
+                    best = (e, v);
+                }
+            }
+            let (lo0, hi0) = (e0 - span as f64, e0 + span as f64);
+            let (mut lo, mut hi) = ((best.0 - 1.0).max(lo0), (best.0 + 1.0).min(hi0));
+            let g = 0.5 * (5f64.sqrt() - 1.0);
+            for _ in 0..30 {
+                let m1 = hi - g * (hi - lo);
+                let m2 = lo + g * (hi - lo);
+                if cond_at(&w, m1) < cond_at(&w, m2) {
+                    hi = m2;
+                } else {
+                    lo = m1;
+                }
+            }
+            let e = 0.5 * (lo + hi);
+            let e = if cond_at(&w, e) < best.1 { e } else { best.0 };
+            set(&mut w, c, e.exp2());
+        }
+    }
+    w
+}
+
+/// A parameter combination of one singular value (a column of D V).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Combination {
+    /// 1-based index of the singular value.
+    pub index: usize,
+    /// The singular value.
+    pub singular_value: f64,
+    /// σ / σ_max.
+    pub relative: f64,
+    /// (parameter, component), SI units, scaled so the largest |component| /
+    /// expected error is 1; sorted by decreasing |component| / expected error.
+    pub parameters: Vec<(String, f64)>,
+    /// The pose change [x, y, z, a, b, c] (m, rad) at the neutral commanded pose when
+    /// the combination is applied with its largest component at 10 × its expected
+    /// error (the paper's eq. 16 used 1000 µm); `None` if the kinematics failed.
+    pub motion: Option<[f64; 6]>,
+}
+
+/// The state of the error after one iteration's linearisation point.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Iteration {
+    /// Mean |ε| of x, y (m), a, b (rad) over the poses, before this update.
+    pub mean: [f64; 4],
+    /// Max |ε| of x, y, a, b before this update.
+    pub max: [f64; 4],
+    /// The update Δθ.
+    pub update: Parameters,
+    /// max_j |Δθ_j| / expected error_j.
+    pub scaled_update: f64,
+}
+
+/// Options of [`Problem::calibrate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// Singular values kept; `None`: the numerical rank.
+    pub rank: Option<usize>,
+    /// Relative threshold σ/σ_max of the numerical rank.
+    pub rank_rtol: f64,
+    /// Stop when max_j |Δθ_j| / expected_j is below this.
+    pub tolerance: f64,
+    /// Iteration cap.
+    pub max_iterations: usize,
+    /// Finite-difference step as a multiple of the expected error.
+    pub step_factor: f64,
+    /// Fixed weights; `None`: [`optimal_weights`] at the initial estimate.
+    pub weights: Option<Weights>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            rank: None,
+            rank_rtol: 1e-8,
+            tolerance: 1e-10,
+            max_iterations: 10,
+            step_factor: 0.01,
+            weights: None,
+        }
+    }
+}
+
+/// The outcome of [`Problem::calibrate`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Calibration {
+    /// The estimated parameters (initial + all updates).
+    pub estimate: Parameters,
+    /// Standard deviations of the selected parameters (0 for the others).
+    pub std: Parameters,
+    /// The weights used.
+    pub weights: Weights,
+    /// Singular values of W Φ D at the final linearisation point.
+    pub singular_values: Vec<f64>,
+    /// Their ratio max / min.
+    pub condition_number: f64,
+    /// Numerical rank (relative threshold [`Options::rank_rtol`]).
+    pub rank: usize,
+    /// Singular values kept in the updates.
+    pub kept: usize,
+    /// The combinations of the dropped singular values (rank deficiency).
+    pub dropped: Vec<Combination>,
+    /// Per iteration the error before its update, and the update.
+    pub iterations: Vec<Iteration>,
+    /// Mean and max |ε| of x, y, a, b after the last update.
+    pub final_mean: [f64; 4],
+    /// See `final_mean`.
+    pub final_max: [f64; 4],
+    /// Whether the last update was below the tolerance.
+    pub converged: bool,
+}
+
+/// A calibration problem: model, set-up, selection and measurements.
+pub struct Problem<'a> {
+    /// The nominal parameters (errors are applied on top).
+    pub nominal: &'a Manipulator,
+    /// The model evaluated.
+    pub model: Model,
+    /// The nominal set-up (used for reconstruction).
+    pub setup: Setup,
+    /// The estimated parameters.
+    pub selection: Selection,
+    /// The measurements.
+    pub measurements: &'a [Measurement],
+    measured: Vec<[f64; 4]>,
+}
+
+fn stats(eps: &[f64]) -> ([f64; 4], [f64; 4]) {
+    let n = eps.len() / 4;
+    let mut mean = [0.0; 4];
+    let mut max = [0.0f64; 4];
+    for row in eps.chunks(4) {
+        for k in 0..4 {
+            mean[k] += row[k].abs() / n as f64;
+            max[k] = max[k].max(row[k].abs());
+        }
+    }
+    (mean, max)
+}
+
+impl<'a> Problem<'a> {
+    /// Reconstructs the measured x, y, a, b of every measurement.
+    pub fn new(
+        nominal: &'a Manipulator,
+        model: Model,
+        setup: Setup,
+        selection: Selection,
+        measurements: &'a [Measurement],
+    ) -> Result<Problem<'a>, CalibrationError> {
+        if selection.is_empty() {
+            return Err(CalibrationError::EmptySelection);
+        }
+        let measured = measurements
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                setup
+                    .reconstruct(&m.readings)
+                    .map_err(|source| CalibrationError::Measure { row: i + 1, source })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Problem {
+            nominal,
+            model,
+            setup,
+            selection,
+            measurements,
+            measured,
+        })
+    }
+
+    /// The measured [x, y, a, b] per pose.
+    pub fn measured(&self) -> &[[f64; 4]] {
+        &self.measured
+    }
+
+    /// The predicted [x, y, a, b] per pose with the errors `p`.
+    pub fn predict(&self, p: &Parameters) -> Result<Vec<[f64; 4]>, CalibrationError> {
+        let m = p.apply(self.nominal);
+        let setup = p.apply_setup(&self.setup);
+        self.measurements
+            .iter()
+            .enumerate()
+            .map(|(i, meas)| {
+                let row = i + 1;
+                let pose = m
+                    .forward(self.model, &meas.setpoints)
+                    .map_err(|e| kin_err(row, "model forward kinematics", e))?;
+                let r = setup
+                    .readings(&pose)
+                    .map_err(|source| CalibrationError::Measure { row, source })?;
+                self.setup
+                    .reconstruct(&r)
+                    .map_err(|source| CalibrationError::Measure { row, source })
+            })
+            .collect()
+    }
+
+    /// ε = measured − predicted, 4N (per pose x, y, a, b).
+    pub fn residual(&self, p: &Parameters) -> Result<Vec<f64>, CalibrationError> {
+        let pred = self.predict(p)?;
+        Ok(self
+            .measured
+            .iter()
+            .zip(&pred)
+            .flat_map(|(m, q)| (0..4).map(move |k| m[k] - q[k]))
+            .collect())
+    }
+
+    /// Φ = ∂(predicted)/∂θ at `p` by central differences with steps `step_factor` ×
+    /// expected error; 4N × d, SI units.
+    pub fn jacobian(&self, p: &Parameters, step_factor: f64) -> Result<Mat<f64>, CalibrationError> {
+        let n = 4 * self.measurements.len();
+        let d = self.selection.len();
+        let mut phi = Mat::<f64>::zeros(n, d);
+        for (j, id) in self.selection.0.iter().enumerate() {
+            let h = step_factor * id.expected();
+            let mut plus = *p;
+            *id.get_mut(&mut plus) += h;
+            let mut minus = *p;
+            *id.get_mut(&mut minus) -= h;
+            let (a, b) = (self.predict(&plus)?, self.predict(&minus)?);
+            for i in 0..n {
+                phi[(i, j)] = (a[i / 4][i % 4] - b[i / 4][i % 4]) / (2.0 * h);
+            }
+        }
+        Ok(phi)
+    }
+
+    fn weighted_rows(&self, eps: &[f64], w: &Weights) -> Vec<f64> {
+        eps.iter()
+            .enumerate()
+            .map(|(i, e)| if i % 4 < 2 { w.translation * e } else { *e })
+            .collect()
+    }
+
+    fn unscale(&self, theta_w: &[f64], w: &Weights) -> Vec<f64> {
+        theta_w
+            .iter()
+            .zip(&self.selection.0)
+            .map(|(t, id)| t * w.column(*id))
+            .collect()
+    }
+
+    /// The parameter combination of singular vector `j` of `dec` (weighted by `w`),
+    /// with its pose motion at the neutral commanded pose about `p`.
+    pub fn combination(
+        &self,
+        dec: &Decomposition,
+        j: usize,
+        w: &Weights,
+        p: &Parameters,
+    ) -> Combination {
+        let col: Vec<f64> = (0..dec.v.nrows()).map(|r| dec.v[(r, j)]).collect();
+        let v = self.unscale(&col, w);
+        let ids = &self.selection.0;
+        let big = v
+            .iter()
+            .zip(ids)
+            .map(|(c, id)| (c / id.expected()).abs())
+            .fold(0.0, f64::max);
+        let v: Vec<f64> = v.iter().map(|c| c / big).collect();
+        let mut parameters: Vec<(String, f64, f64)> = v
+            .iter()
+            .zip(ids)
+            .map(|(c, id)| (id.name(), *c, (c / id.expected()).abs()))
+            .collect();
+        parameters.sort_by(|a, b| b.2.total_cmp(&a.2));
+        let motion = (|| {
+            let q = self
+                .nominal
+                .inverse(self.model, &Pose::NEUTRAL)
+                .map_err(|_| ())?;
+            let base = p
+                .apply(self.nominal)
+                .forward(self.model, &q)
+                .map_err(|_| ())?;
+            let moved = self
+                .selection
+                .add(p, &v.iter().map(|c| 10.0 * c).collect::<Vec<_>>());
+            let m = moved
+                .apply(self.nominal)
+                .forward(self.model, &q)
+                .map_err(|_| ())?;
+            let (a, b) = (m.to_array(), base.to_array());
+            Ok::<_, ()>(std::array::from_fn(|k| a[k] - b[k]))
+        })()
+        .ok();
+        Combination {
+            index: j + 1,
+            singular_value: dec.s[j],
+            relative: dec.s[j] / dec.s[0],
+            parameters: parameters.into_iter().map(|(n, c, _)| (n, c)).collect(),
+            motion,
+        }
+    }
+
+    /// The weighted residual norm ‖W ε‖ on `check` (or these measurements) after one
+    /// truncated update from `p` keeping k = 0 … d singular values (the paper's Figure
+    /// 8 when `check` holds held-out poses).
+    pub fn error_norms(
+        &self,
+        p: &Parameters,
+        weights: &Weights,
+        step_factor: f64,
+        check: Option<&Problem>,
+    ) -> Result<Vec<f64>, CalibrationError> {
+        let check = check.unwrap_or(self);
+        let phi = self.jacobian(p, step_factor)?;
+        let dec = Decomposition::of(&weighted(&phi, &self.selection, weights))?;
+        let eps = self.weighted_rows(&self.residual(p)?, weights);
+        (0..=dec.s.len())
+            .map(|k| {
+                let q = self
+                    .selection
+                    .add(p, &self.unscale(&dec.solve(&eps, k), weights));
+                let e = check.weighted_rows(&check.residual(&q)?, weights);
+                Ok(e.iter().map(|v| v * v).sum::<f64>().sqrt())
+            })
+            .collect()
+    }
+
+    /// Iterated truncated-SVD least squares from `initial`.
+    pub fn calibrate(
+        &self,
+        initial: &Parameters,
+        options: &Options,
+    ) -> Result<Calibration, CalibrationError> {
+        let d = self.selection.len();
+        let rows = 4 * self.measurements.len();
+        if rows < d {
+            return Err(CalibrationError::TooFewRows { rows, params: d });
+        }
+        if let Some(k) = options.rank
+            && (k == 0 || k > d)
+        {
+            return Err(CalibrationError::BadRank {
+                requested: k,
+                available: d,
+            });
+        }
+        let mut p = *initial;
+        let mut weights = options.weights.clone();
+        let mut iterations = Vec::new();
+        let mut converged = false;
+        let mut last: Option<(Decomposition, usize, usize)> = None;
+        for _ in 0..options.max_iterations {
+            let eps = self.residual(&p)?;
+            let phi = self.jacobian(&p, options.step_factor)?;
+            let w = weights
+                .get_or_insert_with(|| optimal_weights(&phi, &self.selection))
+                .clone();
+            let dec = Decomposition::of(&weighted(&phi, &self.selection, &w))?;
+            let rank = dec.rank(options.rank_rtol);
+            let kept = options.rank.unwrap_or(rank).min(rank.max(1));
+            let delta = self.unscale(&dec.solve(&self.weighted_rows(&eps, &w), kept), &w);
+            let scaled = delta
+                .iter()
+                .zip(&self.selection.0)
+                .map(|(v, id)| (v / id.expected()).abs())
+                .fold(0.0, f64::max);
+            let (mean, max) = stats(&eps);
+            iterations.push(Iteration {
+                mean,
+                max,
+                update: self.selection.to_parameters(&delta),
+                scaled_update: scaled,
+            });
+            p = self.selection.add(&p, &delta);
+            last = Some((dec, rank, kept));
+            if scaled < options.tolerance {
+                converged = true;
+                break;
+            }
+        }
+        let w = weights.unwrap_or_else(|| Weights::unit(&self.selection));
+        let (dec, rank, kept) = last.expect("at least one iteration");
+        let eps = self.residual(&p)?;
+        let (final_mean, final_max) = stats(&eps);
+        let ew = self.weighted_rows(&eps, &w);
+        let dof = (rows - kept).max(1) as f64;
+        let sigma2 = ew.iter().map(|v| v * v).sum::<f64>() / dof;
+        let std: Vec<f64> = self
+            .selection
+            .0
+            .iter()
+            .enumerate()
+            .map(|(r, id)| {
+                let var: f64 = (0..kept)
+                    .map(|j| (dec.v[(r, j)] / dec.s[j]).powi(2))
+                    .sum::<f64>();
+                w.column(*id) * (sigma2 * var).sqrt()
+            })
+            .collect();
+        let dropped = (kept..d)
+            .map(|j| self.combination(&dec, j, &w, &p))
+            .collect();
+        Ok(Calibration {
+            estimate: p,
+            std: self.selection.to_parameters(&std),
+            weights: w,
+            condition_number: dec.condition_number(),
+            singular_values: dec.s.clone(),
+            rank,
+            kept,
+            dropped,
+            iterations,
+            final_mean,
+            final_max,
+            converged,
+        })
+    }
+}

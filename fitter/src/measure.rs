@@ -1,0 +1,240 @@
+//! The measurement set-up of the paper (section 3, figure 7): a laser on the mirror, a
+//! beam splitter and two position-sensing detectors (PSDs), and the reconstruction of
+//! the mirror's x, y, a, b from the four PSD readings (eq. 12).
+//!
+//! # Geometry
+//! All in the global frame, SI units. The laser sits at `laser_offset` = p_L in the
+//! mirror frame and emits along the mirror's +z. For a mirror pose (t, R) the beam
+//! starts at s = t + R p_L with direction d = R e_z.
+//!
+//! The beam splitter is modelled by unfolding the optical path: PSD k (k = 1, 2) is the
+//! plane z = p_L,z + l_k, normal to the nominal beam (+z), centred on the nominal beam
+//! (x, y) = (p_L,x, p_L,y), at optical path length l_k from the laser in the neutral
+//! pose. The spot is s + μ d with μ = (p_L,z + l_k − s_z) / d_z; its offset from the
+//! centre is (ΔX_k, ΔY_k). PSD k is rotated by φz_k about the beam axis, so it reads
+//! u_k = cos φ ΔX + sin φ ΔY, v_k = −sin φ ΔX + cos φ ΔY. PSD 1 sees the reflected
+//! beam, so its x reading is mirrored: (x1, y1) = (−u_1, v_1); (x2, y2) = (u_2, v_2).
+//! A spot with |u| or |v| beyond the half side of the active area is an error
+//! ([`MeasureError::OffSensor`]), never a number.
+//!
+//! # Reconstruction (eq. 12)
+//! With the *nominal* set-up (l1, l2, φz1, φz2) the readings are turned back into
+//! offsets (ΔX_k, ΔY_k) (undo the mirror and the rotation; with φ = 0 this is
+//! ΔX1 = −x1, ΔY1 = y1, ΔX2 = x2, ΔY2 = y2). The beam's slopes are
+//! m_x = (ΔX2 − ΔX1)/(l2 − l1), m_y = (ΔY2 − ΔY1)/(l2 − l1). A rotation b about y
+//! tilts the beam to d = (sin b, 0, cos b), so m_x = tan b; a rotation a about x tilts
+//! it to d = (0, −sin a, cos a), so m_y = −tan a. Hence
+//!
+//! a = atan((y1 − y2)/(l2 − l1)),  b = atan((x2 + x1)/(l2 − l1)),
+//!
+//! the paper's eq. 12 with its signs (exact for a rotation about one axis; with both,
+//! d = (2λ0λ2, −2λ0λ1, 1 − 2λ1² − 2λ2²) in the pose's Euler parameters λ1 = sin(a/2),
+//! λ2 = sin(b/2), so the error is of third order in the angles).
+//!
+//! x, y: the beam extrapolated back to the laser's nominal plane z = p_L,z crosses it
+//! at X0 = ΔX1 − l1 m_x (and Y0 likewise), relative to the nominal laser point. For a
+//! pure translation (any z) this is exactly (t_x, t_y). A rotation also moves the laser
+//! point itself (by R p_L − p_L) and the beam travels from there to the plane; with the
+//! measured a, b (c = 0) and assuming t_z = 0 the crossing point of a mirror at
+//! t_x = t_y = 0 is o = (R̂ p_L − p_L)_xy + m (p_L,z − (R̂ p_L)_z), which is subtracted:
+//! x = X0 − o_x, y = Y0 − o_y. This is exact for pure translations and for rotations
+//! about x or y alone at z = 0; in general it equals the pose's x, y to second order
+//! (the unmeasured z and c enter as −t_z m and as the laser point's motion c × p_L).
+
+// Index loops over small fixed-size arrays (3-vectors, matrix rows, the two PSDs)
+// read more plainly than zipped iterators.
+#![allow(clippy::needless_range_loop)]
+// `!(x > limit)` is deliberate: it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+use flexfit_kinematics::Pose;
+use flexfit_reference::geometry::MeasurementSpec;
+
+/// Why a reading cannot be produced or interpreted.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MeasureError {
+    /// The laser spot misses a PSD's active area.
+    #[error(
+        "the laser spot misses PSD {psd} at pose x = {:.6e} m, y = {:.6e} m, z = {:.6e} m, a = {:.6e} rad, b = {:.6e} rad, c = {:.6e} rad: it is at ({:.6e}, {:.6e}) m on the sensor, whose active area is ±{half_size:.3e} m",
+        pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], spot[0], spot[1]
+    )]
+    OffSensor {
+        /// 1 or 2.
+        psd: u8,
+        /// The mirror pose \[x, y, z, a, b, c\] (m, rad).
+        pose: [f64; 6],
+        /// The spot in the PSD's reading axes (before PSD 1's mirroring), m.
+        spot: [f64; 2],
+        /// Half side of the active area, m.
+        half_size: f64,
+    },
+    /// The beam does not travel toward the PSDs (its z component is not positive).
+    #[error("the beam does not reach the PSDs at pose {pose:?} (beam direction z = {dz:.3e})")]
+    BeamAway {
+        /// The mirror pose.
+        pose: [f64; 6],
+        /// z component of the beam direction.
+        dz: f64,
+    },
+    /// A pose or reading is NaN or ±∞, or a rotation is not representable.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// The measurement set-up: where the laser and the two PSDs are.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Setup {
+    /// Laser position in the mirror frame, m.
+    pub laser_offset: [f64; 3],
+    /// Optical path lengths [l1, l2] from the laser to PSD 1 and 2, m.
+    pub l: [f64; 2],
+    /// Rotations [φz1, φz2] of PSD 1 and 2 about the beam axis, rad.
+    pub phi_z: [f64; 2],
+    /// Half side of each PSD's square active area, m.
+    pub half_size: f64,
+    /// Reading noise per axis (1 σ) of PSD 1 and 2, m.
+    pub noise: [f64; 2],
+    /// Encoder quantisation step, m (0 = none).
+    pub encoder_resolution: f64,
+}
+
+impl Setup {
+    /// The set-up of a geometry's `[measurement]` table.
+    pub fn from_spec(spec: &MeasurementSpec) -> Setup {
+        Setup {
+            laser_offset: spec.laser_offset,
+            l: [spec.l1, spec.l2],
+            phi_z: [spec.phi_z1, spec.phi_z2],
+            half_size: spec.psd_half_size,
+            noise: [spec.noise_psd1, spec.noise_psd2],
+            encoder_resolution: spec.encoder_resolution,
+        }
+    }
+
+    /// This set-up with the errors Δl1, Δl2 (m) and Δφz1, Δφz2 (rad) added.
+    pub fn with_errors(&self, dl: [f64; 2], dphi: [f64; 2]) -> Setup {
+        let mut s = *self;
+        for k in 0..2 {
+            s.l[k] += dl[k];
+            s.phi_z[k] += dphi[k];
+        }
+        s
+    }
+
+    /// The PSD readings [x1, y1, x2, y2] (m) of the mirror at `pose`, noise-free.
+    pub fn readings(&self, pose: &Pose) -> Result<[f64; 4], MeasureError> {
+        let p = pose.to_array();
+        let r = pose
+            .rotation()
+            .map_err(|e| MeasureError::Invalid(format!("pose {p:?}: {e}")))?;
+        let pl = self.laser_offset;
+        let mut s = [0.0; 3];
+        let mut d = [0.0; 3];
+        for i in 0..3 {
+            s[i] = p[i] + r[i][0] * pl[0] + r[i][1] * pl[1] + r[i][2] * pl[2];
+            d[i] = r[i][2];
+        }
+        if !(d[2] > 1e-6) {
+            return Err(MeasureError::BeamAway { pose: p, dz: d[2] });
+        }
+        let mut out = [0.0; 4];
+        for k in 0..2 {
+            let mu = (pl[2] + self.l[k] - s[2]) / d[2];
+            let dx = s[0] + mu * d[0] - pl[0];
+            let dy = s[1] + mu * d[1] - pl[1];
+            let (sn, cs) = self.phi_z[k].sin_cos();
+            let u = cs * dx + sn * dy;
+            let v = -sn * dx + cs * dy;
+            if !(u.abs() <= self.half_size && v.abs() <= self.half_size) {
+                return Err(MeasureError::OffSensor {
+                    psd: k as u8 + 1,
+                    pose: p,
+                    spot: [u, v],
+                    half_size: self.half_size,
+                });
+            }
+            out[2 * k] = if k == 0 { -u } else { u };
+            out[2 * k + 1] = v;
+        }
+        Ok(out)
+    }
+
+    /// The measured [x, y, a, b] (m, rad) from PSD readings [x1, y1, x2, y2], with this
+    /// set-up taken as nominal (eq. 12 and the back-extrapolation of the module docs).
+    pub fn reconstruct(&self, readings: &[f64; 4]) -> Result<[f64; 4], MeasureError> {
+        if !readings.iter().all(|v| v.is_finite()) {
+            return Err(MeasureError::Invalid(format!(
+                "PSD readings {readings:?} are not finite"
+            )));
+        }
+        let mut dx = [0.0; 2];
+        let mut dy = [0.0; 2];
+        for k in 0..2 {
+            let u = if k == 0 { -readings[0] } else { readings[2] };
+            let v = readings[2 * k + 1];
+            let (sn, cs) = self.phi_z[k].sin_cos();
+            dx[k] = cs * u - sn * v;
+            dy[k] = sn * u + cs * v;
+        }
+        let span = self.l[1] - self.l[0];
+        let mx = (dx[1] - dx[0]) / span;
+        let my = (dy[1] - dy[0]) / span;
+        let a = (-my).atan();
+        let b = mx.atan();
+        let x0 = dx[0] - self.l[0] * mx;
+        let y0 = dy[0] - self.l[0] * my;
+        // Laser point of a mirror rotated by (a, b, 0) at t = 0, and where its beam
+        // (slopes as measured) crosses the laser's nominal plane.
+        let rot = Pose::new(0.0, 0.0, 0.0, a, b, 0.0)
+            .rotation()
+            .map_err(|e| MeasureError::Invalid(format!("angles a = {a}, b = {b}: {e}")))?;
+        let pl = self.laser_offset;
+        let rp = |i: usize| rot[i][0] * pl[0] + rot[i][1] * pl[1] + rot[i][2] * pl[2];
+        let back = pl[2] - rp(2);
+        let ox = rp(0) - pl[0] + mx * back;
+        let oy = rp(1) - pl[1] + my * back;
+        Ok([x0 - ox, y0 - oy, a, b])
+    }
+}
+
+/// A small deterministic Gaussian generator: SplitMix64 for uniforms, Box–Muller for
+/// normal deviates. The same seed gives the same sequence on every platform.
+#[derive(Debug, Clone)]
+pub struct Gaussian {
+    state: u64,
+    spare: Option<f64>,
+}
+
+impl Gaussian {
+    /// A generator seeded with `seed`.
+    pub fn new(seed: u64) -> Gaussian {
+        Gaussian {
+            state: seed,
+            spare: None,
+        }
+    }
+
+    /// The next 64 random bits (SplitMix64).
+    pub fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// A uniform deviate in (0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+
+    /// A standard normal deviate.
+    pub fn normal(&mut self) -> f64 {
+        if let Some(s) = self.spare.take() {
+            return s;
+        }
+        let r = (-2.0 * self.uniform().ln()).sqrt();
+        let (s, c) = (std::f64::consts::TAU * self.uniform()).sin_cos();
+        self.spare = Some(r * s);
+        r * c
+    }
+}
