@@ -1,0 +1,37 @@
+//! Link script for cortex-m-rt (memory.x) and the test table.
+//!
+//! The table of inputs is written by the host test (`tests/tests/firmware.rs`) and named
+//! by `FLEXFIT_FIRMWARE_TABLE`; it is copied into OUT_DIR and `include!`d. Without the
+//! variable (e.g. `cargo clippy` on this crate) the table is empty.
+
+use std::path::PathBuf;
+use std::{env, fs};
+
+fn main() {
+    let out = PathBuf::from(env::var_os("OUT_DIR").expect("OUT_DIR"));
+    let dir = PathBuf::from(env::var_os("CARGO_MANIFEST_DIR").expect("CARGO_MANIFEST_DIR"));
+
+    fs::copy(dir.join("memory.x"), out.join("memory.x")).expect("copy memory.x");
+    println!("cargo:rustc-link-search={}", out.display());
+    println!("cargo:rerun-if-changed=memory.x");
+    // link.x (from cortex-m-rt) INCLUDEs memory.x; set here rather than in a
+    // .cargo/config.toml so that `cargo build --manifest-path` from anywhere works.
+    println!("cargo:rustc-link-arg-bins=-Tlink.x");
+    println!("cargo:rustc-link-arg-bins=--nmagic");
+
+    println!("cargo:rerun-if-env-changed=FLEXFIT_FIRMWARE_TABLE");
+    let table = match env::var_os("FLEXFIT_FIRMWARE_TABLE") {
+        Some(path) => {
+            let path = PathBuf::from(path);
+            println!("cargo:rerun-if-changed={}", path.display());
+            fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("FLEXFIT_FIRMWARE_TABLE={}: {e}", path.display()))
+        }
+        None => "/// No table given (FLEXFIT_FIRMWARE_TABLE unset).\n\
+             pub const POSES: &[[u64; 6]] = &[];\n\
+             /// No table given (FLEXFIT_FIRMWARE_TABLE unset).\n\
+             pub const SETPOINTS: &[[u64; 6]] = &[];\n"
+            .to_owned(),
+    };
+    fs::write(out.join("table.rs"), table).expect("write table.rs");
+}
