@@ -105,3 +105,34 @@ pub fn fit_sweep(
         discretisation_error: sweep.discretisation_error,
     })
 }
+
+/// Why the hinges of a geometry could not be swept and fitted.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum GeometryFitError {
+    /// A sweep failed.
+    #[error(transparent)]
+    Sweep(#[from] flexfit_reference::hinge::HingeError),
+    /// A fit failed.
+    #[error(transparent)]
+    Fit(#[from] HingeFitError),
+}
+
+/// Sweeps every distinct hinge of `geometry` over its `[fit]` range and number of angles
+/// and fits the three shift components with `max_error` (m) and the geometry's degree cap:
+/// what `flexfit fit`, `cargo xtask regenerate` and the tests all run.
+pub fn fit_geometry(
+    geometry: &Geometry,
+    objective: Objective,
+    parity: ParityChoice,
+    max_error: f64,
+    show_progress: bool,
+) -> Result<(crate::sweep::Sweeps, Vec<HingeFit>), GeometryFitError> {
+    let spec = geometry.fit();
+    let sweeps = crate::sweep::sweep_all(geometry, None, spec.range, spec.points, show_progress)?;
+    let fits = sweeps
+        .hinges
+        .iter()
+        .map(|s| fit_sweep(geometry, s, objective, parity, max_error, spec.max_degree))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((sweeps, fits))
+}

@@ -1,8 +1,7 @@
 //! Shared helpers of the cross-crate tests in `tests/tests`.
 
 use flexfit_fitter::fit::Objective;
-use flexfit_fitter::hinge_fit::{HingeFit, ParityChoice, fit_sweep};
-use flexfit_fitter::sweep::sweep_all;
+use flexfit_fitter::hinge_fit::{HingeFit, ParityChoice, fit_geometry};
 use flexfit_reference::geometry::Geometry;
 
 /// The checked-in reference geometry.
@@ -17,23 +16,16 @@ pub fn reference_geometry() -> Geometry {
 /// Sweeps and fits every distinct hinge of `geometry` with its [fit] settings, as
 /// `cargo xtask regenerate` does.
 pub fn fits(geometry: &Geometry) -> Vec<HingeFit> {
-    let f = geometry.fit();
-    let sweeps = sweep_all(geometry, None, f.range, f.points, false).expect("sweeps");
-    sweeps
-        .hinges
-        .iter()
-        .map(|s| {
-            fit_sweep(
-                geometry,
-                s,
-                Objective::L2,
-                ParityChoice::Geometry,
-                f.max_error,
-                f.max_degree,
-            )
-            .expect("fit")
-        })
-        .collect()
+    let max_error = geometry.fit().max_error;
+    fit_geometry(
+        geometry,
+        Objective::L2,
+        ParityChoice::Geometry,
+        max_error,
+        false,
+    )
+    .expect("sweeps and fits")
+    .1
 }
 
 /// `v` to `digits` significant digits, as text.

@@ -5,9 +5,8 @@
 
 use askama::Template;
 use flexfit_fitter::fit::Objective;
-use flexfit_fitter::hinge_fit::{HingeFit, ParityChoice, fit_sweep};
+use flexfit_fitter::hinge_fit::{HingeFit, ParityChoice, fit_geometry};
 use flexfit_fitter::params::{manipulator, shift};
-use flexfit_fitter::sweep::sweep_all;
 use flexfit_kinematics::HingeShift;
 use flexfit_reference::geometry::{Geometry, fnv1a64};
 use std::path::Path;
@@ -133,21 +132,15 @@ pub fn render(path: &Path, shown: &str, flag: &str) -> Result<String, String> {
         .map_err(|e| format!("{}: cannot read the geometry file: {e}", path.display()))?;
     let geometry = Geometry::from_path(path).map_err(|e| e.to_string())?;
     let fit = geometry.fit();
-    let sweeps = sweep_all(&geometry, None, fit.range, fit.points, false)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut fits = vec![];
-    for s in &sweeps.hinges {
-        let f = fit_sweep(
-            &geometry,
-            s,
-            Objective::L2,
-            ParityChoice::Geometry,
-            fit.max_error,
-            fit.max_degree,
-        )
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-        fits.push(rounded(&f));
-    }
+    let (_, raw) = fit_geometry(
+        &geometry,
+        Objective::L2,
+        ParityChoice::Geometry,
+        fit.max_error,
+        false,
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))?;
+    let fits: Vec<HingeFit> = raw.iter().map(rounded).collect();
     let m = manipulator(&geometry, Some(&fits)).map_err(|e| e.to_string())?;
     let mut hinges = vec![];
     for f in &fits {

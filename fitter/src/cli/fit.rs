@@ -2,8 +2,8 @@
 
 use super::{CliError, load_geometry};
 use crate::fit::{Objective, PolyFit};
-use crate::hinge_fit::{HingeFit, ParityChoice, fit_sweep};
-use crate::sweep::{Sweeps, sweep_all};
+use crate::hinge_fit::{HingeFit, ParityChoice};
+use crate::sweep::Sweeps;
 use flexfit_reference::geometry::Geometry;
 use serde::Serialize;
 use std::fmt::Write;
@@ -52,21 +52,14 @@ pub(super) fn fit_geometry(
             "--max-error must be a positive number of metres, got {max_error}"
         )));
     }
-    let sweeps = sweep_all(
+    crate::hinge_fit::fit_geometry(
         g,
-        None,
-        spec.range,
-        spec.points,
+        objective,
+        parity,
+        max_error,
         std::io::stderr().is_terminal(),
     )
-    .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-    let fits = sweeps
-        .hinges
-        .iter()
-        .map(|s| fit_sweep(g, s, objective, parity, max_error, spec.max_degree))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-    Ok((sweeps, fits))
+    .map_err(|e| CliError(format!("{}: {e}", path.display())))
 }
 
 /// Runs the sweeps and fits, writes the plots if asked, and formats the fits.
