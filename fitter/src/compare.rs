@@ -230,3 +230,51 @@ pub fn compare(
         models,
     })
 }
+
+/// The parameters of the standard comparison: ideal hinges, hinges with the pivot shifts
+/// fitted now, and the constants baked into `flexfit-generated`.
+pub struct StandardModels {
+    ideal: Manipulator,
+    shifted: Manipulator,
+    generated: Manipulator,
+}
+
+impl StandardModels {
+    /// The models of `geometry` with its hinge `fits`.
+    pub fn new(
+        geometry: &Geometry,
+        fits: &[crate::hinge_fit::HingeFit],
+    ) -> Result<Self, crate::params::ParamsError> {
+        Ok(StandardModels {
+            ideal: crate::params::manipulator(geometry, None)?,
+            shifted: crate::params::manipulator(geometry, Some(fits))?,
+            generated: flexfit_generated::MANIPULATOR,
+        })
+    }
+
+    /// First-order, basic D-H, improved D-H and generated, in that order.
+    pub fn candidates(&self) -> [Candidate<'_>; 4] {
+        [
+            Candidate {
+                name: "first-order",
+                manipulator: &self.ideal,
+                model: Model::FirstOrder,
+            },
+            Candidate {
+                name: "basic-dh",
+                manipulator: &self.ideal,
+                model: Model::BasicDh,
+            },
+            Candidate {
+                name: "improved-dh",
+                manipulator: &self.shifted,
+                model: Model::ImprovedDh,
+            },
+            Candidate {
+                name: "generated",
+                manipulator: &self.generated,
+                model: Model::ImprovedDh,
+            },
+        ]
+    }
+}

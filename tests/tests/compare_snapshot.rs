@@ -2,9 +2,7 @@
 //! to 1 nm, no timings) and reference vs generated set-points at 20 fixed poses. After a
 //! geometry change `cargo insta review` shows how the accuracy moved.
 
-use flexfit_fitter::compare::{Candidate, compare, grid};
-use flexfit_fitter::params::manipulator;
-use flexfit_kinematics::Model;
+use flexfit_fitter::compare::{StandardModels, compare, grid};
 use flexfit_reference::mechanism::Inverse;
 use flexfit_reference::solve::SolverOptions;
 use flexfit_tests::{fits, reference_geometry};
@@ -17,30 +15,8 @@ fn nm(v: f64) -> String {
 #[test]
 fn comparison_table_of_the_reference_geometry() {
     let g = reference_geometry();
-    let ideal = manipulator(&g, None).unwrap();
-    let shifted = manipulator(&g, Some(&fits(&g))).unwrap();
-    let candidates = [
-        Candidate {
-            name: "first-order",
-            manipulator: &ideal,
-            model: Model::FirstOrder,
-        },
-        Candidate {
-            name: "basic-dh",
-            manipulator: &ideal,
-            model: Model::BasicDh,
-        },
-        Candidate {
-            name: "improved-dh",
-            manipulator: &shifted,
-            model: Model::ImprovedDh,
-        },
-        Candidate {
-            name: "generated",
-            manipulator: &flexfit_generated::MANIPULATOR,
-            model: Model::ImprovedDh,
-        },
-    ];
+    let models = StandardModels::new(&g, &fits(&g)).unwrap();
+    let candidates = models.candidates();
     let c = compare(&g, &candidates).unwrap();
     let mut out = String::new();
     let _ = writeln!(

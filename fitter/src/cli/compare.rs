@@ -1,10 +1,9 @@
 //! `flexfit compare`: every kinematic model against the full flexure model.
 
 use super::{CliError, load_geometry};
-use crate::compare::{Candidate, Comparison, Stats, compare};
+use crate::compare::{Comparison, StandardModels, Stats, compare};
 use crate::fit::Objective;
 use crate::hinge_fit::ParityChoice;
-use flexfit_kinematics::Model;
 use std::fmt::Write;
 use std::path::Path;
 
@@ -13,33 +12,9 @@ pub fn run(path: &Path, json: bool) -> Result<String, CliError> {
     let g = load_geometry(path)?;
     let (_, fits) =
         super::fit::fit_geometry(&g, path, Objective::L2, ParityChoice::Geometry, None)?;
-    let ideal = crate::params::manipulator(&g, None)
-        .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-    let shifted = crate::params::manipulator(&g, Some(&fits))
-        .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-    let generated = flexfit_generated::MANIPULATOR;
-    let candidates = [
-        Candidate {
-            name: "first-order",
-            manipulator: &ideal,
-            model: Model::FirstOrder,
-        },
-        Candidate {
-            name: "basic-dh",
-            manipulator: &ideal,
-            model: Model::BasicDh,
-        },
-        Candidate {
-            name: "improved-dh",
-            manipulator: &shifted,
-            model: Model::ImprovedDh,
-        },
-        Candidate {
-            name: "generated",
-            manipulator: &generated,
-            model: Model::ImprovedDh,
-        },
-    ];
+    let models =
+        StandardModels::new(&g, &fits).map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+    let candidates = models.candidates();
     let c = compare(&g, &candidates).map_err(|e| CliError(format!("{}: {e}", path.display())))?;
     if json {
         let mut s = serde_json::to_string_pretty(&c).map_err(|e| CliError(e.to_string()))?;
