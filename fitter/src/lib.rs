@@ -2,6 +2,7 @@
 pub mod calibrate;
 pub mod cli;
 pub mod compare;
+pub mod elastic;
 pub mod fit;
 pub mod hinge_fit;
 pub mod measure;
