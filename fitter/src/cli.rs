@@ -35,6 +35,10 @@ enum Command {
         /// Print JSON (SI units) instead of a table.
         #[arg(long)]
         json: bool,
+        /// Also write one SVG per model of its error over the xy plane,
+        /// DIR/compare_<model>.svg (DIR is created if needed).
+        #[arg(long, value_name = "DIR")]
+        plot: Option<PathBuf>,
     },
     /// Sweep every distinct three-flexure cross hinge of a geometry over ±range.
     Hinge {
@@ -152,7 +156,11 @@ pub fn main() -> i32 {
         }
     };
     let result = match cli.command {
-        Command::Compare { geometry, json } => compare::run(&geometry, json),
+        Command::Compare {
+            geometry,
+            json,
+            plot,
+        } => compare::run(&geometry, json, plot.as_deref()),
         Command::Beam { problem, json } => beam::run(&problem, json),
         Command::Hinge {
             geometry,

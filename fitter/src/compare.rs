@@ -97,6 +97,8 @@ pub struct ModelErrors {
     pub all: Stats,
     /// Poses the model could not solve.
     pub failures: usize,
+    /// Per pose of the grid: |r_model − r_reference| per arm, m (`None`: not solved).
+    pub per_pose: Vec<Option<[f64; 6]>>,
     /// Wall time per pose in this run (inverse of all six arms), s.
     pub time_per_pose: f64,
 }
@@ -106,6 +108,8 @@ pub struct ModelErrors {
 pub struct Comparison {
     /// The grid.
     pub poses: Vec<[f64; 6]>,
+    /// Which part of the grid each pose belongs to.
+    pub kinds: Vec<PoseKind>,
     /// Reference set-points per pose, m.
     pub reference: Vec<[f64; 6]>,
     /// Stroke per arm: largest |r_reference| over the grid, m.
@@ -198,10 +202,13 @@ pub fn compare(
         let mut by_kind = [vec![], vec![]];
         let mut all = vec![];
         let mut failures = 0;
+        let mut per_pose = Vec::with_capacity(poses.len());
         for (i, r) in results.iter().enumerate() {
+            per_pose.push(None);
             match r {
                 Ok(a) => {
                     let e: [f64; 6] = std::array::from_fn(|arm| (a[arm] - reference[i][arm]).abs());
+                    per_pose[i] = Some(e);
                     let k = match grid[i].1 {
                         PoseKind::Translation => 0,
                         PoseKind::Rotation => 1,
@@ -218,10 +225,12 @@ pub fn compare(
             rotations: stats(&by_kind[1], &poses, &stroke),
             all: stats(&all, &poses, &stroke),
             failures,
+            per_pose,
             time_per_pose,
         });
     }
     Ok(Comparison {
+        kinds: grid.iter().map(|(_, k)| *k).collect(),
         poses,
         reference,
         stroke,

@@ -1,8 +1,10 @@
-//! SVG plots of a hinge's pivot shift ε(θ) with its fit, and of the fit residual
-//! (`flexfit fit --plot DIR`).
+//! SVG plots: a hinge's pivot shift ε(θ) with its fit and the fit residual
+//! (`flexfit fit --plot DIR`), and a model's set-point error over the xy plane of the
+//! workspace (`flexfit compare --plot DIR`).
 //!
 //! The plots are for people, so they use µm, nm and degrees; the data behind them stay SI.
 
+use crate::compare::{Comparison, ModelErrors};
 use crate::hinge_fit::HingeFit;
 use crate::sweep::Sweep;
 use plotters::prelude::*;
@@ -32,6 +34,14 @@ pub enum PlotError {
     Draw {
         /// Hinge type and axis.
         hinge: String,
+        /// plotters' message.
+        message: String,
+    },
+    /// plotters failed while drawing the comparison plot of a model.
+    #[error("drawing the comparison plot of model '{model}': {message}")]
+    DrawComparison {
+        /// Model name.
+        model: String,
         /// plotters' message.
         message: String,
     },
@@ -305,6 +315,134 @@ pub fn write_hinge_plots(
             })?;
         let svg = hinge_svg(s, fit)?;
         let path = dir.join(plot_file_name(&s.name, &s.axis));
+        write_atomic(&path, svg.as_bytes())?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// The largest set-point error (m) over the arms and over the poses of `kind` at each
+/// distinct (x, y) of the grid, as ((x, y) in m, error).
+fn errors_over_xy(
+    c: &Comparison,
+    m: &ModelErrors,
+    kind: crate::compare::PoseKind,
+) -> Vec<((f64, f64), f64)> {
+    let mut out: Vec<((f64, f64), f64)> = vec![];
+    for (i, p) in c.poses.iter().enumerate() {
+        if c.kinds[i] != kind {
+            continue;
+        }
+        let Some(e) = m.per_pose[i] else { continue };
+        let worst = e.iter().fold(0.0f64, |a, v| a.max(*v));
+        match out.iter_mut().find(|(xy, _)| *xy == (p[0], p[1])) {
+            Some((_, v)) => *v = v.max(worst),
+            None => out.push(((p[0], p[1]), worst)),
+        }
+    }
+    out
+}
+
+/// SVG of one model's worst set-point error over the xy plane: at every (x, y) of the
+/// comparison grid the largest |r_model − r_reference| over the arms and over the poses
+/// there (z, a, b, c), for pure translations (circles, left) and poses with rotations
+/// (triangles, right), labelled in µm; the colour goes from green (0) to red (the
+/// model's largest error).
+pub fn compare_svg(c: &Comparison, m: &ModelErrors) -> Result<String, PlotError> {
+    use crate::compare::PoseKind;
+    let draw_err = |e: &dyn std::fmt::Display| PlotError::DrawComparison {
+        model: m.model.clone(),
+        message: e.to_string(),
+    };
+    let translations = errors_over_xy(c, m, PoseKind::Translation);
+    let rotations = errors_over_xy(c, m, PoseKind::Rotation);
+    let (x_lo, x_hi) = min_max(c.poses.iter().map(|p| p[0] * 1e3));
+    let (y_lo, y_hi) = min_max(c.poses.iter().map(|p| p[1] * 1e3));
+    let span = (x_hi - x_lo).max(y_hi - y_lo).max(1e-9);
+    let pad = 0.2 * span;
+    let top = translations
+        .iter()
+        .chain(&rotations)
+        .fold(0.0f64, |a, (_, v)| a.max(*v));
+    let colour = |v: f64| {
+        let t = if top > 0.0 { (v / top).clamp(0.0, 1.0) } else { 0.0 };
+        RGBColor((40.0 + 200.0 * t) as u8, (170.0 - 130.0 * t) as u8, 60)
+    };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 800)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw_err(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!(
+                    "{}: worst set-point error over the xy plane [µm] (max {:.4} µm)",
+                    m.model,
+                    top * 1e6
+                ),
+                ("sans-serif", 22),
+            )
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x_lo - pad..x_hi + pad, y_lo - pad..y_hi + pad)
+            .map_err(|e| draw_err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("x [mm]")
+            .y_desc("y [mm]")
+            .draw()
+            .map_err(|e| draw_err(&e))?;
+        let offset = 0.04 * span;
+        let label = |v: f64| format!("{:.4}", v * 1e6);
+        chart
+            .draw_series(translations.iter().map(|((x, y), v)| {
+                Circle::new((x * 1e3 - offset, y * 1e3), 9, colour(*v).filled())
+            }))
+            .map_err(|e| draw_err(&e))?
+            .label("pure translations (x, y, z)")
+            .legend(|(x, y)| Circle::new((x, y), 6, RGBColor(90, 90, 90).filled()));
+        chart
+            .draw_series(rotations.iter().map(|((x, y), v)| {
+                TriangleMarker::new((x * 1e3 + offset, y * 1e3), 11, colour(*v).filled())
+            }))
+            .map_err(|e| draw_err(&e))?
+            .label("with rotations (a, b, c)")
+            .legend(|(x, y)| TriangleMarker::new((x, y), 8, RGBColor(90, 90, 90).filled()));
+        let font = ("sans-serif", 15).into_font();
+        for (pts, dx) in [(&translations, -offset), (&rotations, offset)] {
+            chart
+                .draw_series(pts.iter().map(|((x, y), v)| {
+                    Text::new(
+                        label(*v),
+                        (x * 1e3 + dx - 0.6 * offset, y * 1e3 - 0.9 * offset),
+                        font.clone(),
+                    )
+                }))
+                .map_err(|e| draw_err(&e))?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| draw_err(&e))?;
+        root.present().map_err(|e| draw_err(&e))?;
+    }
+    Ok(svg)
+}
+
+/// Creates `dir` if needed and writes one [`compare_svg`] per model of `c` to
+/// `dir/compare_<model>.svg`; returns the paths written, in the order of the models.
+pub fn write_compare_plots(dir: &Path, c: &Comparison) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut written = Vec::with_capacity(c.models.len());
+    for m in &c.models {
+        let svg = compare_svg(c, m)?;
+        let path = dir.join(format!("compare_{}.svg", m.model.replace(['/', '\\', ' '], "_")));
         write_atomic(&path, svg.as_bytes())?;
         written.push(path);
     }

@@ -87,3 +87,33 @@ fn reference_ik_reports_an_unreachable_row_and_goes_on() {
     assert!((rows[2]["actuators"][0].as_f64().unwrap() - 2e-4).abs() < 1e-15);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `flexfit compare --json --plot DIR`: one SVG per model, and JSON whose per-pose errors
+/// agree with its own statistics (the errors themselves are checked against independent
+/// truths in tests/compare_snapshot.rs and fitter/tests/elastic.rs).
+#[test]
+fn compare_writes_one_plot_per_model() {
+    let dir = std::env::temp_dir().join(format!("flexfit-compare-plot-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (code, out, err) = flexfit(&["compare", "--json", "--plot", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("stdout is only the JSON");
+    let models = v["models"].as_array().unwrap();
+    assert_eq!(models.len(), 4);
+    for m in models {
+        let name = m["model"].as_str().unwrap();
+        let path = dir.join(format!("compare_{name}.svg"));
+        let svg = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+        assert!(svg.starts_with("<svg") && svg.contains("x [mm]"), "{path:?}");
+        assert!(err.contains(&path.display().to_string()), "{err}");
+        let worst = m["per_pose"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|e| e.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+            .fold(0.0f64, f64::max);
+        assert_eq!(worst, m["all"]["max"].as_f64().unwrap(), "{name}");
+        assert!(svg.contains(&format!("{:.4} µm)", worst * 1e6)), "{name}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -7,8 +7,9 @@ use crate::hinge_fit::ParityChoice;
 use std::fmt::Write;
 use std::path::Path;
 
-/// Runs the comparison and formats it.
-pub fn run(path: &Path, json: bool) -> Result<String, CliError> {
+/// Runs the comparison and formats it; with `plot` also writes one SVG per model there
+/// (the paths are reported on stderr, so that stdout stays the table or the JSON).
+pub fn run(path: &Path, json: bool, plot: Option<&Path>) -> Result<String, CliError> {
     let g = load_geometry(path)?;
     let (_, fits) =
         super::fit::fit_geometry(&g, path, Objective::L2, ParityChoice::Geometry, None)?;
@@ -16,6 +17,11 @@ pub fn run(path: &Path, json: bool) -> Result<String, CliError> {
         StandardModels::new(&g, &fits).map_err(|e| CliError(format!("{}: {e}", path.display())))?;
     let candidates = models.candidates();
     let c = compare(&g, &candidates).map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+    if let Some(dir) = plot {
+        for p in crate::plot::write_compare_plots(dir, &c).map_err(|e| CliError(e.to_string()))? {
+            eprintln!("wrote {}", p.display());
+        }
+    }
     if json {
         let mut s = serde_json::to_string_pretty(&c).map_err(|e| CliError(e.to_string()))?;
         s.push('\n');
