@@ -29,7 +29,12 @@
 //! below the tolerance.
 //!
 //! # Standard deviations
-//! σ̂² = ‖W ε‖² / (4N − k) from the final residual; cov(θ) = σ̂² D V_k S_k⁻² V_kᵀ D.
+//! σ̂² = ‖W ε‖² / (4N − k) from the final residual. The four rows of a pose come from
+//! the same four readings, so their errors are correlated (x and b share x1, x2: about
+//! −0.8 for the reference set-up); with C the pooled 4 × 4 covariance of the weighted
+//! residual per pose (scaled so that tr C = 4 σ̂²) the estimate's covariance is the
+//! sandwich cov(θ) = D V_k S_k⁻¹ U_kᵀ (I ⊗ C) U_k S_k⁻¹ V_kᵀ D, which is
+//! σ̂² D V_k S_k⁻² V_kᵀ D when C = σ̂² I.
 
 // Index loops over small fixed-size arrays (3-vectors, matrix rows, the two PSDs)
 // read more plainly than zipped iterators.
@@ -371,9 +376,10 @@ fn kin_err(row: usize, what: &str, e: impl std::fmt::Display) -> CalibrationErro
 }
 
 /// Simulated measurements: set-points from `nominal`'s inverse (`model`) of each
-/// commanded pose (quantised to the encoder resolution when noise is on), the attained
-/// pose from `truth` (e.g. the forward kinematics of a manipulator with injected
-/// errors), readings from `setup` with `errors`' set-up errors plus Gaussian noise.
+/// commanded pose, the attained pose from `truth` at those set-points (e.g. the forward
+/// kinematics of a manipulator with injected errors), readings from `setup` with
+/// `errors`' set-up errors plus Gaussian noise. With noise on, the recorded set-points
+/// are the encoder readings: the commanded ones quantised to the encoder resolution.
 pub fn simulate(
     nominal: &Manipulator,
     model: Model,
@@ -389,11 +395,14 @@ pub fn simulate(
     let mut out = Vec::with_capacity(poses.len());
     for (i, pose) in poses.iter().enumerate() {
         let row = i + 1;
-        let mut q = nominal
+        let q = nominal
             .inverse(model, pose)
             .map_err(|e| kin_err(row, "nominal inverse kinematics", e))?;
+        // The actuators reach the commanded set-points; their encoders report them
+        // quantised, which is what the measurement records (a uniform error of ±res/2).
+        let mut recorded = q;
         if scale > 0.0 && setup.encoder_resolution > 0.0 {
-            for v in &mut q {
+            for v in &mut recorded {
                 *v = (*v / setup.encoder_resolution).round() * setup.encoder_resolution;
             }
         }
@@ -408,7 +417,7 @@ pub fn simulate(
         }
         out.push(Measurement {
             commanded: *pose,
-            setpoints: q,
+            setpoints: recorded,
             readings,
         });
     }
@@ -641,6 +650,10 @@ pub struct Options {
     pub step_factor: f64,
     /// Fixed weights; `None`: [`optimal_weights`] at the initial estimate.
     pub weights: Option<Weights>,
+    /// Extra weight per equation (4N, per pose x, y, a, b), e.g. from
+    /// [`Problem::calibrate_robust`]; each row of W Φ D and W ε is scaled by its square
+    /// root. `None`: all 1.
+    pub row_weights: Option<Vec<f64>>,
 }
 
 impl Default for Options {
@@ -652,6 +665,7 @@ impl Default for Options {
             max_iterations: 10,
             step_factor: 0.01,
             weights: None,
+            row_weights: None,
         }
     }
 }
@@ -683,6 +697,176 @@ pub struct Calibration {
     pub final_max: [f64; 4],
     /// Whether the last update was below the tolerance.
     pub converged: bool,
+    /// σ̂ = ‖W ε‖ / √(4N − k) of the final residual (rad, the x, y rows weighted).
+    pub sigma: f64,
+    /// The parameter combinations of the kept singular values with their estimates.
+    pub identified: Vec<Identified>,
+}
+
+/// An identifiable parameter combination: the coordinate of the estimate along one kept
+/// right singular vector, v_jᵀ D⁻¹ θ, which the measurements determine with standard
+/// deviation σ̂ / σ_j whatever the other (e.g. unobservable) combinations are.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Identified {
+    /// 1-based index of the singular value.
+    pub index: usize,
+    /// The singular value σ_j of W Φ D.
+    pub singular_value: f64,
+    /// (parameter, coefficient c_r = v_rj / D_r): the combination is Σ c_r θ_r with θ_r
+    /// in SI units; c_r is in 1 / (the parameter's unit).
+    pub coefficients: Vec<(String, f64)>,
+    /// Σ c_r θ̂_r of the estimate (dimensionless: weighted units).
+    pub estimate: f64,
+    /// Its standard deviation σ̂ / σ_j.
+    pub std: f64,
+}
+
+impl Identified {
+    /// Σ c_r θ_r for the parameters `p` (e.g. the injected errors).
+    pub fn value_of(&self, selection: &Selection, p: &Parameters) -> f64 {
+        selection
+            .0
+            .iter()
+            .zip(&self.coefficients)
+            .map(|(id, (_, c))| c * id.get(p))
+            .sum()
+    }
+}
+
+/// Mean, maximum and RMS of |ε| of x, y (m) and a, b (rad) over the poses.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ErrorStats {
+    /// Mean |ε| of x, y, a, b.
+    pub mean: [f64; 4],
+    /// Maximum |ε| of x, y, a, b.
+    pub max: [f64; 4],
+    /// RMS of ε of x, y, a, b.
+    pub rms: [f64; 4],
+}
+
+/// The statistics of a residual laid out as [`Problem::residual`] (per pose x, y, a, b).
+pub fn error_stats(eps: &[f64]) -> ErrorStats {
+    let (mean, max) = stats(eps);
+    let n = (eps.len() / 4).max(1) as f64;
+    let mut rms = [0.0; 4];
+    for row in eps.chunks(4) {
+        for k in 0..row.len() {
+            rms[k] += row[k] * row[k] / n;
+        }
+    }
+    ErrorStats {
+        mean,
+        max,
+        rms: rms.map(f64::sqrt),
+    }
+}
+
+/// Observability indices of a set of poses from the singular values σ_1 ≥ … ≥ σ_n of
+/// the (weighted) identification Jacobian and the number of poses m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Observability {
+    /// O1 (Borm–Menq): (σ_1 ⋯ σ_n)^(1/n) / √m; larger is better.
+    pub o1: f64,
+    /// O3: σ_n / σ_1, the inverse condition number; larger is better.
+    pub o3: f64,
+    /// O4 (noise amplification, Nahvi–Hollerbach): σ_n² / σ_1; larger is better.
+    pub o4: f64,
+}
+
+/// The indices of [`Observability`] of singular values `s` (descending) of `poses` poses.
+pub fn observability(s: &[f64], poses: usize) -> Observability {
+    let (max, min) = (
+        s.first().copied().unwrap_or(0.0),
+        s.last().copied().unwrap_or(0.0),
+    );
+    let o1 = if s.is_empty() || min <= 0.0 {
+        0.0
+    } else {
+        (s.iter().map(|v| v.ln()).sum::<f64>() / s.len() as f64).exp()
+            / (poses.max(1) as f64).sqrt()
+    };
+    Observability {
+        o1,
+        o3: if max > 0.0 { min / max } else { 0.0 },
+        o4: if max > 0.0 { min * min / max } else { 0.0 },
+    }
+}
+
+/// The two-sided 95 % quantile of Student's t with `dof` degrees of freedom
+/// (Cornish–Fisher expansion about the normal 1.959964; within 1e-3 for dof ≥ 3).
+pub fn t_quantile_95(dof: usize) -> f64 {
+    let z: f64 = 1.959_963_984_540_054;
+    let n = dof.max(1) as f64;
+    z + (z.powi(3) + z) / (4.0 * n)
+        + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * n * n)
+        + (3.0 * z.powi(7) + 19.0 * z.powi(5) + 17.0 * z.powi(3) - 15.0 * z) / (384.0 * n.powi(3))
+}
+
+/// One point of the rank choice (the paper's Figure 8): the calibration keeping `kept`
+/// singular values and how well it predicts poses it was not fitted to.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RankPoint {
+    /// Singular values kept.
+    pub kept: usize,
+    /// RMS of W ε on the calibration poses after calibrating (rad; x, y rows weighted).
+    pub fit_norm: f64,
+    /// RMS of W ε on the held-out poses (leave-one-out predictions, or the check set).
+    pub check_norm: f64,
+    /// Statistics of the held-out errors (SI units).
+    pub check: ErrorStats,
+    /// The calibration at this rank.
+    #[serde(skip)]
+    pub calibration: Calibration,
+}
+
+/// The rank to use: the smallest `kept` whose held-out norm is within 1 % of the best
+/// (fewer singular values amplify less noise when the data cannot tell them apart).
+pub fn choose_rank(points: &[RankPoint]) -> Option<usize> {
+    let best = points
+        .iter()
+        .map(|p| p.check_norm)
+        .filter(|v| v.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    points
+        .iter()
+        .find(|p| p.check_norm <= 1.01 * best)
+        .map(|p| p.kept)
+}
+
+fn scale_rows(mut a: Mat<f64>, rw: Option<&[f64]>) -> Mat<f64> {
+    if let Some(rw) = rw {
+        for i in 0..a.nrows() {
+            let f = rw.get(i).copied().unwrap_or(1.0).sqrt();
+            for j in 0..a.ncols() {
+                a[(i, j)] *= f;
+            }
+        }
+    }
+    a
+}
+
+fn scale_vec(mut v: Vec<f64>, rw: Option<&[f64]>) -> Vec<f64> {
+    if let Some(rw) = rw {
+        for (x, w) in v.iter_mut().zip(rw) {
+            *x *= w.sqrt();
+        }
+    }
+    v
+}
+
+/// The outcome of [`Problem::calibrate_robust`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Robust {
+    /// The calibration with the final equation weights.
+    pub calibration: Calibration,
+    /// Final Huber weight per equation (4N, per pose x, y, a, b), in (0, 1].
+    pub row_weights: Vec<f64>,
+    /// The robust scale s of W ε (1.4826 × median |W ε|), rad.
+    pub scale: f64,
+    /// Per pose (0-based) the largest |W ε| / s of its four equations.
+    pub standardized: Vec<f64>,
+    /// Reweighting iterations.
+    pub iterations: usize,
 }
 
 /// A calibration problem: model, set-up, selection and measurements.
@@ -749,10 +933,13 @@ impl<'a> Problem<'a> {
         &self.measured
     }
 
-    /// The predicted [x, y, a, b] per pose with the errors `p`.
+    /// The predicted [x, y, a, b] per pose with the errors `p`. The PSDs are taken as
+    /// unbounded here: a measured spot was on the sensor, and a model (or a
+    /// finite-difference step) may place it a little beyond the edge.
     pub fn predict(&self, p: &Parameters) -> Result<Vec<[f64; 4]>, CalibrationError> {
         let m = p.apply(self.nominal);
-        let setup = p.apply_setup(&self.setup);
+        let mut setup = p.apply_setup(&self.setup);
+        setup.half_size = f64::INFINITY;
         self.measurements
             .iter()
             .enumerate()
@@ -925,10 +1112,14 @@ impl<'a> Problem<'a> {
             let w = weights
                 .get_or_insert_with(|| optimal_weights(&phi, &self.selection))
                 .clone();
-            let dec = Decomposition::of(&weighted(&phi, &self.selection, &w))?;
+            let dec = Decomposition::of(&scale_rows(
+                weighted(&phi, &self.selection, &w),
+                options.row_weights.as_deref(),
+            ))?;
             let rank = dec.rank(options.rank_rtol);
             let kept = options.rank.unwrap_or(rank).min(rank.max(1));
-            let delta = self.unscale(&dec.solve(&self.weighted_rows(&eps, &w), kept), &w);
+            let rhs = scale_vec(self.weighted_rows(&eps, &w), options.row_weights.as_deref());
+            let delta = self.unscale(&dec.solve(&rhs, kept), &w);
             let scaled = delta
                 .iter()
                 .zip(&self.selection.0)
@@ -952,23 +1143,74 @@ impl<'a> Problem<'a> {
         let (dec, rank, kept) = last.expect("at least one iteration");
         let eps = self.residual(&p)?;
         let (final_mean, final_max) = stats(&eps);
-        let ew = self.weighted_rows(&eps, &w);
+        let ew = scale_vec(self.weighted_rows(&eps, &w), options.row_weights.as_deref());
         let dof = (rows - kept).max(1) as f64;
         let sigma2 = ew.iter().map(|v| v * v).sum::<f64>() / dof;
+        // The four rows of a pose share its PSD readings (x and b both come from x1, x2),
+        // so their errors are correlated: pool the 4 × 4 covariance of the weighted
+        // residual per pose (unbiased: trace = 4 σ̂²) and propagate it (sandwich).
+        let mut cov = [[0.0; 4]; 4];
+        for e in ew.chunks(4) {
+            for a in 0..4 {
+                for b in 0..4 {
+                    cov[a][b] += e[a] * e[b] * 4.0 / dof;
+                }
+            }
+        }
+        // var of g · (W ε) for a gradient g (4N) given per pose.
+        let var_of = |g: &dyn Fn(usize) -> f64| -> f64 {
+            let mut v = 0.0;
+            for i in 0..rows / 4 {
+                for a in 0..4 {
+                    for b in 0..4 {
+                        v += g(4 * i + a) * cov[a][b] * g(4 * i + b);
+                    }
+                }
+            }
+            v.max(0.0)
+        };
         let std: Vec<f64> = self
             .selection
             .0
             .iter()
             .enumerate()
             .map(|(r, id)| {
-                let var: f64 = (0..kept)
-                    .map(|j| (dec.v[(r, j)] / dec.s[j]).powi(2))
-                    .sum::<f64>();
-                w.column(*id) * (sigma2 * var).sqrt()
+                // θ′_r = Σ_j v_rj / σ_j u_jᵀ (W ε)
+                let g = |row: usize| {
+                    (0..kept)
+                        .map(|j| dec.v[(r, j)] / dec.s[j] * dec.u[(row, j)])
+                        .sum::<f64>()
+                };
+                w.column(*id) * var_of(&g).sqrt()
             })
             .collect();
         let dropped = (kept..d)
             .map(|j| self.combination(&dec, j, &w, &p))
+            .collect();
+        let identified = (0..kept)
+            .map(|j| {
+                let coefficients: Vec<(String, f64)> = self
+                    .selection
+                    .0
+                    .iter()
+                    .enumerate()
+                    .map(|(r, id)| (id.name(), dec.v[(r, j)] / w.column(*id)))
+                    .collect();
+                let estimate = self
+                    .selection
+                    .0
+                    .iter()
+                    .zip(&coefficients)
+                    .map(|(id, (_, c))| c * id.get(&p))
+                    .sum();
+                Identified {
+                    index: j + 1,
+                    singular_value: dec.s[j],
+                    coefficients,
+                    estimate,
+                    std: var_of(&|row: usize| dec.u[(row, j)]).sqrt() / dec.s[j],
+                }
+            })
             .collect();
         Ok(Calibration {
             estimate: p,
@@ -983,6 +1225,338 @@ impl<'a> Problem<'a> {
             final_mean,
             final_max,
             converged,
+            sigma: sigma2.sqrt(),
+            identified,
         })
+    }
+
+    /// Iteratively reweighted (Huber) calibration: starting from `options`' calibration,
+    /// each equation gets the weight min(1, k / u) with u = |W ε| / s, s = 1.4826 ×
+    /// median |W ε| (a robust σ), and the calibration is repeated with these weights
+    /// until they change by less than 1e-6 (at most 30 times). An outlier (e.g. a spot
+    /// near a PSD edge read wrongly) then pulls the estimate little, and its
+    /// standardised residual u stays large, flagging it. k = 1.345 gives 95 % efficiency
+    /// for Gaussian errors.
+    pub fn calibrate_robust(
+        &self,
+        initial: &Parameters,
+        options: &Options,
+        k: f64,
+    ) -> Result<Robust, CalibrationError> {
+        let n = 4 * self.measurements.len();
+        let mut rw = vec![1.0; n];
+        let mut opts = options.clone();
+        opts.row_weights = None;
+        let mut cal = self.calibrate(initial, &opts)?;
+        let mut iterations = 0;
+        let mut scale;
+        let mut u;
+        loop {
+            let ew = self.weighted_rows(&self.residual(&cal.estimate)?, &cal.weights);
+            let mut abs: Vec<f64> = ew.iter().map(|v| v.abs()).collect();
+            abs.sort_by(f64::total_cmp);
+            let median = if abs.is_empty() {
+                0.0
+            } else if abs.len() % 2 == 1 {
+                abs[abs.len() / 2]
+            } else {
+                0.5 * (abs[abs.len() / 2 - 1] + abs[abs.len() / 2])
+            };
+            scale = (1.4826 * median).max(f64::MIN_POSITIVE);
+            u = ew.iter().map(|v| v.abs() / scale).collect::<Vec<_>>();
+            let new: Vec<f64> = u
+                .iter()
+                .map(|&x| if x <= k { 1.0 } else { k / x })
+                .collect();
+            let change = new
+                .iter()
+                .zip(&rw)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            rw = new;
+            if change < 1e-6 || iterations >= 30 {
+                break;
+            }
+            iterations += 1;
+            opts.weights = Some(cal.weights.clone());
+            opts.row_weights = Some(rw.clone());
+            cal = self.calibrate(initial, &opts)?;
+        }
+        let standardized = u
+            .chunks(4)
+            .map(|c| c.iter().copied().fold(0.0, f64::max))
+            .collect();
+        Ok(Robust {
+            calibration: cal,
+            row_weights: rw,
+            scale,
+            standardized,
+            iterations,
+        })
+    }
+
+    /// Leave-one-out prediction errors at `p` keeping `kept` singular values: for each
+    /// pose, one truncated Gauss–Newton step from `p` fitted to the other poses, and the
+    /// held-out pose's residual after it, linearised (ε_i − Φ_i Δθ). With `p` the
+    /// converged estimate of all poses this is the usual linearised cross-validation.
+    /// Returns the 4N held-out residuals (per pose x, y, a, b; m, rad).
+    pub fn leave_one_out(
+        &self,
+        p: &Parameters,
+        weights: &Weights,
+        step_factor: f64,
+        kept: usize,
+    ) -> Result<Vec<f64>, CalibrationError> {
+        let n = self.measurements.len();
+        let d = self.selection.len();
+        if 4 * n.saturating_sub(1) < kept.max(d) {
+            return Err(CalibrationError::TooFewRows {
+                rows: 4 * n.saturating_sub(1),
+                params: d,
+            });
+        }
+        let phi = self.jacobian(p, step_factor)?;
+        let eps = self.residual(p)?;
+        let phi_w = weighted(&phi, &self.selection, weights);
+        let eps_w = self.weighted_rows(&eps, weights);
+        let mut out = Vec::with_capacity(4 * n);
+        for i in 0..n {
+            let keep: Vec<usize> = (0..4 * n).filter(|r| r / 4 != i).collect();
+            let a = Mat::from_fn(keep.len(), d, |r, c| phi_w[(keep[r], c)]);
+            let b: Vec<f64> = keep.iter().map(|&r| eps_w[r]).collect();
+            let dec = Decomposition::of(&a)?;
+            let k = kept.min(dec.rank(1e-12)).max(1);
+            let delta = self.unscale(&dec.solve(&b, k), weights);
+            for r in 4 * i..4 * i + 4 {
+                let pred: f64 = (0..d).map(|c| phi[(r, c)] * delta[c]).sum();
+                out.push(eps[r] - pred);
+            }
+        }
+        Ok(out)
+    }
+
+    /// RMS of W ε.
+    pub fn weighted_rms(&self, eps: &[f64], weights: &Weights) -> f64 {
+        let e = self.weighted_rows(eps, weights);
+        (e.iter().map(|v| v * v).sum::<f64>() / e.len().max(1) as f64).sqrt()
+    }
+
+    /// Calibrations keeping k = 1 … `max_kept` singular values (each iterated to
+    /// convergence from `initial` with `options`' other settings), each checked on the
+    /// poses of `check` or, without it, by [`Problem::leave_one_out`] on these poses.
+    pub fn rank_scan(
+        &self,
+        initial: &Parameters,
+        options: &Options,
+        max_kept: usize,
+        check: Option<&Problem>,
+    ) -> Result<Vec<RankPoint>, CalibrationError> {
+        let mut out = Vec::with_capacity(max_kept);
+        for k in 1..=max_kept.min(self.selection.len()) {
+            let opts = Options {
+                rank: Some(k),
+                ..options.clone()
+            };
+            let cal = self.calibrate(initial, &opts)?;
+            let fit = self.residual(&cal.estimate)?;
+            let fit_norm = self.weighted_rms(&fit, &cal.weights);
+            let held = match check {
+                Some(c) => c.residual(&cal.estimate)?,
+                None => self.leave_one_out(&cal.estimate, &cal.weights, options.step_factor, k)?,
+            };
+            let check_norm = match check {
+                Some(c) => c.weighted_rms(&held, &cal.weights),
+                None => self.weighted_rms(&held, &cal.weights),
+            };
+            out.push(RankPoint {
+                kept: k,
+                fit_norm,
+                check_norm,
+                check: error_stats(&held),
+                calibration: cal,
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// What [`plan_poses`] maximises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum PlanCriterion {
+    /// The smallest singular value of W Φ D (E-optimal: the worst-determined
+    /// combination, the observability index O3's numerator).
+    MinSingularValue,
+    /// log det(Φᵀ W² Φ) (D-optimal: the volume of the confidence ellipsoid).
+    LogDet,
+}
+
+/// The outcome of [`plan_poses`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Plan {
+    /// Indices of the chosen candidates, in candidate order.
+    pub chosen: Vec<usize>,
+    /// Singular values of W Φ D over the chosen poses, descending.
+    pub singular_values: Vec<f64>,
+    /// Their ratio max / min.
+    pub condition_number: f64,
+    /// The criterion's value (σ_min, or log det).
+    pub value: f64,
+    /// Exchanges made after the greedy start.
+    pub exchanges: usize,
+}
+
+fn gram(blocks: &[Mat<f64>], set: &[usize], d: usize) -> nalgebra::DMatrix<f64> {
+    let mut g = nalgebra::DMatrix::<f64>::zeros(d, d);
+    for &i in set {
+        add_block(&mut g, &blocks[i], 1.0);
+    }
+    g
+}
+
+fn add_block(g: &mut nalgebra::DMatrix<f64>, b: &Mat<f64>, sign: f64) {
+    let d = g.nrows();
+    for r in 0..b.nrows() {
+        for i in 0..d {
+            let bi = b[(r, i)];
+            for j in 0..d {
+                g[(i, j)] += sign * bi * b[(r, j)];
+            }
+        }
+    }
+}
+
+fn criterion_of(g: &nalgebra::DMatrix<f64>, c: PlanCriterion, ridge: f64) -> f64 {
+    let mut g = g.clone();
+    for i in 0..g.nrows() {
+        g[(i, i)] += ridge;
+    }
+    let ev = g.symmetric_eigenvalues();
+    match c {
+        PlanCriterion::MinSingularValue if ridge == 0.0 => ev
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+            .max(0.0)
+            .sqrt(),
+        // With a ridge (the greedy start, fewer rows than parameters) both use log det.
+        _ => ev
+            .iter()
+            .map(|&l| if l > 0.0 { l.ln() } else { f64::NEG_INFINITY })
+            .sum(),
+    }
+}
+
+/// Chooses `count` of the candidate poses, each given as its 4 × d block of the
+/// weighted identification Jacobian W Φ D, maximising `criterion`: a greedy start
+/// (adding the best candidate one at a time; log det with a small ridge while the set
+/// cannot yet determine every parameter), then exchanges (Fedorov: replace a chosen pose
+/// by a candidate while that improves the criterion by more than 1e-9 relative).
+pub fn plan_poses(
+    blocks: &[Mat<f64>],
+    count: usize,
+    criterion: PlanCriterion,
+) -> Result<Plan, CalibrationError> {
+    let d = blocks.first().map_or(0, |b| b.ncols());
+    if d == 0 {
+        return Err(CalibrationError::EmptySelection);
+    }
+    let per = blocks[0].nrows();
+    if count > blocks.len() || per * count < d {
+        return Err(CalibrationError::TooFewRows {
+            rows: per * count.min(blocks.len()),
+            params: d,
+        });
+    }
+    let full = gram(blocks, &(0..blocks.len()).collect::<Vec<_>>(), d);
+    let scale = (0..d).map(|i| full[(i, i)]).fold(0.0, f64::max) / blocks.len() as f64;
+    let ridge = 1e-9 * scale.max(f64::MIN_POSITIVE);
+    let mut chosen: Vec<usize> = Vec::with_capacity(count);
+    let mut g = nalgebra::DMatrix::<f64>::zeros(d, d);
+    while chosen.len() < count {
+        let mut best: Option<(usize, f64)> = None;
+        for c in 0..blocks.len() {
+            if chosen.contains(&c) {
+                continue;
+            }
+            let mut t = g.clone();
+            add_block(&mut t, &blocks[c], 1.0);
+            let v = criterion_of(&t, PlanCriterion::LogDet, ridge);
+            if best.is_none_or(|(_, b)| v > b) {
+                best = Some((c, v));
+            }
+        }
+        let (c, _) = best.expect("count ≤ candidates");
+        add_block(&mut g, &blocks[c], 1.0);
+        chosen.push(c);
+    }
+    let mut current = criterion_of(&g, criterion, 0.0);
+    let mut exchanges = 0;
+    for _pass in 0..50 {
+        let mut improved = false;
+        for k in 0..chosen.len() {
+            let mut base = g.clone();
+            add_block(&mut base, &blocks[chosen[k]], -1.0);
+            let mut best: Option<(usize, f64)> = None;
+            for c in 0..blocks.len() {
+                if chosen.contains(&c) {
+                    continue;
+                }
+                let mut t = base.clone();
+                add_block(&mut t, &blocks[c], 1.0);
+                let v = criterion_of(&t, criterion, 0.0);
+                if best.is_none_or(|(_, b)| v > b) {
+                    best = Some((c, v));
+                }
+            }
+            if let Some((c, v)) = best
+                && v > current + 1e-9 * current.abs().max(1e-300)
+            {
+                chosen[k] = c;
+                g = base;
+                add_block(&mut g, &blocks[c], 1.0);
+                current = v;
+                exchanges += 1;
+                improved = true;
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+    chosen.sort_unstable();
+    let n: usize = chosen.iter().map(|&i| blocks[i].nrows()).sum();
+    let mut a = Mat::<f64>::zeros(n, d);
+    let mut r0 = 0;
+    for &i in &chosen {
+        for r in 0..blocks[i].nrows() {
+            for c in 0..d {
+                a[(r0 + r, c)] = blocks[i][(r, c)];
+            }
+        }
+        r0 += blocks[i].nrows();
+    }
+    let dec = Decomposition::of(&a)?;
+    Ok(Plan {
+        chosen,
+        condition_number: dec.condition_number(),
+        singular_values: dec.s,
+        value: current,
+        exchanges,
+    })
+}
+
+impl Problem<'_> {
+    /// The rows of W Φ D at `p` per pose (4 × d each).
+    pub fn weighted_blocks(
+        &self,
+        p: &Parameters,
+        weights: &Weights,
+        step_factor: f64,
+    ) -> Result<Vec<Mat<f64>>, CalibrationError> {
+        let phi = weighted(&self.jacobian(p, step_factor)?, &self.selection, weights);
+        let d = phi.ncols();
+        Ok((0..self.measurements.len())
+            .map(|i| Mat::from_fn(4, d, |r, c| phi[(4 * i + r, c)]))
+            .collect())
     }
 }

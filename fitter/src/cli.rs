@@ -4,10 +4,14 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
 mod beam;
+pub mod calibrate;
 pub mod compare;
 mod fit;
 mod hinge;
 mod kin;
+pub mod meas_file;
+pub mod plan;
+pub mod simulate;
 
 /// flexfit: kinematics toolchain for flexure-based precision manipulators.
 #[derive(Debug, Parser)]
@@ -129,6 +133,111 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Simulate calibration measurements: commanded poses, encoder readings, PSD readings.
+    ///
+    /// Set-points come from the nominal improved D-H inverse; the truth model with the
+    /// injected errors gives the attained pose, the set-up model (with its injected errors
+    /// and noise) the PSD readings. Writes MEAS.csv with header
+    /// `x,y,z,a,b,c,r1,r2,r3,r4,r5,r6,x1,y1,x2,y2` (SI units).
+    #[command(group(clap::ArgGroup::new("pose_set").args(["poses", "trajectory"])))]
+    Simulate {
+        /// ERRORS.toml: any of dz (6, m), dl1, dl2 (m), dphiz1, dphiz2 (rad), mount_rx,
+        /// mount_ry (6 each, rad); all optional.
+        #[arg(long, value_name = "ERRORS.toml")]
+        errors: PathBuf,
+        /// Commanded poses: header `x,y,z,a,b,c`, m and rad [default: --trajectory paper].
+        #[arg(long, value_name = "FILE.csv")]
+        poses: Option<PathBuf>,
+        /// A built-in pose set.
+        #[arg(long, value_enum)]
+        trajectory: Option<simulate::TrajectoryArg>,
+        /// Seed of the noise generator.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Multiplies the PSD noise of the geometry's [measurement]; 0 gives noise-free
+        /// readings and unquantised encoders.
+        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+        noise_scale: f64,
+        /// The model standing for the real manipulator.
+        #[arg(long, value_enum, default_value_t = simulate::TruthArg::Reference)]
+        truth: simulate::TruthArg,
+        /// The geometry file [default: geometry/reference.toml].
+        #[arg(long)]
+        geometry: Option<PathBuf>,
+        /// The measurement file to write (atomically).
+        #[arg(long, value_name = "MEAS.csv")]
+        out: PathBuf,
+    },
+    /// Calibrate the improved D-H model from a measurement file (iterated truncated SVD).
+    ///
+    /// Prints the weights, condition number, singular values, small-singular-value
+    /// combinations, the error norm against the number of singular values kept (rank
+    /// chosen by leave-one-out cross-validation, or on --validate), the iterations, and
+    /// the estimate with standard deviations and 95 % intervals. Exit code 2 on a
+    /// malformed file, an off-sensor reading or a pose set that cannot identify the
+    /// parameters.
+    Calibrate {
+        /// The measurement file (as written by `flexfit simulate`).
+        #[arg(value_name = "MEAS.csv")]
+        measurements: PathBuf,
+        /// Parameters to estimate, comma-separated ERRORS.toml keys.
+        #[arg(long, value_name = "LIST", default_value = calibrate::DEFAULT_PARAMS)]
+        params: String,
+        /// Held-out measurements: choose the rank on them and report the errors before and
+        /// after calibration.
+        #[arg(long, value_name = "HELDOUT.csv")]
+        validate: Option<PathBuf>,
+        /// Print JSON (SI units) instead of tables.
+        #[arg(long)]
+        json: bool,
+        /// Write the geometry file with the calibrated parameters applied.
+        #[arg(long, value_name = "CALIBRATED.toml")]
+        out: Option<PathBuf>,
+        /// The nominal geometry file [default: geometry/reference.toml].
+        #[arg(long)]
+        geometry: Option<PathBuf>,
+        /// Keep this many singular values instead of the cross-validated choice.
+        #[arg(long)]
+        rank: Option<usize>,
+        /// Reweight the equations (Huber, iteratively) and flag outlier rows.
+        #[arg(long)]
+        robust: bool,
+    },
+    /// Choose calibration poses that best determine the parameters.
+    ///
+    /// From a grid of the workspace (x, y at three levels, a, b at five, c at three; z = 0),
+    /// keeping the spot --margin inside both PSDs for the nominal model, chooses --count
+    /// poses maximising the smallest singular value (or the determinant) of the weighted
+    /// identification Jacobian (greedy, then exchanges), and compares the condition number
+    /// with the paper trajectory's.
+    PlanPoses {
+        /// Number of poses.
+        #[arg(long)]
+        count: usize,
+        /// Parameters to estimate, comma-separated ERRORS.toml keys.
+        #[arg(long, value_name = "LIST", default_value = calibrate::DEFAULT_PARAMS)]
+        params: String,
+        /// What to maximise.
+        #[arg(long, value_enum, default_value_t = plan::CriterionArg::MinSv)]
+        criterion: plan::CriterionArg,
+        /// Margin between the nominal spot and each PSD edge, m (room for the errors).
+        #[arg(
+            long,
+            value_name = "METRES",
+            default_value_t = 1e-3,
+            allow_hyphen_values = true
+        )]
+        margin: f64,
+        /// The geometry file [default: geometry/reference.toml].
+        #[arg(long)]
+        geometry: Option<PathBuf>,
+        /// Write the poses (header `x,y,z,a,b,c`, for `flexfit simulate --poses`).
+        #[arg(long, value_name = "POSES.csv")]
+        out: Option<PathBuf>,
+        /// Print JSON (SI units) instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// The geometry used when `--geometry` is not given.
@@ -204,6 +313,60 @@ pub fn main() -> i32 {
             geometry.as_deref(),
             json,
         ),
+        Command::Simulate {
+            errors,
+            poses,
+            trajectory: _,
+            seed,
+            noise_scale,
+            truth,
+            geometry,
+            out,
+        } => simulate::run(&simulate::Args {
+            errors,
+            poses,
+            seed,
+            noise_scale,
+            truth,
+            geometry,
+            out,
+        }),
+        Command::Calibrate {
+            measurements,
+            params,
+            validate,
+            json,
+            out,
+            geometry,
+            rank,
+            robust,
+        } => calibrate::run(&calibrate::Args {
+            measurements: &measurements,
+            params: &params,
+            validate: validate.as_deref(),
+            json,
+            out: out.as_deref(),
+            geometry: geometry.as_deref(),
+            rank,
+            robust,
+        }),
+        Command::PlanPoses {
+            count,
+            params,
+            criterion,
+            margin,
+            geometry,
+            out,
+            json,
+        } => plan::run(&plan::Args {
+            count,
+            params: &params,
+            criterion,
+            margin,
+            geometry: geometry.as_deref(),
+            out: out.as_deref(),
+            json,
+        }),
     };
     match result {
         Ok(text) => {

@@ -365,7 +365,11 @@ pub fn compare_svg(c: &Comparison, m: &ModelErrors) -> Result<String, PlotError>
         .chain(&rotations)
         .fold(0.0f64, |a, (_, v)| a.max(*v));
     let colour = |v: f64| {
-        let t = if top > 0.0 { (v / top).clamp(0.0, 1.0) } else { 0.0 };
+        let t = if top > 0.0 {
+            (v / top).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         RGBColor((40.0 + 200.0 * t) as u8, (170.0 - 130.0 * t) as u8, 60)
     };
     let mut svg = String::new();
@@ -442,7 +446,10 @@ pub fn write_compare_plots(dir: &Path, c: &Comparison) -> Result<Vec<PathBuf>, P
     let mut written = Vec::with_capacity(c.models.len());
     for m in &c.models {
         let svg = compare_svg(c, m)?;
-        let path = dir.join(format!("compare_{}.svg", m.model.replace(['/', '\\', ' '], "_")));
+        let path = dir.join(format!(
+            "compare_{}.svg",
+            m.model.replace(['/', '\\', ' '], "_")
+        ));
         write_atomic(&path, svg.as_bytes())?;
         written.push(path);
     }

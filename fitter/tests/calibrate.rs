@@ -371,3 +371,93 @@ fn selection_keys() {
     assert_eq!(p.dz[5], 3e-4);
     assert!(toml::from_str::<Parameters>("dzz = 1.0").is_err());
 }
+
+#[test]
+fn student_t_quantile_matches_tables() {
+    use flexfit_fitter::calibrate::t_quantile_95;
+    // Two-sided 95 % quantiles from the standard tables.
+    for (dof, want) in [
+        (5, 2.571),
+        (10, 2.228),
+        (30, 2.042),
+        (72, 1.993),
+        (1000, 1.962),
+    ] {
+        let got = t_quantile_95(dof);
+        assert!(
+            (got - want).abs() < 2e-3 * want,
+            "dof {dof}: {got} vs {want}"
+        );
+    }
+}
+
+#[test]
+fn observability_indices_of_known_singular_values() {
+    use flexfit_fitter::calibrate::observability;
+    // σ = 8, 2, 0.5 over 4 poses: O1 = (8 · 2 · 0.5)^(1/3) / 2 = 1, O3 = 1/16, O4 = 1/32.
+    let o = observability(&[8.0, 2.0, 0.5], 4);
+    assert!((o.o1 - 1.0).abs() < 1e-12, "{o:?}");
+    assert!((o.o3 - 0.0625).abs() < 1e-15, "{o:?}");
+    assert!((o.o4 - 0.03125).abs() < 1e-15, "{o:?}");
+    assert_eq!(observability(&[1.0, 0.0], 3).o1, 0.0);
+}
+
+#[test]
+fn leave_one_out_and_rank_scan_on_exact_data() {
+    let errors = paper_errors();
+    let poses = paper_trajectory(2.5e-3, 35e-3);
+    let meas = simulate_improved(&errors, &poses);
+    let problem = Problem::new(
+        improved(),
+        Model::ImprovedDh,
+        setup(),
+        Selection::paper(),
+        &meas,
+    )
+    .unwrap();
+    let points = problem
+        .rank_scan(&Parameters::default(), &Options::default(), 8, None)
+        .unwrap();
+    assert_eq!(points.len(), 8);
+    // Exact data: all eight singular values predict every held-out pose exactly, and
+    // dropping any of them leaves an error; the rank choice is 8.
+    assert!(points[7].check_norm < 1e-9, "{}", points[7].check_norm);
+    assert!(points[6].check_norm > 1e-6, "{}", points[6].check_norm);
+    assert_eq!(flexfit_fitter::calibrate::choose_rank(&points), Some(8));
+    // The identified combinations evaluate to the injected errors' values.
+    let cal = &points[7].calibration;
+    for c in &cal.identified {
+        let want = c.value_of(&Selection::paper(), &errors);
+        assert!(
+            (c.estimate - want).abs() < 1e-7 * want.abs().max(1.0),
+            "{c:?}"
+        );
+    }
+}
+
+#[test]
+fn plan_poses_finds_the_best_pair_on_a_small_problem() {
+    use faer::Mat;
+    use flexfit_fitter::calibrate::{PlanCriterion, plan_poses};
+    // One-row "poses" in two parameters: e1, e2, (e1 + e2)/√2 · 1.2 and 0.5 e1.
+    // Best pair for σ_min: {e1, e2} (σ_min = 1); {e1, 1.2 (e1+e2)/√2} has σ_min ≈ 0.71.
+    let rows = [
+        [1.0, 0.0],
+        [0.0, 1.0],
+        [1.2 / 2f64.sqrt(), 1.2 / 2f64.sqrt()],
+        [0.5, 0.0],
+    ];
+    let blocks: Vec<Mat<f64>> = rows
+        .iter()
+        .map(|r| Mat::from_fn(1, 2, |_, c| r[c]))
+        .collect();
+    let plan = plan_poses(&blocks, 2, PlanCriterion::MinSingularValue).unwrap();
+    assert_eq!(plan.chosen, [0, 1]);
+    assert!((plan.value - 1.0).abs() < 1e-12, "{plan:?}");
+    assert!((plan.condition_number - 1.0).abs() < 1e-12, "{plan:?}");
+    // D-optimal: det of {e1, e2} is 1, of {e2, 1.2(e1+e2)/√2} is 0.72, {e1, …} 0.72.
+    let plan = plan_poses(&blocks, 2, PlanCriterion::LogDet).unwrap();
+    assert_eq!(plan.chosen, [0, 1]);
+    // Too few rows for the parameters.
+    assert!(plan_poses(&blocks, 1, PlanCriterion::LogDet).is_err());
+}

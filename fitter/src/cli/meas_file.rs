@@ -1,0 +1,204 @@
+//! The measurement file MEAS.csv of `flexfit simulate` and `flexfit calibrate`, its
+//! reading with errors naming file, line and column, and atomic writing.
+//!
+//! One header line and one row per pose, SI units: the commanded pose `x,y,z` (m) and
+//! `a,b,c` (rad), the six encoder readings `r1` … `r6` (m), and the PSD readings
+//! `x1,y1,x2,y2` (m).
+
+use super::CliError;
+use crate::calibrate::Measurement;
+use flexfit_kinematics::Pose;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Column names of a measurement file, in order.
+pub const MEAS_COLUMNS: [&str; 16] = [
+    "x", "y", "z", "a", "b", "c", "r1", "r2", "r3", "r4", "r5", "r6", "x1", "y1", "x2", "y2",
+];
+
+/// One finite number, or why not.
+fn parse_number(field: &str) -> Result<f64, String> {
+    if field.is_empty() {
+        return Err("empty field, expected a number".into());
+    }
+    match field.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(format!("`{field}` is not finite")),
+        Err(_) => Err(format!("`{field}` is not a number")),
+    }
+}
+
+/// The 1-based line of the record whose csv position is `byte` (see `kin::read_batch`).
+fn line_of_record(bytes: &[u8], byte: u64) -> u64 {
+    let mut start = usize::try_from(byte).map_or(bytes.len(), |b| b.min(bytes.len()));
+    while start < bytes.len() && matches!(bytes[start], b'\n' | b'\r') {
+        start += 1;
+    }
+    let head = &bytes[..start];
+    let breaks = head
+        .iter()
+        .enumerate()
+        .filter(|&(i, &b)| b == b'\n' || (b == b'\r' && head.get(i + 1) != Some(&b'\n')))
+        .count();
+    1 + breaks as u64
+}
+
+/// Reads a CSV file whose header is exactly `columns` (whitespace around fields allowed),
+/// one row of finite numbers a line; returns each row with its 1-based line (the header
+/// is line 1). Errors name the file, the line and the column.
+pub fn read_table(path: &Path, columns: &[&str]) -> Result<Vec<(u64, Vec<f64>)>, CliError> {
+    let file = path.display();
+    let expected = columns.join(",");
+    let n = columns.len();
+    let bytes = std::fs::read(path).map_err(|e| CliError(format!("{file}: cannot read: {e}")))?;
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(bytes);
+    let line_at = |p: Option<&csv::Position>| p.map_or(0, |p| line_of_record(bytes, p.byte()));
+    let csv_error = |e: csv::Error| match e.position() {
+        Some(p) => CliError(format!("{file}: line {}: {e}", line_at(Some(p)))),
+        None => CliError(format!("{file}: {e}")),
+    };
+    let mut records = reader
+        .records()
+        .filter(|r| !matches!(r, Ok(r) if r.len() == 1 && r[0].is_empty()));
+    let header = match records.next() {
+        None => {
+            return Err(CliError(format!(
+                "{file}: the file is empty; expected the header `{expected}` on line 1"
+            )));
+        }
+        Some(r) => r.map_err(csv_error)?,
+    };
+    let got: Vec<&str> = header.iter().collect();
+    if got != columns {
+        let why = match columns.iter().zip(&got).position(|(a, b)| a != b) {
+            Some(k) => format!(
+                "column {} is `{}`, expected `{}`",
+                k + 1,
+                got[k],
+                columns[k]
+            ),
+            None if got.len() < n => format!("column `{}` is missing", columns[got.len()]),
+            None => format!("an extra column `{}` after `{}`", got[n], columns[n - 1]),
+        };
+        return Err(CliError(format!(
+            "{file}: line {}: the header must be exactly `{expected}` (SI units): {why}",
+            line_at(header.position())
+        )));
+    }
+    let mut rows = Vec::new();
+    for r in records {
+        let r = r.map_err(csv_error)?;
+        let line = line_at(r.position());
+        if r.len() != n {
+            let why = if r.len() < n {
+                format!("column `{}` is missing (truncated row?)", columns[r.len()])
+            } else {
+                format!("an extra field after column `{}`", columns[n - 1])
+            };
+            return Err(CliError(format!(
+                "{file}: line {line}: {} fields, expected {n}: {why}",
+                r.len()
+            )));
+        }
+        let mut row = Vec::with_capacity(n);
+        for (field, name) in r.iter().zip(columns) {
+            row.push(
+                parse_number(field).map_err(|why| {
+                    CliError(format!("{file}: line {line}, column `{name}`: {why}"))
+                })?,
+            );
+        }
+        rows.push((line, row));
+    }
+    if rows.is_empty() {
+        return Err(CliError(format!(
+            "{file}: no rows after the header; expected one row of `{expected}` a line"
+        )));
+    }
+    Ok(rows)
+}
+
+/// Reads a measurement file; `half_size` (m) is the PSDs' active half side: a reading
+/// beyond it means the spot was off the sensor and the row is rejected. Returns the
+/// measurements and the 1-based line of each.
+pub fn read_measurements(
+    path: &Path,
+    half_size: f64,
+) -> Result<(Vec<Measurement>, Vec<u64>), CliError> {
+    let rows = read_table(path, &MEAS_COLUMNS)?;
+    let mut out = Vec::with_capacity(rows.len());
+    let mut lines = Vec::with_capacity(rows.len());
+    for (line, r) in rows {
+        for (k, v) in r[12..16].iter().enumerate() {
+            if v.abs() > half_size {
+                return Err(CliError(format!(
+                    "{}: line {line}, column `{}`: the reading {v:e} m is outside PSD {}'s \
+                     active area (±{half_size:e} m): the spot was off the sensor; drop the \
+                     row or measure the pose again",
+                    path.display(),
+                    MEAS_COLUMNS[12 + k],
+                    k / 2 + 1
+                )));
+            }
+        }
+        out.push(Measurement {
+            commanded: Pose::from_array(std::array::from_fn(|i| r[i])),
+            setpoints: std::array::from_fn(|i| r[6 + i]),
+            readings: std::array::from_fn(|i| r[12 + i]),
+        });
+        lines.push(line);
+    }
+    Ok((out, lines))
+}
+
+/// The measurement file's text (numbers in shortest round-trip form).
+pub fn format_measurements(measurements: &[Measurement]) -> String {
+    let mut s = MEAS_COLUMNS.join(",");
+    s.push('\n');
+    for m in measurements {
+        let values = m
+            .commanded
+            .to_array()
+            .into_iter()
+            .chain(m.setpoints)
+            .chain(m.readings);
+        let mut first = true;
+        for v in values {
+            if !first {
+                s.push(',');
+            }
+            first = false;
+            let _ = write!(s, "{v:e}");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Writes `contents` to `path` through a temporary file in the same directory renamed
+/// over it, so that a failure never leaves a half-written file.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), CliError> {
+    let file = path.display();
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| CliError(format!("{file}: not a file name")))?
+        .to_string_lossy()
+        .into_owned();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = std::fs::write(&tmp, contents)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| CliError(format!("{file}: cannot write: {e}")));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}

@@ -1,0 +1,256 @@
+//! `flexfit simulate`: simulated calibration measurements — set-points from the nominal
+//! improved D-H inverse, the attained pose from a truth model with injected errors, PSD
+//! readings from the set-up model with its injected errors and noise.
+
+use super::calibrate::{locate, nominal_manipulator};
+use super::meas_file::{format_measurements, write_atomic};
+use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
+use crate::calibrate::{Noise, Parameters, paper_trajectory, simulate};
+use crate::measure::Setup;
+use flexfit_kinematics::{Model, Pose};
+use flexfit_reference::geometry::{Geometry, Location};
+use flexfit_reference::mechanism::Forward;
+use flexfit_reference::solve::SolverOptions;
+use std::cell::RefCell;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Half side of the paper trajectory's square task space, m (5 × 5 mm).
+pub const PAPER_HALF: f64 = 2.5e-3;
+/// The paper trajectory's rotations about x and about y, rad.
+pub const PAPER_ANGLE: f64 = 45e-3;
+
+/// `--truth`: which model stands for the real manipulator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TruthArg {
+    /// The full flexure model (78 members) of the geometry with the errors injected into
+    /// its `[[arms]]` (dz, mount_rx, mount_ry); the forward analysis gives the pose.
+    Reference,
+    /// The improved D-H model with the errors applied to its parameters.
+    ImprovedDh,
+}
+
+impl TruthArg {
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            TruthArg::Reference => "reference",
+            TruthArg::ImprovedDh => "improved-dh",
+        }
+    }
+}
+
+/// `--trajectory`: a built-in pose set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TrajectoryArg {
+    /// The paper's 20 poses: the corners of the 5 × 5 mm task space, at each the neutral
+    /// orientation and ±45 mrad about x and about y.
+    Paper,
+}
+
+/// The arguments of `flexfit simulate`.
+#[derive(Debug, Clone)]
+pub struct Args {
+    /// ERRORS.toml.
+    pub errors: PathBuf,
+    /// A pose file (header `x,y,z,a,b,c`, m and rad); `None`: the paper trajectory.
+    pub poses: Option<PathBuf>,
+    /// Random seed of the noise.
+    pub seed: u64,
+    /// Multiplies the set-up's noise; 0: noise-free readings and unquantised encoders.
+    pub noise_scale: f64,
+    /// The truth model.
+    pub truth: TruthArg,
+    /// The geometry file.
+    pub geometry: Option<PathBuf>,
+    /// MEAS.csv to write.
+    pub out: PathBuf,
+}
+
+/// Reads ERRORS.toml: every key optional, SI units; an unknown key, a wrong type or a
+/// non-finite value is an error naming the file, line:column and key.
+pub fn read_errors(path: &Path) -> Result<Parameters, CliError> {
+    let file = path.display();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError(format!("{file}: cannot read the errors file: {e}")))?;
+    let p: Parameters = toml::from_str(&text).map_err(|e| {
+        let at = e
+            .span()
+            .map(|s| format!(":{}", Location::of_offset(&text, s.start)))
+            .unwrap_or_default();
+        CliError(format!(
+            "{file}{at}: {} (keys: dz, dl1, dl2, dphiz1, dphiz2, mount_rx, mount_ry; SI units)",
+            e.message().trim()
+        ))
+    })?;
+    let scalars = [
+        ("dl1", p.dl1),
+        ("dl2", p.dl2),
+        ("dphiz1", p.dphiz1),
+        ("dphiz2", p.dphiz2),
+    ];
+    for (key, v) in scalars {
+        if !v.is_finite() {
+            return Err(CliError(format!("{file}: {key} = {v} is not finite")));
+        }
+    }
+    for (key, a) in [
+        ("dz", p.dz),
+        ("mount_rx", p.mount_rx),
+        ("mount_ry", p.mount_ry),
+    ] {
+        if let Some(i) = a.iter().position(|v| !v.is_finite()) {
+            return Err(CliError(format!(
+                "{file}: {key}[{}] = {} is not finite",
+                i + 1,
+                a[i]
+            )));
+        }
+    }
+    Ok(p)
+}
+
+/// The geometry with the arm errors of `errors` added to its `[[arms]]` entries.
+pub fn geometry_with_errors(g: &Geometry, errors: &Parameters) -> Result<Geometry, CliError> {
+    let mut spec = g.spec().clone();
+    for (i, arm) in spec.arms.iter_mut().enumerate().take(6) {
+        arm.dz += errors.dz[i];
+        arm.mount_rx += errors.mount_rx[i];
+        arm.mount_ry += errors.mount_ry[i];
+    }
+    Geometry::new(spec).map_err(|e| CliError(format!("the geometry with the injected errors: {e}")))
+}
+
+/// Runs the simulation and writes MEAS.csv; returns a summary.
+pub fn run(args: &Args) -> Result<String, CliError> {
+    if !(args.noise_scale.is_finite() && args.noise_scale >= 0.0) {
+        return Err(CliError(format!(
+            "--noise-scale must be a finite number ≥ 0, got {}",
+            args.noise_scale
+        )));
+    }
+    let errors = read_errors(&args.errors)?;
+    let (poses, lines): (Vec<Pose>, Option<Vec<u64>>) = match &args.poses {
+        Some(path) => {
+            let rows = super::kin::read_batch(path, super::kin::POSE_COLUMNS)?;
+            (
+                rows.iter().map(|(_, p)| Pose::from_array(*p)).collect(),
+                Some(rows.iter().map(|(l, _)| *l).collect()),
+            )
+        }
+        None => (paper_trajectory(PAPER_HALF, PAPER_ANGLE), None),
+    };
+    let gpath = args
+        .geometry
+        .as_deref()
+        .unwrap_or(Path::new(DEFAULT_GEOMETRY));
+    let g = load_geometry(gpath)?;
+    let spec = g.measurement().ok_or_else(|| {
+        CliError(format!(
+            "{}: no [measurement] table: the set-up (laser, l1, l2, PSDs, noise) is needed",
+            gpath.display()
+        ))
+    })?;
+    let setup = Setup::from_spec(spec);
+    let nominal = nominal_manipulator(&g, gpath)?;
+    let noise = (args.noise_scale > 0.0).then_some(Noise {
+        seed: args.seed,
+        scale: args.noise_scale,
+    });
+    let source = match &args.poses {
+        Some(p) => p.display().to_string(),
+        None => "the paper trajectory".to_string(),
+    };
+    let place = |row: usize| match &lines {
+        Some(l) => format!("{source}: line {}", l.get(row - 1).copied().unwrap_or(0)),
+        None => {
+            let p = poses[row - 1].to_array();
+            format!(
+                "{source}: pose {row} (x = {:.2} mm, y = {:.2} mm, a = {:.1} mrad, b = {:.1} mrad)",
+                p[0] * 1e3,
+                p[1] * 1e3,
+                p[3] * 1e3,
+                p[4] * 1e3
+            )
+        }
+    };
+    let started = std::time::Instant::now();
+    let measurements = match args.truth {
+        TruthArg::ImprovedDh => {
+            let truth_m = errors.apply(&nominal);
+            let truth = |q: &[f64; 6]| {
+                truth_m
+                    .forward(Model::ImprovedDh, q)
+                    .map_err(|e| e.to_string())
+            };
+            simulate(
+                &nominal,
+                Model::ImprovedDh,
+                &truth,
+                &setup,
+                &errors,
+                &poses,
+                noise,
+            )
+        }
+        TruthArg::Reference => {
+            let tg = geometry_with_errors(&g, &errors)?;
+            let forward = Forward::new(&tg, SolverOptions::default())
+                .map_err(|e| CliError(format!("the reference model: {e}")))?;
+            let forward = RefCell::new(forward);
+            let truth = |q: &[f64; 6]| {
+                forward
+                    .borrow_mut()
+                    .solve(q)
+                    .map(|r| Pose::from_array(r.pose))
+                    .map_err(|e| e.to_string())
+            };
+            simulate(
+                &nominal,
+                Model::ImprovedDh,
+                &truth,
+                &setup,
+                &errors,
+                &poses,
+                noise,
+            )
+        }
+    }
+    .map_err(|e| locate(e, &place))?;
+    write_atomic(&args.out, format_measurements(&measurements).as_bytes())?;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "wrote {} measurements of {source} to {}",
+        measurements.len(),
+        args.out.display()
+    );
+    let _ = writeln!(
+        out,
+        "truth: {} model of {} with the errors of {}; set-points from the nominal improved D-H inverse",
+        match args.truth {
+            TruthArg::Reference => "the full flexure (reference)",
+            TruthArg::ImprovedDh => "the improved D-H",
+        },
+        gpath.display(),
+        args.errors.display()
+    );
+    match noise {
+        Some(n) => {
+            let _ = writeln!(
+                out,
+                "noise: scale {} (PSD 1 {:.3} µm, PSD 2 {:.3} µm per axis, encoders quantised to {:.3} µm), seed {}",
+                n.scale,
+                n.scale * setup.noise[0] * 1e6,
+                n.scale * setup.noise[1] * 1e6,
+                setup.encoder_resolution * 1e6,
+                n.seed
+            );
+        }
+        None => {
+            let _ = writeln!(out, "noise: none (exact readings, unquantised encoders)");
+        }
+    }
+    let _ = writeln!(out, "time: {:.3} s", started.elapsed().as_secs_f64());
+    Ok(out)
+}
