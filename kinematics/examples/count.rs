@@ -52,6 +52,32 @@ fn reference() -> Manipulator {
     }
 }
 
+/// The reference design with the generated crate's degree-6 fits.
+fn reference6() -> Manipulator {
+    let mut x = [[0.0; MAX_TERMS]; 3];
+    x[1][1] = -1.85844187098e-9;
+    x[1][3] = -0.00079148800887;
+    x[1][5] = 0.000103135624841;
+    x[2][2] = 0.00158324402966;
+    x[2][4] = -0.000342922629825;
+    x[2][6] = 3.85422278442e-5;
+    let mut y = [[0.0; MAX_TERMS]; 3];
+    for i in 0..MAX_TERMS {
+        y[0][i] = -x[1][i];
+        y[2][i] = x[2][i];
+    }
+    let hinge = |c| HingeShift {
+        coefficients: c,
+        degree: 6,
+        range: [-0.35, 0.35],
+    };
+    let mut m = reference();
+    for arm in &mut m.arms {
+        arm.hinges = [hinge(x), hinge(y), hinge(x), hinge(y)];
+    }
+    m
+}
+
 fn poses() -> Vec<Pose> {
     let half = [2.5e-3, 2.5e-3, 0.5e-3, 45e-3, 45e-3, 10e-3];
     let mut state = 0x9e37_79b9_7f4a_7c15u64;
@@ -71,7 +97,12 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let what = args.next().unwrap_or_default();
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(640);
-    let m = reference();
+    let m = if what.ends_with('6') {
+        reference6()
+    } else {
+        reference()
+    };
+    let what = what.trim_end_matches('6');
     let poses = poses();
     let setpoints: Vec<_> = poses
         .iter()
@@ -80,7 +111,7 @@ fn main() {
     let mut acc = 0.0;
     for i in 0..n {
         let k = i % poses.len();
-        acc += match what.as_str() {
+        acc += match what {
             "first" => m.inverse(Model::FirstOrder, black_box(&poses[k])).unwrap()[0],
             "basic" => m.inverse(Model::BasicDh, black_box(&poses[k])).unwrap()[0],
             "improved" => m.inverse(Model::ImprovedDh, black_box(&poses[k])).unwrap()[0],

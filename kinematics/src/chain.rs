@@ -9,6 +9,7 @@
 //! (0, 0, L) and rotations as R − I, so that the neutral pose yields exact
 //! zeros and small motions keep their full relative precision.
 
+use crate::lanes::Num;
 use crate::linalg::{Lu, M3, V3, add, axpy, cross, dot, mul_cols, mul_cols_t, mul_mv, scale, sub};
 use crate::{ArmParams, Error, HingeShift, Joints, Real};
 
@@ -22,12 +23,12 @@ pub(crate) struct Angles<T> {
     pub c: [T; 5],
 }
 
-impl<T: Real> Angles<T> {
+impl<T: Num> Angles<T> {
     pub fn zero() -> Self {
         Angles {
-            th: [T::ZERO; 5],
-            s: [T::ZERO; 5],
-            c: [T::ONE; 5],
+            th: [T::cst(0.0); 5],
+            s: [T::cst(0.0); 5],
+            c: [T::cst(1.0); 5],
         }
     }
 
@@ -35,7 +36,7 @@ impl<T: Real> Angles<T> {
     pub fn from_angles(th: [T; 5]) -> Self {
         let mut a = Self::zero();
         for k in 0..5 {
-            let (s, c) = sin_cos(th[k]);
+            let (s, c) = th[k].sin_cos();
             a.th[k] = th[k];
             a.s[k] = s;
             a.c[k] = c;
@@ -47,7 +48,7 @@ impl<T: Real> Angles<T> {
     #[inline(always)]
     pub fn step(&mut self, d: &[T; 5]) {
         for k in 0..5 {
-            let (sd, cd) = sin_cos(d[k]);
+            let (sd, cd) = d[k].sin_cos();
             let (s, c) = (self.s[k], self.c[k]);
             self.s[k] = s * cd + c * sd;
             self.c[k] = c * cd - s * sd;
@@ -73,32 +74,51 @@ impl<T: Real> Angles<T> {
 /// Plain arithmetic, so still bit-identical on every target.
 #[inline(always)]
 pub(crate) fn sin_cos<T: Real>(x: T) -> (T, T) {
-    let f = T::from_f64;
-    let one = T::ONE;
     let ax = x.abs();
-    let z = x * x;
-    if ax <= f(0.01) {
-        // Horner in z with the Taylor coefficients.
-        let s = x + (x * z) * (f(-1.0 / 6.0) + z * (f(1.0 / 120.0) + z * f(-1.0 / 5040.0)));
-        let c = one
-            + z * (f(-0.5) + z * (f(1.0 / 24.0) + z * (f(-1.0 / 720.0) + z * f(1.0 / 40_320.0))));
-        (s, c)
-    } else if ax <= f(0.25) {
-        let z2 = z * z;
-        let z4 = z2 * z2;
-        // sin x / x = Σ (−z)^k / (2k+1)!, cos x = Σ (−z)^k / (2k)!, k ≤ 6 / 7.
-        let s = (one - z * f(1.0 / 6.0))
-            + z2 * (f(1.0 / 120.0) - z * f(1.0 / 5040.0))
-            + z4 * ((f(1.0 / 362_880.0) - z * f(1.0 / 39_916_800.0))
-                + z2 * f(1.0 / 6_227_020_800.0));
-        let c = (one - z * f(0.5))
-            + z2 * (f(1.0 / 24.0) - z * f(1.0 / 720.0))
-            + z4 * ((f(1.0 / 40_320.0) - z * f(1.0 / 3_628_800.0))
-                + z2 * (f(1.0 / 479_001_600.0) - z * f(1.0 / 87_178_291_200.0)));
-        (x * s, c)
+    if ax <= T::from_f64(SIN_COS_SMALL) {
+        sin_cos_small(x)
+    } else if ax <= T::from_f64(SIN_COS_MID) {
+        sin_cos_mid(x)
     } else {
         (x.sin(), x.cos())
     }
+}
+
+/// Largest |x| of [`sin_cos_small`].
+pub(crate) const SIN_COS_SMALL: f64 = 0.01;
+/// Largest |x| of [`sin_cos_mid`].
+pub(crate) const SIN_COS_MID: f64 = 0.25;
+
+/// [`sin_cos`] for |x| ≤ [`SIN_COS_SMALL`]: Horner in x² with the Taylor
+/// coefficients to x⁷ / x⁸.
+#[inline(always)]
+pub(crate) fn sin_cos_small<S: Num>(x: S) -> (S, S) {
+    let f = S::cst;
+    let z = x * x;
+    let s = x + (x * z) * (f(-1.0 / 6.0) + z * (f(1.0 / 120.0) + z * f(-1.0 / 5040.0)));
+    let c = f(1.0)
+        + z * (f(-0.5) + z * (f(1.0 / 24.0) + z * (f(-1.0 / 720.0) + z * f(1.0 / 40_320.0))));
+    (s, c)
+}
+
+/// [`sin_cos`] for |x| ≤ [`SIN_COS_MID`]: to x¹³ / x¹⁴ in powers of x²
+/// (Estrin).
+#[inline(always)]
+pub(crate) fn sin_cos_mid<S: Num>(x: S) -> (S, S) {
+    let f = S::cst;
+    let one = f(1.0);
+    let z = x * x;
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    // sin x / x = Σ (−z)^k / (2k+1)!, cos x = Σ (−z)^k / (2k)!, k ≤ 6 / 7.
+    let s = (one - z * f(1.0 / 6.0))
+        + z2 * (f(1.0 / 120.0) - z * f(1.0 / 5040.0))
+        + z4 * ((f(1.0 / 362_880.0) - z * f(1.0 / 39_916_800.0)) + z2 * f(1.0 / 6_227_020_800.0));
+    let c = (one - z * f(0.5))
+        + z2 * (f(1.0 / 24.0) - z * f(1.0 / 720.0))
+        + z4 * ((f(1.0 / 40_320.0) - z * f(1.0 / 3_628_800.0))
+            + z2 * (f(1.0 / 479_001_600.0) - z * f(1.0 / 87_178_291_200.0)));
+    (x * s, c)
 }
 
 /// Per-arm constants of the goal, computed once per call.
@@ -113,6 +133,8 @@ pub(crate) struct Neutral<T> {
     pub offset: V3<T>,
     /// R_bᵀ R_a − I (zero unless there is a mounting rotation).
     pub rot: M3<T>,
+    /// Whether R_b ≠ R_a (else `rot` is zero).
+    pub mounted: bool,
 }
 
 /// Zeroes what is only rounding noise of the parameters, so that a geometry
@@ -134,7 +156,8 @@ impl<T: Real> Neutral<T> {
         let d = mul_cols_t(&arm.base_frame, sub(arm.attach, arm.base));
         let offset = [snap(d[0], tol), snap(d[1], tol), snap(d[2] - length, tol)];
         let mut rot = [[T::ZERO; 3]; 3];
-        if arm.base_frame != arm.frame {
+        let mounted = arm.base_frame != arm.frame;
+        if mounted {
             let tol = T::from_f64(32.0) * T::EPSILON;
             for (j, row) in rot.iter_mut().enumerate() {
                 for (k, v) in row.iter_mut().enumerate() {
@@ -148,6 +171,7 @@ impl<T: Real> Neutral<T> {
             inv_length: T::ONE / length,
             offset,
             rot,
+            mounted,
         }
     }
 }
@@ -161,17 +185,32 @@ pub(crate) struct Goal<T> {
     pub k: M3<T>,
 }
 
-/// The goal of `arm` for the mirror pose with translation `t` \[m\] and
-/// rotation `rm1` = R − I.
+/// The goal of `arm` for the mirror pose with translation `t` \[m\],
+/// rotation `rm1` = R − I and Euler parameters `q` (of R).
+///
+/// The rotation goal R_bᵀ R R_a − I = Q + N + Q N with N = R_bᵀ R_a − I
+/// ([`Neutral::rot`]) and Q = R_bᵀ R R_b − I, the rotation of the Euler
+/// parameters (λ0, R_bᵀ λ): a 3-vector rotated instead of two matrix products.
 #[inline(always)]
-pub(crate) fn goal<T: Real>(arm: &ArmParams<T>, n: &Neutral<T>, t: V3<T>, rm1: &M3<T>) -> Goal<T> {
+pub(crate) fn goal<T: Real>(
+    arm: &ArmParams<T>,
+    n: &Neutral<T>,
+    t: V3<T>,
+    rm1: &M3<T>,
+    q: &[T; 4],
+) -> Goal<T> {
     let moved = add(t, mul_mv(rm1, arm.attach));
     let disp = add(n.offset, mul_cols_t(&arm.base_frame, moved));
-    let mut k = n.rot;
-    for kk in 0..3 {
-        let col = mul_mv(rm1, arm.frame[kk]);
+    let v = mul_cols_t(&arm.base_frame, [q[1], q[2], q[3]]);
+    let mut k = crate::pose::rotation_minus_identity(&[q[0], v[0], v[1], v[2]]);
+    if n.mounted {
+        let qm = k;
         for (j, row) in k.iter_mut().enumerate() {
-            row[kk] += dot(arm.base_frame[j], col);
+            for (kk, x) in row.iter_mut().enumerate() {
+                let qn =
+                    qm[j][0] * n.rot[0][kk] + qm[j][1] * n.rot[1][kk] + qm[j][2] * n.rot[2][kk];
+                *x = (*x + n.rot[j][kk]) + qn;
+            }
         }
     }
     Goal { disp, k }
@@ -238,11 +277,52 @@ pub(crate) fn hinge_shifts<T: Real>(
     ]
 }
 
+/// What the chain evaluation needs of an arm (or of a pair of arms).
+pub(crate) trait Links<S> {
+    /// l1 … l6, m.
+    fn lengths(&self) -> [S; 6];
+    /// Pivot shift of hinge `k` (0 … 3 for θ1, θ2, θ4, θ5) at `theta`:
+    /// (ε, dε/dθ, reduced), `reduced` when the component along the hinge's
+    /// own axis is identically zero (and returned as zero); `None` when the
+    /// hinge is evaluated as ideal.
+    fn shift(&self, k: usize, theta: S) -> Option<(V3<S>, V3<S>, bool)>;
+}
+
+/// One arm with its [`hinge_shifts`]; `REDUCE` selects whether
+/// [`Shift::Reduced`] skips the zero component.
+pub(crate) struct ArmLinks<'a, T, const REDUCE: bool> {
+    pub arm: &'a ArmParams<T>,
+    pub shifts: &'a [Shift; 4],
+}
+
+impl<T: Real, const REDUCE: bool> Links<T> for ArmLinks<'_, T, REDUCE> {
+    #[inline(always)]
+    fn lengths(&self) -> [T; 6] {
+        self.arm.lengths
+    }
+    #[inline(always)]
+    fn shift(&self, k: usize, theta: T) -> Option<(V3<T>, V3<T>, bool)> {
+        let h = &self.arm.hinges[k];
+        match self.shifts[k] {
+            Shift::None => None,
+            Shift::Reduced if REDUCE => {
+                let (e, de) = if k & 1 == 0 {
+                    h.eval_without::<0>(theta)
+                } else {
+                    h.eval_without::<1>(theta)
+                };
+                Some((e, de, true))
+            }
+            Shift::Full | Shift::Reduced => {
+                let (e, de) = h.eval(theta);
+                Some((e, de, false))
+            }
+        }
+    }
+}
+
 /// Evaluates the chain at (r, θ) in the local base frame, with the pivot
 /// shifts of the hinges as `shifts` says (see [`hinge_shifts`]).
-///
-/// The structural zeros of the first two rotations (Rx(θ1) and
-/// Rx(θ1) Ry(θ2)) are folded out of the arithmetic.
 #[inline(always)]
 pub(crate) fn eval<T: Real, const REDUCE: bool>(
     arm: &ArmParams<T>,
@@ -251,56 +331,57 @@ pub(crate) fn eval<T: Real, const REDUCE: bool>(
     r: T,
     a: &Angles<T>,
 ) -> Chain<T> {
-    let l = &arm.lengths;
-    let zero = [T::ZERO; 3];
+    eval_links(&ArmLinks::<T, REDUCE> { arm, shifts }, length, r, a)
+}
+
+/// [`eval`] over any [`Links`].
+///
+/// The structural zeros of the first two rotations (Rx(θ1) and
+/// Rx(θ1) Ry(θ2)) are folded out of the arithmetic.
+#[inline(always)]
+pub(crate) fn eval_links<S: Num, L: Links<S>>(
+    links: &L,
+    length: S,
+    r: S,
+    a: &Angles<S>,
+) -> Chain<S> {
+    let l = links.lengths();
+    let zero = [S::cst(0.0); 3];
     let mut axis = [zero; 5];
     let mut pivot = [zero; 5];
     let mut dshift = [zero; 5];
 
     // Tz(r + l1), then X(θ1) with R = I.
-    let mut o = [T::ZERO, T::ZERO, r + l[0]];
-    let h = &arm.hinges;
-    let e = match shifts[0] {
-        Shift::None => None,
-        Shift::Reduced if REDUCE => Some(h[0].eval_without::<0>(a.th[0])),
-        Shift::Full | Shift::Reduced => Some(h[0].eval(a.th[0])),
-    };
-    if let Some((e, de)) = e {
+    let mut o = [S::cst(0.0), S::cst(0.0), r + l[0]];
+    if let Some((e, de, _)) = links.shift(0, a.th[0]) {
         o = add(o, e);
         dshift[0] = de;
     }
-    axis[0] = [T::ONE, T::ZERO, T::ZERO];
+    axis[0] = [S::cst(1.0), S::cst(0.0), S::cst(0.0)];
     pivot[0] = o;
     let (s1, c1) = (a.s[0], a.c[0]);
     // Rx(θ1) = [e_x, (0, c1, s1), (0, −s1, c1)].
     o = [o[0], o[1] - s1 * l[1], o[2] + c1 * l[1]];
 
-    // Y(θ2).
-    // Rx(θ1) e, in full or with e_y ≡ 0.
-    let e = match shifts[1] {
-        Shift::None => None,
-        Shift::Reduced if REDUCE => {
-            let rx = |v: V3<T>| [v[0], -(v[2] * s1), v[2] * c1];
-            let (e, de) = h[1].eval_without::<1>(a.th[1]);
-            Some((rx(e), rx(de)))
-        }
-        Shift::Full | Shift::Reduced => {
-            let rx = |v: V3<T>| [v[0], v[1] * c1 - v[2] * s1, v[1] * s1 + v[2] * c1];
-            let (e, de) = h[1].eval(a.th[1]);
-            Some((rx(e), rx(de)))
-        }
-    };
-    if let Some((e, de)) = e {
+    // Y(θ2): Rx(θ1) e, in full or with e_y ≡ 0.
+    if let Some((e, de, reduced)) = links.shift(1, a.th[1]) {
+        let (e, de) = if reduced {
+            let rx = |v: V3<S>| [v[0], -(v[2] * s1), v[2] * c1];
+            (rx(e), rx(de))
+        } else {
+            let rx = |v: V3<S>| [v[0], v[1] * c1 - v[2] * s1, v[1] * s1 + v[2] * c1];
+            (rx(e), rx(de))
+        };
         o = add(o, e);
         dshift[1] = de;
     }
-    axis[1] = [T::ZERO, c1, s1];
+    axis[1] = [S::cst(0.0), c1, s1];
     pivot[1] = o;
     let (s2, c2) = (a.s[1], a.c[1]);
     // Rx(θ1) Ry(θ2): x = (c2, s1 s2, −c1 s2), y = (0, c1, s1), z = (s2, −s1 c2, c1 c2).
     let mut rc = [
         [c2, s1 * s2, -(c1 * s2)],
-        [T::ZERO, c1, s1],
+        [S::cst(0.0), c1, s1],
         [s2, -(s1 * c2), c1 * c2],
     ];
     o = axpy(o, rc[2], l[2]);
@@ -323,19 +404,13 @@ pub(crate) fn eval<T: Real, const REDUCE: bool>(
     o = axpy(o, rc[2], l[3]);
 
     // X(θ4).
-    let e = match shifts[2] {
-        Shift::None => None,
-        Shift::Reduced if REDUCE => {
-            let (e, de) = h[2].eval_without::<0>(a.th[3]);
-            let m = |v: V3<T>| axpy(scale(rc[1], v[1]), rc[2], v[2]);
-            Some((m(e), m(de)))
-        }
-        Shift::Full | Shift::Reduced => {
-            let (e, de) = h[2].eval(a.th[3]);
-            Some((mul_cols(&rc, e), mul_cols(&rc, de)))
-        }
-    };
-    if let Some((e, de)) = e {
+    if let Some((e, de, reduced)) = links.shift(2, a.th[3]) {
+        let (e, de) = if reduced {
+            let m = |v: V3<S>| axpy(scale(rc[1], v[1]), rc[2], v[2]);
+            (m(e), m(de))
+        } else {
+            (mul_cols(&rc, e), mul_cols(&rc, de))
+        };
         o = add(o, e);
         dshift[3] = de;
     }
@@ -348,19 +423,13 @@ pub(crate) fn eval<T: Real, const REDUCE: bool>(
     o = axpy(o, rc[2], l[4]);
 
     // Y(θ5).
-    let e = match shifts[3] {
-        Shift::None => None,
-        Shift::Reduced if REDUCE => {
-            let (e, de) = h[3].eval_without::<1>(a.th[4]);
-            let m = |v: V3<T>| axpy(scale(rc[0], v[0]), rc[2], v[2]);
-            Some((m(e), m(de)))
-        }
-        Shift::Full | Shift::Reduced => {
-            let (e, de) = h[3].eval(a.th[4]);
-            Some((mul_cols(&rc, e), mul_cols(&rc, de)))
-        }
-    };
-    if let Some((e, de)) = e {
+    if let Some((e, de, reduced)) = links.shift(3, a.th[4]) {
+        let (e, de) = if reduced {
+            let m = |v: V3<S>| axpy(scale(rc[0], v[0]), rc[2], v[2]);
+            (m(e), m(de))
+        } else {
+            (mul_cols(&rc, e), mul_cols(&rc, de))
+        };
         o = add(o, e);
         dshift[4] = de;
     }
@@ -385,7 +454,7 @@ pub(crate) fn eval<T: Real, const REDUCE: bool>(
 /// Residual chain − goal: position \[m\] then orientation
 /// ½ vee(R Rgᵀ − Rg Rᵀ) \[rad\] (≈ the rotation vector of R Rgᵀ).
 #[inline(always)]
-pub(crate) fn residual<T: Real>(ch: &Chain<T>, g: &Goal<T>) -> [T; 6] {
+pub(crate) fn residual<T: Num>(ch: &Chain<T>, g: &Goal<T>) -> [T; 6] {
     let dp = sub(ch.disp, g.disp);
     let r = &ch.rot;
     // Σ_k (e_k + K e_k) × R e_k, the I part written out.
@@ -393,7 +462,7 @@ pub(crate) fn residual<T: Real>(ch: &Chain<T>, g: &Goal<T>) -> [T; 6] {
     for k in 0..3 {
         e = add(e, cross([g.k[0][k], g.k[1][k], g.k[2][k]], r[k]));
     }
-    let h = T::from_f64(0.5);
+    let h = T::cst(0.5);
     [dp[0], dp[1], dp[2], e[0] * h, e[1] * h, e[2] * h]
 }
 
@@ -402,16 +471,16 @@ pub(crate) fn residual<T: Real>(ch: &Chain<T>, g: &Goal<T>) -> [T; 6] {
 /// dropped z row `vz` \[m/rad\]. det of the full 6×6 Jacobian with positions
 /// non-dimensionalised by L equals det of this matrix.
 #[inline(always)]
-pub(crate) fn reduced_jacobian<T: Real>(ch: &Chain<T>, inv_len: T) -> ([[T; 5]; 5], [T; 5]) {
-    let mut a = [[T::ZERO; 5]; 5];
-    let mut vz = [T::ZERO; 5];
+pub(crate) fn reduced_jacobian<T: Num>(ch: &Chain<T>, inv_len: T) -> ([[T; 5]; 5], [T; 5]) {
+    let mut a = [[T::cst(0.0); 5]; 5];
+    let mut vz = [T::cst(0.0); 5];
     for k in 0..5 {
         let w = sub(ch.end, ch.pivot[k]);
         let u = ch.axis[k];
         // axis × w, with the structural zeros of axis θ1 = e_x and axis
         // θ2 = (0, c1, s1) folded out.
         let m = match k {
-            0 => [T::ZERO, -w[2], w[1]],
+            0 => [T::cst(0.0), -w[2], w[1]],
             1 => [u[1] * w[2] - u[2] * w[1], u[2] * w[0], -(u[1] * w[0])],
             _ => cross(u, w),
         };
@@ -436,37 +505,88 @@ pub(crate) fn reduced_jacobian<T: Real>(ch: &Chain<T>, inv_len: T) -> ([[T; 5]; 
 /// divisions deep. An LU with partial pivoting takes over when U_a is badly
 /// conditioned (|det U_a| < 0.25, i.e. |θ2| > 75°).
 pub(crate) enum ArmSolver<T> {
-    Block {
-        /// Rows of U_a⁻¹.
-        ua_inv: [V3<T>; 3],
-        /// U_a⁻¹ U_b, 3×2.
-        g: [[T; 2]; 3],
-        /// V_a, 2×3.
-        va: [V3<T>; 2],
-        /// S⁻¹, 2×2.
-        s_inv: [[T; 2]; 2],
-        det: T,
-    },
+    Block(Block<T>),
     General(Lu<T, 5>),
 }
+
+/// The block factorisation of [`ArmSolver`], over a [`Real`] or a pair.
+#[derive(Clone, Copy)]
+pub(crate) struct Block<T> {
+    /// Rows of U_a⁻¹.
+    ua_inv: [V3<T>; 3],
+    /// U_a⁻¹ U_b, 3×2.
+    g: [[T; 2]; 3],
+    /// V_a, 2×3.
+    va: [V3<T>; 2],
+    /// S⁻¹, 2×2.
+    s_inv: [[T; 2]; 2],
+    /// det A.
+    pub det: T,
+}
+
+/// det U_a of the reduced Jacobian `a` (see [`ArmSolver`]): the block
+/// factorisation is used when |det U_a| ≥ [`BLOCK_MIN_DET`].
+#[inline(always)]
+pub(crate) fn block_det<T: Num>(a: &[[T; 5]; 5]) -> T {
+    a[3][1] * a[4][2] - a[4][1] * a[3][2]
+}
+
+/// Smallest |det U_a| of the block factorisation.
+pub(crate) const BLOCK_MIN_DET: f64 = 0.25;
 
 impl<T: Real> ArmSolver<T> {
     #[inline(always)]
     pub fn new(a: &[[T; 5]; 5]) -> Self {
+        if !(block_det(a).abs() >= T::from_f64(BLOCK_MIN_DET)) {
+            return ArmSolver::General(Lu::new(*a));
+        }
+        ArmSolver::Block(Block::new(a))
+    }
+
+    /// det A (non-dimensional: positions were divided by L).
+    #[inline(always)]
+    pub fn det(&self) -> T {
+        match self {
+            ArmSolver::Block(b) => b.det,
+            ArmSolver::General(lu) => lu.det,
+        }
+    }
+
+    /// Solves `A x = b`.
+    #[inline(always)]
+    pub fn solve(&self, b: &[T; 5]) -> [T; 5] {
+        match self {
+            ArmSolver::Block(f) => f.solve(b),
+            ArmSolver::General(lu) => lu.solve(b),
+        }
+    }
+
+    /// Solves `Aᵀ y = c`.
+    #[inline(always)]
+    pub fn solve_transposed(&self, c: &[T; 5]) -> [T; 5] {
+        match self {
+            ArmSolver::Block(f) => f.solve_transposed(c),
+            ArmSolver::General(lu) => lu.solve_transposed(c),
+        }
+    }
+}
+
+impl<T: Num> Block<T> {
+    /// Factors `a`; only meaningful with |[`block_det`]| ≥ [`BLOCK_MIN_DET`].
+    #[inline(always)]
+    pub fn new(a: &[[T; 5]; 5]) -> Self {
+        let zero = T::cst(0.0);
         let u = |k: usize| [a[2][k], a[3][k], a[4][k]];
         let (u2, u3) = (u(1), u(2));
         // u1 = e_x, the axis of θ1 (see `reduced_jacobian`): its crosses and
         // det U_a = u1 · (u2 × u3) with the zeros folded out.
         let n0 = cross(u2, u3);
-        let n = [n0, [T::ZERO, u3[2], -u3[1]], [T::ZERO, -u2[2], u2[1]]];
+        let n = [n0, [zero, u3[2], -u3[1]], [zero, -u2[2], u2[1]]];
         let det_a = n0[0];
-        if !(det_a.abs() >= T::from_f64(0.25)) {
-            return ArmSolver::General(Lu::new(*a));
-        }
         // Work with adj(U_a) = det_a · U_a⁻¹ and S' = det_a · S so that one
         // division, 1/(det_a · det S'), serves both inverses.
         let va = [[a[0][0], a[0][1], a[0][2]], [a[1][0], a[1][1], a[1][2]]];
-        let mut g = [[T::ZERO; 2]; 3];
+        let mut g = [[zero; 2]; 3];
         let mut s = [
             [a[0][3] * det_a, a[0][4] * det_a],
             [a[1][3] * det_a, a[1][4] * det_a],
@@ -486,7 +606,7 @@ impl<T: Real> ArmSolver<T> {
             }
         }
         let det_s = s[0][0] * s[1][1] - s[0][1] * s[1][0];
-        let inv = T::ONE / (det_a * det_s);
+        let inv = T::cst(1.0) / (det_a * det_s);
         // 1/det_a, and det_a / det S' for S⁻¹ = det_a · adj(S') / det S'.
         let inv_a = det_s * inv;
         let inv_s = det_a * det_a * inv;
@@ -494,7 +614,7 @@ impl<T: Real> ArmSolver<T> {
             row[0] *= inv_a;
             row[1] *= inv_a;
         }
-        ArmSolver::Block {
+        Block {
             ua_inv: [scale(n[0], inv_a), scale(n[1], inv_a), scale(n[2], inv_a)],
             g,
             va,
@@ -507,79 +627,62 @@ impl<T: Real> ArmSolver<T> {
         }
     }
 
-    /// det A (non-dimensional: positions were divided by L).
-    #[inline(always)]
-    pub fn det(&self) -> T {
-        match self {
-            ArmSolver::Block { det, .. } => *det,
-            ArmSolver::General(lu) => lu.det,
-        }
-    }
-
     /// Solves `A x = b`.
     #[inline(always)]
     pub fn solve(&self, b: &[T; 5]) -> [T; 5] {
-        match self {
-            ArmSolver::Block {
-                ua_inv,
-                g,
-                va,
-                s_inv,
-                ..
-            } => {
-                // Rows 1 and 2 of U_a⁻¹ start with a structural zero.
-                let w = [
-                    dot(ua_inv[0], [b[2], b[3], b[4]]),
-                    ua_inv[1][1] * b[3] + ua_inv[1][2] * b[4],
-                    ua_inv[2][1] * b[3] + ua_inv[2][2] * b[4],
-                ];
-                let r = [b[0] - dot(va[0], w), b[1] - dot(va[1], w)];
-                let x3 = s_inv[0][0] * r[0] + s_inv[0][1] * r[1];
-                let x4 = s_inv[1][0] * r[0] + s_inv[1][1] * r[1];
-                [
-                    w[0] - g[0][0] * x3 - g[0][1] * x4,
-                    w[1] - g[1][0] * x3 - g[1][1] * x4,
-                    w[2] - g[2][0] * x3 - g[2][1] * x4,
-                    x3,
-                    x4,
-                ]
-            }
-            ArmSolver::General(lu) => lu.solve(b),
-        }
+        let Block {
+            ua_inv,
+            g,
+            va,
+            s_inv,
+            ..
+        } = self;
+        // Rows 1 and 2 of U_a⁻¹ start with a structural zero.
+        let w = [
+            dot(ua_inv[0], [b[2], b[3], b[4]]),
+            ua_inv[1][1] * b[3] + ua_inv[1][2] * b[4],
+            ua_inv[2][1] * b[3] + ua_inv[2][2] * b[4],
+        ];
+        let r = [b[0] - dot(va[0], w), b[1] - dot(va[1], w)];
+        let x3 = s_inv[0][0] * r[0] + s_inv[0][1] * r[1];
+        let x4 = s_inv[1][0] * r[0] + s_inv[1][1] * r[1];
+        [
+            w[0] - g[0][0] * x3 - g[0][1] * x4,
+            w[1] - g[1][0] * x3 - g[1][1] * x4,
+            w[2] - g[2][0] * x3 - g[2][1] * x4,
+            x3,
+            x4,
+        ]
     }
 
     /// Solves `Aᵀ y = c`.
     #[inline(always)]
     pub fn solve_transposed(&self, c: &[T; 5]) -> [T; 5] {
-        match self {
-            ArmSolver::Block {
-                ua_inv,
-                g,
-                va,
-                s_inv,
-                ..
-            } => {
-                // Sᵀ y_p = c_b − Gᵀ c_a, then U_aᵀ y_ω = c_a − V_aᵀ y_p.
-                let ca = [c[0], c[1], c[2]];
-                let rb = [
-                    c[3] - (g[0][0] * ca[0] + g[1][0] * ca[1] + g[2][0] * ca[2]),
-                    c[4] - (g[0][1] * ca[0] + g[1][1] * ca[1] + g[2][1] * ca[2]),
-                ];
-                let yp = [
-                    s_inv[0][0] * rb[0] + s_inv[1][0] * rb[1],
-                    s_inv[0][1] * rb[0] + s_inv[1][1] * rb[1],
-                ];
-                let z = sub(ca, add(scale(va[0], yp[0]), scale(va[1], yp[1])));
-                // (U_a⁻¹)ᵀ z; rows 1 and 2 of U_a⁻¹ start with a structural zero.
-                let yw = [
-                    ua_inv[0][0] * z[0],
-                    (ua_inv[0][1] * z[0] + ua_inv[1][1] * z[1]) + ua_inv[2][1] * z[2],
-                    (ua_inv[0][2] * z[0] + ua_inv[1][2] * z[1]) + ua_inv[2][2] * z[2],
-                ];
-                [yp[0], yp[1], yw[0], yw[1], yw[2]]
-            }
-            ArmSolver::General(lu) => lu.solve_transposed(c),
-        }
+        let Block {
+            ua_inv,
+            g,
+            va,
+            s_inv,
+            ..
+        } = self;
+        // Sᵀ y_p = c_b − Gᵀ c_a, then U_aᵀ y_ω = c_a − V_aᵀ y_p.
+        let ca = [c[0], c[1], c[2]];
+        let rb = [
+            c[3] - (g[0][0] * ca[0] + g[1][0] * ca[1] + g[2][0] * ca[2]),
+            c[4] - (g[0][1] * ca[0] + g[1][1] * ca[1] + g[2][1] * ca[2]),
+        ];
+        let yp = [
+            s_inv[0][0] * rb[0] + s_inv[1][0] * rb[1],
+            s_inv[0][1] * rb[0] + s_inv[1][1] * rb[1],
+        ];
+        let z = sub(ca, add(scale(va[0], yp[0]), scale(va[1], yp[1])));
+        // (U_a⁻¹)ᵀ z; rows 1 and 2 of U_a⁻¹ start with a structural zero.
+        let yw = [
+            ua_inv[0][0] * z[0],
+            (ua_inv[0][1] * z[0] + ua_inv[1][1] * z[1]) + ua_inv[2][1] * z[2],
+            (ua_inv[0][2] * z[0] + ua_inv[1][2] * z[1]) + ua_inv[2][2] * z[2],
+        ];
+        [yp[0], yp[1], yw[0], yw[1], yw[2]]
     }
 }
 

@@ -293,7 +293,7 @@ fn forward_dh<T: Real>(
         let rm1 = rotation_minus_identity(&lam.q);
         let t = p.translation();
         for i in 0..6 {
-            let g = chain::goal(&m.arms[i], &neutral[i], t, &rm1);
+            let g = chain::goal(&m.arms[i], &neutral[i], t, &rm1, &lam.q);
             angles[i] = Angles::from_angles(estimate(&m.arms[i].lengths, &g).1);
         }
         pose = p;
@@ -320,7 +320,7 @@ fn forward_dh<T: Real>(
         let mut res = T::ZERO;
         for i in 0..6 {
             let (arm, n) = (&m.arms[i], &neutral[i]);
-            let g = chain::goal(arm, n, t, &rm1);
+            let g = chain::goal(arm, n, t, &rm1, &lam.q);
             let ch = chain::eval::<_, true>(arm, &shifts[i], n.length, act[i], &angles[i]);
             let d = chain::residual(&ch, &g);
             res = max_nan(

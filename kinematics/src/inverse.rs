@@ -1,9 +1,11 @@
 //! Inverse kinematics: mirror pose → actuator set-points.
 
-use crate::chain::{self, Angles, ArmSolver, Goal, Neutral, Shift};
+use crate::chain::{self, Angles, ArmSolver, Block, Goal, Links, Neutral, Shift};
+use crate::lanes::{Num, P2};
 use crate::linalg::{V3, add, dot, mul_mv, sub};
 use crate::pose::rotation_minus_identity;
 use crate::{Actuators, ArmParams, Error, Joints, Manipulator, Model, Pose, Real};
+use crate::{HingeShift, MAX_TERMS};
 
 /// Iteration cap of the per-arm Newton–Raphson (a workspace pose needs 2).
 pub const INVERSE_MAX_ITERATIONS: u8 = 8;
@@ -83,19 +85,27 @@ impl<T: Real> Manipulator<T> {
                 let shift = model.pivot_shift();
                 // Filled in place: building the array with `array::from_fn`
                 // costs more in copies than the whole first-order model.
-                let mut arms = [ArmNewton::<T>::EMPTY; 6];
-                for (s, arm) in arms.iter_mut().zip(&self.arms) {
-                    s.start(arm, shift, t, &rm1);
+                let mut pairs = [PairNewton::<T>::EMPTY; 3];
+                for (p, s) in pairs.iter_mut().enumerate() {
+                    s.start(
+                        [&self.arms[2 * p], &self.arms[2 * p + 1]],
+                        shift,
+                        t,
+                        &rm1,
+                        &lambda.q,
+                    );
                 }
-                solve_arms(&self.arms, &mut arms)?;
-                for (i, (s, arm)) in arms.iter().zip(&self.arms).enumerate() {
-                    let a = &s.angles.th;
+                solve_pairs(&self.arms, &mut pairs)?;
+                for (i, arm) in self.arms.iter().enumerate() {
+                    let (s, l) = (&pairs[i / 2], i % 2);
+                    let a = s.angles.th.map(|v| v.0[l]);
+                    let r = s.r.0[l];
                     if shift {
-                        check_range(arm, a, i as u8 + 1)?;
+                        check_range(arm, &a, i as u8 + 1)?;
                     }
-                    out.actuators[i] = s.r;
-                    out.joints[i] = [s.r, a[0], a[1], a[2], a[3], a[4]];
-                    out.iterations[i] = s.iterations;
+                    out.actuators[i] = r;
+                    out.joints[i] = [r, a[0], a[1], a[2], a[3], a[4]];
+                    out.iterations[i] = s.iterations[l];
                 }
             }
         }
@@ -125,55 +135,150 @@ pub(crate) fn first_order_setpoint<T: Real>(arm: &ArmParams<T>, t: V3<T>, rm1: &
     num / (dot(d1, d1).sqrt() + dot(d0, d0).sqrt())
 }
 
-/// One arm's Newton–Raphson state.
+/// Two arms' Newton–Raphson state, side by side (see [`crate::lanes`]).
 #[derive(Clone, Copy)]
-pub(crate) struct ArmNewton<T> {
-    pub neutral: Neutral<T>,
-    pub goal: Goal<T>,
-    pub r: T,
-    pub angles: Angles<T>,
-    /// How each hinge's pivot shift is evaluated ([`chain::hinge_shifts`]).
+pub(crate) struct PairNewton<T> {
+    /// l1 … l6 of each arm, m.
+    pub lengths: [P2<T>; 6],
+    /// Arm length L and 1/L.
+    pub length: P2<T>,
+    pub inv_length: P2<T>,
+    pub goal: Goal<P2<T>>,
+    pub r: P2<T>,
+    pub angles: Angles<P2<T>>,
+    /// How each hinge's pivot shift is evaluated for both arms: the more
+    /// general of the two arms' [`chain::hinge_shifts`].
     pub shifts: [Shift; 4],
-    pub iterations: u8,
-    pub done: bool,
+    pub iterations: [u8; 2],
+    pub done: [bool; 2],
 }
 
-impl<T: Real> ArmNewton<T> {
+impl<T: Real> PairNewton<T> {
     const EMPTY: Self = {
-        let z3 = [T::ZERO; 3];
-        ArmNewton {
-            neutral: Neutral {
-                length: T::ONE,
-                inv_length: T::ONE,
-                offset: z3,
-                rot: [z3; 3],
-            },
+        let z = P2([T::ZERO; 2]);
+        let z3 = [z; 3];
+        PairNewton {
+            lengths: [z; 6],
+            length: z,
+            inv_length: z,
             goal: Goal {
                 disp: z3,
                 k: [z3; 3],
             },
-            r: T::ZERO,
+            r: z,
             angles: Angles {
-                th: [T::ZERO; 5],
-                s: [T::ZERO; 5],
-                c: [T::ONE; 5],
+                th: [z; 5],
+                s: [z; 5],
+                c: [z; 5],
             },
             shifts: [Shift::None; 4],
-            iterations: 0,
-            done: false,
+            iterations: [0; 2],
+            done: [false; 2],
         }
     };
 
-    /// Goal of the pose (t, R − I) and the closed-form start.
+    /// Goals of the pose (t, R − I) and the closed-form starts.
     #[inline(always)]
-    pub fn start(&mut self, arm: &ArmParams<T>, pivot_shift: bool, t: V3<T>, rm1: &[[T; 3]; 3]) {
-        self.neutral = Neutral::of(arm);
-        // Two evaluations per arm do not repay the scan for zero components.
-        self.shifts = chain::hinge_shifts(arm, pivot_shift, false);
-        self.goal = chain::goal(arm, &self.neutral, t, rm1);
-        let (r, th) = estimate(&arm.lengths, &self.goal);
+    pub fn start(
+        &mut self,
+        arms: [&ArmParams<T>; 2],
+        pivot_shift: bool,
+        t: V3<T>,
+        rm1: &[[T; 3]; 3],
+        q: &[T; 4],
+    ) {
+        for (l, arm) in arms.into_iter().enumerate() {
+            let n = Neutral::of(arm);
+            // Two evaluations per arm do not repay the scan for zero components.
+            let sh = chain::hinge_shifts(arm, pivot_shift, false);
+            let g = chain::goal(arm, &n, t, rm1, q);
+            self.length.0[l] = n.length;
+            self.inv_length.0[l] = n.inv_length;
+            for k in 0..6 {
+                self.lengths[k].0[l] = arm.lengths[k];
+            }
+            for k in 0..3 {
+                self.goal.disp[k].0[l] = g.disp[k];
+                for j in 0..3 {
+                    self.goal.k[k][j].0[l] = g.k[k][j];
+                }
+            }
+            // The pair's mode: the more general of the two.
+            for k in 0..4 {
+                self.shifts[k] = match (self.shifts[k], sh[k]) {
+                    (Shift::Full, _) | (_, Shift::Full) => Shift::Full,
+                    (Shift::None, m) if l == 0 => m,
+                    (Shift::None, Shift::None) => Shift::None,
+                    _ => Shift::Reduced,
+                };
+            }
+        }
+        let (r, th) = estimate(&self.lengths, &self.goal);
         self.r = r;
         self.angles = Angles::from_angles(th);
+    }
+}
+
+/// The [`Links`] of two arms.
+struct PairLinks<'a, T> {
+    arms: [&'a ArmParams<T>; 2],
+    lengths: [P2<T>; 6],
+    shifts: [Shift; 4],
+}
+
+/// Highest power of `h` evaluated.
+#[inline(always)]
+fn degree<T>(h: &HingeShift<T>) -> usize {
+    if h.degree < MAX_TERMS {
+        h.degree
+    } else {
+        MAX_TERMS - 1
+    }
+}
+
+impl<T: Real> Links<P2<T>> for PairLinks<'_, T> {
+    #[inline(always)]
+    fn lengths(&self) -> [P2<T>; 6] {
+        self.lengths
+    }
+
+    /// [`HingeShift::eval`] of both arms' hinge `k`; a lane of lower degree
+    /// (or an ideal hinge) gets leading zero coefficients, which add exact
+    /// zeros to Horner's scheme.
+    #[inline(always)]
+    fn shift(&self, k: usize, theta: P2<T>) -> Option<(V3<P2<T>>, V3<P2<T>>, bool)> {
+        if self.shifts[k] == Shift::None {
+            return None;
+        }
+        let h = [&self.arms[0].hinges[k], &self.arms[1].hinges[k]];
+        let deg = [degree(h[0]), degree(h[1])];
+        let n = if deg[1] > deg[0] { deg[1] } else { deg[0] };
+        let zero = P2::splat(T::ZERO);
+        let horner = |coef: &dyn Fn(usize, usize) -> P2<T>| {
+            let mut v = [coef(0, n), coef(1, n), coef(2, n)];
+            let mut d = [zero; 3];
+            for i in (0..n).rev() {
+                for c in 0..3 {
+                    d[c] = d[c] * theta + v[c];
+                    v[c] = v[c] * theta + coef(c, i);
+                }
+            }
+            Some((v, d, false))
+        };
+        let (c0, c1) = (&h[0].coefficients, &h[1].coefficients);
+        if deg[0] == deg[1] {
+            horner(&|c, i| P2([c0[c][i], c1[c][i]]))
+        } else {
+            horner(&|c, i| {
+                P2(core::array::from_fn(|l| {
+                    if i <= deg[l] {
+                        h[l].coefficients[c][i]
+                    } else {
+                        T::ZERO
+                    }
+                }))
+            })
+        }
     }
 }
 
@@ -232,9 +337,9 @@ pub(crate) fn step_limit<T: Real>() -> T {
 /// small enough that two Newton steps reach the tolerance everywhere in the
 /// workspace (residual ≈ 1e-8 after the first, ≈ 1e-16 after the second).
 #[inline(always)]
-pub(crate) fn estimate<T: Real>(l: &[T; 6], g: &Goal<T>) -> (T, [T; 5]) {
+pub(crate) fn estimate<T: Num>(l: &[T; 6], g: &Goal<T>) -> (T, [T; 5]) {
     let k = &g.k;
-    let h = T::from_f64(0.5);
+    let h = T::cst(0.5);
     let phi = [
         (k[2][1] - k[1][2]) * h,
         (k[0][2] - k[2][0]) * h,
@@ -246,8 +351,8 @@ pub(crate) fn estimate<T: Real>(l: &[T; 6], g: &Goal<T>) -> (T, [T; 5]) {
         g.disp[2] - l[5] * k[2][2],
     ];
     let lm = l[2] + l[3];
-    let inv_x = T::ONE / (lm + l[4]);
-    let inv_y = T::ONE / (l[1] + lm);
+    let inv_x = T::cst(1.0) / (lm + l[4]);
+    let inv_y = T::cst(1.0) / (l[1] + lm);
     // First order.
     let t2 = q[0] * inv_x;
     let t1 = -(q[1] + l[4] * phi[0]) * inv_y;
@@ -263,68 +368,132 @@ pub(crate) fn estimate<T: Real>(l: &[T; 6], g: &Goal<T>) -> (T, [T; 5]) {
     (q[2], [th1, th2, th3, sum_x - th1, sum_y - th2])
 }
 
-/// Newton–Raphson on every arm's chain.
+/// Newton–Raphson on every arm's chain, two arms at a time.
 ///
 /// The arms are independent; the iteration loop runs outside the arm loop so
 /// that consecutive loop bodies are independent and the processor can
-/// overlap one arm's latency-bound solve with the next arm's evaluation.
+/// overlap one pair's latency-bound solve with the next pair's evaluation.
+/// Errors are reported in the order of a loop over the arms.
 #[inline(always)]
-pub(crate) fn solve_arms<T: Real>(
+pub(crate) fn solve_pairs<T: Real>(
     params: &[ArmParams<T>; 6],
-    arms: &mut [ArmNewton<T>; 6],
+    pairs: &mut [PairNewton<T>; 3],
 ) -> Result<(), Error> {
     for it in 0..=INVERSE_MAX_ITERATIONS {
         let mut all_done = true;
-        for (i, (s, arm)) in arms.iter_mut().zip(params).enumerate() {
-            if s.done {
+        for (p, s) in pairs.iter_mut().enumerate() {
+            if s.done[0] && s.done[1] {
                 continue;
             }
-            let no = i as u8 + 1;
-            let ch = chain::eval::<_, false>(arm, &s.shifts, s.neutral.length, s.r, &s.angles);
+            let links = PairLinks {
+                arms: [&params[2 * p], &params[2 * p + 1]],
+                lengths: s.lengths,
+                shifts: s.shifts,
+            };
+            let ch = chain::eval_links(&links, s.length, s.r, &s.angles);
             let d = chain::residual(&ch, &s.goal);
-            let inv_len = s.neutral.inv_length;
-            let res = residual_norm(&d, inv_len);
-            if res <= T::TOLERANCE {
-                s.done = true;
-                s.iterations = it;
+            let inv_len = s.inv_length;
+            let mut pending = [false; 2];
+            let mut res = [T::ZERO; 2];
+            for l in 0..2 {
+                if s.done[l] {
+                    continue;
+                }
+                res[l] = residual_norm(&d.map(|v| v.0[l]), inv_len.0[l]);
+                if res[l] <= T::TOLERANCE {
+                    s.done[l] = true;
+                    s.iterations[l] = it;
+                } else {
+                    pending[l] = true;
+                }
+            }
+            if !pending[0] && !pending[1] {
                 continue;
             }
             all_done = false;
-            if !res.is_finite() {
-                return Err(Error::Overflow { arm: Some(no) });
-            }
-            if it >= INVERSE_MAX_ITERATIONS {
-                return Err(Error::NotConverged {
-                    arm: Some(no),
-                    iterations: it,
-                    residual: res.to_f64(),
-                });
-            }
+            let check = |l: usize, det: T| {
+                let no = (2 * p + l) as u8 + 1;
+                if !res[l].is_finite() {
+                    return Err(Error::Overflow { arm: Some(no) });
+                }
+                if it >= INVERSE_MAX_ITERATIONS {
+                    return Err(Error::NotConverged {
+                        arm: Some(no),
+                        iterations: it,
+                        residual: res[l].to_f64(),
+                    });
+                }
+                if !(det.abs() >= T::SINGULAR_DET) {
+                    return Err(Error::SingularJacobian {
+                        arm: Some(no),
+                        determinant: det.abs().to_f64(),
+                        threshold: T::SINGULAR_DET.to_f64(),
+                    });
+                }
+                Ok(())
+            };
             let (a, vz) = chain::reduced_jacobian(&ch, inv_len);
-            let lu = ArmSolver::new(&a);
-            if !(lu.det().abs() >= T::SINGULAR_DET) {
-                return Err(Error::SingularJacobian {
-                    arm: Some(no),
-                    determinant: lu.det().abs().to_f64(),
-                    threshold: T::SINGULAR_DET.to_f64(),
-                });
-            }
-            let dth = lu.solve(&[-d[0] * inv_len, -d[1] * inv_len, -d[3], -d[4], -d[5]]);
+            let b = [-d[0] * inv_len, -d[1] * inv_len, -d[3], -d[4], -d[5]];
+            let bd = chain::block_det(&a);
+            let min = T::from_f64(chain::BLOCK_MIN_DET);
+            let block = (0..2).all(|l| !pending[l] || bd.0[l].abs() >= min);
+            let dth = if block {
+                let f = Block::new(&a);
+                for l in 0..2 {
+                    if pending[l] {
+                        check(l, f.det.0[l])?;
+                    }
+                }
+                f.solve(&b)
+            } else {
+                // A lane near the block factorisation's singularity: each
+                // arm by itself.
+                let mut x = [[T::ZERO; 5]; 2];
+                for l in 0..2 {
+                    if pending[l] {
+                        let lu = ArmSolver::new(&a.map(|row| row.map(|v| v.0[l])));
+                        check(l, lu.det())?;
+                        x[l] = lu.solve(&b.map(|v| v.0[l]));
+                    }
+                }
+                core::array::from_fn(|k| P2([x[0][k], x[1][k]]))
+            };
             let mut dr = -d[2];
             for k in 0..5 {
                 dr -= vz[k] * dth[k];
             }
-            s.r += dr;
             // The residual after a Newton step is of second order in the
             // step: a step this small has put it far below the tolerance, so
             // the verifying chain evaluation is skipped (see `newton_step_converged`),
             // and so are the sines and cosines of the final angles.
-            if newton_step_converged(&dth, dr * inv_len) {
-                s.angles.step_angles_only(&dth);
-                s.done = true;
-                s.iterations = it + 1;
+            let converged: [bool; 2] = core::array::from_fn(|l| {
+                pending[l] && newton_step_converged(&dth.map(|v| v.0[l]), dr.0[l] * inv_len.0[l])
+            });
+            if pending[0] && pending[1] {
+                s.r += dr;
+                if converged[0] && converged[1] {
+                    s.angles.step_angles_only(&dth);
+                } else {
+                    s.angles.step(&dth);
+                }
             } else {
-                s.angles.step(&dth);
+                let l = if pending[0] { 0 } else { 1 };
+                s.r.0[l] += dr.0[l];
+                let a = &mut s.angles;
+                for k in 0..5 {
+                    let dk = dth[k].0[l];
+                    let (sd, cd) = chain::sin_cos(dk);
+                    let (sk, ck) = (a.s[k].0[l], a.c[k].0[l]);
+                    a.s[k].0[l] = sk * cd + ck * sd;
+                    a.c[k].0[l] = ck * cd - sk * sd;
+                    a.th[k].0[l] += dk;
+                }
+            }
+            for l in 0..2 {
+                if converged[l] {
+                    s.done[l] = true;
+                    s.iterations[l] = it + 1;
+                }
             }
         }
         if all_done {

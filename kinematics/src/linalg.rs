@@ -6,6 +6,7 @@
 //! allocate nor contain a reachable panic.
 
 use crate::Real;
+use crate::lanes::Num;
 
 /// A 3-vector.
 pub(crate) type V3<T> = [T; 3];
@@ -13,33 +14,33 @@ pub(crate) type V3<T> = [T; 3];
 pub(crate) type M3<T> = [[T; 3]; 3];
 
 #[inline(always)]
-pub(crate) fn add<T: Real>(a: V3<T>, b: V3<T>) -> V3<T> {
+pub(crate) fn add<T: Num>(a: V3<T>, b: V3<T>) -> V3<T> {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 #[inline(always)]
-pub(crate) fn sub<T: Real>(a: V3<T>, b: V3<T>) -> V3<T> {
+pub(crate) fn sub<T: Num>(a: V3<T>, b: V3<T>) -> V3<T> {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 #[inline(always)]
-pub(crate) fn scale<T: Real>(a: V3<T>, s: T) -> V3<T> {
+pub(crate) fn scale<T: Num>(a: V3<T>, s: T) -> V3<T> {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
 /// `a + b·s`.
 #[inline(always)]
-pub(crate) fn axpy<T: Real>(a: V3<T>, b: V3<T>, s: T) -> V3<T> {
+pub(crate) fn axpy<T: Num>(a: V3<T>, b: V3<T>, s: T) -> V3<T> {
     [a[0] + b[0] * s, a[1] + b[1] * s, a[2] + b[2] * s]
 }
 
 #[inline(always)]
-pub(crate) fn dot<T: Real>(a: V3<T>, b: V3<T>) -> T {
+pub(crate) fn dot<T: Num>(a: V3<T>, b: V3<T>) -> T {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[inline(always)]
-pub(crate) fn cross<T: Real>(a: V3<T>, b: V3<T>) -> V3<T> {
+pub(crate) fn cross<T: Num>(a: V3<T>, b: V3<T>) -> V3<T> {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -49,19 +50,19 @@ pub(crate) fn cross<T: Real>(a: V3<T>, b: V3<T>) -> V3<T> {
 
 /// `m · v`.
 #[inline(always)]
-pub(crate) fn mul_mv<T: Real>(m: &M3<T>, v: V3<T>) -> V3<T> {
+pub(crate) fn mul_mv<T: Num>(m: &M3<T>, v: V3<T>) -> V3<T> {
     [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
 }
 
 /// `Σ_k v[k] · cols[k]`: a matrix given by its columns times a vector.
 #[inline(always)]
-pub(crate) fn mul_cols<T: Real>(cols: &[V3<T>; 3], v: V3<T>) -> V3<T> {
+pub(crate) fn mul_cols<T: Num>(cols: &[V3<T>; 3], v: V3<T>) -> V3<T> {
     axpy(axpy(scale(cols[0], v[0]), cols[1], v[1]), cols[2], v[2])
 }
 
 /// `[cols[0]·v, cols[1]·v, cols[2]·v]`: the transpose of a column-given matrix times a vector.
 #[inline(always)]
-pub(crate) fn mul_cols_t<T: Real>(cols: &[V3<T>; 3], v: V3<T>) -> V3<T> {
+pub(crate) fn mul_cols_t<T: Num>(cols: &[V3<T>; 3], v: V3<T>) -> V3<T> {
     [dot(cols[0], v), dot(cols[1], v), dot(cols[2], v)]
 }
 
