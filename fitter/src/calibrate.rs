@@ -10,6 +10,12 @@
 //! set-up with θ's set-up errors gives readings, reconstructed like the measurement.
 //! The residual ε = m − p(θ) (4N, per pose x, y, a, b) is linearised as ε ≈ Φ Δθ.
 //!
+//! With the six-DOF set-up ([`SetupKind::SixDof`]: the third sensor, PSD 3) the
+//! readings give the whole pose ([`Setup::reconstruct_pose`]) and each pose has six
+//! equations, x, y, a, b, z, c (in that order: the paper's four first), so 6N in all;
+//! the z row is a translation row (weight w_t), the c row a rotation row. Everything
+//! below holds with 4 replaced by 6.
+//!
 //! Φ is formed by central differences, ∂p/∂θ_j ≈ (p(θ + h_j e_j) − p(θ − h_j e_j)) /
 //! 2h_j, with h_j = [`Options::step_factor`] × the parameter's expected error (paper
 //! section 4.2: Δz 100 µm, Δl 1 mm, Δφ 8.5 mrad; mounting 1 mrad). The default factor
@@ -39,7 +45,7 @@
 // Index loops over small fixed-size arrays (3-vectors, matrix rows, the two PSDs)
 // read more plainly than zipped iterators.
 #![allow(clippy::needless_range_loop)]
-use crate::measure::{Gaussian, MeasureError, Setup};
+use crate::measure::{Gaussian, MeasureError, Setup, SetupKind};
 use faer::Mat;
 use flexfit_kinematics::{Manipulator, Model, Pose};
 use serde::{Deserialize, Serialize};
@@ -308,9 +314,11 @@ pub enum CalibrationError {
     #[error("no parameters selected")]
     EmptySelection,
     /// Fewer equations than unknowns.
-    #[error("{rows} equations (4 per pose) for {params} parameters: give more poses")]
+    #[error(
+        "{rows} equations (4 per pose, 6 with the six-DOF set-up) for {params} parameters: give more poses"
+    )]
     TooFewRows {
-        /// 4N.
+        /// 4N (6N).
         rows: usize,
         /// d.
         params: usize,
@@ -326,6 +334,12 @@ pub enum CalibrationError {
     /// The SVD failed or produced non-finite numbers.
     #[error("the SVD of the weighted regression matrix failed: {0}")]
     Svd(String),
+    /// The six-DOF set-up needs PSD 3's readings, which a measurement lacks.
+    #[error("pose {row}: no PSD 3 readings (y3, z3), which the six-DOF set-up needs")]
+    MissingThird {
+        /// 1-based pose / measurement row.
+        row: usize,
+    },
 }
 
 /// One measurement: the set-points sent and what the PSDs read.
@@ -337,6 +351,17 @@ pub struct Measurement {
     pub setpoints: [f64; 6],
     /// PSD readings [x1, y1, x2, y2], m.
     pub readings: [f64; 4],
+    /// PSD 3's readings [y3, z3] (m) of the six-DOF set-up, if it was used.
+    pub readings3: Option<[f64; 2]>,
+}
+
+impl Measurement {
+    /// The readings as [`Setup::all_readings`] lays them out (y3, z3 zero if absent).
+    pub fn all_readings(&self) -> [f64; 6] {
+        let r = self.readings;
+        let r3 = self.readings3.unwrap_or([0.0; 2]);
+        [r[0], r[1], r[2], r[3], r3[0], r3[1]]
+    }
 }
 
 /// Noise of a simulation.
@@ -380,6 +405,9 @@ fn kin_err(row: usize, what: &str, e: impl std::fmt::Display) -> CalibrationErro
 /// kinematics of a manipulator with injected errors), readings from `setup` with
 /// `errors`' set-up errors plus Gaussian noise. With noise on, the recorded set-points
 /// are the encoder readings: the commanded ones quantised to the encoder resolution.
+/// With a third sensor in `setup` PSD 3's readings are recorded too; its noise comes
+/// from a second generator (seed `seed` XOR a constant), so that x1 … y2 are the same as
+/// the two-PSD simulation's with the same seed.
 pub fn simulate(
     nominal: &Manipulator,
     model: Model,
@@ -391,6 +419,7 @@ pub fn simulate(
 ) -> Result<Vec<Measurement>, CalibrationError> {
     let true_setup = errors.apply_setup(setup);
     let mut rng = noise.map(|n| Gaussian::new(n.seed));
+    let mut rng3 = noise.map(|n| Gaussian::new(n.seed ^ 0x5053_4433_5053_4433));
     let scale = noise.map_or(0.0, |n| n.scale);
     let mut out = Vec::with_capacity(poses.len());
     for (i, pose) in poses.iter().enumerate() {
@@ -415,10 +444,25 @@ pub fn simulate(
                 *r += scale * setup.noise[k / 2] * rng.normal();
             }
         }
+        let readings3 = match true_setup.third {
+            Some(t) => {
+                let mut r3 = true_setup
+                    .readings3(&attained)
+                    .map_err(|source| CalibrationError::Measure { row, source })?;
+                if let Some(rng) = rng3.as_mut() {
+                    for r in &mut r3 {
+                        *r += scale * t.noise * rng.normal();
+                    }
+                }
+                Some(r3)
+            }
+            None => None,
+        };
         out.push(Measurement {
             commanded: *pose,
             setpoints: recorded,
             readings,
+            readings3,
         });
     }
     Ok(out)
@@ -520,18 +564,34 @@ impl Decomposition {
     }
 }
 
-/// Condition number of W Φ D for the given weights.
-pub fn weighted_condition(phi: &Mat<f64>, selection: &Selection, weights: &Weights) -> f64 {
-    match Decomposition::of(&weighted(phi, selection, weights)) {
+/// Condition number of W Φ D for the given weights (rows laid out as `kind`'s).
+pub fn weighted_condition(
+    phi: &Mat<f64>,
+    kind: SetupKind,
+    selection: &Selection,
+    weights: &Weights,
+) -> f64 {
+    match Decomposition::of(&weighted(phi, kind, selection, weights)) {
         Ok(d) => d.condition_number(),
         Err(_) => f64::INFINITY,
     }
 }
 
-/// W Φ D.
-pub fn weighted(phi: &Mat<f64>, selection: &Selection, weights: &Weights) -> Mat<f64> {
+/// W Φ D, the rows of Φ laid out per pose as `kind`'s coordinates (x, y, a, b for two
+/// PSDs; x, y, a, b, z, c for six-DOF; the translation rows get w_t).
+pub fn weighted(
+    phi: &Mat<f64>,
+    kind: SetupKind,
+    selection: &Selection,
+    weights: &Weights,
+) -> Mat<f64> {
+    let m = kind.rows();
     Mat::from_fn(phi.nrows(), phi.ncols(), |i, j| {
-        let w = if i % 4 < 2 { weights.translation } else { 1.0 };
+        let w = if kind.is_translation(i % m) {
+            weights.translation
+        } else {
+            1.0
+        };
         w * phi[(i, j)] * weights.column(selection.0[j])
     })
 }
@@ -542,7 +602,7 @@ pub fn weighted(phi: &Mat<f64>, selection: &Selection, weights: &Weights) -> Mat
 /// over 2⁻²⁰ … 2²⁰; a column weight only within 2⁻⁸ … 2⁸ times its
 /// [`Weights::expected`] value, so that a column with no effect (a rank deficiency) is
 /// not blown up to hide it.
-pub fn optimal_weights(phi: &Mat<f64>, selection: &Selection) -> Weights {
+pub fn optimal_weights(phi: &Mat<f64>, kind: SetupKind, selection: &Selection) -> Weights {
     let start = Weights::expected(selection);
     let mut w = start.clone();
     let n = 1 + w.kinds.len();
@@ -568,7 +628,7 @@ pub fn optimal_weights(phi: &Mat<f64>, selection: &Selection) -> Weights {
             let cond_at = |w: &Weights, e: f64| {
                 let mut t = w.clone();
                 set(&mut t, c, e.exp2());
-                weighted_condition(phi, selection, &t)
+                weighted_condition(phi, kind, selection, &t)
             };
             let (e0, span) = if c == 0 {
                 (0.0, 20)
@@ -629,6 +689,8 @@ pub struct Iteration {
     pub mean: [f64; 4],
     /// Max |ε| of x, y, a, b before this update.
     pub max: [f64; 4],
+    /// Mean and max |ε| of z (m) and c (rad) before this update (six-DOF set-up).
+    pub zc: Option<ZcStats>,
     /// The update Δθ.
     pub update: Parameters,
     /// max_j |Δθ_j| / expected error_j.
@@ -695,6 +757,8 @@ pub struct Calibration {
     pub final_mean: [f64; 4],
     /// See `final_mean`.
     pub final_max: [f64; 4],
+    /// The same of z, c (six-DOF set-up).
+    pub final_zc: Option<ZcStats>,
     /// Whether the last update was below the tolerance.
     pub converged: bool,
     /// σ̂ = ‖W ε‖ / √(4N − k) of the final residual (rad, the x, y rows weighted).
@@ -742,22 +806,47 @@ pub struct ErrorStats {
     pub max: [f64; 4],
     /// RMS of ε of x, y, a, b.
     pub rms: [f64; 4],
+    /// The same of z (m) and c (rad) (six-DOF set-up).
+    pub zc: Option<ZcStats>,
 }
 
-/// The statistics of a residual laid out as [`Problem::residual`] (per pose x, y, a, b).
-pub fn error_stats(eps: &[f64]) -> ErrorStats {
-    let (mean, max) = stats(eps);
-    let n = (eps.len() / 4).max(1) as f64;
-    let mut rms = [0.0; 4];
-    for row in eps.chunks(4) {
+/// Mean, maximum and RMS of |ε| of z (m) and c (rad), which only the six-DOF set-up
+/// measures.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ZcStats {
+    /// Mean |ε| of z, c.
+    pub mean: [f64; 2],
+    /// Maximum |ε| of z, c.
+    pub max: [f64; 2],
+    /// RMS of ε of z, c.
+    pub rms: [f64; 2],
+}
+
+/// The statistics of a residual laid out as [`Problem::residual`] (per pose x, y, a, b
+/// and, for [`SetupKind::SixDof`], z, c).
+pub fn error_stats(eps: &[f64], kind: SetupKind) -> ErrorStats {
+    let m = kind.rows();
+    let n = (eps.len() / m).max(1) as f64;
+    let mut mean = [0.0; 6];
+    let mut max = [0.0f64; 6];
+    let mut rms = [0.0; 6];
+    for row in eps.chunks(m) {
         for k in 0..row.len() {
+            mean[k] += row[k].abs() / n;
+            max[k] = max[k].max(row[k].abs());
             rms[k] += row[k] * row[k] / n;
         }
     }
+    let rms = rms.map(f64::sqrt);
     ErrorStats {
-        mean,
-        max,
-        rms: rms.map(f64::sqrt),
+        mean: [mean[0], mean[1], mean[2], mean[3]],
+        max: [max[0], max[1], max[2], max[3]],
+        rms: [rms[0], rms[1], rms[2], rms[3]],
+        zc: (m == 6).then_some(ZcStats {
+            mean: [mean[4], mean[5]],
+            max: [max[4], max[5]],
+            rms: [rms[4], rms[5]],
+        }),
     }
 }
 
@@ -881,24 +970,13 @@ pub struct Problem<'a> {
     pub selection: Selection,
     /// The measurements.
     pub measurements: &'a [Measurement],
-    measured: Vec<[f64; 4]>,
-}
-
-fn stats(eps: &[f64]) -> ([f64; 4], [f64; 4]) {
-    let n = eps.len() / 4;
-    let mut mean = [0.0; 4];
-    let mut max = [0.0f64; 4];
-    for row in eps.chunks(4) {
-        for k in 0..4 {
-            mean[k] += row[k].abs() / n as f64;
-            max[k] = max[k].max(row[k].abs());
-        }
-    }
-    (mean, max)
+    measured: Vec<[f64; 6]>,
 }
 
 impl<'a> Problem<'a> {
-    /// Reconstructs the measured x, y, a, b of every measurement.
+    /// Reconstructs the measured x, y, a, b (and with a third sensor in `setup`, z, c)
+    /// of every measurement. With the six-DOF set-up every measurement needs PSD 3's
+    /// readings; with two PSDs they are ignored.
     pub fn new(
         nominal: &'a Manipulator,
         model: Model,
@@ -913,8 +991,11 @@ impl<'a> Problem<'a> {
             .iter()
             .enumerate()
             .map(|(i, m)| {
+                if setup.third.is_some() && m.readings3.is_none() {
+                    return Err(CalibrationError::MissingThird { row: i + 1 });
+                }
                 setup
-                    .reconstruct(&m.readings)
+                    .measure(&m.all_readings())
                     .map_err(|source| CalibrationError::Measure { row: i + 1, source })
             })
             .collect::<Result<Vec<_>, _>>()?;
@@ -928,18 +1009,33 @@ impl<'a> Problem<'a> {
         })
     }
 
-    /// The measured [x, y, a, b] per pose.
-    pub fn measured(&self) -> &[[f64; 4]] {
+    /// Which set-up: the layout of the equations.
+    pub fn kind(&self) -> SetupKind {
+        self.setup.kind()
+    }
+
+    /// Equations per pose, 4 or 6.
+    pub fn rows_per_pose(&self) -> usize {
+        self.kind().rows()
+    }
+
+    /// The measured [x, y, a, b, z, c] per pose, in [`SetupKind::coordinates`] order
+    /// (z, c zero for two PSDs).
+    pub fn measured(&self) -> &[[f64; 6]] {
         &self.measured
     }
 
-    /// The predicted [x, y, a, b] per pose with the errors `p`. The PSDs are taken as
-    /// unbounded here: a measured spot was on the sensor, and a model (or a
-    /// finite-difference step) may place it a little beyond the edge.
-    pub fn predict(&self, p: &Parameters) -> Result<Vec<[f64; 4]>, CalibrationError> {
+    /// The predicted coordinates per pose with the errors `p`, laid out as
+    /// [`Problem::measured`]. The PSDs are taken as unbounded here: a measured spot was
+    /// on the sensor, and a model (or a finite-difference step) may place it a little
+    /// beyond the edge.
+    pub fn predict(&self, p: &Parameters) -> Result<Vec<[f64; 6]>, CalibrationError> {
         let m = p.apply(self.nominal);
         let mut setup = p.apply_setup(&self.setup);
         setup.half_size = f64::INFINITY;
+        if let Some(t) = setup.third.as_mut() {
+            t.half_size = f64::INFINITY;
+        }
         self.measurements
             .iter()
             .enumerate()
@@ -949,30 +1045,37 @@ impl<'a> Problem<'a> {
                     .forward(self.model, &meas.setpoints)
                     .map_err(|e| kin_err(row, "model forward kinematics", e))?;
                 let r = setup
-                    .readings(&pose)
+                    .all_readings(&pose)
                     .map_err(|source| CalibrationError::Measure { row, source })?;
                 self.setup
-                    .reconstruct(&r)
+                    .measure(&r)
                     .map_err(|source| CalibrationError::Measure { row, source })
             })
             .collect()
     }
 
-    /// ε = measured − predicted, 4N (per pose x, y, a, b).
+    /// ε = measured − predicted, 4N (per pose x, y, a, b) or 6N (x, y, a, b, z, c).
     pub fn residual(&self, p: &Parameters) -> Result<Vec<f64>, CalibrationError> {
         let pred = self.predict(p)?;
+        let rows = self.rows_per_pose();
         Ok(self
             .measured
             .iter()
             .zip(&pred)
-            .flat_map(|(m, q)| (0..4).map(move |k| m[k] - q[k]))
+            .flat_map(|(m, q)| (0..rows).map(move |k| m[k] - q[k]))
             .collect())
     }
 
+    /// [`error_stats`] of a residual of this problem's layout.
+    pub fn error_stats(&self, eps: &[f64]) -> ErrorStats {
+        error_stats(eps, self.kind())
+    }
+
     /// Φ = ∂(predicted)/∂θ at `p` by central differences with steps `step_factor` ×
-    /// expected error; 4N × d, SI units.
+    /// expected error; 4N × d (6N × d), SI units.
     pub fn jacobian(&self, p: &Parameters, step_factor: f64) -> Result<Mat<f64>, CalibrationError> {
-        let n = 4 * self.measurements.len();
+        let m = self.rows_per_pose();
+        let n = m * self.measurements.len();
         let d = self.selection.len();
         let mut phi = Mat::<f64>::zeros(n, d);
         for (j, id) in self.selection.0.iter().enumerate() {
@@ -983,17 +1086,29 @@ impl<'a> Problem<'a> {
             *id.get_mut(&mut minus) -= h;
             let (a, b) = (self.predict(&plus)?, self.predict(&minus)?);
             for i in 0..n {
-                phi[(i, j)] = (a[i / 4][i % 4] - b[i / 4][i % 4]) / (2.0 * h);
+                phi[(i, j)] = (a[i / m][i % m] - b[i / m][i % m]) / (2.0 * h);
             }
         }
         Ok(phi)
     }
 
     fn weighted_rows(&self, eps: &[f64], w: &Weights) -> Vec<f64> {
+        let (kind, m) = (self.kind(), self.rows_per_pose());
         eps.iter()
             .enumerate()
-            .map(|(i, e)| if i % 4 < 2 { w.translation * e } else { *e })
+            .map(|(i, e)| {
+                if kind.is_translation(i % m) {
+                    w.translation * e
+                } else {
+                    *e
+                }
+            })
             .collect()
+    }
+
+    /// W Φ D of this problem's layout.
+    pub fn weighted(&self, phi: &Mat<f64>, weights: &Weights) -> Mat<f64> {
+        weighted(phi, self.kind(), &self.selection, weights)
     }
 
     fn unscale(&self, theta_w: &[f64], w: &Weights) -> Vec<f64> {
@@ -1069,7 +1184,7 @@ impl<'a> Problem<'a> {
     ) -> Result<Vec<f64>, CalibrationError> {
         let check = check.unwrap_or(self);
         let phi = self.jacobian(p, step_factor)?;
-        let dec = Decomposition::of(&weighted(&phi, &self.selection, weights))?;
+        let dec = Decomposition::of(&self.weighted(&phi, weights))?;
         let eps = self.weighted_rows(&self.residual(p)?, weights);
         (0..=dec.s.len())
             .map(|k| {
@@ -1089,7 +1204,8 @@ impl<'a> Problem<'a> {
         options: &Options,
     ) -> Result<Calibration, CalibrationError> {
         let d = self.selection.len();
-        let rows = 4 * self.measurements.len();
+        let m = self.rows_per_pose();
+        let rows = m * self.measurements.len();
         if rows < d {
             return Err(CalibrationError::TooFewRows { rows, params: d });
         }
@@ -1110,10 +1226,10 @@ impl<'a> Problem<'a> {
             let eps = self.residual(&p)?;
             let phi = self.jacobian(&p, options.step_factor)?;
             let w = weights
-                .get_or_insert_with(|| optimal_weights(&phi, &self.selection))
+                .get_or_insert_with(|| optimal_weights(&phi, self.kind(), &self.selection))
                 .clone();
             let dec = Decomposition::of(&scale_rows(
-                weighted(&phi, &self.selection, &w),
+                self.weighted(&phi, &w),
                 options.row_weights.as_deref(),
             ))?;
             let rank = dec.rank(options.rank_rtol);
@@ -1125,10 +1241,11 @@ impl<'a> Problem<'a> {
                 .zip(&self.selection.0)
                 .map(|(v, id)| (v / id.expected()).abs())
                 .fold(0.0, f64::max);
-            let (mean, max) = stats(&eps);
+            let st = self.error_stats(&eps);
             iterations.push(Iteration {
-                mean,
-                max,
+                mean: st.mean,
+                max: st.max,
+                zc: st.zc,
                 update: self.selection.to_parameters(&delta),
                 scaled_update: scaled,
             });
@@ -1142,28 +1259,29 @@ impl<'a> Problem<'a> {
         let w = weights.unwrap_or_else(|| Weights::unit(&self.selection));
         let (dec, rank, kept) = last.expect("at least one iteration");
         let eps = self.residual(&p)?;
-        let (final_mean, final_max) = stats(&eps);
+        let final_stats = self.error_stats(&eps);
         let ew = scale_vec(self.weighted_rows(&eps, &w), options.row_weights.as_deref());
         let dof = (rows - kept).max(1) as f64;
         let sigma2 = ew.iter().map(|v| v * v).sum::<f64>() / dof;
-        // The four rows of a pose share its PSD readings (x and b both come from x1, x2),
-        // so their errors are correlated: pool the 4 × 4 covariance of the weighted
-        // residual per pose (unbiased: trace = 4 σ̂²) and propagate it (sandwich).
-        let mut cov = [[0.0; 4]; 4];
-        for e in ew.chunks(4) {
-            for a in 0..4 {
-                for b in 0..4 {
-                    cov[a][b] += e[a] * e[b] * 4.0 / dof;
+        // The four (six) rows of a pose share its PSD readings (x and b both come from
+        // x1, x2), so their errors are correlated: pool the m × m covariance of the
+        // weighted residual per pose (unbiased: trace = m σ̂²) and propagate it
+        // (sandwich).
+        let mut cov = [[0.0; 6]; 6];
+        for e in ew.chunks(m) {
+            for a in 0..m {
+                for b in 0..m {
+                    cov[a][b] += e[a] * e[b] * m as f64 / dof;
                 }
             }
         }
-        // var of g · (W ε) for a gradient g (4N) given per pose.
+        // var of g · (W ε) for a gradient g (mN) given per pose.
         let var_of = |g: &dyn Fn(usize) -> f64| -> f64 {
             let mut v = 0.0;
-            for i in 0..rows / 4 {
-                for a in 0..4 {
-                    for b in 0..4 {
-                        v += g(4 * i + a) * cov[a][b] * g(4 * i + b);
+            for i in 0..rows / m {
+                for a in 0..m {
+                    for b in 0..m {
+                        v += g(m * i + a) * cov[a][b] * g(m * i + b);
                     }
                 }
             }
@@ -1222,8 +1340,9 @@ impl<'a> Problem<'a> {
             kept,
             dropped,
             iterations,
-            final_mean,
-            final_max,
+            final_mean: final_stats.mean,
+            final_max: final_stats.max,
+            final_zc: final_stats.zc,
             converged,
             sigma: sigma2.sqrt(),
             identified,
@@ -1243,7 +1362,7 @@ impl<'a> Problem<'a> {
         options: &Options,
         k: f64,
     ) -> Result<Robust, CalibrationError> {
-        let n = 4 * self.measurements.len();
+        let n = self.rows_per_pose() * self.measurements.len();
         let mut rw = vec![1.0; n];
         let mut opts = options.clone();
         opts.row_weights = None;
@@ -1283,7 +1402,7 @@ impl<'a> Problem<'a> {
             cal = self.calibrate(initial, &opts)?;
         }
         let standardized = u
-            .chunks(4)
+            .chunks(self.rows_per_pose())
             .map(|c| c.iter().copied().fold(0.0, f64::max))
             .collect();
         Ok(Robust {
@@ -1299,7 +1418,7 @@ impl<'a> Problem<'a> {
     /// pose, one truncated Gauss–Newton step from `p` fitted to the other poses, and the
     /// held-out pose's residual after it, linearised (ε_i − Φ_i Δθ). With `p` the
     /// converged estimate of all poses this is the usual linearised cross-validation.
-    /// Returns the 4N held-out residuals (per pose x, y, a, b; m, rad).
+    /// Returns the 4N (6N) held-out residuals (per pose x, y, a, b (, z, c); m, rad).
     pub fn leave_one_out(
         &self,
         p: &Parameters,
@@ -1309,25 +1428,26 @@ impl<'a> Problem<'a> {
     ) -> Result<Vec<f64>, CalibrationError> {
         let n = self.measurements.len();
         let d = self.selection.len();
-        if 4 * n.saturating_sub(1) < kept.max(d) {
+        let m = self.rows_per_pose();
+        if m * n.saturating_sub(1) < kept.max(d) {
             return Err(CalibrationError::TooFewRows {
-                rows: 4 * n.saturating_sub(1),
+                rows: m * n.saturating_sub(1),
                 params: d,
             });
         }
         let phi = self.jacobian(p, step_factor)?;
         let eps = self.residual(p)?;
-        let phi_w = weighted(&phi, &self.selection, weights);
+        let phi_w = self.weighted(&phi, weights);
         let eps_w = self.weighted_rows(&eps, weights);
-        let mut out = Vec::with_capacity(4 * n);
+        let mut out = Vec::with_capacity(m * n);
         for i in 0..n {
-            let keep: Vec<usize> = (0..4 * n).filter(|r| r / 4 != i).collect();
+            let keep: Vec<usize> = (0..m * n).filter(|r| r / m != i).collect();
             let a = Mat::from_fn(keep.len(), d, |r, c| phi_w[(keep[r], c)]);
             let b: Vec<f64> = keep.iter().map(|&r| eps_w[r]).collect();
             let dec = Decomposition::of(&a)?;
             let k = kept.min(dec.rank(1e-12)).max(1);
             let delta = self.unscale(&dec.solve(&b, k), weights);
-            for r in 4 * i..4 * i + 4 {
+            for r in m * i..m * i + m {
                 let pred: f64 = (0..d).map(|c| phi[(r, c)] * delta[c]).sum();
                 out.push(eps[r] - pred);
             }
@@ -1372,7 +1492,7 @@ impl<'a> Problem<'a> {
                 kept: k,
                 fit_norm,
                 check_norm,
-                check: error_stats(&held),
+                check: error_stats(&held, self.kind()),
                 calibration: cal,
             });
         }
@@ -1546,17 +1666,18 @@ pub fn plan_poses(
 }
 
 impl Problem<'_> {
-    /// The rows of W Φ D at `p` per pose (4 × d each).
+    /// The rows of W Φ D at `p` per pose (4 × d each, 6 × d with the six-DOF set-up).
     pub fn weighted_blocks(
         &self,
         p: &Parameters,
         weights: &Weights,
         step_factor: f64,
     ) -> Result<Vec<Mat<f64>>, CalibrationError> {
-        let phi = weighted(&self.jacobian(p, step_factor)?, &self.selection, weights);
+        let phi = self.weighted(&self.jacobian(p, step_factor)?, weights);
         let d = phi.ncols();
+        let m = self.rows_per_pose();
         Ok((0..self.measurements.len())
-            .map(|i| Mat::from_fn(4, d, |r, c| phi[(4 * i + r, c)]))
+            .map(|i| Mat::from_fn(m, d, |r, c| phi[(m * i + r, c)]))
             .collect())
     }
 }

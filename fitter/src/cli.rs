@@ -138,7 +138,8 @@ enum Command {
     /// Set-points come from the nominal improved D-H inverse; the truth model with the
     /// injected errors gives the attained pose, the set-up model (with its injected errors
     /// and noise) the PSD readings. Writes MEAS.csv with header
-    /// `x,y,z,a,b,c,r1,r2,r3,r4,r5,r6,x1,y1,x2,y2` (SI units).
+    /// `x,y,z,a,b,c,r1,r2,r3,r4,r5,r6,x1,y1,x2,y2` (SI units); with `--setup six-dof`
+    /// also PSD 3's `y3,z3`.
     #[command(group(clap::ArgGroup::new("pose_set").args(["poses", "trajectory"])))]
     Simulate {
         /// ERRORS.toml: any of dz (6, m), dl1, dl2 (m), dphiz1, dphiz2 (rad), mount_rx,
@@ -167,6 +168,11 @@ enum Command {
         /// The measurement file to write (atomically).
         #[arg(long, value_name = "MEAS.csv")]
         out: PathBuf,
+        /// The measurement set-up: the paper's two PSDs (x, y, a, b), or six-dof: a
+        /// second laser on the mirror along its +x onto PSD 3 (l3 = 25 mm, 1.11 µm per
+        /// axis), which adds the columns y3, z3 and makes z and c measurable.
+        #[arg(long, value_enum, default_value_t = simulate::SetupArg::TwoPsd)]
+        setup: simulate::SetupArg,
     },
     /// Calibrate the improved D-H model from a measurement file (iterated truncated SVD).
     ///
@@ -202,6 +208,10 @@ enum Command {
         /// Reweight the equations (Huber, iteratively) and flag outlier rows.
         #[arg(long)]
         robust: bool,
+        /// The measurement set-up [default: six-dof if the file has PSD 3's columns y3, z3,
+        /// else two-psd]; two-psd on a six-DOF file ignores PSD 3.
+        #[arg(long, value_enum)]
+        setup: Option<simulate::SetupArg>,
     },
     /// Choose calibration poses that best determine the parameters.
     ///
@@ -237,6 +247,10 @@ enum Command {
         /// Print JSON (SI units) instead of a table.
         #[arg(long)]
         json: bool,
+        /// The measurement set-up the poses are planned for (six-dof: the spot must also
+        /// stay on PSD 3, and z, c are measured).
+        #[arg(long, value_enum, default_value_t = simulate::SetupArg::TwoPsd)]
+        setup: simulate::SetupArg,
     },
 }
 
@@ -322,6 +336,7 @@ pub fn main() -> i32 {
             truth,
             geometry,
             out,
+            setup,
         } => simulate::run(&simulate::Args {
             errors,
             poses,
@@ -330,6 +345,7 @@ pub fn main() -> i32 {
             truth,
             geometry,
             out,
+            setup,
         }),
         Command::Calibrate {
             measurements,
@@ -340,6 +356,7 @@ pub fn main() -> i32 {
             geometry,
             rank,
             robust,
+            setup,
         } => calibrate::run(&calibrate::Args {
             measurements: &measurements,
             params: &params,
@@ -349,6 +366,7 @@ pub fn main() -> i32 {
             geometry: geometry.as_deref(),
             rank,
             robust,
+            setup,
         }),
         Command::PlanPoses {
             count,
@@ -358,6 +376,7 @@ pub fn main() -> i32 {
             geometry,
             out,
             json,
+            setup,
         } => plan::run(&plan::Args {
             count,
             params: &params,
@@ -366,6 +385,7 @@ pub fn main() -> i32 {
             geometry: geometry.as_deref(),
             out: out.as_deref(),
             json,
+            setup,
         }),
     };
     match result {

@@ -40,6 +40,32 @@
 //! x = X0 − o_x, y = Y0 − o_y. This is exact for pure translations and for rotations
 //! about x or y alone at z = 0; in general it equals the pose's x, y to second order
 //! (the unmeasured z and c enter as −t_z m and as the laser point's motion c × p_L).
+//!
+//! # The six-DOF option: a second laser onto PSD 3 ([`ThirdSensor`])
+//! The two PSDs cannot see z and c (a translation along the beam and a rotation about
+//! it), so the z lift of the vertical arms is unobservable (paper section 6: "for an
+//! overall calibration a six DOF measurement should be performed"). The six-DOF set-up
+//! adds a second laser diode on the mirror carrier, at p_3 (default the same point as
+//! the first, (10 mm, 0, 0) in the mirror frame), emitting along the mirror's +x, straight
+//! (no beam splitter) onto PSD 3: a plane normal to the nominal beam (+x) at optical path
+//! length l_3 (default 25 mm), centred on the nominal beam (y, z) = (p_3,y, p_3,z),
+//! rotated by φx_3 about the beam, of the same type as PSD 2 (10 × 10 mm, 1.11 µm per
+//! axis). With s = t + R p_3 and d = R e_x the spot is s + μ d, μ = (p_3,x + l_3 − s_x)
+//! / d_x; its offsets (ΔY_3, ΔZ_3) are read as y3 = cos φ ΔY + sin φ ΔZ,
+//! z3 = −sin φ ΔY + cos φ ΔZ. To first order ΔY_3 = t_y + c (p_3,x + l_3) − a p_3,z and
+//! ΔZ_3 = t_z − b (p_3,x + l_3) + a p_3,y. PSDs 1 and 2 see w = t_y + c p_L,x (not t_y
+//! and c apart), a and b; so c = (ΔY_3 − w) / (p_3,x + l_3 − p_L,x), a lever of l_3 =
+//! 25 mm with the default p_3 = p_L, then t_y = w − c p_L,x, and z = ΔZ_3 + b · 35 mm.
+//! Noise (default set-up, 1 σ, first order at the neutral pose, PSD 1 0.83 µm, PSDs 2
+//! and 3 1.11 µm): a, b 34.7 µrad and x, w 1.22 µm as with two PSDs;
+//! c √(1.11² + 1.22²) µm / 25 mm ≈ 66 µrad; z √(1.11² + (35 mm · 34.7 µrad)²) ≈ 1.64 µm;
+//! and y, now separated from c p_L,x, √((1.4 · 1.22)² + (0.4 · 1.11)²) ≈ 1.76 µm (the
+//! two-PSD y is w, 1.22 µm, which takes c = 0).
+//!
+//! Reconstruction ([`Setup::reconstruct_pose`]): the six readings x1, y1, x2, y2, y3, z3
+//! are inverted exactly through the nominal set-up's model (Newton's method on the six
+//! equations, started from eq. 12 with z = c = 0), giving all six pose coordinates; for
+//! noise-free readings of the nominal set-up this is the pose itself.
 
 // Index loops over small fixed-size arrays (3-vectors, matrix rows, the two PSDs)
 // read more plainly than zipped iterators.
@@ -58,7 +84,7 @@ pub enum MeasureError {
         pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], spot[0], spot[1]
     )]
     OffSensor {
-        /// 1 or 2.
+        /// 1, 2 or 3.
         psd: u8,
         /// The mirror pose \[x, y, z, a, b, c\] (m, rad).
         pose: [f64; 6],
@@ -67,7 +93,8 @@ pub enum MeasureError {
         /// Half side of the active area, m.
         half_size: f64,
     },
-    /// The beam does not travel toward the PSDs (its z component is not positive).
+    /// The beam does not travel toward the PSDs (its z component, or for PSD 3 the
+    /// second beam's x component, is not positive).
     #[error("the beam does not reach the PSDs at pose {pose:?} (beam direction z = {dz:.3e})")]
     BeamAway {
         /// The mirror pose.
@@ -78,6 +105,87 @@ pub enum MeasureError {
     /// A pose or reading is NaN or ±∞, or a rotation is not representable.
     #[error("{0}")]
     Invalid(String),
+}
+
+/// Which sensors a set-up has, and so which pose coordinates it measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SetupKind {
+    /// The paper's PSDs 1 and 2: x, y, a, b.
+    TwoPsd,
+    /// PSDs 1 and 2 plus the [`ThirdSensor`]: all six, x, y, z, a, b, c.
+    SixDof,
+}
+
+impl SetupKind {
+    /// Equations per pose: 4 or 6.
+    pub fn rows(self) -> usize {
+        match self {
+            SetupKind::TwoPsd => 4,
+            SetupKind::SixDof => 6,
+        }
+    }
+
+    /// The measured coordinates in equation order: x, y, a, b (eq. 12), then z, c for
+    /// the six-DOF set-up.
+    pub fn coordinates(self) -> &'static [&'static str] {
+        match self {
+            SetupKind::TwoPsd => &["x", "y", "a", "b"],
+            SetupKind::SixDof => &["x", "y", "a", "b", "z", "c"],
+        }
+    }
+
+    /// Whether equation `k` (0-based within a pose) is a translation (m) rather than a
+    /// rotation (rad): x, y and z.
+    pub fn is_translation(self, k: usize) -> bool {
+        k < 2 || k == 4
+    }
+
+    /// The name on the command line: `two-psd` or `six-dof`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SetupKind::TwoPsd => "two-psd",
+            SetupKind::SixDof => "six-dof",
+        }
+    }
+}
+
+/// The third sensor of the six-DOF set-up (see the module docs): a second laser on the
+/// mirror emitting along the mirror's +x straight onto PSD 3. Not in the geometry's
+/// `[measurement]` table (whose keys are fixed); [`ThirdSensor::default_for`] gives the
+/// documented values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThirdSensor {
+    /// Position of the second laser in the mirror frame, m (beam along mirror +x).
+    pub laser_offset: [f64; 3],
+    /// Optical path length l3 from the second laser to PSD 3, m.
+    pub l: f64,
+    /// Rotation φx3 of PSD 3 about its beam axis, rad.
+    pub phi: f64,
+    /// Half side of PSD 3's square active area, m.
+    pub half_size: f64,
+    /// PSD 3's reading noise per axis (1 σ), m.
+    pub noise: f64,
+}
+
+/// Default path length l3 from the second laser to PSD 3, m.
+pub const PSD3_L: f64 = 25e-3;
+/// Default reading noise of PSD 3 per axis (1 σ), m: PSD 2's 1.11 µm (the poorer of the
+/// paper's two; PSD 3 gets the whole, unsplit beam, so this is conservative).
+pub const PSD3_NOISE: f64 = 1.11e-6;
+
+impl ThirdSensor {
+    /// The default third sensor for a two-PSD set-up: the second laser on the first's
+    /// carrier (same point), l3 = [`PSD3_L`], φx3 = 0, PSD 3 of the size of PSDs 1 and 2
+    /// with noise [`PSD3_NOISE`].
+    pub fn default_for(two: &Setup) -> ThirdSensor {
+        ThirdSensor {
+            laser_offset: two.laser_offset,
+            l: PSD3_L,
+            phi: 0.0,
+            half_size: two.half_size,
+            noise: PSD3_NOISE,
+        }
+    }
 }
 
 /// The measurement set-up: where the laser and the two PSDs are.
@@ -95,6 +203,8 @@ pub struct Setup {
     pub noise: [f64; 2],
     /// Encoder quantisation step, m (0 = none).
     pub encoder_resolution: f64,
+    /// The third sensor of the six-DOF set-up; `None`: the paper's two PSDs.
+    pub third: Option<ThirdSensor>,
 }
 
 impl Setup {
@@ -107,6 +217,38 @@ impl Setup {
             half_size: spec.psd_half_size,
             noise: [spec.noise_psd1, spec.noise_psd2],
             encoder_resolution: spec.encoder_resolution,
+            third: None,
+        }
+    }
+
+    /// This set-up with the default [`ThirdSensor`] added (the six-DOF set-up).
+    pub fn six_dof(&self) -> Setup {
+        Setup {
+            third: Some(ThirdSensor::default_for(self)),
+            ..*self
+        }
+    }
+
+    /// This set-up as `kind`: with the default third sensor for
+    /// [`SetupKind::SixDof`] (keeping one already there), without one for
+    /// [`SetupKind::TwoPsd`].
+    pub fn with_kind(&self, kind: SetupKind) -> Setup {
+        match (kind, self.third) {
+            (SetupKind::TwoPsd, _) => Setup {
+                third: None,
+                ..*self
+            },
+            (SetupKind::SixDof, Some(_)) => *self,
+            (SetupKind::SixDof, None) => self.six_dof(),
+        }
+    }
+
+    /// Which sensors it has.
+    pub fn kind(&self) -> SetupKind {
+        if self.third.is_some() {
+            SetupKind::SixDof
+        } else {
+            SetupKind::TwoPsd
         }
     }
 
@@ -156,6 +298,138 @@ impl Setup {
             out[2 * k + 1] = v;
         }
         Ok(out)
+    }
+
+    /// PSD 3's readings [y3, z3] (m) of the mirror at `pose`, noise-free (module docs);
+    /// an error if the set-up has no third sensor.
+    pub fn readings3(&self, pose: &Pose) -> Result<[f64; 2], MeasureError> {
+        let t = self.third.ok_or_else(|| {
+            MeasureError::Invalid("the set-up has no third sensor (PSD 3)".into())
+        })?;
+        let p = pose.to_array();
+        let r = pose
+            .rotation()
+            .map_err(|e| MeasureError::Invalid(format!("pose {p:?}: {e}")))?;
+        let pl = t.laser_offset;
+        let mut s = [0.0; 3];
+        let mut d = [0.0; 3];
+        for i in 0..3 {
+            s[i] = p[i] + r[i][0] * pl[0] + r[i][1] * pl[1] + r[i][2] * pl[2];
+            d[i] = r[i][0];
+        }
+        if !(d[0] > 1e-6) {
+            return Err(MeasureError::BeamAway { pose: p, dz: d[0] });
+        }
+        let mu = (pl[0] + t.l - s[0]) / d[0];
+        let dy = s[1] + mu * d[1] - pl[1];
+        let dz = s[2] + mu * d[2] - pl[2];
+        let (sn, cs) = t.phi.sin_cos();
+        let u = cs * dy + sn * dz;
+        let v = -sn * dy + cs * dz;
+        if !(u.abs() <= t.half_size && v.abs() <= t.half_size) {
+            return Err(MeasureError::OffSensor {
+                psd: 3,
+                pose: p,
+                spot: [u, v],
+                half_size: t.half_size,
+            });
+        }
+        Ok([u, v])
+    }
+
+    /// All readings of this set-up at `pose`: x1, y1, x2, y2 and, for the six-DOF
+    /// set-up, y3, z3 (zero otherwise).
+    pub fn all_readings(&self, pose: &Pose) -> Result<[f64; 6], MeasureError> {
+        let r = self.readings(pose)?;
+        let r3 = match self.third {
+            Some(_) => self.readings3(pose)?,
+            None => [0.0; 2],
+        };
+        Ok([r[0], r[1], r[2], r[3], r3[0], r3[1]])
+    }
+
+    /// The measured coordinates in [`SetupKind::coordinates`] order, x, y, a, b (z, c):
+    /// eq. 12 ([`Setup::reconstruct`]) for two PSDs; for the six-DOF set-up the full pose
+    /// of [`Setup::reconstruct_pose`] rearranged. `readings` as [`Setup::all_readings`].
+    pub fn measure(&self, readings: &[f64; 6]) -> Result<[f64; 6], MeasureError> {
+        match self.third {
+            None => {
+                let m = self.reconstruct(&[readings[0], readings[1], readings[2], readings[3]])?;
+                Ok([m[0], m[1], m[2], m[3], 0.0, 0.0])
+            }
+            Some(_) => {
+                let p = self.reconstruct_pose(readings)?;
+                Ok([p[0], p[1], p[3], p[4], p[2], p[5]])
+            }
+        }
+    }
+
+    /// The mirror pose [x, y, z, a, b, c] (m, rad) whose readings with this set-up
+    /// taken as nominal are `readings` = [x1, y1, x2, y2, y3, z3]: Newton's method on
+    /// the six equations (central-difference Jacobian, step 1e-7), started from eq. 12
+    /// with z = c = 0, iterated until the step is below 1e-15 (the PSDs taken as
+    /// unbounded). Needs the third sensor.
+    pub fn reconstruct_pose(&self, readings: &[f64; 6]) -> Result<[f64; 6], MeasureError> {
+        if self.third.is_none() {
+            return Err(MeasureError::Invalid(
+                "the six-DOF reconstruction needs the third sensor (PSD 3)".into(),
+            ));
+        }
+        if !readings.iter().all(|v| v.is_finite()) {
+            return Err(MeasureError::Invalid(format!(
+                "PSD readings {readings:?} are not finite"
+            )));
+        }
+        let mut model = *self;
+        model.half_size = f64::INFINITY;
+        if let Some(t) = model.third.as_mut() {
+            t.half_size = f64::INFINITY;
+        }
+        let f = |p: &[f64; 6]| -> Result<[f64; 6], MeasureError> {
+            let r = model.all_readings(&Pose::from_array(*p))?;
+            Ok(std::array::from_fn(|k| r[k] - readings[k]))
+        };
+        let m = self.reconstruct(&[readings[0], readings[1], readings[2], readings[3]])?;
+        let mut p = [m[0], m[1], 0.0, m[2], m[3], 0.0];
+        const H: f64 = 1e-7;
+        for _ in 0..50 {
+            let r0 = f(&p)?;
+            let mut jac = nalgebra::SMatrix::<f64, 6, 6>::zeros();
+            for j in 0..6 {
+                let (mut a, mut b) = (p, p);
+                a[j] += H;
+                b[j] -= H;
+                let (fa, fb) = (f(&a)?, f(&b)?);
+                for i in 0..6 {
+                    jac[(i, j)] = (fa[i] - fb[i]) / (2.0 * H);
+                }
+            }
+            let rhs = nalgebra::SVector::<f64, 6>::from_fn(|i, _| -r0[i]);
+            let step = jac.lu().solve(&rhs).ok_or_else(|| {
+                MeasureError::Invalid(format!(
+                    "readings {readings:?}: the six-DOF set-up's equations are singular at pose {p:?}"
+                ))
+            })?;
+            for k in 0..6 {
+                p[k] += step[k];
+            }
+            let size = step.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if !size.is_finite() {
+                break;
+            }
+            if size < 1e-15 {
+                return Ok(p);
+            }
+        }
+        // Rounding may keep the last step just above 1e-15; accept a residual at the
+        // readings' precision.
+        let r = f(&p)?;
+        if p.iter().all(|v| v.is_finite()) && r.iter().all(|v| v.abs() < 1e-14) {
+            return Ok(p);
+        }
+        Err(MeasureError::Invalid(format!(
+            "readings {readings:?}: no pose reproduces them (Newton's method did not converge)"
+        )))
     }
 
     /// The measured [x, y, a, b] (m, rad) from PSD readings [x1, y1, x2, y2], with this

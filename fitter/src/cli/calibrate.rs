@@ -1,16 +1,16 @@
 //! `flexfit calibrate`: identify the geometric errors of the improved D-H model from a
 //! measurement file (paper sections 4–5) and optionally write the calibrated geometry.
 
-use super::meas_file::{read_measurements, write_atomic};
+use super::meas_file::{has_third_sensor, read_measurements, write_atomic};
+use super::simulate::SetupArg;
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
 use crate::calibrate::{
     CalibrationError, Decomposition, ErrorStats, Kind, Options, ParamId, Parameters, Problem,
-    RankPoint, Selection, choose_rank, error_stats, observability, optimal_weights, t_quantile_95,
-    weighted,
+    RankPoint, Selection, ZcStats, choose_rank, observability, optimal_weights, t_quantile_95,
 };
 use crate::fit::Objective;
 use crate::hinge_fit::ParityChoice;
-use crate::measure::Setup;
+use crate::measure::{Setup, SetupKind};
 use flexfit_kinematics::{Manipulator, Model};
 use flexfit_reference::geometry::Geometry;
 use serde_json::{Map, Value, json};
@@ -58,6 +58,8 @@ pub struct Args<'a> {
     pub rank: Option<usize>,
     /// Huber reweighting of the equations, flagging outlier rows.
     pub robust: bool,
+    /// The set-up; `None`: six-DOF if the file has PSD 3's columns.
+    pub setup: Option<SetupArg>,
 }
 
 /// Huber's tuning constant (95 % efficiency for Gaussian errors).
@@ -114,18 +116,33 @@ fn param_map(selection: &Selection, f: impl Fn(ParamId) -> Value) -> Value {
 }
 
 fn summary(s: &ErrorStats) -> Value {
-    json!({
+    let mut v = json!({
         "max_xy": s.max[0].max(s.max[1]),
         "max_ab": s.max[2].max(s.max[3]),
         "mean_xy": 0.5 * (s.mean[0] + s.mean[1]),
         "mean_ab": 0.5 * (s.mean[2] + s.mean[3]),
         "rms_xy": (0.5 * (s.rms[0].powi(2) + s.rms[1].powi(2))).sqrt(),
         "rms_ab": (0.5 * (s.rms[2].powi(2) + s.rms[3].powi(2))).sqrt(),
-    })
+    });
+    if let Some(zc) = &s.zc {
+        v["max_z"] = json!(zc.max[0]);
+        v["max_c"] = json!(zc.max[1]);
+        v["mean_z"] = json!(zc.mean[0]);
+        v["mean_c"] = json!(zc.mean[1]);
+        v["rms_z"] = json!(zc.rms[0]);
+        v["rms_c"] = json!(zc.rms[1]);
+    }
+    v
 }
 
-fn xyab(v: [f64; 4]) -> Value {
-    json!({"x": v[0], "y": v[1], "a": v[2], "b": v[3]})
+/// Per-coordinate values as JSON: x, y, a, b and, if measured, z, c.
+fn coords(v: [f64; 4], zc: Option<[f64; 2]>) -> Value {
+    let mut o = json!({"x": v[0], "y": v[1], "a": v[2], "b": v[3]});
+    if let Some(zc) = zc {
+        o["z"] = json!(zc[0]);
+        o["c"] = json!(zc[1]);
+    }
+    o
 }
 
 /// A combination as text, components in units of each parameter's expected error.
@@ -161,7 +178,32 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             gpath.display()
         ))
     })?;
-    let setup = Setup::from_spec(spec);
+    let file = args.measurements.display().to_string();
+    let six_in_file = has_third_sensor(args.measurements);
+    let kind = match args.setup {
+        Some(a) => a.kind(),
+        None if six_in_file => SetupKind::SixDof,
+        None => SetupKind::TwoPsd,
+    };
+    if kind == SetupKind::SixDof && !six_in_file && args.measurements.is_file() {
+        return Err(CliError(format!(
+            "{file}: --setup six-dof needs PSD 3's readings, but the header has no columns \
+             y3, z3; simulate with `flexfit simulate --setup six-dof` or use --setup two-psd"
+        )));
+    }
+    if let Some(p) = args.validate
+        && kind == SetupKind::SixDof
+        && !has_third_sensor(p)
+        && p.is_file()
+    {
+        return Err(CliError(format!(
+            "{}: the calibration uses the six-DOF set-up but the held-out file has no PSD 3 \
+             columns y3, z3; give a six-DOF file or --setup two-psd",
+            p.display()
+        )));
+    }
+    let setup = Setup::from_spec(spec).with_kind(kind);
+    let rows_per_pose = kind.rows();
     let keys_given: Vec<&str> = args.params.split(',').collect();
     let selection =
         Selection::from_keys(&keys_given).map_err(|e| CliError(format!("--params: {e}")))?;
@@ -171,14 +213,13 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         None => None,
     };
     let d = selection.len();
-    let file = args.measurements.display().to_string();
-    if 4 * meas.len() < d {
+    if rows_per_pose * meas.len() < d {
         return Err(CliError(format!(
-            "{file}: {} poses give {} equations (4 per pose) for {d} parameters ({}): give at least {} poses",
+            "{file}: {} poses give {} equations ({rows_per_pose} per pose) for {d} parameters ({}): give at least {} poses",
             meas.len(),
-            4 * meas.len(),
+            rows_per_pose * meas.len(),
             keys(&selection).join(", "),
-            d.div_ceil(4)
+            d.div_ceil(rows_per_pose)
         )));
     }
     if let Some(k) = args.rank
@@ -227,8 +268,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let phi0 = problem
         .jacobian(&initial, defaults.step_factor)
         .map_err(|e| locate(e, &place))?;
-    let weights = optimal_weights(&phi0, &selection);
-    let dec0 = Decomposition::of(&weighted(&phi0, &selection, &weights))
+    let weights = optimal_weights(&phi0, kind, &selection);
+    let dec0 = Decomposition::of(&problem.weighted(&phi0, &weights))
         .map_err(|e| CliError(e.to_string()))?;
     let numerical_rank = dec0.rank(defaults.rank_rtol);
     if numerical_rank < d {
@@ -254,12 +295,21 @@ pub fn run(args: &Args) -> Result<String, CliError> {
                 )
             })
             .collect();
+        let hint = match kind {
+            SetupKind::TwoPsd => {
+                " (the two-PSD set-up does not measure z and c; --setup six-dof adds PSD 3, \
+                 which does)"
+            }
+            SetupKind::SixDof => "",
+        };
         return Err(CliError(format!(
-            "{file}: the {} poses cannot identify the {d} parameters: the identification \
-             Jacobian has rank {numerical_rank}; not determined (in units of each \
-             parameter's expected error): {}. Add poses that excite them (e.g. rotations \
-             about x and y at several positions) or leave them out with --params",
+            "{file}: the {} poses cannot identify the {d} parameters with the {} set-up: \
+             the identification Jacobian has rank {numerical_rank}; not determined (in \
+             units of each parameter's expected error): {}. Add poses that excite them \
+             (e.g. rotations about x and y at several positions) or leave them out with \
+             --params{hint}",
             meas.len(),
+            kind.name(),
             combos.join("; ")
         )));
     }
@@ -294,11 +344,11 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     // Held-out errors of the reported estimate (recomputed when reweighted).
     let held_stats = match (&robust, &check) {
         (None, _) => point.check,
-        (Some(_), Some(c)) => error_stats(
+        (Some(_), Some(c)) => c.error_stats(
             &c.residual(&cal.estimate)
                 .map_err(|e| locate(e, &check_place))?,
         ),
-        (Some(_), None) => error_stats(
+        (Some(_), None) => problem.error_stats(
             &problem
                 .leave_one_out(&cal.estimate, &cal.weights, defaults.step_factor, chosen)
                 .map_err(|e| locate(e, &place))?,
@@ -310,7 +360,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             .enumerate()
             .filter(|(_, u)| **u > OUTLIER_SIGMAS)
             .map(|(i, u)| {
-                let w = r.row_weights[4 * i..4 * i + 4]
+                let w = r.row_weights[rows_per_pose * i..rows_per_pose * (i + 1)]
                     .iter()
                     .copied()
                     .fold(1.0, f64::min);
@@ -322,7 +372,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let fit_eps = problem
         .residual(&cal.estimate)
         .map_err(|e| locate(e, &place))?;
-    let fit = error_stats(&fit_eps);
+    let fit = problem.error_stats(&fit_eps);
     let method = match args.validate {
         Some(p) => format!("held-out poses of {}", p.display()),
         None => format!("leave-one-out over the {} calibration poses", meas.len()),
@@ -333,7 +383,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             let after = c
                 .residual(&cal.estimate)
                 .map_err(|e| locate(e, &check_place))?;
-            Some((error_stats(&before), error_stats(&after)))
+            Some((c.error_stats(&before), c.error_stats(&after)))
         }
         None => None,
     };
@@ -341,14 +391,15 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let phi = problem
         .jacobian(&cal.estimate, defaults.step_factor)
         .map_err(|e| locate(e, &place))?;
-    let dec = Decomposition::of(&weighted(&phi, &selection, &cal.weights))
+    let dec = Decomposition::of(&problem.weighted(&phi, &cal.weights))
         .map_err(|e| CliError(e.to_string()))?;
     let small: Vec<_> = (0..d)
         .filter(|&j| j + 1 == d || j >= chosen || dec.s[j] < 0.1 * dec.s[0])
         .map(|j| problem.combination(&dec, j, &cal.weights, &cal.estimate))
         .collect();
     let obs = observability(&dec.s, meas.len());
-    let dof = 4 * meas.len() - chosen.min(4 * meas.len() - 1);
+    let equations = rows_per_pose * meas.len();
+    let dof = equations - chosen.min(equations - 1);
     let t = t_quantile_95(dof);
     if let Some(out) = args.out {
         write_calibrated(gpath, &g, &cal.estimate, out, args.measurements)?;
@@ -374,6 +425,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
                 let (v, s) = (id.get(&cal.estimate), id.get(&cal.std));
                 json!([v - t * s, v + t * s])
             }),
+            "setup": kind.name(),
+            "measured": kind.coordinates(),
             "singular_values": dec.s,
             "condition_number": dec.condition_number(),
             "rank": chosen,
@@ -391,8 +444,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
                 })).collect::<Vec<_>>(),
             },
             "iterations": cal.iterations.iter().map(|it| json!({
-                "mean": xyab(it.mean),
-                "max": xyab(it.max),
+                "mean": coords(it.mean, it.zc.map(|z: ZcStats| z.mean)),
+                "max": coords(it.max, it.zc.map(|z: ZcStats| z.max)),
                 "update": param_map(&selection, |id| json!(id.get(&it.update))),
             })).collect::<Vec<_>>(),
             "converged": cal.converged,
@@ -431,11 +484,13 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "calibration of the improved D-H model of {} from {} ({} poses, {} equations), parameters: {}",
+        "calibration of the improved D-H model of {} from {} ({} poses, {} equations: {} of the {} set-up), parameters: {}",
         gpath.display(),
         file,
         meas.len(),
-        4 * meas.len(),
+        equations,
+        kind.coordinates().join(", "),
+        kind.name(),
         selection
             .0
             .iter()
@@ -449,8 +504,18 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     );
     let _ = writeln!(
         o,
-        "  x, y rows: {:.4} rad/m (a, b rows: 1)",
-        cal.weights.translation
+        "  {} rows: {:.4} rad/m ({} rows: 1)",
+        if kind == SetupKind::SixDof {
+            "x, y, z"
+        } else {
+            "x, y"
+        },
+        cal.weights.translation,
+        if kind == SetupKind::SixDof {
+            "a, b, c"
+        } else {
+            "a, b"
+        }
     );
     for (k, w) in &cal.weights.kinds {
         let _ = writeln!(o, "  column {k:?}: {w:.4}");
@@ -538,19 +603,31 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         "  {:>4} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}",
         "it", "x [µm]", "", "y [µm]", "", "a [µrad]", "", "b [µrad]", ""
     );
+    if kind == SetupKind::SixDof {
+        let _ = write!(
+            o,
+            " {:>10} {:>10} {:>10} {:>10}",
+            "z [µm]", "", "c [µrad]", ""
+        );
+    }
     o.push('\n');
-    for (i, it) in cal.iterations.iter().enumerate() {
-        let _ = write!(o, "  {:>4}", i + 1);
+    let row = |o: &mut String, mean: &[f64; 4], max: &[f64; 4], zc: Option<ZcStats>| {
         for k in 0..4 {
-            let _ = write!(o, " {:>10.4} {:>10.4}", it.mean[k] * 1e6, it.max[k] * 1e6);
+            let _ = write!(o, " {:>10.4} {:>10.4}", mean[k] * 1e6, max[k] * 1e6);
+        }
+        if let Some(z) = zc {
+            for k in 0..2 {
+                let _ = write!(o, " {:>10.4} {:>10.4}", z.mean[k] * 1e6, z.max[k] * 1e6);
+            }
         }
         o.push('\n');
+    };
+    for (i, it) in cal.iterations.iter().enumerate() {
+        let _ = write!(o, "  {:>4}", i + 1);
+        row(&mut o, &it.mean, &it.max, it.zc);
     }
     let _ = write!(o, "  {:>4}", "end");
-    for k in 0..4 {
-        let _ = write!(o, " {:>10.4} {:>10.4}", fit.mean[k] * 1e6, fit.max[k] * 1e6);
-    }
-    o.push('\n');
+    row(&mut o, &fit.mean, &fit.max, fit.zc);
     let _ = writeln!(
         o,
         "{} after {} iterations",
@@ -606,6 +683,16 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         fit.max[0].max(fit.max[1]) * 1e6,
         fit.max[2].max(fit.max[3]) * 1e6
     );
+    if let Some(z) = fit.zc {
+        let _ = writeln!(
+            o,
+            "  z, c: RMS {:.4} µm, {:.4} µrad; max {:.4} µm, {:.4} µrad",
+            z.rms[0] * 1e6,
+            z.rms[1] * 1e6,
+            z.max[0] * 1e6,
+            z.max[1] * 1e6
+        );
+    }
     let h = &held_stats;
     let _ = writeln!(
         o,
@@ -615,6 +702,16 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         h.max[0].max(h.max[1]) * 1e6,
         h.max[2].max(h.max[3]) * 1e6
     );
+    if let Some(z) = h.zc {
+        let _ = writeln!(
+            o,
+            "  z, c: RMS {:.4} µm, {:.4} µrad; max {:.4} µm, {:.4} µrad",
+            z.rms[0] * 1e6,
+            z.rms[1] * 1e6,
+            z.max[0] * 1e6,
+            z.max[1] * 1e6
+        );
+    }
     if let Some(r) = &robust {
         let _ = writeln!(
             o,

@@ -3,7 +3,10 @@
 //!
 //! One header line and one row per pose, SI units: the commanded pose `x,y,z` (m) and
 //! `a,b,c` (rad), the six encoder readings `r1` … `r6` (m), and the PSD readings
-//! `x1,y1,x2,y2` (m).
+//! `x1,y1,x2,y2` (m). A file of the six-DOF set-up (`flexfit simulate --setup six-dof`)
+//! has two more columns, PSD 3's readings `y3,z3` (m; the spot's offset on PSD 3 along
+//! the global y and z, see `measure`'s module docs):
+//! `x,y,z,a,b,c,r1,…,r6,x1,y1,x2,y2,y3,z3`.
 
 use super::CliError;
 use crate::calibrate::Measurement;
@@ -15,6 +18,28 @@ use std::path::Path;
 pub const MEAS_COLUMNS: [&str; 16] = [
     "x", "y", "z", "a", "b", "c", "r1", "r2", "r3", "r4", "r5", "r6", "x1", "y1", "x2", "y2",
 ];
+
+/// Column names of a six-DOF measurement file: [`MEAS_COLUMNS`], then PSD 3's `y3,z3`.
+pub const MEAS_COLUMNS_SIX_DOF: [&str; 18] = [
+    "x", "y", "z", "a", "b", "c", "r1", "r2", "r3", "r4", "r5", "r6", "x1", "y1", "x2", "y2", "y3",
+    "z3",
+];
+
+/// Whether the header (first non-empty line) of the file at `path` names the six-DOF
+/// columns ([`MEAS_COLUMNS_SIX_DOF`]); `false` for any other header (including an
+/// unreadable file: reading it then gives the error).
+pub fn has_third_sensor(path: &Path) -> bool {
+    let Ok(bytes) = std::fs::read(path) else {
+        return false;
+    };
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
+    let text = String::from_utf8_lossy(bytes);
+    let Some(line) = text.lines().find(|l| !l.trim().is_empty()) else {
+        return false;
+    };
+    let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+    fields == MEAS_COLUMNS_SIX_DOF
+}
 
 /// One finite number, or why not.
 fn parse_number(field: &str) -> Result<f64, String> {
@@ -123,25 +148,31 @@ pub fn read_table(path: &Path, columns: &[&str]) -> Result<Vec<(u64, Vec<f64>)>,
     Ok(rows)
 }
 
-/// Reads a measurement file; `half_size` (m) is the PSDs' active half side: a reading
-/// beyond it means the spot was off the sensor and the row is rejected. Returns the
-/// measurements and the 1-based line of each.
+/// Reads a measurement file, with PSD 3's columns when its header has them
+/// ([`has_third_sensor`]); `half_size` (m) is the PSDs' active half side (PSD 3 is of the
+/// same type): a reading beyond it means the spot was off the sensor and the row is
+/// rejected. Returns the measurements and the 1-based line of each.
 pub fn read_measurements(
     path: &Path,
     half_size: f64,
 ) -> Result<(Vec<Measurement>, Vec<u64>), CliError> {
-    let rows = read_table(path, &MEAS_COLUMNS)?;
+    let columns: &[&str] = if has_third_sensor(path) {
+        &MEAS_COLUMNS_SIX_DOF
+    } else {
+        &MEAS_COLUMNS
+    };
+    let rows = read_table(path, columns)?;
     let mut out = Vec::with_capacity(rows.len());
     let mut lines = Vec::with_capacity(rows.len());
     for (line, r) in rows {
-        for (k, v) in r[12..16].iter().enumerate() {
+        for (k, v) in r[12..].iter().enumerate() {
             if v.abs() > half_size {
                 return Err(CliError(format!(
                     "{}: line {line}, column `{}`: the reading {v:e} m is outside PSD {}'s \
                      active area (±{half_size:e} m): the spot was off the sensor; drop the \
                      row or measure the pose again",
                     path.display(),
-                    MEAS_COLUMNS[12 + k],
+                    columns[12 + k],
                     k / 2 + 1
                 )));
             }
@@ -150,15 +181,22 @@ pub fn read_measurements(
             commanded: Pose::from_array(std::array::from_fn(|i| r[i])),
             setpoints: std::array::from_fn(|i| r[6 + i]),
             readings: std::array::from_fn(|i| r[12 + i]),
+            readings3: (r.len() == 18).then(|| [r[16], r[17]]),
         });
         lines.push(line);
     }
     Ok((out, lines))
 }
 
-/// The measurement file's text (numbers in shortest round-trip form).
+/// The measurement file's text (numbers in shortest round-trip form); with PSD 3's
+/// columns when the (first) measurement has its readings.
 pub fn format_measurements(measurements: &[Measurement]) -> String {
-    let mut s = MEAS_COLUMNS.join(",");
+    let six = measurements.first().is_some_and(|m| m.readings3.is_some());
+    let mut s = if six {
+        MEAS_COLUMNS_SIX_DOF.join(",")
+    } else {
+        MEAS_COLUMNS.join(",")
+    };
     s.push('\n');
     for m in measurements {
         let values = m
@@ -166,7 +204,14 @@ pub fn format_measurements(measurements: &[Measurement]) -> String {
             .to_array()
             .into_iter()
             .chain(m.setpoints)
-            .chain(m.readings);
+            .chain(m.readings)
+            // A row without PSD 3's readings in a six-DOF file gets NaN, which reading
+            // the file rejects, never a made-up number.
+            .chain(match (six, m.readings3) {
+                (false, _) => Vec::new(),
+                (true, Some(r)) => r.to_vec(),
+                (true, None) => vec![f64::NAN; 2],
+            });
         let mut first = true;
         for v in values {
             if !first {

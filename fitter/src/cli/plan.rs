@@ -5,13 +5,13 @@
 
 use super::calibrate::nominal_manipulator;
 use super::meas_file::write_atomic;
-use super::simulate::{PAPER_ANGLE, PAPER_HALF};
+use super::simulate::{PAPER_ANGLE, PAPER_HALF, SetupArg};
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
 use crate::calibrate::{
     Decomposition, Measurement, Options, Parameters, PlanCriterion, Problem, Selection,
-    observability, optimal_weights, paper_trajectory, plan_poses, weighted,
+    observability, optimal_weights, paper_trajectory, plan_poses,
 };
-use crate::measure::Setup;
+use crate::measure::{Setup, SetupKind};
 use flexfit_kinematics::{Manipulator, Model, Pose};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -43,6 +43,8 @@ pub struct Args<'a> {
     pub out: Option<&'a Path>,
     /// JSON output.
     pub json: bool,
+    /// The measurement set-up.
+    pub setup: SetupArg,
 }
 
 /// The candidate grid: x, y at −, 0, + the workspace half range, a, b at five levels
@@ -72,7 +74,7 @@ fn candidates(g: &flexfit_reference::geometry::Geometry) -> Vec<Pose> {
 }
 
 /// Noise-free nominal measurements of the poses whose spot stays `margin` inside both
-/// PSDs (others are dropped); returns them with their poses.
+/// PSDs (and PSD 3 for the six-DOF set-up; others are dropped).
 fn nominal_measurements(
     m: &Manipulator,
     setup: &Setup,
@@ -81,17 +83,25 @@ fn nominal_measurements(
 ) -> Vec<Measurement> {
     let mut strict = *setup;
     strict.half_size = setup.half_size - margin;
+    if let Some(t) = strict.third.as_mut() {
+        t.half_size -= margin;
+    }
     poses
         .iter()
         .filter_map(|p| {
             let q = m.inverse(Model::ImprovedDh, p).ok()?;
             let attained = m.forward(Model::ImprovedDh, &q).ok()?;
-            strict.readings(&attained).ok()?;
+            strict.all_readings(&attained).ok()?;
             let readings = setup.readings(&attained).ok()?;
+            let readings3 = match setup.third {
+                Some(_) => Some(setup.readings3(&attained).ok()?),
+                None => None,
+            };
             Some(Measurement {
                 commanded: *p,
                 setpoints: q,
                 readings,
+                readings3,
             })
         })
         .collect()
@@ -113,7 +123,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             gpath.display()
         ))
     })?;
-    let setup = Setup::from_spec(spec);
+    let setup = Setup::from_spec(spec).with_kind(args.setup.kind());
+    let kind = setup.kind();
     if args.margin >= setup.half_size {
         return Err(CliError(format!(
             "--margin {} m leaves nothing of the ±{} m PSD area",
@@ -151,8 +162,9 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     .map_err(err)?;
     let paper_phi = paper_problem.jacobian(&p0, step).map_err(err)?;
     // One set of weights for both, those that are best for the paper trajectory.
-    let weights = optimal_weights(&paper_phi, &selection);
-    let paper_dec = Decomposition::of(&weighted(&paper_phi, &selection, &weights)).map_err(err)?;
+    let weights = optimal_weights(&paper_phi, kind, &selection);
+    let paper_dec =
+        Decomposition::of(&paper_problem.weighted(&paper_phi, &weights)).map_err(err)?;
     let problem =
         Problem::new(&nominal, Model::ImprovedDh, setup, selection.clone(), &cand).map_err(err)?;
     let blocks = problem.weighted_blocks(&p0, &weights, step).map_err(err)?;
@@ -174,8 +186,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     )
     .map_err(err)?;
     let own_phi = own.jacobian(&p0, step).map_err(err)?;
-    let own_w = optimal_weights(&own_phi, &selection);
-    let own_dec = Decomposition::of(&weighted(&own_phi, &selection, &own_w)).map_err(err)?;
+    let own_w = optimal_weights(&own_phi, kind, &selection);
+    let own_dec = Decomposition::of(&own.weighted(&own_phi, &own_w)).map_err(err)?;
     let elapsed = started.elapsed().as_secs_f64();
     if let Some(out) = args.out {
         let mut s = String::from("x,y,z,a,b,c\n");
@@ -196,6 +208,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     if args.json {
         let value = json!({
             "criterion": format!("{:?}", criterion),
+            "setup": kind.name(),
             "candidates": cand.len(),
             "grid": grid.len(),
             "poses": chosen.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
@@ -220,10 +233,16 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "{} of {} grid poses keep the spot {:.3} mm inside both PSDs; chose {} by {:?} (greedy, then {} exchanges)",
+        "{} of {} grid poses keep the spot {:.3} mm inside {} ({} set-up); chose {} by {:?} (greedy, then {} exchanges)",
         cand.len(),
         grid.len(),
         args.margin * 1e3,
+        if kind == SetupKind::SixDof {
+            "all three PSDs"
+        } else {
+            "both PSDs"
+        },
+        kind.name(),
         chosen.len(),
         criterion,
         plan.exchanges

@@ -6,7 +6,7 @@ use super::calibrate::{locate, nominal_manipulator};
 use super::meas_file::{format_measurements, write_atomic};
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
 use crate::calibrate::{Noise, Parameters, paper_trajectory, simulate};
-use crate::measure::Setup;
+use crate::measure::{Setup, SetupKind};
 use flexfit_kinematics::{Model, Pose};
 use flexfit_reference::geometry::{Geometry, Location};
 use flexfit_reference::mechanism::Forward;
@@ -40,6 +40,26 @@ impl TruthArg {
     }
 }
 
+/// `--setup`: which measurement set-up.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SetupArg {
+    /// The paper's laser, beam splitter and PSDs 1 and 2 (x, y, a, b).
+    TwoPsd,
+    /// PSDs 1 and 2 plus a second laser on the mirror along its +x onto PSD 3 (all six
+    /// pose coordinates; see `measure`'s module docs).
+    SixDof,
+}
+
+impl SetupArg {
+    /// The set-up kind.
+    pub fn kind(self) -> SetupKind {
+        match self {
+            SetupArg::TwoPsd => SetupKind::TwoPsd,
+            SetupArg::SixDof => SetupKind::SixDof,
+        }
+    }
+}
+
 /// `--trajectory`: a built-in pose set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum TrajectoryArg {
@@ -65,6 +85,8 @@ pub struct Args {
     pub geometry: Option<PathBuf>,
     /// MEAS.csv to write.
     pub out: PathBuf,
+    /// The measurement set-up.
+    pub setup: SetupArg,
 }
 
 /// Reads ERRORS.toml: every key optional, SI units; an unknown key, a wrong type or a
@@ -151,7 +173,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             gpath.display()
         ))
     })?;
-    let setup = Setup::from_spec(spec);
+    let setup = Setup::from_spec(spec).with_kind(args.setup.kind());
     let nominal = nominal_manipulator(&g, gpath)?;
     let noise = (args.noise_scale > 0.0).then_some(Noise {
         seed: args.seed,
@@ -246,11 +268,29 @@ pub fn run(args: &Args) -> Result<String, CliError> {
                 setup.encoder_resolution * 1e6,
                 n.seed
             );
+            if let Some(t) = setup.third {
+                let _ = writeln!(
+                    out,
+                    "       PSD 3 {:.3} µm per axis (separate generator)",
+                    n.scale * t.noise * 1e6
+                );
+            }
         }
         None => {
             let _ = writeln!(out, "noise: none (exact readings, unquantised encoders)");
         }
     }
+    let _ = match setup.third {
+        Some(t) => writeln!(
+            out,
+            "set-up: six-dof: PSDs 1 and 2, and a second laser at ({}, {}, {}) mm on the mirror along its +x onto PSD 3 at l3 = {} mm (columns y3, z3)",
+            t.laser_offset[0] * 1e3,
+            t.laser_offset[1] * 1e3,
+            t.laser_offset[2] * 1e3,
+            t.l * 1e3
+        ),
+        None => writeln!(out, "set-up: two-psd (PSDs 1 and 2)"),
+    };
     let _ = writeln!(out, "time: {:.3} s", started.elapsed().as_secs_f64());
     Ok(out)
 }
