@@ -245,24 +245,41 @@ pub fn compare(
 pub struct StandardModels {
     ideal: Manipulator,
     shifted: Manipulator,
+    loaded: Manipulator,
     generated: Manipulator,
 }
 
+/// Why the standard models of a geometry cannot be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum StandardModelsError {
+    /// The fits do not match the geometry's hinges.
+    #[error(transparent)]
+    Params(#[from] crate::params::ParamsError),
+    /// The load-dependent correction could not be fitted.
+    #[error(transparent)]
+    LoadShift(#[from] crate::load_shift::LoadShiftError),
+}
+
 impl StandardModels {
-    /// The models of `geometry` with its hinge `fits`.
+    /// The models of `geometry` with its hinge `fits`; fits the load-dependent correction
+    /// (about 12 s in release, see [`crate::load_shift::fit_geometry`]).
     pub fn new(
         geometry: &Geometry,
         fits: &[crate::hinge_fit::HingeFit],
-    ) -> Result<Self, crate::params::ParamsError> {
+    ) -> Result<Self, StandardModelsError> {
+        let shifted = crate::params::manipulator(geometry, Some(fits))?;
+        let load = crate::load_shift::fit_geometry(geometry, &shifted)?;
         Ok(StandardModels {
             ideal: crate::params::manipulator(geometry, None)?,
-            shifted: crate::params::manipulator(geometry, Some(fits))?,
+            loaded: crate::params::with_load_shift(&shifted, &load.shift),
+            shifted,
             generated: flexfit_generated::MANIPULATOR,
         })
     }
 
-    /// First-order, basic D-H, improved D-H and generated, in that order.
-    pub fn candidates(&self) -> [Candidate<'_>; 4] {
+    /// First-order, basic D-H, improved D-H (pivot shifts only, as in the paper), improved
+    /// D-H with the load-dependent correction, and generated (which has it), in that order.
+    pub fn candidates(&self) -> [Candidate<'_>; 5] {
         [
             Candidate {
                 name: "first-order",
@@ -277,6 +294,11 @@ impl StandardModels {
             Candidate {
                 name: "improved-dh",
                 manipulator: &self.shifted,
+                model: Model::ImprovedDh,
+            },
+            Candidate {
+                name: "improved-dh+load",
+                manipulator: &self.loaded,
                 model: Model::ImprovedDh,
             },
             Candidate {

@@ -33,6 +33,9 @@ pub enum Response {
     Exact,
     /// Response linearised in the wrench at the element's actual angle, C(θ) W.
     Linear,
+    /// Only what the linear response misses, and only its displacement part (no
+    /// rotation): the quadratic shortening of the hinges.
+    NonlinearDisplacement,
 }
 
 /// Why the elastic chain cannot be built or solved.
@@ -120,14 +123,22 @@ impl Element {
         };
         match response {
             Response::Exact => at(&w),
-            Response::Linear => {
+            Response::Linear | Response::NonlinearDisplacement => {
                 let norm = w.norm();
                 if norm == 0.0 {
                     return Ok(Vector6::zeros());
                 }
                 // central difference along w: C(θ) w without its quadratic part
                 let s = 1e-3 / norm;
-                Ok((at(&(w * s))? - at(&(-w * s))?) / (2.0 * s))
+                let linear = (at(&(w * s))? - at(&(-w * s))?) / (2.0 * s);
+                if response == Response::Linear {
+                    return Ok(linear);
+                }
+                let mut d = at(&w)? - linear;
+                d[3] = 0.0;
+                d[4] = 0.0;
+                d[5] = 0.0;
+                Ok(d)
             }
         }
     }

@@ -5,6 +5,7 @@ pub mod compare;
 pub mod elastic;
 pub mod fit;
 pub mod hinge_fit;
+pub mod load_shift;
 pub mod measure;
 pub mod params;
 pub mod plot;

@@ -3,7 +3,7 @@
 
 use crate::hinge_fit::HingeFit;
 use crate::sweep::axis_name;
-use flexfit_kinematics::{ArmParams, HingeShift, MAX_TERMS, Manipulator};
+use flexfit_kinematics::{ArmParams, HingeShift, LoadShift, MAX_TERMS, Manipulator};
 use flexfit_reference::geometry::Geometry;
 use nalgebra::{Matrix3, Vector3};
 
@@ -93,6 +93,17 @@ pub fn manipulator(
         base_frame: columns(&a.base_rotation),
         lengths,
         hinges,
+        load_shift: LoadShift::NONE,
     });
     Ok(Manipulator { arms })
+}
+
+/// `m` with every arm's load-dependent set-point correction set to `shift` (the arms of
+/// one geometry share their internal structure, so they share the correction).
+pub fn with_load_shift(m: &Manipulator, shift: &LoadShift) -> Manipulator {
+    let mut out = *m;
+    for arm in &mut out.arms {
+        arm.load_shift = *shift;
+    }
+    out
 }

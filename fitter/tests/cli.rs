@@ -251,7 +251,7 @@ fn generated_model_agrees_with_improved_dh_fitted_now() {
         numbers(&out["results"][0]["actuators"])
     };
     let generated = run("generated", false);
-    let now = run("improved-dh", true);
+    let now = run("improved-dh+load", true);
     // the generated crate rounds its coefficients to 12 digits (≲ 1e-16 m of ε)
     for (g, n) in generated.iter().zip(&now) {
         assert!((g - n).abs() < 1e-12, "{generated:?} vs {now:?}");

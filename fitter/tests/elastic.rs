@@ -1,5 +1,7 @@
 //! Issue 5: what keeps the improved D-H model from the 78-member flexure model, each
 //! cause isolated. The truth is always the reference inverse analysis of the mechanism.
+// arms index parallel arrays (set-points, joints, truth)
+#![allow(clippy::needless_range_loop)]
 
 use flexfit_fitter::compare::{PoseKind, grid};
 use flexfit_fitter::elastic::{ElasticChain, Response};
@@ -69,15 +71,16 @@ fn max_error(m: &Manipulator, poses: &[[f64; 6]], truth: &[[f64; 6]]) -> f64 {
 /// torsion link deflecting under the wrench that balances the joint stiffnesses (each
 /// element its own reference model, full nonlinear response) reproduces the 78-member
 /// model to a few nm where the rigid chain is 0.6 … 0.9 µm off. Linearised in the
-/// wrench at each element's actual angle (compliance C(θ)), the same chain stays
-/// > 0.5 µm off: at large θ the hinges shorten quadratically in the twisting moment.
+/// wrench at each element's actual angle (compliance C(θ)), the same chain stays more
+/// than 0.5 µm off: at large θ the hinges shorten quadratically in the twisting moment;
+/// with only that quadratic displacement (no linear part) it is still 0.3 µm off.
 #[test]
 fn the_gap_is_the_nonlinear_response_of_the_hinges_to_the_arm_wrench() {
     let g = geometry();
     let m = improved();
     let truth = reference(g, &POSES);
     let mut chain = ElasticChain::new(g).unwrap();
-    let (mut rigid, mut exact, mut linear) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut rigid, mut exact, mut linear, mut nonlinear) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for (p, t) in POSES.iter().zip(&truth) {
         let s = m
             .inverse_with_stats(Model::ImprovedDh, &Pose::from_array(*p))
@@ -86,20 +89,31 @@ fn the_gap_is_the_nonlinear_response_of_the_hinges_to_the_arm_wrench() {
             let q = &s.joints[arm];
             let e = chain.setpoint(&m.arms[arm], q, Response::Exact).unwrap();
             let l = chain.setpoint(&m.arms[arm], q, Response::Linear).unwrap();
+            let n = chain
+                .setpoint(&m.arms[arm], q, Response::NonlinearDisplacement)
+                .unwrap();
+            nonlinear = nonlinear.max((n - t[arm]).abs());
             rigid = rigid.max((s.actuators[arm] - t[arm]).abs());
             exact = exact.max((e - t[arm]).abs());
             linear = linear.max((l - t[arm]).abs());
         }
     }
     eprintln!(
-        "max |r − r_ref|: rigid {:.4} µm, elastic exact {:.4} µm, elastic linear {:.4} µm",
+        "max |r − r_ref|: rigid {:.4} µm, elastic exact {:.4} µm, elastic linear {:.4} µm, \
+         nonlinear displacement only {:.4} µm",
         rigid * 1e6,
         exact * 1e6,
-        linear * 1e6
+        linear * 1e6,
+        nonlinear * 1e6
     );
     assert!(rigid > 8e-7, "rigid chain {rigid:e} m");
     assert!(exact < 2e-8, "elastic chain, exact response {exact:e} m");
     assert!(linear > 5e-7, "elastic chain, linear response {linear:e} m");
+    // neither part alone: the linear part and the quadratic shortening both matter
+    assert!(
+        nonlinear > 3e-7,
+        "elastic chain, nonlinear displacement only {nonlinear:e} m"
+    );
 }
 
 /// The torsion link: its torque k₃θ₃ (0.55 N m/rad, ten times a TFCH) is what loads the

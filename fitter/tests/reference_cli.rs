@@ -99,12 +99,15 @@ fn compare_writes_one_plot_per_model() {
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).expect("stdout is only the JSON");
     let models = v["models"].as_array().unwrap();
-    assert_eq!(models.len(), 4);
+    assert_eq!(models.len(), 5);
     for m in models {
         let name = m["model"].as_str().unwrap();
         let path = dir.join(format!("compare_{name}.svg"));
         let svg = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
-        assert!(svg.starts_with("<svg") && svg.contains("x [mm]"), "{path:?}");
+        assert!(
+            svg.starts_with("<svg") && svg.contains("x [mm]"),
+            "{path:?}"
+        );
         assert!(err.contains(&path.display().to_string()), "{err}");
         let worst = m["per_pose"]
             .as_array()

@@ -9,6 +9,7 @@
 //! - fit: objective least squares (L2), ε(0) = 0, parity from the hinge's symmetry, 81 angles over ±20.000°, required max error 1.000 nm
 //! - hinge `tfch` about x: degrees (εx, εy, εz) = (0, 5, 6), max fit error 0.209 nm, RMS 0.077 nm
 //! - hinge `tfch` about y: degrees (εx, εy, εz) = (5, 0, 6), max fit error 0.209 nm, RMS 0.077 nm
+//! - load-dependent set-point correction: degree 4 in θ1 … θ5 (125 terms), fitted on 2784 samples of the full flexure model; removes up to 1477.7 nm, residual on its samples max 23.93 nm, RMS 2.20 nm
 //!
 //! Coefficients are rounded to 12 significant digits (a change below 1e-16 m of ε) so
 //! that the file does not depend on the last bits of the solver's arithmetic.
@@ -17,8 +18,8 @@
 #![forbid(unsafe_code)]
 
 pub use flexfit_kinematics::{
-    Actuators, ArmParams, Error, ForwardSolution, HingeShift, InverseSolution, MAX_TERMS,
-    Manipulator, Model, Pose,
+    Actuators, ArmParams, Error, ForwardSolution, HingeShift, InverseSolution, LOAD_SHIFT_TERMS,
+    LoadShift, MAX_TERMS, Manipulator, Model, Pose,
 };
 
 /// FNV-1a 64 hash of the geometry file this crate was generated from.
@@ -126,6 +127,141 @@ pub const HINGE_TFCH_Y: HingeShift = HingeShift {
     range: [-0.3490658503988659, 0.3490658503988659],
 };
 
+/// Load-dependent set-point correction Δr(θ1 … θ5) of every arm, m: what the hinges'
+/// deflection under the wrench balancing the joint stiffnesses adds to the set-point
+/// (monomials of θ · inverse_scale in `flexfit_kinematics::LoadShift` order).
+pub const LOAD_SHIFT: LoadShift = LoadShift {
+    coefficients: [
+        -3.4231884846e-9,
+        9.24935911496e-9,
+        4.35003273455e-8,
+        1.59763226163e-7,
+        7.76173008221e-7,
+        7.89547952079e-7,
+        6.84300894203e-9,
+        1.74918036609e-7,
+        -2.58327624388e-9,
+        -1.08389408962e-6,
+        1.89471339212e-5,
+        -3.46345164347e-8,
+        3.42323741472e-7,
+        2.28759579252e-8,
+        1.72236522424e-5,
+        1.06358533856e-6,
+        3.69350939462e-6,
+        3.40748303445e-8,
+        -7.24520239852e-7,
+        -3.86852836045e-7,
+        -1.35381120894e-9,
+        2.17135488768e-7,
+        -2.70250716578e-8,
+        5.50721958803e-8,
+        4.99621213375e-7,
+        2.92831072056e-6,
+        6.38049406578e-7,
+        8.80020243244e-8,
+        9.78585004843e-8,
+        -5.82597972958e-6,
+        4.59859553553e-6,
+        2.50427684464e-7,
+        -5.00026124072e-8,
+        -7.65418294479e-7,
+        9.97470652238e-7,
+        -5.28518717263e-8,
+        -3.8127851116e-7,
+        6.77316117343e-8,
+        5.10167677044e-7,
+        -1.58076245598e-6,
+        -1.9643474815e-7,
+        -2.17253233829e-6,
+        5.58759377109e-9,
+        -8.47041978021e-8,
+        3.45086454434e-6,
+        8.89680177008e-8,
+        -1.00342173413e-6,
+        6.3587692389e-8,
+        3.04553521721e-8,
+        -7.15831767077e-7,
+        -6.37759528276e-7,
+        -3.28093779985e-8,
+        5.72566647329e-7,
+        -1.3773404344e-8,
+        -4.08409490269e-8,
+        -1.47822484956e-7,
+        1.37932982737e-9,
+        -2.60018011469e-9,
+        -1.55099314213e-8,
+        -2.88062649487e-8,
+        5.80833694333e-7,
+        1.02576072194e-7,
+        6.68551034462e-8,
+        8.53129991339e-8,
+        1.29879197662e-5,
+        7.84838745161e-7,
+        -1.62165222695e-6,
+        2.60318601043e-8,
+        4.33629015787e-7,
+        -5.79938771866e-8,
+        -4.11535972557e-8,
+        9.55717373887e-8,
+        5.66220933065e-7,
+        1.17413388533e-7,
+        -3.56683007033e-6,
+        -3.85991695807e-6,
+        -9.28105040126e-7,
+        -7.20904750275e-7,
+        -1.05775141285e-6,
+        -9.22129514125e-7,
+        1.55053066699e-10,
+        -1.64788422274e-6,
+        -1.5433275568e-8,
+        -3.83119010532e-8,
+        -2.53198837903e-7,
+        6.78380916531e-7,
+        8.01727240731e-10,
+        -5.0457610833e-8,
+        7.87991039853e-8,
+        -5.25395059917e-8,
+        3.19067605209e-8,
+        3.30444059201e-9,
+        -8.95463626567e-8,
+        8.52983789321e-8,
+        6.54388547261e-7,
+        -1.44191322114e-6,
+        2.53068503524e-7,
+        2.55374111385e-7,
+        1.36404076674e-5,
+        -3.02570988448e-6,
+        -1.61655375356e-7,
+        1.39125534228e-5,
+        -6.30017992065e-7,
+        -2.71378071015e-8,
+        -3.17238221037e-7,
+        -3.29656686643e-6,
+        -1.85136827836e-7,
+        -1.31997676803e-5,
+        -9.77639590933e-8,
+        -1.16637831285e-7,
+        -2.66429478122e-7,
+        -1.46261112663e-9,
+        2.954229705e-9,
+        1.64770952597e-8,
+        -2.18126557452e-7,
+        -1.76864177533e-7,
+        -5.49422825157e-8,
+        -5.60562845208e-7,
+        -1.13758890424e-8,
+        -8.85697358647e-9,
+        2.90378742439e-8,
+        4.47016453666e-9,
+        3.26291661151e-8,
+        -3.70941352532e-8,
+        -2.20454951725e-8,
+    ],
+    degree: 4,
+    inverse_scale: 4.98756118217,
+};
+
 /// The manipulator: six arms in the paper's order; base and attachment points (m), arm
 /// frames as columns (x, y, z), pivot-to-pivot lengths l1 … l6 (m) and the pivot shifts
 /// of the hinges θ1, θ2, θ4, θ5.
@@ -145,6 +281,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
                 0.009749999999999995,
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
+            load_shift: LOAD_SHIFT,
         },
         ArmParams {
             base: [0.058650635094610964, -0.05158587988004845, 0.0],
@@ -168,6 +305,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
                 0.009749999999999995,
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
+            load_shift: LOAD_SHIFT,
         },
         ArmParams {
             base: [-0.021650635094610966, -0.0125, -0.074],
@@ -191,6 +329,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
                 0.009749999999999995,
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
+            load_shift: LOAD_SHIFT,
         },
         ArmParams {
             base: [0.015349364905389032, 0.07658587988004845, 0.0],
@@ -214,6 +353,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
                 0.009749999999999995,
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
+            load_shift: LOAD_SHIFT,
         },
         ArmParams {
             base: [0.021650635094610966, -0.0125, -0.074],
@@ -237,6 +377,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
                 0.009749999999999995,
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
+            load_shift: LOAD_SHIFT,
         },
         ArmParams {
             base: [-0.074, -0.025, 0.0],
@@ -252,11 +393,12 @@ pub const MANIPULATOR: Manipulator = Manipulator {
                 0.009749999999999995,
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
+            load_shift: LOAD_SHIFT,
         },
     ],
 };
 
-/// Inverse kinematics with the improved D-H model: the six actuator set-points (m) that
+/// Inverse kinematics with the improved D-H model and its load-dependent correction: the six actuator set-points (m) that
 /// put the mirror at `pose` (m, rad).
 ///
 /// # Errors
@@ -266,7 +408,7 @@ pub fn inverse(pose: &Pose) -> Result<Actuators, Error> {
     MANIPULATOR.inverse(Model::ImprovedDh, pose)
 }
 
-/// Forward kinematics with the improved D-H model: the mirror pose (m, rad) reached by
+/// Forward kinematics with the improved D-H model and its load-dependent correction: the mirror pose (m, rad) reached by
 /// the set-points `actuators` (m).
 ///
 /// # Errors

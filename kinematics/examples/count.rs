@@ -3,7 +3,7 @@
 //! `count <first|basic|improved|forward> <N>`; the difference of two runs
 //! with different N is the cost of the extra calls.
 
-use flexfit_kinematics::{ArmParams, HingeShift, MAX_TERMS, Manipulator, Model, Pose};
+use flexfit_kinematics::{ArmParams, HingeShift, LoadShift, MAX_TERMS, Manipulator, Model, Pose};
 use std::hint::black_box;
 
 /// The reference design of the benchmark (cross-spring-sized pivot shift).
@@ -47,6 +47,7 @@ fn reference() -> Manipulator {
                 base_frame: [xa, y, z],
                 lengths: [9.75e-3, 12.5e-3, 14.75e-3, 14.75e-3, 12.5e-3, 9.75e-3],
                 hinges,
+                load_shift: LoadShift::NONE,
             }
         }),
     }

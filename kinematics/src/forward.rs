@@ -281,6 +281,11 @@ fn forward_dh<T: Real>(
         mean += n.length;
     }
     mean *= T::from_f64(1.0 / 6.0);
+    // With a load-dependent correction the chain's r is the set-point minus
+    // Δr(θ) at the current angles; Δr is not linearised (its derivative is
+    // ~1e-4 of the chain's), so the iteration stays Newton-fast but the
+    // shortcut below that trusts quadratic convergence is not taken.
+    let loaded = pivot_shift && m.arms.iter().any(|a| a.load_shift.degree > 0);
     let mut angles = [Angles::zero(); 6];
     let mut pose = Pose::NEUTRAL;
     // Start from the rigid-rod (first-order) model's pose, which differs from
@@ -321,7 +326,12 @@ fn forward_dh<T: Real>(
         for i in 0..6 {
             let (arm, n) = (&m.arms[i], &neutral[i]);
             let g = chain::goal(arm, n, t, &rm1, &lam.q);
-            let ch = chain::eval::<_, true>(arm, &shifts[i], n.length, act[i], &angles[i]);
+            let r = if loaded && arm.load_shift.degree > 0 {
+                act[i] - arm.load_shift.correction(&angles[i].th)
+            } else {
+                act[i]
+            };
+            let ch = chain::eval::<_, true>(arm, &shifts[i], n.length, r, &angles[i]);
             let d = chain::residual(&ch, &g);
             res = max_nan(
                 res,
@@ -418,7 +428,7 @@ fn forward_dh<T: Real>(
         // second order in it, so a step this small has converged without
         // another linearisation (as in the inverse kinematics; never in f32),
         // and the sines and cosines of the final angles are not needed.
-        let converged = step <= step_limit::<T>();
+        let converged = !loaded && step <= step_limit::<T>();
         for (a, dth) in angles.iter_mut().zip(&dths) {
             if converged {
                 a.step_angles_only(dth);

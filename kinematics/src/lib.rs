@@ -15,7 +15,9 @@
 //!
 //! * [`Model::FirstOrder`]: rigid links between spherical joints.
 //! * [`Model::BasicDh`]: each arm a serial chain with ideal hinges.
-//! * [`Model::ImprovedDh`]: the chain with pivot-shifting hinges.
+//! * [`Model::ImprovedDh`]: the chain with pivot-shifting hinges, and
+//!   optionally the set-point correction for the hinges' load-dependent
+//!   deflection ([`LoadShift`]).
 //!
 //! [`Manipulator::inverse`] maps a [`Pose`] to [`Actuators`] set-points,
 //! [`Manipulator::forward`] the other way. Every call is bounded (fixed

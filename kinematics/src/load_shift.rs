@@ -9,6 +9,7 @@
 //! constant term in the scaled angles θ / s.
 
 use crate::Real;
+use crate::lanes::{Num, P2};
 
 /// Highest total degree of the correction polynomial.
 pub const LOAD_SHIFT_MAX_DEGREE: usize = 4;
@@ -25,38 +26,6 @@ pub const fn load_shift_terms(degree: usize) -> usize {
         degree
     };
     (d + 1) * (d + 2) * (d + 3) * (d + 4) * (d + 5) / 120 - 1
-}
-
-/// For each monomial (graded order: degree 1, 2, …; within a degree, each
-/// monomial of the degree below times x_j, j from its last variable on), the
-/// monomial it extends (`u8::MAX` for degree 1) and the variable it multiplies.
-const RECIPE: [(u8, u8); LOAD_SHIFT_TERMS] = recipe();
-
-const fn recipe() -> [(u8, u8); LOAD_SHIFT_TERMS] {
-    let mut out = [(0u8, 0u8); LOAD_SHIFT_TERMS];
-    let mut n = 0;
-    while n < 5 {
-        out[n] = (u8::MAX, n as u8);
-        n += 1;
-    }
-    let (mut start, mut end) = (0, 5);
-    let mut degree = 2;
-    while degree <= LOAD_SHIFT_MAX_DEGREE {
-        let mut m = start;
-        while m < end {
-            let mut j = out[m].1 as usize;
-            while j < 5 {
-                out[n] = (m as u8, j as u8);
-                n += 1;
-                j += 1;
-            }
-            m += 1;
-        }
-        start = end;
-        end = n;
-        degree += 1;
-    }
-    out
 }
 
 /// The correction Δr(θ) = Σ c_k m_k(θ1/s, …, θ5/s) of one arm, m, over the
@@ -86,32 +55,111 @@ impl<T: Real> LoadShift<T> {
         load_shift_terms(self.degree)
     }
 
-    /// The monomials of the scaled angles θ / s (rad / rad), in coefficient
-    /// order; entries beyond [`terms`](Self::terms) are left alone.
+    /// The monomials of the scaled angles x = θ · `inverse_scale` in
+    /// coefficient order: depth first over i ≤ j ≤ k ≤ l, i.e. x_i, then
+    /// x_i x_i, x_i x_i x_i, x_i x_i x_i x_i, x_i x_i x_i x_{i+1}, …, then
+    /// x_i x_{i+1}, … (the order of the nested Horner scheme of
+    /// [`correction`](Self::correction)); entries beyond
+    /// [`terms`](Self::terms) are left alone.
     pub fn monomials(&self, angles: &[T; 5], out: &mut [T; LOAD_SHIFT_TERMS]) {
         let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
-        let n = self.terms();
-        for (k, &(from, var)) in RECIPE.iter().enumerate().take(n) {
-            let v = x[var as usize % 5];
-            out[k] = if from == u8::MAX {
-                v
-            } else {
-                out[from as usize % LOAD_SHIFT_TERMS] * v
-            };
+        let d = self.degree;
+        let mut n = 0;
+        let mut put = |v: T| {
+            if let Some(slot) = out.get_mut(n) {
+                *slot = v;
+            }
+            n += 1;
+        };
+        for i in 0..5 {
+            put(x[i]);
+            if d < 2 {
+                continue;
+            }
+            for j in i..5 {
+                let xij = x[i] * x[j];
+                put(xij);
+                if d < 3 {
+                    continue;
+                }
+                for k in j..5 {
+                    let xijk = xij * x[k];
+                    put(xijk);
+                    if d < 4 {
+                        continue;
+                    }
+                    for l in k..5 {
+                        put(xijk * x[l]);
+                    }
+                }
+            }
         }
     }
 
     /// Δr, m, at the joint angles θ1 … θ5 \[rad\]; exactly 0 with
     /// [`NONE`](Self::NONE) or at θ = 0.
     pub fn correction(&self, angles: &[T; 5]) -> T {
-        let mut m = [T::ZERO; LOAD_SHIFT_TERMS];
-        self.monomials(angles, &mut m);
-        let mut sum = T::ZERO;
-        for k in 0..self.terms() {
-            sum += self.coefficients[k] * m[k];
+        if self.degree == 0 {
+            return T::ZERO;
         }
-        sum
+        let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
+        horner(self.degree, &x, |k| self.coefficients[k % LOAD_SHIFT_TERMS])
     }
+}
+
+/// The corrections of two arms at once (two-wide arithmetic), each lane
+/// exactly [`LoadShift::correction`] of its arm; arms whose degrees differ
+/// are done one at a time.
+#[inline(always)]
+pub(crate) fn correction_pair<T: Real>(s: [&LoadShift<T>; 2], angles: [&[T; 5]; 2]) -> [T; 2] {
+    if s[0].degree != s[1].degree || s[0].degree == 0 {
+        return [s[0].correction(angles[0]), s[1].correction(angles[1])];
+    }
+    let x: [P2<T>; 5] = core::array::from_fn(|i| {
+        P2([
+            angles[0][i] * s[0].inverse_scale,
+            angles[1][i] * s[1].inverse_scale,
+        ])
+    });
+    let c = |k: usize| {
+        let k = k % LOAD_SHIFT_TERMS;
+        P2([s[0].coefficients[k], s[1].coefficients[k]])
+    };
+    horner(s[0].degree, &x, c).0
+}
+
+/// Σ c_k m_k(x) by the nested Horner scheme x_i (c_i + Σ_j x_j (c_ij +
+/// Σ_k x_k (c_ijk + Σ_l x_l c_ijkl))), one multiply-add per coefficient.
+#[inline(always)]
+fn horner<N: Num>(degree: usize, x: &[N; 5], c: impl Fn(usize) -> N) -> N {
+    let mut n = 0;
+    let mut total = N::cst(0.0);
+    for i in 0..5 {
+        let mut si = c(n);
+        n += 1;
+        if degree >= 2 {
+            for j in i..5 {
+                let mut sj = c(n);
+                n += 1;
+                if degree >= 3 {
+                    for k in j..5 {
+                        let mut sk = c(n);
+                        n += 1;
+                        if degree >= 4 {
+                            for l in k..5 {
+                                sk += x[l] * c(n);
+                                n += 1;
+                            }
+                        }
+                        sj += x[k] * sk;
+                    }
+                }
+                si += x[j] * sj;
+            }
+        }
+        total += x[i] * si;
+    }
+    total
 }
 
 #[cfg(test)]
@@ -137,6 +185,7 @@ mod tests {
         let mut m = [0.0; LOAD_SHIFT_TERMS];
         s.monomials(&[2.0, 3.0, 5.0, 7.0, 11.0], &mut m);
         let mut seen = [0u64; LOAD_SHIFT_TERMS];
+        let mut counts = [0; 4];
         for k in 0..LOAD_SHIFT_TERMS {
             let mut v = m[k] as u64;
             assert_eq!(v as f64, m[k]);
@@ -148,15 +197,38 @@ mod tests {
                 }
             }
             assert_eq!(v, 1);
-            let expected = match k {
-                0..5 => 1,
-                5..20 => 2,
-                20..55 => 3,
-                _ => 4,
-            };
-            assert_eq!(degree, expected, "monomial {k}");
+            assert!((1..=4).contains(&degree), "monomial {k}");
+            counts[degree - 1] += 1;
             assert!(!seen.contains(&(m[k] as u64)), "monomial {k} repeated");
             seen[k] = m[k] as u64;
+        }
+        // C(d + 4, 4) monomials of each degree d
+        assert_eq!(counts, [5, 15, 35, 70]);
+    }
+
+    #[test]
+    fn horner_equals_the_sum_over_the_monomials() {
+        for degree in 1..=4 {
+            let mut s = LoadShift::<f64> {
+                degree,
+                inverse_scale: 4.0,
+                ..LoadShift::NONE
+            };
+            for (k, c) in s.coefficients.iter_mut().enumerate() {
+                *c = 1e-7 * (1.0 + k as f64).sin();
+            }
+            let th = [0.11, -0.07, 0.05, 0.2, -0.13];
+            let mut m = [0.0; LOAD_SHIFT_TERMS];
+            s.monomials(&th, &mut m);
+            let direct: f64 = (0..s.terms()).map(|k| s.coefficients[k] * m[k]).sum();
+            let h = s.correction(&th);
+            assert!(
+                (h - direct).abs() <= 1e-15 * direct.abs().max(1e-7),
+                "{degree}: {h} {direct}"
+            );
+            let pair = correction_pair([&s, &s], [&th, &[0.0; 5]]);
+            assert_eq!(pair[0].to_bits(), h.to_bits());
+            assert_eq!(pair[1], 0.0);
         }
     }
 

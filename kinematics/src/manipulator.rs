@@ -1,6 +1,6 @@
 //! The parameters of the six-arm manipulator: plain data, `const`-constructible.
 
-use crate::{Error, HingeShift, MAX_TERMS, Real};
+use crate::{Error, HingeShift, LoadShift, MAX_TERMS, Real};
 
 /// Geometry of one arm, global frame, SI units.
 ///
@@ -33,6 +33,10 @@ pub struct ArmParams<T = f64> {
     /// Pivot shifts of the hinges θ1 (x), θ2 (y), θ4 (x), θ5 (y), used by the
     /// improved D–H model only.
     pub hinges: [HingeShift<T>; 4],
+    /// Load-dependent set-point correction Δr(θ1 … θ5), m, added to r by the
+    /// improved D–H model (its inverse adds it, its forward subtracts it
+    /// before the chain); [`LoadShift::NONE`] for the pivot shifts alone.
+    pub load_shift: LoadShift<T>,
 }
 
 /// The whole manipulator: six arms, in the paper's order 1 … 6.
@@ -95,6 +99,13 @@ impl<T: Real> ArmParams<T> {
             if !(h.range[0] <= h.range[1]) {
                 return bad("a hinge range is empty or NaN (need range[0] ≤ range[1])");
             }
+        }
+        let s = &self.load_shift;
+        if s.degree > crate::LOAD_SHIFT_MAX_DEGREE {
+            return bad("the load-shift degree is above LOAD_SHIFT_MAX_DEGREE");
+        }
+        if !s.coefficients.iter().all(|c| c.is_finite()) || !s.inverse_scale.is_finite() {
+            return bad("a load-shift coefficient or its scale is not finite");
         }
         Ok(())
     }

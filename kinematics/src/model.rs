@@ -11,7 +11,9 @@ pub enum Model {
     /// The D–H chain with ideal hinges, ε ≡ 0 (paper section 2.6).
     BasicDh,
     /// The D–H chain with pivot-shifting hinges `Trans(ε(θ)) · Rot(θ)` (paper
-    /// section 2.7). Solutions whose hinge angles leave a hinge's fitted range
+    /// section 2.7), plus each arm's load-dependent set-point correction
+    /// ([`LoadShift`](crate::LoadShift), beyond the paper) when its parameters
+    /// carry one. Solutions whose hinge angles leave a hinge's fitted range
     /// are rejected.
     ImprovedDh,
 }

@@ -68,6 +68,8 @@ fn generated_constants_are_the_current_fit_of_the_reference_geometry() {
     // the unrounded fit to far below a nanometre
     let g = reference_geometry();
     let m = flexfit_fitter::params::manipulator(&g, Some(&fits(&g))).unwrap();
+    let load = flexfit_fitter::load_shift::fit_geometry(&g, &m).unwrap();
+    let m = flexfit_fitter::params::with_load_shift(&m, &load.shift);
     for p in workspace_poses() {
         let a = inverse(&p).unwrap();
         let b = m.inverse(Model::ImprovedDh, &p).unwrap();

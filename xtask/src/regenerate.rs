@@ -47,6 +47,14 @@ struct LibTemplate {
     max_error: String,
     hinges: Vec<HingeView>,
     arms: Vec<ArmView>,
+    ls_degree: usize,
+    ls_terms: usize,
+    ls_samples: usize,
+    ls_max_correction_nm: String,
+    ls_max_residual_nm: String,
+    ls_rms_residual_nm: String,
+    ls_coefficients: String,
+    ls_inverse_scale: String,
 }
 
 /// A literal that parses back to exactly `v`.
@@ -142,6 +150,14 @@ pub fn render(path: &Path, shown: &str, flag: &str) -> Result<String, String> {
     .map_err(|e| format!("{}: {e}", path.display()))?;
     let fits: Vec<HingeFit> = raw.iter().map(rounded).collect();
     let m = manipulator(&geometry, Some(&fits)).map_err(|e| e.to_string())?;
+    // fitted against the model with the rounded pivot shifts, i.e. the crate's own
+    let load = flexfit_fitter::load_shift::fit_geometry(&geometry, &m)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut ls = load.shift;
+    for c in ls.coefficients.iter_mut() {
+        *c = round12(*c);
+    }
+    ls.inverse_scale = round12(ls.inverse_scale);
     let mut hinges = vec![];
     for f in &fits {
         hinges.push(hinge_view(f, &shift(f).map_err(|e| e.to_string())?)?);
@@ -189,6 +205,14 @@ pub fn render(path: &Path, shown: &str, flag: &str) -> Result<String, String> {
         max_error: lit(max_error)?,
         hinges,
         arms,
+        ls_degree: ls.degree,
+        ls_terms: ls.terms(),
+        ls_samples: load.samples,
+        ls_max_correction_nm: format!("{:.1}", load.max_correction * 1e9),
+        ls_max_residual_nm: format!("{:.2}", load.max_residual * 1e9),
+        ls_rms_residual_nm: format!("{:.2}", load.rms_residual * 1e9),
+        ls_coefficients: list(&ls.coefficients)?,
+        ls_inverse_scale: lit(ls.inverse_scale)?,
     };
     t.render().map_err(|e| format!("template: {e}"))
 }

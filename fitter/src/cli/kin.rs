@@ -26,7 +26,12 @@ pub enum ModelArg {
     BasicDh,
     /// Serial chains with pivot-shifting hinges, fitted from the geometry's sweeps now.
     ImprovedDh,
-    /// The improved model with the constants baked into the flexfit-generated crate.
+    /// The improved model plus the load-dependent set-point correction, both fitted from
+    /// the geometry now (the correction samples the full flexure model: ~12 s).
+    #[value(name = "improved-dh+load")]
+    ImprovedDhLoad,
+    /// The improved model with the load-dependent correction and the constants baked into
+    /// the flexfit-generated crate.
     Generated,
     /// The full flexure model (78 beam members), solved by the reference solver; batch
     /// rows continue from the previous row's solution.
@@ -40,6 +45,7 @@ impl ModelArg {
             ModelArg::FirstOrder => "first-order",
             ModelArg::BasicDh => "basic-dh",
             ModelArg::ImprovedDh => "improved-dh",
+            ModelArg::ImprovedDhLoad => "improved-dh+load",
             ModelArg::Generated => "generated",
             ModelArg::Reference => "reference",
         }
@@ -271,7 +277,7 @@ fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> 
     let kinematic = match model {
         ModelArg::FirstOrder => Model::FirstOrder,
         ModelArg::BasicDh => Model::BasicDh,
-        ModelArg::ImprovedDh => Model::ImprovedDh,
+        ModelArg::ImprovedDh | ModelArg::ImprovedDhLoad => Model::ImprovedDh,
         ModelArg::Generated => return generated(geometry),
         ModelArg::Reference => {
             let path = geometry.unwrap_or(Path::new(DEFAULT_GEOMETRY));
@@ -295,17 +301,23 @@ fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> 
     } else {
         None
     };
-    let manipulator = crate::params::manipulator(&g, fits.as_deref())
+    let mut manipulator = crate::params::manipulator(&g, fits.as_deref())
         .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+    let load = model == ModelArg::ImprovedDhLoad;
+    if load {
+        let fit = crate::load_shift::fit_geometry(&g, &manipulator)
+            .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+        manipulator = crate::params::with_load_shift(&manipulator, &fit.shift);
+    }
     Ok(Solver {
         backend: Backend::Kinematic(Box::new(manipulator), kinematic),
         source: format!(
             "{}{}",
             path.display(),
-            if fits.is_some() {
-                ", pivot shifts fitted now"
-            } else {
-                ""
+            match (fits.is_some(), load) {
+                (_, true) => ", pivot shifts and load-dependent correction fitted now",
+                (true, false) => ", pivot shifts fitted now",
+                (false, false) => "",
             }
         ),
     })
@@ -319,7 +331,7 @@ fn generated(geometry: Option<&Path>) -> Result<Solver, CliError> {
         return Err(CliError(format!(
             "--model generated uses the constants baked into the flexfit-generated crate, so \
              --geometry {} does not apply; regenerate it with `cargo xtask regenerate \
-             --geometry {}` or use --model improved-dh",
+             --geometry {}` or use --model improved-dh+load",
             g.display(),
             g.display()
         )));

@@ -1,0 +1,217 @@
+//! The load-dependent set-point correction of an arm: what the improved D-H chain misses
+//! because its hinges carry the wrench that balances the joint stiffnesses.
+//!
+//! Inside an arm every hinge carries that wrench (dominated by the torsion link's torque
+//! k₃θ₃), and at large angles the hinges answer it nonlinearly (they shorten
+//! quadratically in the twisting moment; see [`crate::elastic`], which isolates this).
+//! The wrench is a function of the joint angles alone (J_armᵀ W = τ(θ)), so the
+//! resulting set-point error is too: Δr(θ1 … θ5), the same function for every arm of a
+//! geometry (the arms differ only in where they are mounted, and there is no gravity).
+//!
+//! This module fits Δr as a polynomial in the five joint angles (no constant term, so
+//! the neutral pose stays exact) by least squares on samples of the full flexure model:
+//! Δr = r_reference − r_improved at the joints of the improved D-H inverse kinematics,
+//! for poses spread over a box 10 % larger than the workspace (so that the workspace's
+//! corners are interpolated, not extrapolated). The comparison grid of `flexfit compare`
+//! is not among the samples, so the comparison stays an honest check.
+
+use crate::measure::Gaussian;
+use flexfit_kinematics::{LOAD_SHIFT_TERMS, LoadShift, Manipulator, Model, Pose};
+use flexfit_reference::geometry::Geometry;
+use flexfit_reference::mechanism::{Inverse, MechanismError};
+use flexfit_reference::solve::SolverOptions;
+use nalgebra::{DMatrix, DVector};
+
+/// How far beyond the workspace the samples reach (relative).
+pub const SAMPLE_MARGIN: f64 = 1.1;
+
+/// Random sample poses besides the box's 64 vertices.
+pub const SAMPLE_POSES: usize = 400;
+
+/// Seed of the sample poses (fixed: regeneration is deterministic).
+pub const SAMPLE_SEED: u64 = 0x5eed_10ad;
+
+/// One sample: an arm's improved D-H joint angles θ1 … θ5 (rad) and the set-point
+/// correction Δr (m) the full flexure model needs there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// θ1 … θ5, rad.
+    pub angles: [f64; 5],
+    /// r_reference − r_improved, m.
+    pub correction: f64,
+}
+
+/// Why the correction cannot be fitted.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadShiftError {
+    /// The reference analysis of a sample pose failed.
+    #[error("load-dependent correction: reference analysis of sample pose {pose:?}: {source}")]
+    Reference {
+        /// The pose, m and rad.
+        pose: [f64; 6],
+        /// The cause.
+        source: MechanismError,
+    },
+    /// The improved model failed at a sample pose.
+    #[error("load-dependent correction: improved D-H model at sample pose {pose:?}: {source}")]
+    Kinematics {
+        /// The pose, m and rad.
+        pose: [f64; 6],
+        /// The cause.
+        source: flexfit_kinematics::Error,
+    },
+    /// The least-squares problem has no unique solution (too few distinct samples).
+    #[error("load-dependent correction: the sample poses do not determine the {0} coefficients")]
+    Underdetermined(usize),
+}
+
+/// The sample poses: the 64 vertices of the workspace box enlarged by
+/// [`SAMPLE_MARGIN`] and [`SAMPLE_POSES`] uniform random poses inside it, ordered
+/// nearest-neighbour first so that the reference warm-starts from a close pose.
+pub fn sample_poses(geometry: &Geometry) -> Vec<[f64; 6]> {
+    let h = geometry.workspace().half_ranges();
+    let mut unit: Vec<[f64; 6]> = (0..64u32)
+        .map(|v| std::array::from_fn(|k| if v >> k & 1 == 1 { 1.0 } else { -1.0 }))
+        .collect();
+    let mut rng = Gaussian::new(SAMPLE_SEED);
+    for _ in 0..SAMPLE_POSES {
+        unit.push(std::array::from_fn(|_| 2.0 * rng.uniform() - 1.0));
+    }
+    // greedy nearest-neighbour tour from the neutral pose
+    let mut out = Vec::with_capacity(unit.len());
+    let mut at = [0.0; 6];
+    while !unit.is_empty() {
+        let d = |p: &[f64; 6]| (0..6).map(|k| (p[k] - at[k]).powi(2)).sum::<f64>();
+        let (i, _) = unit
+            .iter()
+            .enumerate()
+            .fold((0, f64::INFINITY), |best, (i, p)| {
+                let di = d(p);
+                if di < best.1 { (i, di) } else { best }
+            });
+        at = unit.swap_remove(i);
+        out.push(std::array::from_fn(|k| at[k] * h[k] * SAMPLE_MARGIN));
+    }
+    out
+}
+
+/// Samples of every arm at `poses`: the improved model `improved` (pivot shifts only)
+/// against the 78-member reference.
+pub fn samples(
+    geometry: &Geometry,
+    improved: &Manipulator,
+    poses: &[[f64; 6]],
+) -> Result<Vec<Sample>, LoadShiftError> {
+    let mut inverse = Inverse::new(geometry, SolverOptions::default()).map_err(|source| {
+        LoadShiftError::Reference {
+            pose: [0.0; 6],
+            source,
+        }
+    })?;
+    let mut out = Vec::with_capacity(6 * poses.len());
+    for p in poses {
+        let reference = inverse
+            .solve(p)
+            .map_err(|source| LoadShiftError::Reference { pose: *p, source })?;
+        let model = improved
+            .inverse_with_stats(Model::ImprovedDh, &Pose::from_array(*p))
+            .map_err(|source| LoadShiftError::Kinematics { pose: *p, source })?;
+        for arm in 0..6 {
+            let q = model.joints[arm];
+            out.push(Sample {
+                angles: [q[1], q[2], q[3], q[4], q[5]],
+                correction: reference.actuators[arm] - model.actuators[arm],
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Least-squares fit of the correction polynomial of `degree` (1 …
+/// [`flexfit_kinematics::LOAD_SHIFT_MAX_DEGREE`]) to `samples`, in angles scaled by
+/// `scale` (rad; the largest |θ| of the samples, so that the monomials are O(1)).
+pub fn fit(samples: &[Sample], degree: usize) -> Result<LoadShift, LoadShiftError> {
+    let scale = samples
+        .iter()
+        .flat_map(|s| s.angles)
+        .fold(0.0f64, |a, t| a.max(t.abs()))
+        .max(f64::MIN_POSITIVE);
+    let mut shape = LoadShift::<f64>::NONE;
+    shape.degree = degree.min(flexfit_kinematics::LOAD_SHIFT_MAX_DEGREE);
+    shape.inverse_scale = 1.0 / scale;
+    let n = shape.terms();
+    if samples.len() < 2 * n {
+        return Err(LoadShiftError::Underdetermined(n));
+    }
+    let mut a = DMatrix::zeros(samples.len(), n);
+    let mut b = DVector::zeros(samples.len());
+    let mut row = [0.0; LOAD_SHIFT_TERMS];
+    for (i, s) in samples.iter().enumerate() {
+        shape.monomials(&s.angles, &mut row);
+        for j in 0..n {
+            a[(i, j)] = row[j];
+        }
+        // in µm, so that the singular-value cut-off below is relative to O(1) numbers
+        b[i] = s.correction * 1e6;
+    }
+    let svd = a.svd(true, true);
+    let smax = svd.singular_values.max();
+    if svd.singular_values.min() < 1e-10 * smax {
+        return Err(LoadShiftError::Underdetermined(n));
+    }
+    let x = svd
+        .solve(&b, 0.0)
+        .map_err(|_| LoadShiftError::Underdetermined(n))?;
+    let mut out = shape;
+    for j in 0..n {
+        out.coefficients[j] = x[j] * 1e-6;
+    }
+    Ok(out)
+}
+
+/// Degree of the correction polynomial used by `cargo xtask regenerate` and `flexfit
+/// compare` (degree 3 leaves 0.34 µm at the workspace corners, degree 4 0.01 µm).
+pub const LOAD_SHIFT_DEGREE: usize = 4;
+
+/// A fitted correction with its accuracy on its own samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadShiftFit {
+    /// The correction.
+    pub shift: LoadShift,
+    /// Number of samples (6 per sample pose).
+    pub samples: usize,
+    /// Largest |Δr_sample − Δr_fit| over the samples, m.
+    pub max_residual: f64,
+    /// RMS of Δr_sample − Δr_fit, m.
+    pub rms_residual: f64,
+    /// Largest |Δr_sample|, m: what the correction removes.
+    pub max_correction: f64,
+}
+
+/// Samples `geometry`'s reference at [`sample_poses`] against `improved` (the
+/// manipulator with the pivot shifts of the same geometry, no correction) and fits the
+/// correction of [`LOAD_SHIFT_DEGREE`]: what `cargo xtask regenerate` and `flexfit
+/// compare` run. About 3 s per 100 sample poses in release.
+pub fn fit_geometry(
+    geometry: &Geometry,
+    improved: &Manipulator,
+) -> Result<LoadShiftFit, LoadShiftError> {
+    let s = samples(geometry, improved, &sample_poses(geometry))?;
+    let shift = fit(&s, LOAD_SHIFT_DEGREE)?;
+    let mut max_residual: f64 = 0.0;
+    let mut sum = 0.0;
+    let mut max_correction: f64 = 0.0;
+    for x in &s {
+        let e = x.correction - shift.correction(&x.angles);
+        max_residual = max_residual.max(e.abs());
+        max_correction = max_correction.max(x.correction.abs());
+        sum += e * e;
+    }
+    Ok(LoadShiftFit {
+        shift,
+        samples: s.len(),
+        max_residual,
+        rms_residual: (sum / s.len() as f64).sqrt(),
+        max_correction,
+    })
+}
