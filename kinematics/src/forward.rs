@@ -16,6 +16,7 @@ use crate::inverse::{check_range, estimate, first_order_setpoint, step_limit};
 use crate::linalg::{
     Lu, M3, V3, add, cross, dot, max_abs3, max_nan, mul_cols, mul_cols_t, mul_mv, scale, sub,
 };
+use crate::load_shift::{correction_gradient_pair, correction_pair};
 use crate::pose::{Lambda, rotation_minus_identity};
 use crate::{Actuators, Error, Joints, Manipulator, Model, Pose, Real};
 
@@ -282,9 +283,7 @@ fn forward_dh<T: Real>(
     }
     mean *= T::from_f64(1.0 / 6.0);
     // With a load-dependent correction the chain's r is the set-point minus
-    // Δr(θ) at the current angles; Δr is not linearised (its derivative is
-    // ~1e-4 of the chain's), so the iteration stays Newton-fast but the
-    // shortcut below that trusts quadratic convergence is not taken.
+    // Δr(θ) at the current angles.
     let loaded = pivot_shift && m.arms.iter().any(|a| a.load_shift.degree > 0);
     let mut angles = [Angles::zero(); 6];
     let mut pose = Pose::NEUTRAL;
@@ -306,6 +305,7 @@ fn forward_dh<T: Real>(
     // Every arm's factored Jacobian is rewritten in place each iteration
     // (kept across iterations so that no large value is moved).
     let mut lus: [Option<ArmSolver<T>>; 6] = [const { None }; 6];
+    let mut grads = [[T::ZERO; 5]; 6];
     let mut it = 0u8;
     loop {
         let lam = lambda_at(&pose, it)?;
@@ -323,11 +323,35 @@ fn forward_dh<T: Real>(
         let mut resid = [[T::ZERO; 6]; 6];
         let mut moved_all = [[T::ZERO; 3]; 6];
         let mut res = T::ZERO;
+        let mut corr = [T::ZERO; 6];
+        if loaded {
+            // two arms at a time, exactly as the inverse computes them; the
+            // gradient enters the linearisation (the chain's r is the
+            // set-point minus Δr(θ)), so the iteration stays a Newton method.
+            // It is formed once, at the second iterate (angles within ~1e-6
+            // rad of the solution, so it is exact to ~1e-9 relative there);
+            // the first step goes without it (its share of the step is 1e-4).
+            for p in 0..3 {
+                let (a, b) = (&m.arms[2 * p], &m.arms[2 * p + 1]);
+                let s = [&a.load_shift, &b.load_shift];
+                let th = [&angles[2 * p].th, &angles[2 * p + 1].th];
+                let d = if it == 1 {
+                    let (d, g) = correction_gradient_pair(s, th);
+                    grads[2 * p] = g[0];
+                    grads[2 * p + 1] = g[1];
+                    d
+                } else {
+                    correction_pair(s, th)
+                };
+                corr[2 * p] = d[0];
+                corr[2 * p + 1] = d[1];
+            }
+        }
         for i in 0..6 {
             let (arm, n) = (&m.arms[i], &neutral[i]);
             let g = chain::goal(arm, n, t, &rm1, &lam.q);
             let r = if loaded && arm.load_shift.degree > 0 {
-                act[i] - arm.load_shift.correction(&angles[i].th)
+                act[i] - corr[i]
             } else {
                 act[i]
             };
@@ -340,7 +364,12 @@ fn forward_dh<T: Real>(
                     max_abs3([d[3], d[4], d[5]]),
                 ),
             );
-            let (a, vz) = chain::reduced_jacobian(&ch, n.inv_length);
+            let (a, mut vz) = chain::reduced_jacobian(&ch, n.inv_length);
+            if loaded {
+                for (v, g) in vz.iter_mut().zip(&grads[i]) {
+                    *v -= *g;
+                }
+            }
             let lu = lus[i].insert(ArmSolver::new(&a));
             // g = first row of J⁻¹ over (Δx, Δy, Δz, ωx, ωy, ωz).
             let y = lu.solve_transposed(&vz);
@@ -428,7 +457,7 @@ fn forward_dh<T: Real>(
         // second order in it, so a step this small has converged without
         // another linearisation (as in the inverse kinematics; never in f32),
         // and the sines and cosines of the final angles are not needed.
-        let converged = !loaded && step <= step_limit::<T>();
+        let converged = step <= step_limit::<T>();
         for (a, dth) in angles.iter_mut().zip(&dths) {
             if converged {
                 a.step_angles_only(dth);

@@ -58,40 +58,15 @@ impl<T: Real> LoadShift<T> {
     /// The monomials of the scaled angles x = θ · `inverse_scale` in
     /// coefficient order: depth first over i ≤ j ≤ k ≤ l, i.e. x_i, then
     /// x_i x_i, x_i x_i x_i, x_i x_i x_i x_i, x_i x_i x_i x_{i+1}, …, then
-    /// x_i x_{i+1}, … (the order of the nested Horner scheme of
-    /// [`correction`](Self::correction)); entries beyond
+    /// x_i x_{i+1}, … (formed exactly as [`correction`](Self::correction)
+    /// forms them); entries beyond
     /// [`terms`](Self::terms) are left alone.
     pub fn monomials(&self, angles: &[T; 5], out: &mut [T; LOAD_SHIFT_TERMS]) {
         let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
-        let d = self.degree;
-        let mut n = 0;
-        let mut put = |v: T| {
+        let b = basis(&x);
+        for (n, (_, (p, q))) in factor_list(self.degree.min(LOAD_SHIFT_MAX_DEGREE)).enumerate() {
             if let Some(slot) = out.get_mut(n) {
-                *slot = v;
-            }
-            n += 1;
-        };
-        for i in 0..5 {
-            put(x[i]);
-            if d < 2 {
-                continue;
-            }
-            for j in i..5 {
-                let xij = x[i] * x[j];
-                put(xij);
-                if d < 3 {
-                    continue;
-                }
-                for k in j..5 {
-                    let xijk = xij * x[k];
-                    put(xijk);
-                    if d < 4 {
-                        continue;
-                    }
-                    for l in k..5 {
-                        put(xijk * x[l]);
-                    }
-                }
+                *slot = b[p as usize & 31] * b[q as usize & 31];
             }
         }
     }
@@ -103,7 +78,9 @@ impl<T: Real> LoadShift<T> {
             return T::ZERO;
         }
         let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
-        horner(self.degree, &x, |k| self.coefficients[k % LOAD_SHIFT_TERMS])
+        horner(self.degree.min(LOAD_SHIFT_MAX_DEGREE), &x, |k| {
+            self.coefficients[k % LOAD_SHIFT_TERMS]
+        })
     }
 }
 
@@ -125,41 +102,174 @@ pub(crate) fn correction_pair<T: Real>(s: [&LoadShift<T>; 2], angles: [&[T; 5]; 
         let k = k % LOAD_SHIFT_TERMS;
         P2([s[0].coefficients[k], s[1].coefficients[k]])
     };
-    horner(s[0].degree, &x, c).0
+    horner(s[0].degree.min(LOAD_SHIFT_MAX_DEGREE), &x, c).0
 }
 
-/// Σ c_k m_k(x) by the nested Horner scheme x_i (c_i + Σ_j x_j (c_ij +
-/// Σ_k x_k (c_ijk + Σ_l x_l c_ijkl))), one multiply-add per coefficient.
+/// Every monomial is a product of two entries of the basis
+/// b = (1, x_0 … x_4, x_i x_j for i ≤ j): x_i = 1 · x_i, x_i x_j = 1 · q_ij,
+/// x_i x_j x_k = q_ij · x_k, x_i x_j x_k x_l = q_ij · q_kl. `FACTORS[k]` are
+/// the two basis indices of monomial k in coefficient order (depth first over
+/// i ≤ j ≤ k ≤ l).
+const FACTORS: [(u8, u8); LOAD_SHIFT_TERMS] = factors();
+
+/// Index of q_ij (i ≤ j) in the basis.
+const fn q_index(i: usize, j: usize) -> usize {
+    // 6 + position of (i, j) among the pairs i ≤ j in row order
+    6 + i * 5 - i * (i + 1) / 2 + j
+}
+
+const fn factors() -> [(u8, u8); LOAD_SHIFT_TERMS] {
+    let mut out = [(0u8, 0u8); LOAD_SHIFT_TERMS];
+    let mut n = 0;
+    let mut i = 0;
+    while i < 5 {
+        out[n] = (0, 1 + i as u8);
+        n += 1;
+        let mut j = i;
+        while j < 5 {
+            out[n] = (0, q_index(i, j) as u8);
+            n += 1;
+            let mut k = j;
+            while k < 5 {
+                out[n] = (q_index(i, j) as u8, 1 + k as u8);
+                n += 1;
+                let mut l = k;
+                while l < 5 {
+                    out[n] = (q_index(i, j) as u8, q_index(k, l) as u8);
+                    n += 1;
+                    l += 1;
+                }
+                k += 1;
+            }
+            j += 1;
+        }
+        i += 1;
+    }
+    out
+}
+
+/// The basis (1, x, q) of [`FACTORS`], padded to 32 so that an index masked
+/// with 31 needs no bounds check.
+#[inline(always)]
+fn basis<N: Num>(x: &[N; 5]) -> [N; 32] {
+    let mut b = [N::cst(0.0); 32];
+    b[0] = N::cst(1.0);
+    b[1..6].copy_from_slice(x);
+    let mut n = 6;
+    for i in 0..5 {
+        for j in i..5 {
+            b[n & 31] = x[i] * x[j];
+            n += 1;
+        }
+    }
+    b
+}
+
+/// Monomials of total degree 1 … `degree`, in coefficient order, as factor
+/// pairs: the same set for every degree up to 4, since a degree-d list is the
+/// degree-4 list with the higher-degree entries left out.
+#[inline(always)]
+fn factor_list(degree: usize) -> impl Iterator<Item = (usize, (u8, u8))> {
+    FACTORS
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(move |(_, (a, b))| {
+            let d = |f: u8| match f {
+                0 => 0,
+                1..=5 => 1,
+                _ => 2,
+            };
+            d(*a) + d(*b) <= degree
+        })
+}
+
+/// The corrections of two arms and their gradients ∂Δr/∂θ1 … ∂Δr/∂θ5
+/// (m/rad), two-wide like [`correction_pair`] (the values are bit for bit
+/// the same).
+#[inline(always)]
+pub(crate) fn correction_gradient_pair<T: Real>(
+    s: [&LoadShift<T>; 2],
+    angles: [&[T; 5]; 2],
+) -> ([T; 2], [[T; 5]; 2]) {
+    let value = correction_pair(s, angles);
+    if s[0].degree != s[1].degree || s[0].degree < LOAD_SHIFT_MAX_DEGREE {
+        // only the generated crate's degree is worth a fast path: central
+        // differences, exact to ~1e-10 relative, for the others
+        let grad = |l: usize| -> [T; 5] {
+            let h = T::from_f64(1e-5);
+            core::array::from_fn(|v| {
+                let (mut up, mut down) = (*angles[l], *angles[l]);
+                up[v] += h;
+                down[v] -= h;
+                (s[l].correction(&up) - s[l].correction(&down)) / (h + h)
+            })
+        };
+        return (value, [grad(0), grad(1)]);
+    }
+    let x: [P2<T>; 5] = core::array::from_fn(|i| {
+        P2([
+            angles[0][i] * s[0].inverse_scale,
+            angles[1][i] * s[1].inverse_scale,
+        ])
+    });
+    let b = basis(&x);
+    // adjoint of the basis: g_m = ∂(Σ c_k b_p b_q)/∂b_m
+    let mut g = [P2([T::ZERO; 2]); 32];
+    for (k, &(p, q)) in FACTORS.iter().enumerate() {
+        let c = P2([s[0].coefficients[k], s[1].coefficients[k]]);
+        let (p, q) = (p as usize & 31, q as usize & 31);
+        let (bp, bq) = (b[p], b[q]);
+        g[p] += c * bq;
+        g[q] += c * bp;
+    }
+    let mut d: [P2<T>; 5] = core::array::from_fn(|v| g[1 + v]);
+    for i in 0..5 {
+        for j in i..5 {
+            let gq = g[q_index(i, j) & 31];
+            d[i] += gq * x[j];
+            d[j] += gq * x[i];
+        }
+    }
+    let scale = P2([s[0].inverse_scale, s[1].inverse_scale]);
+    let d: [P2<T>; 5] = core::array::from_fn(|v| d[v] * scale);
+    (value, [d.map(|v| v.0[0]), d.map(|v| v.0[1])])
+}
+
+/// Σ c_k m_k(x) over the monomials in coefficient order, each m_k one product
+/// of two basis entries, summed in four interleaved partial sums: no long
+/// dependency chain (a nested Horner scheme is one 125-long chain of
+/// multiply-adds).
 #[inline(always)]
 fn horner<N: Num>(degree: usize, x: &[N; 5], c: impl Fn(usize) -> N) -> N {
-    let mut n = 0;
-    let mut total = N::cst(0.0);
-    for i in 0..5 {
-        let mut si = c(n);
-        n += 1;
-        if degree >= 2 {
-            for j in i..5 {
-                let mut sj = c(n);
-                n += 1;
-                if degree >= 3 {
-                    for k in j..5 {
-                        let mut sk = c(n);
-                        n += 1;
-                        if degree >= 4 {
-                            for l in k..5 {
-                                sk += x[l] * c(n);
-                                n += 1;
-                            }
-                        }
-                        sj += x[k] * sk;
-                    }
-                }
-                si += x[j] * sj;
-            }
+    let b = basis(x);
+    if degree >= LOAD_SHIFT_MAX_DEGREE {
+        let term = |k: usize| {
+            let (p, q) = FACTORS[k];
+            c(k) * (b[p as usize & 31] * b[q as usize & 31])
+        };
+        let mut acc = [N::cst(0.0); 4];
+        let mut k = 0;
+        while k + 4 <= LOAD_SHIFT_TERMS {
+            acc[0] += term(k);
+            acc[1] += term(k + 1);
+            acc[2] += term(k + 2);
+            acc[3] += term(k + 3);
+            k += 4;
         }
-        total += x[i] * si;
+        while k < LOAD_SHIFT_TERMS {
+            acc[0] += term(k);
+            k += 1;
+        }
+        return (acc[0] + acc[1]) + (acc[2] + acc[3]);
     }
-    total
+    // lower degrees (not used by the generated crate): the same monomials in
+    // the same order, one partial sum
+    let mut sum = N::cst(0.0);
+    for (n, (_, (p, q))) in factor_list(degree).enumerate() {
+        sum += c(n) * (b[p as usize & 31] * b[q as usize & 31]);
+    }
+    sum
 }
 
 #[cfg(test)]

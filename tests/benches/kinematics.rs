@@ -2,11 +2,16 @@
 //! are measured under the same conditions; forward of the generated crate.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use flexfit_generated::{MANIPULATOR, Model, Pose, forward, inverse};
+use flexfit_generated::{LoadShift, MANIPULATOR, Manipulator, Model, Pose, forward, inverse};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let pose = Pose::new(1.7e-3, -2.1e-3, 3.0e-4, 30e-3, -25e-3, 6e-3);
+    // the generated constants without the load-dependent correction: what it costs
+    let mut pivot_only: Manipulator = MANIPULATOR;
+    for a in &mut pivot_only.arms {
+        a.load_shift = LoadShift::NONE;
+    }
     let mut g = c.benchmark_group("inverse (six arms)");
     for (name, model) in [
         ("first-order", Model::FirstOrder),
@@ -17,6 +22,13 @@ fn bench(c: &mut Criterion) {
             b.iter(|| MANIPULATOR.inverse(model, black_box(&pose)).unwrap())
         });
     }
+    g.bench_function("improved D-H, pivot shifts only", |b| {
+        b.iter(|| {
+            pivot_only
+                .inverse(Model::ImprovedDh, black_box(&pose))
+                .unwrap()
+        })
+    });
     g.bench_function("generated", |b| {
         b.iter(|| inverse(black_box(&pose)).unwrap())
     });
@@ -24,6 +36,14 @@ fn bench(c: &mut Criterion) {
     let r = inverse(&pose).unwrap();
     c.bench_function("forward generated", |b| {
         b.iter(|| forward(black_box(&r)).unwrap())
+    });
+    let r0 = pivot_only.inverse(Model::ImprovedDh, &pose).unwrap();
+    c.bench_function("forward, pivot shifts only", |b| {
+        b.iter(|| {
+            pivot_only
+                .forward(Model::ImprovedDh, black_box(&r0))
+                .unwrap()
+        })
     });
 }
 
