@@ -1,6 +1,7 @@
 //! Calls one kinematics function N times over 64 workspace poses of the
 //! reference design, for instruction counting with callgrind:
-//! `count <first|basic|improved|forward> <N>`; the difference of two runs
+//! `count <first|basic|improved|forward>[6][L] <N>` (6: degree-6 fits, L: with a
+//! load-dependent correction); the difference of two runs
 //! with different N is the cost of the extra calls.
 
 use flexfit_kinematics::{ArmParams, HingeShift, LoadShift, MAX_TERMS, Manipulator, Model, Pose};
@@ -98,11 +99,27 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let what = args.next().unwrap_or_default();
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(640);
-    let m = if what.ends_with('6') {
+    // a trailing L adds a degree-4 load-dependent correction of realistic size
+    let loaded = what.ends_with('L');
+    let what = what.trim_end_matches('L');
+    let mut m = if what.ends_with('6') {
         reference6()
     } else {
         reference()
     };
+    if loaded {
+        let mut s = LoadShift {
+            degree: 4,
+            inverse_scale: 5.0,
+            ..LoadShift::NONE
+        };
+        for (k, c) in s.coefficients.iter_mut().enumerate() {
+            *c = 3e-7 * (1.7 * k as f64 + 0.3).sin();
+        }
+        for a in &mut m.arms {
+            a.load_shift = s;
+        }
+    }
     let what = what.trim_end_matches('6');
     let poses = poses();
     let setpoints: Vec<_> = poses

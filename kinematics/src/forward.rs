@@ -16,7 +16,6 @@ use crate::inverse::{check_range, estimate, first_order_setpoint, step_limit};
 use crate::linalg::{
     Lu, M3, V3, add, cross, dot, max_abs3, max_nan, mul_cols, mul_cols_t, mul_mv, scale, sub,
 };
-use crate::load_shift::{correction_gradient_pair, correction_pair};
 use crate::pose::{Lambda, rotation_minus_identity};
 use crate::{Actuators, Error, Joints, Manipulator, Model, Pose, Real};
 
@@ -325,26 +324,20 @@ fn forward_dh<T: Real>(
         let mut res = T::ZERO;
         let mut corr = [T::ZERO; 6];
         if loaded {
-            // two arms at a time, exactly as the inverse computes them; the
-            // gradient enters the linearisation (the chain's r is the
+            // exactly as the inverse computes them; the gradient enters the linearisation (the chain's r is the
             // set-point minus Δr(θ)), so the iteration stays a Newton method.
             // It is formed once, at the second iterate (angles within ~1e-6
             // rad of the solution, so it is exact to ~1e-9 relative there);
             // the first step goes without it (its share of the step is 1e-4).
-            for p in 0..3 {
-                let (a, b) = (&m.arms[2 * p], &m.arms[2 * p + 1]);
-                let s = [&a.load_shift, &b.load_shift];
-                let th = [&angles[2 * p].th, &angles[2 * p + 1].th];
-                let d = if it == 1 {
-                    let (d, g) = correction_gradient_pair(s, th);
-                    grads[2 * p] = g[0];
-                    grads[2 * p + 1] = g[1];
+            for (i, arm) in m.arms.iter().enumerate() {
+                let s = &arm.load_shift;
+                corr[i] = if it == 1 {
+                    let (d, g) = s.correction_and_gradient(&angles[i].th);
+                    grads[i] = g;
                     d
                 } else {
-                    correction_pair(s, th)
+                    s.correction(&angles[i].th)
                 };
-                corr[2 * p] = d[0];
-                corr[2 * p + 1] = d[1];
             }
         }
         for i in 0..6 {

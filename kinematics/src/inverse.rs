@@ -3,7 +3,6 @@
 use crate::chain::{self, Angles, ArmSolver, Block, Goal, Links, Neutral, Shift};
 use crate::lanes::{Num, P2};
 use crate::linalg::{V3, add, dot, mul_mv, sub};
-use crate::load_shift::correction_pair;
 use crate::pose::rotation_minus_identity;
 use crate::{Actuators, ArmParams, Error, Joints, Manipulator, Model, Pose, Real};
 use crate::{HingeShift, MAX_TERMS};
@@ -110,29 +109,20 @@ impl<T: Real> Manipulator<T> {
                 }
                 if shift {
                     // the chain's r plus what the hinges' load-dependent
-                    // deflection adds, two arms at a time (skipped without a
-                    // correction, so that ε ≡ 0 stays bit for bit the basic model)
-                    for p in 0..3 {
-                        let (a, b) = (&self.arms[2 * p], &self.arms[2 * p + 1]);
-                        if a.load_shift.degree == 0 && b.load_shift.degree == 0 {
+                    // deflection adds (skipped without a correction, so that
+                    // ε ≡ 0 stays bit for bit the basic model)
+                    for (i, arm) in self.arms.iter().enumerate() {
+                        if arm.load_shift.degree == 0 {
                             continue;
                         }
-                        let ja = out.joints[2 * p];
-                        let jb = out.joints[2 * p + 1];
-                        let ta = [ja[1], ja[2], ja[3], ja[4], ja[5]];
-                        let tb = [jb[1], jb[2], jb[3], jb[4], jb[5]];
-                        let d = correction_pair([&a.load_shift, &b.load_shift], [&ta, &tb]);
-                        for (l, dr) in d.into_iter().enumerate() {
-                            let i = 2 * p + l;
-                            if self.arms[i].load_shift.degree > 0 {
-                                out.actuators[i] += dr;
-                                out.joints[i][0] = out.actuators[i];
-                                if !out.actuators[i].is_finite() {
-                                    return Err(Error::Overflow {
-                                        arm: Some(i as u8 + 1),
-                                    });
-                                }
-                            }
+                        let q = out.joints[i];
+                        let dr = arm.load_shift.correction(&[q[1], q[2], q[3], q[4], q[5]]);
+                        out.actuators[i] += dr;
+                        out.joints[i][0] = out.actuators[i];
+                        if !out.actuators[i].is_finite() {
+                            return Err(Error::Overflow {
+                                arm: Some(i as u8 + 1),
+                            });
                         }
                     }
                 }

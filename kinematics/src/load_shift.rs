@@ -9,7 +9,7 @@
 //! constant term in the scaled angles θ / s.
 
 use crate::Real;
-use crate::lanes::{Num, P2};
+use crate::lanes::Num;
 
 /// Highest total degree of the correction polynomial.
 pub const LOAD_SHIFT_MAX_DEGREE: usize = 4;
@@ -78,31 +78,139 @@ impl<T: Real> LoadShift<T> {
             return T::ZERO;
         }
         let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
-        horner(self.degree.min(LOAD_SHIFT_MAX_DEGREE), &x, |k| {
-            self.coefficients[k % LOAD_SHIFT_TERMS]
-        })
+        if self.degree >= LOAD_SHIFT_MAX_DEGREE {
+            return quartic(&self.coefficients, &x, None);
+        }
+        horner(self.degree, &x, |k| self.coefficients[k % LOAD_SHIFT_TERMS])
+    }
+
+    /// Δr (m) and its gradient ∂Δr/∂θ1 … ∂Δr/∂θ5 (m/rad) at `angles`
+    /// \[rad\]; the value is bit for bit [`correction`](Self::correction)'s.
+    pub fn correction_and_gradient(&self, angles: &[T; 5]) -> (T, [T; 5]) {
+        if self.degree == 0 {
+            return (T::ZERO, [T::ZERO; 5]);
+        }
+        let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
+        if self.degree >= LOAD_SHIFT_MAX_DEGREE {
+            let mut g = [T::ZERO; 5];
+            let v = quartic(&self.coefficients, &x, Some(&mut g));
+            return (v, g.map(|d| d * self.inverse_scale));
+        }
+        // lower degrees (not what the fitter makes): central differences,
+        // exact to ~1e-10 relative in f64
+        let h = T::from_f64(1e-5);
+        let g = core::array::from_fn(|v| {
+            let (mut up, mut down) = (*angles, *angles);
+            up[v] += h;
+            down[v] -= h;
+            (self.correction(&up) - self.correction(&down)) / (h + h)
+        });
+        (self.correction(angles), g)
     }
 }
 
-/// The corrections of two arms at once (two-wide arithmetic), each lane
-/// exactly [`LoadShift::correction`] of its arm; arms whose degrees differ
-/// are done one at a time.
+/// Start in [`children`] of the children of x_k (x_k, then q_kk … q_k4).
+const CHILD_START: [usize; 5] = [0, 6, 11, 15, 18];
+
+/// The degree-4 polynomial, block by block. In coefficient order (depth first
+/// over i ≤ j ≤ k ≤ l) the block of the pair (i, j) is c_ij followed by the
+/// coefficients of q_ij times each entry of [`children`] from x_j on, so
+///
+/// Δr = Σ_i c_i x_i + Σ_{i ≤ j} q_ij (c_ij + C_ij · V[start(j)..])
+///
+/// with V = (x_0, q_00 … q_04, x_1, q_11 … q_14, …, x_4, q_44): fifteen dot
+/// products of fixed length over contiguous coefficients. With `gradient` it
+/// also accumulates ∂Δr/∂x (the adjoint of V, by the same blocks).
 #[inline(always)]
-pub(crate) fn correction_pair<T: Real>(s: [&LoadShift<T>; 2], angles: [&[T; 5]; 2]) -> [T; 2] {
-    if s[0].degree != s[1].degree || s[0].degree == 0 {
-        return [s[0].correction(angles[0]), s[1].correction(angles[1])];
+fn quartic<T: Real>(c: &[T; LOAD_SHIFT_TERMS], x: &[T; 5], gradient: Option<&mut [T; 5]>) -> T {
+    let v = children(x);
+    let want = gradient.is_some();
+    let mut adj = [T::ZERO; 20];
+    let mut gx = [T::ZERO; 5];
+    let mut total = T::ZERO;
+    let mut n = 0;
+    for i in 0..5 {
+        total += c[n] * x[i];
+        gx[i] += c[n];
+        n += 1;
+        for j in i..5 {
+            let qij = x[i] * x[j];
+            // fixed lengths, so that each block unrolls into straight-line code
+            let (s, len) = match j {
+                0 => block::<T, 20>(c, n, &v, qij, &mut adj, want),
+                1 => block::<T, 14>(c, n, &v, qij, &mut adj, want),
+                2 => block::<T, 9>(c, n, &v, qij, &mut adj, want),
+                3 => block::<T, 5>(c, n, &v, qij, &mut adj, want),
+                _ => block::<T, 2>(c, n, &v, qij, &mut adj, want),
+            };
+            total += qij * s;
+            if want {
+                gx[i] += s * x[j];
+                gx[j] += s * x[i];
+            }
+            n += 1 + len;
+        }
     }
-    let x: [P2<T>; 5] = core::array::from_fn(|i| {
-        P2([
-            angles[0][i] * s[0].inverse_scale,
-            angles[1][i] * s[1].inverse_scale,
-        ])
-    });
-    let c = |k: usize| {
-        let k = k % LOAD_SHIFT_TERMS;
-        P2([s[0].coefficients[k], s[1].coefficients[k]])
+    if let Some(g) = gradient {
+        for k in 0..5 {
+            let start = CHILD_START[k];
+            gx[k] += adj[start];
+            for l in k..5 {
+                let a = adj[(start + 1 + (l - k)) % 20];
+                gx[k] += a * x[l];
+                gx[l] += a * x[k];
+            }
+        }
+        *g = gx;
+    }
+    total
+}
+
+/// One block of [`quartic`]: (c_ij + C_ij · V[20 − L..], L) for the block
+/// starting at coefficient `n`; with `want`, adds q_ij C_ij to the adjoint of
+/// V[20 − L..].
+#[inline(always)]
+fn block<T: Real, const L: usize>(
+    c: &[T; LOAD_SHIFT_TERMS],
+    n: usize,
+    v: &[T; 20],
+    qij: T,
+    adj: &mut [T; 20],
+    want: bool,
+) -> (T, usize) {
+    let cij = c.get(n).copied().unwrap_or(T::ZERO);
+    let Some(Ok(cb)) = c.get(n + 1..n + 1 + L).map(<&[T; L]>::try_from) else {
+        return (T::ZERO, L); // unreachable: the blocks tile the 125 coefficients
     };
-    horner(s[0].degree.min(LOAD_SHIFT_MAX_DEGREE), &x, c).0
+    let Ok(tail) = <&[T; L]>::try_from(&v[20 - L..]) else {
+        return (T::ZERO, L);
+    };
+    let mut acc = [T::ZERO; 4];
+    for t in 0..L {
+        acc[t % 4] += cb[t] * tail[t];
+    }
+    if want {
+        for t in 0..L {
+            adj[20 - L + t] += qij * cb[t];
+        }
+    }
+    (cij + ((acc[0] + acc[1]) + (acc[2] + acc[3])), L)
+}
+
+/// V of [`quartic`]: for each k, x_k and then q_kl = x_k x_l for l ≥ k.
+#[inline(always)]
+fn children<T: Real>(x: &[T; 5]) -> [T; 20] {
+    let mut v = [T::ZERO; 20];
+    let mut n = 0;
+    for k in 0..5 {
+        v[n % 20] = x[k];
+        n += 1;
+        for l in k..5 {
+            v[n % 20] = x[k] * x[l];
+            n += 1;
+        }
+    }
+    v
 }
 
 /// Every monomial is a product of two entries of the basis
@@ -182,58 +290,6 @@ fn factor_list(degree: usize) -> impl Iterator<Item = (usize, (u8, u8))> {
             };
             d(*a) + d(*b) <= degree
         })
-}
-
-/// The corrections of two arms and their gradients ∂Δr/∂θ1 … ∂Δr/∂θ5
-/// (m/rad), two-wide like [`correction_pair`] (the values are bit for bit
-/// the same).
-#[inline(always)]
-pub(crate) fn correction_gradient_pair<T: Real>(
-    s: [&LoadShift<T>; 2],
-    angles: [&[T; 5]; 2],
-) -> ([T; 2], [[T; 5]; 2]) {
-    let value = correction_pair(s, angles);
-    if s[0].degree != s[1].degree || s[0].degree < LOAD_SHIFT_MAX_DEGREE {
-        // only the generated crate's degree is worth a fast path: central
-        // differences, exact to ~1e-10 relative, for the others
-        let grad = |l: usize| -> [T; 5] {
-            let h = T::from_f64(1e-5);
-            core::array::from_fn(|v| {
-                let (mut up, mut down) = (*angles[l], *angles[l]);
-                up[v] += h;
-                down[v] -= h;
-                (s[l].correction(&up) - s[l].correction(&down)) / (h + h)
-            })
-        };
-        return (value, [grad(0), grad(1)]);
-    }
-    let x: [P2<T>; 5] = core::array::from_fn(|i| {
-        P2([
-            angles[0][i] * s[0].inverse_scale,
-            angles[1][i] * s[1].inverse_scale,
-        ])
-    });
-    let b = basis(&x);
-    // adjoint of the basis: g_m = ∂(Σ c_k b_p b_q)/∂b_m
-    let mut g = [P2([T::ZERO; 2]); 32];
-    for (k, &(p, q)) in FACTORS.iter().enumerate() {
-        let c = P2([s[0].coefficients[k], s[1].coefficients[k]]);
-        let (p, q) = (p as usize & 31, q as usize & 31);
-        let (bp, bq) = (b[p], b[q]);
-        g[p] += c * bq;
-        g[q] += c * bp;
-    }
-    let mut d: [P2<T>; 5] = core::array::from_fn(|v| g[1 + v]);
-    for i in 0..5 {
-        for j in i..5 {
-            let gq = g[q_index(i, j) & 31];
-            d[i] += gq * x[j];
-            d[j] += gq * x[i];
-        }
-    }
-    let scale = P2([s[0].inverse_scale, s[1].inverse_scale]);
-    let d: [P2<T>; 5] = core::array::from_fn(|v| d[v] * scale);
-    (value, [d.map(|v| v.0[0]), d.map(|v| v.0[1])])
 }
 
 /// Σ c_k m_k(x) over the monomials in coefficient order, each m_k one product
@@ -336,9 +392,21 @@ mod tests {
                 (h - direct).abs() <= 1e-15 * direct.abs().max(1e-7),
                 "{degree}: {h} {direct}"
             );
-            let pair = correction_pair([&s, &s], [&th, &[0.0; 5]]);
-            assert_eq!(pair[0].to_bits(), h.to_bits());
-            assert_eq!(pair[1], 0.0);
+            // the gradient against central differences of the value
+            let (v, g) = s.correction_and_gradient(&th);
+            assert_eq!(v.to_bits(), h.to_bits());
+            for k in 0..5 {
+                let e = 1e-6;
+                let (mut up, mut down) = (th, th);
+                up[k] += e;
+                down[k] -= e;
+                let fd = (s.correction(&up) - s.correction(&down)) / (2.0 * e);
+                assert!(
+                    (g[k] - fd).abs() <= 1e-7 * fd.abs().max(1e-6),
+                    "{degree} {k}: {} {fd}",
+                    g[k]
+                );
+            }
         }
     }
 
