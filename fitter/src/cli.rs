@@ -135,9 +135,9 @@ enum Command {
     },
     /// Simulate calibration measurements: commanded poses, encoder readings, PSD readings.
     ///
-    /// Set-points come from the nominal improved D-H inverse; the truth model with the
-    /// injected errors gives the attained pose, the set-up model (with its injected errors
-    /// and noise) the PSD readings. Writes MEAS.csv with header
+    /// Set-points come from the nominal (--model) improved D-H inverse; the truth model
+    /// with the injected errors gives the attained pose, the set-up model (with its
+    /// injected errors and noise) the PSD readings. Writes MEAS.csv with header
     /// `x,y,z,a,b,c,r1,r2,r3,r4,r5,r6,x1,y1,x2,y2` (SI units); with `--setup six-dof`
     /// also PSD 3's `y3,z3`.
     #[command(group(clap::ArgGroup::new("pose_set").args(["poses", "trajectory"])))]
@@ -173,8 +173,18 @@ enum Command {
         /// axis), which adds the columns y3, z3 and makes z and c measurable.
         #[arg(long, value_enum, default_value_t = simulate::SetupArg::TwoPsd)]
         setup: simulate::SetupArg,
+        /// The nominal model whose inverse commands the set-points (and the truth before
+        /// the errors with --truth improved-dh): improved-dh (pivot shifts), or
+        /// improved-dh+load (plus the load-dependent set-point correction: the generated
+        /// crate's constants if the geometry file is the one it was generated from, else
+        /// fitted now, ~12 s).
+        #[arg(long, value_enum, default_value_t = calibrate::DEFAULT_MODEL)]
+        model: calibrate::ModelArg,
     },
     /// Calibrate the improved D-H model from a measurement file (iterated truncated SVD).
+    ///
+    /// With --model improved-dh+load the model includes the load-dependent set-point
+    /// correction.
     ///
     /// Prints the weights, condition number, singular values, small-singular-value
     /// combinations, the error norm against the number of singular values kept (rank
@@ -212,6 +222,11 @@ enum Command {
         /// else two-psd]; two-psd on a six-DOF file ignores PSD 3.
         #[arg(long, value_enum)]
         setup: Option<simulate::SetupArg>,
+        /// The model calibrated: improved-dh (pivot shifts), or improved-dh+load (plus the
+        /// load-dependent set-point correction: the generated crate's constants if the
+        /// geometry file is the one it was generated from, else fitted now, ~12 s).
+        #[arg(long, value_enum, default_value_t = calibrate::DEFAULT_MODEL)]
+        model: calibrate::ModelArg,
     },
     /// Choose calibration poses that best determine the parameters.
     ///
@@ -337,6 +352,7 @@ pub fn main() -> i32 {
             geometry,
             out,
             setup,
+            model,
         } => simulate::run(&simulate::Args {
             errors,
             poses,
@@ -346,6 +362,7 @@ pub fn main() -> i32 {
             geometry,
             out,
             setup,
+            model,
         }),
         Command::Calibrate {
             measurements,
@@ -357,6 +374,7 @@ pub fn main() -> i32 {
             rank,
             robust,
             setup,
+            model,
         } => calibrate::run(&calibrate::Args {
             measurements: &measurements,
             params: &params,
@@ -367,6 +385,7 @@ pub fn main() -> i32 {
             rank,
             robust,
             setup,
+            model,
         }),
         Command::PlanPoses {
             count,

@@ -532,3 +532,135 @@ fn planned_poses_keep_the_spot_on_the_sensors_and_beat_the_paper_trajectory() {
     let e = fails(&["plan-poses", "--count", "1", "--geometry", GEOMETRY]);
     assert!(e.contains("--count 1"), "{e}");
 }
+
+/// The set-points (r1 … r6) of a measurement file, row by row.
+fn setpoints(text: &str) -> Vec<[f64; 6]> {
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            std::array::from_fn(|k| v[6 + k])
+        })
+        .collect()
+}
+
+#[test]
+fn load_corrected_model_recovers_its_own_errors_with_the_generated_correction() {
+    let t = TempDir::new("load");
+    let errors = t.file("errors.toml", ERRORS);
+    let poses = t.file("poses.csv", &pattern(2.5e-3, 35e-3));
+    let simulate = |model: &str, out: &Path| {
+        ok(&[
+            "simulate",
+            "--errors",
+            s(&errors),
+            "--poses",
+            s(&poses),
+            "--truth",
+            "improved-dh",
+            "--noise-scale",
+            "0",
+            "--geometry",
+            GEOMETRY,
+            "--model",
+            model,
+            "--out",
+            s(out),
+        ])
+    };
+    let (plain, load) = (t.path("plain.csv"), t.path("load.csv"));
+    simulate("improved-dh", &plain);
+    let summary = simulate("improved-dh+load", &load);
+    // The reference geometry file is the one the generated crate was made from.
+    assert!(summary.contains("of the generated crate"), "{summary}");
+    // The correction moves the nominal set-points by less than the improved D-H model's
+    // set-point error against the flexure model (0.87 µm at the workspace corners), but
+    // visibly.
+    let (a, b) = (
+        setpoints(&std::fs::read_to_string(&plain).unwrap()),
+        setpoints(&std::fs::read_to_string(&load).unwrap()),
+    );
+    let moved = a
+        .iter()
+        .zip(&b)
+        .flat_map(|(p, q)| (0..6).map(move |k| (p[k] - q[k]).abs()))
+        .fold(0.0f64, f64::max);
+    assert!(moved > 10e-9 && moved < 0.87e-6, "{moved}");
+    let out = json(&ok(&[
+        "calibrate",
+        s(&load),
+        "--geometry",
+        GEOMETRY,
+        "--model",
+        "improved-dh+load",
+        "--json",
+    ]));
+    assert_eq!(out["model"]["name"], "improved-dh+load");
+    assert_eq!(out["model"]["load_shift"], "generated");
+    assert_eq!(out["rank"], 8);
+    assert!(out["iterations"].as_array().unwrap().len() <= 4, "{out}");
+    let est = &out["estimate"];
+    let dz = numbers(&est["dz"]);
+    let scale = 3.0;
+    for i in 0..6 {
+        let rel = (dz[i] - DZ[i]).abs() / 1e-4 / scale;
+        assert!(rel < 1e-9, "dz[{}]: {} vs {}", i + 1, dz[i], DZ[i]);
+    }
+    let dl1 = est["dl1"].as_f64().unwrap();
+    assert!((dl1 - DL1).abs() / 1e-3 / scale < 1e-9, "{dl1}");
+    let dphi = est["dphiz2"].as_f64().unwrap();
+    assert!((dphi - DPHIZ2).abs() / 8.5e-3 / scale < 1e-9, "{dphi}");
+    // The default model is the improved D-H model without the correction.
+    let plain_out = json(&ok(&[
+        "calibrate",
+        s(&plain),
+        "--geometry",
+        GEOMETRY,
+        "--json",
+    ]));
+    assert_eq!(plain_out["model"]["load_shift"], "none");
+}
+
+#[test]
+fn load_corrected_model_of_another_geometry_file_is_fitted_now() {
+    // The same geometry in a file with other bytes: its hash is not the generated
+    // crate's, so the correction is fitted against the reference (~10 s); it is the
+    // same correction, so the set-points equal those of the generated constants.
+    let t = TempDir::new("loadfit");
+    let text = std::fs::read_to_string(GEOMETRY).unwrap();
+    let copy = t.file("copy.toml", &format!("{text}\n# a copy\n"));
+    let errors = t.file("errors.toml", "dl1 = 1.0e-3\n");
+    let poses = t.file("poses.csv", &pattern(2e-3, 20e-3));
+    let run = |geometry: &str, out: &Path| {
+        ok(&[
+            "simulate",
+            "--errors",
+            s(&errors),
+            "--poses",
+            s(&poses),
+            "--truth",
+            "improved-dh",
+            "--noise-scale",
+            "0",
+            "--geometry",
+            geometry,
+            "--model",
+            "improved-dh+load",
+            "--out",
+            s(out),
+        ])
+    };
+    let (generated, fitted) = (t.path("generated.csv"), t.path("fitted.csv"));
+    assert!(run(GEOMETRY, &generated).contains("of the generated crate"));
+    let summary = run(s(&copy), &fitted);
+    assert!(summary.contains("fitted now"), "{summary}");
+    let (a, b) = (
+        setpoints(&std::fs::read_to_string(&generated).unwrap()),
+        setpoints(&std::fs::read_to_string(&fitted).unwrap()),
+    );
+    for (p, q) in a.iter().zip(&b) {
+        for k in 0..6 {
+            assert!((p[k] - q[k]).abs() < 1e-12, "{p:?} vs {q:?}");
+        }
+    }
+}

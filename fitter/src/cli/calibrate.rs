@@ -12,7 +12,7 @@ use crate::fit::Objective;
 use crate::hinge_fit::ParityChoice;
 use crate::measure::{Setup, SetupKind};
 use flexfit_kinematics::{Manipulator, Model};
-use flexfit_reference::geometry::Geometry;
+use flexfit_reference::geometry::{Geometry, fnv1a64};
 use serde_json::{Map, Value, json};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -26,6 +26,98 @@ pub fn nominal_manipulator(g: &Geometry, path: &Path) -> Result<Manipulator, Cli
     let (_, fits) = super::fit::fit_geometry(g, path, Objective::L2, ParityChoice::Geometry, None)?;
     crate::params::manipulator(g, Some(&fits))
         .map_err(|e| CliError(format!("{}: {e}", path.display())))
+}
+
+/// `--model`: the kinematic model that is calibrated (and that commands the set-points
+/// in `flexfit simulate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModelArg {
+    /// The improved D-H model: pivot shifts of the hinges only.
+    ImprovedDh,
+    /// The improved D-H model with the load-dependent set-point correction
+    /// (`flexfit_fitter::load_shift`): the generated crate's constants when the geometry
+    /// file is the one it was generated from (same FNV-1a hash), else fitted now (~12 s).
+    #[value(name = "improved-dh+load")]
+    ImprovedDhLoad,
+}
+
+impl ModelArg {
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelArg::ImprovedDh => "improved-dh",
+            ModelArg::ImprovedDhLoad => "improved-dh+load",
+        }
+    }
+}
+
+/// The default `--model` of `flexfit simulate` and `flexfit calibrate`.
+pub const DEFAULT_MODEL: ModelArg = ModelArg::ImprovedDh;
+
+/// A nominal model: the manipulator and where its parameters came from.
+#[derive(Debug, Clone)]
+pub struct Nominal {
+    /// The manipulator (evaluated with [`Model::ImprovedDh`]).
+    pub manipulator: Manipulator,
+    /// Which model.
+    pub model: ModelArg,
+    /// Where the load-dependent correction came from: `"generated"` (the generated
+    /// crate's constants), `"fitted"` (fitted now) or `"none"`.
+    pub load_shift: &'static str,
+    /// One line for the output.
+    pub description: String,
+}
+
+/// The nominal `model` of `g` read from `path`: [`nominal_manipulator`], with
+/// [`ModelArg::ImprovedDhLoad`] plus the load-dependent correction — the constants of
+/// `flexfit_generated` when the file's bytes hash (FNV-1a 64) to
+/// `flexfit_generated::GEOMETRY_HASH`, else fitted now against the reference (464
+/// poses, ~12 s in release).
+pub fn nominal_model(g: &Geometry, path: &Path, model: ModelArg) -> Result<Nominal, CliError> {
+    let improved = nominal_manipulator(g, path)?;
+    match model {
+        ModelArg::ImprovedDh => Ok(Nominal {
+            manipulator: improved,
+            model,
+            load_shift: "none",
+            description: "improved D-H (pivot shifts, no load-dependent correction)".into(),
+        }),
+        ModelArg::ImprovedDhLoad => {
+            let bytes = std::fs::read(path)
+                .map_err(|e| CliError(format!("{}: cannot read: {e}", path.display())))?;
+            let hash = fnv1a64(&bytes);
+            if hash == flexfit_generated::GEOMETRY_HASH {
+                Ok(Nominal {
+                    manipulator: crate::params::with_load_shift(
+                        &improved,
+                        &flexfit_generated::LOAD_SHIFT,
+                    ),
+                    model,
+                    load_shift: "generated",
+                    description: format!(
+                        "improved D-H with the load-dependent set-point correction of the \
+                         generated crate (geometry hash 0x{hash:016x} matches)"
+                    ),
+                })
+            } else {
+                let fit = crate::load_shift::fit_geometry(g, &improved)
+                    .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+                Ok(Nominal {
+                    manipulator: crate::params::with_load_shift(&improved, &fit.shift),
+                    model,
+                    load_shift: "fitted",
+                    description: format!(
+                        "improved D-H with the load-dependent set-point correction fitted now \
+                         (geometry hash 0x{hash:016x}, not the generated crate's \
+                         0x{:016x}; {} samples, max residual {:.2} nm)",
+                        flexfit_generated::GEOMETRY_HASH,
+                        fit.samples,
+                        fit.max_residual * 1e9
+                    ),
+                })
+            }
+        }
+    }
 }
 
 /// A calibration error with its pose row replaced by `place(row)` (file and line).
@@ -60,6 +152,8 @@ pub struct Args<'a> {
     pub robust: bool,
     /// The set-up; `None`: six-DOF if the file has PSD 3's columns.
     pub setup: Option<SetupArg>,
+    /// The calibrated model.
+    pub model: ModelArg,
 }
 
 /// Huber's tuning constant (95 % efficiency for Gaussian errors).
@@ -229,7 +323,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             "--rank {k}: between 1 and the number of parameters, {d}"
         )));
     }
-    let nominal = nominal_manipulator(&g, gpath)?;
+    let nominal_model = nominal_model(&g, gpath, args.model)?;
+    let nominal = nominal_model.manipulator;
     let place = |row: usize| {
         format!(
             "{file}: line {}",
@@ -474,6 +569,11 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             "identifiable": cal.identified,
             "combinations": small,
             "poses": meas.len(),
+            "model": {
+                "name": nominal_model.model.name(),
+                "load_shift": nominal_model.load_shift,
+                "description": nominal_model.description,
+            },
             "time": elapsed,
         });
         let mut s = serde_json::to_string_pretty(&value).map_err(|e| CliError(e.to_string()))?;
@@ -484,7 +584,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "calibration of the improved D-H model of {} from {} ({} poses, {} equations: {} of the {} set-up), parameters: {}",
+        "calibration of the {} model of {} from {} ({} poses, {} equations: {} of the {} set-up), parameters: {}",
+        nominal_model.model.name(),
         gpath.display(),
         file,
         meas.len(),
@@ -498,6 +599,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             .collect::<Vec<_>>()
             .join(", ")
     );
+    let _ = writeln!(o, "model: {}", nominal_model.description);
     let _ = writeln!(
         o,
         "\nweights (chosen to minimise the condition number of W Φ D):"

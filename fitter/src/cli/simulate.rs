@@ -2,7 +2,7 @@
 //! improved D-H inverse, the attained pose from a truth model with injected errors, PSD
 //! readings from the set-up model with its injected errors and noise.
 
-use super::calibrate::{locate, nominal_manipulator};
+use super::calibrate::{ModelArg, locate, nominal_model};
 use super::meas_file::{format_measurements, write_atomic};
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
 use crate::calibrate::{Noise, Parameters, paper_trajectory, simulate};
@@ -87,6 +87,9 @@ pub struct Args {
     pub out: PathBuf,
     /// The measurement set-up.
     pub setup: SetupArg,
+    /// The nominal model whose inverse commands the set-points (and, with `--truth
+    /// improved-dh`, the truth before the errors).
+    pub model: ModelArg,
 }
 
 /// Reads ERRORS.toml: every key optional, SI units; an unknown key, a wrong type or a
@@ -174,7 +177,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         ))
     })?;
     let setup = Setup::from_spec(spec).with_kind(args.setup.kind());
-    let nominal = nominal_manipulator(&g, gpath)?;
+    let nominal_model = nominal_model(&g, gpath, args.model)?;
+    let nominal = nominal_model.manipulator;
     let noise = (args.noise_scale > 0.0).then_some(Noise {
         seed: args.seed,
         scale: args.noise_scale,
@@ -249,14 +253,16 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     );
     let _ = writeln!(
         out,
-        "truth: {} model of {} with the errors of {}; set-points from the nominal improved D-H inverse",
+        "truth: {} model of {} with the errors of {}; set-points from the nominal {} inverse",
         match args.truth {
             TruthArg::Reference => "the full flexure (reference)",
-            TruthArg::ImprovedDh => "the improved D-H",
+            TruthArg::ImprovedDh => "the nominal (--model)",
         },
         gpath.display(),
-        args.errors.display()
+        args.errors.display(),
+        args.model.name()
     );
+    let _ = writeln!(out, "model: {}", nominal_model.description);
     match noise {
         Some(n) => {
             let _ = writeln!(
