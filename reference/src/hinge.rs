@@ -4,6 +4,7 @@
 
 use crate::geometry::{Geometry, HingeAxis};
 use crate::model::{BodyId, Model};
+use crate::rod::{Station, stations_lanes};
 use crate::rotation;
 use crate::section::Section;
 use crate::solve::{SolveError, Solver, SolverOptions};
@@ -188,22 +189,25 @@ impl HingeModel {
 /// Peak stress (Pa) over the stations of `members`: axial plus bending about both section
 /// axes at the outer fibre, the conservative corner value of a rectangle.
 pub fn peak_stress(solver: &Solver, members: &[usize]) -> f64 {
+    /// Members integrated side by side (the result is the same as one by one).
+    const LANES: usize = 4;
     let state = solver.state();
     let mut stress: f64 = 0.0;
-    for &m in members {
-        let member = &solver.model().members[m];
-        let w = state.member_forces[m];
-        let stations = member.rod.stations(
-            32,
-            &Vector3::new(w[0], w[1], w[2]),
-            &Vector3::new(w[3], w[4], w[5]),
-        );
-        let (hy, hz) = member.half_extent;
-        for s in stations {
-            let sigma = s.force_local.x.abs() / member.section.area
-                + s.moment_local.y.abs() * hz / member.section.iy
-                + s.moment_local.z.abs() * hy / member.section.iz;
-            stress = stress.max(sigma);
+    for chunk in members.chunks(LANES) {
+        // a short chunk repeats its last member in the spare lanes
+        let pick = |l: usize| chunk[l.min(chunk.len() - 1)];
+        let rods = std::array::from_fn(|l| &solver.model().members[pick(l)].rod);
+        let w = std::array::from_fn(|l| state.member_forces[pick(l)]);
+        let stations: [Vec<Station>; LANES] = stations_lanes(rods, 32, &w);
+        for (&m, stations) in chunk.iter().zip(stations) {
+            let member = &solver.model().members[m];
+            let (hy, hz) = member.half_extent;
+            for s in stations {
+                let sigma = s.force_local.x.abs() / member.section.area
+                    + s.moment_local.y.abs() * hz / member.section.iy
+                    + s.moment_local.z.abs() * hy / member.section.iz;
+                stress = stress.max(sigma);
+            }
         }
     }
     stress

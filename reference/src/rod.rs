@@ -57,6 +57,206 @@ pub struct Station {
 
 type State = [f64; 7];
 
+/// The states of `L` independent rods integrated side by side (component-major).
+type Lanes<const L: usize> = [[f64; L]; 7];
+
+/// Shoots `L` rods at once with the same segment count: the integrations are independent
+/// chains of dependent operations, so running them side by side fills the pipeline (and
+/// the vector units). Lane `l` performs exactly the arithmetic of [`Rod::shoot`] for
+/// `rods[l]` and `w[l]` = (n, m₀), so the result is bit-for-bit the same.
+pub fn shoot_lanes<const L: usize>(
+    rods: [&Rod; L],
+    segments: usize,
+    w: &[[f64; 6]; L],
+) -> [Shot; L] {
+    let segments = segments.max(1);
+    let p = LaneParams::new(rods, segments, w);
+    let mut y: Lanes<L> = [[0.0; L]; 7];
+    y[3] = [1.0; L];
+    let mut error = [0.0f64; L];
+    for _ in 0..segments {
+        let err = p.gbs_step(&mut y);
+        for l in 0..L {
+            error[l] = error[l].max(err[l]);
+        }
+    }
+    std::array::from_fn(|l| {
+        let position = Vector3::new(y[0][l], y[1][l], y[2][l]);
+        let rotation =
+            UnitQuaternion::new_normalize(Quaternion::new(y[3][l], y[4][l], y[5][l], y[6][l]));
+        let n = Vector3::new(w[l][0], w[l][1], w[l][2]);
+        let m0 = Vector3::new(w[l][3], w[l][4], w[l][5]);
+        Shot {
+            position,
+            rotation,
+            moment_end: m0 - position.cross(&n),
+            error: error[l],
+        }
+    })
+}
+
+/// [`Rod::stations`] of `L` rods at once with the same segment count, lane by lane with
+/// exactly its arithmetic (see [`shoot_lanes`]).
+pub fn stations_lanes<const L: usize>(
+    rods: [&Rod; L],
+    segments: usize,
+    w: &[[f64; 6]; L],
+) -> [Vec<Station>; L] {
+    let segments = segments.max(1);
+    let p = LaneParams::new(rods, segments, w);
+    let mut y: Lanes<L> = [[0.0; L]; 7];
+    y[3] = [1.0; L];
+    let mut out: [Vec<Station>; L] = std::array::from_fn(|_| Vec::with_capacity(segments + 1));
+    for i in 0..=segments {
+        for l in 0..L {
+            let h = rods[l].length / segments as f64;
+            let n = Vector3::new(w[l][0], w[l][1], w[l][2]);
+            let m0 = Vector3::new(w[l][3], w[l][4], w[l][5]);
+            let position = Vector3::new(y[0][l], y[1][l], y[2][l]);
+            let q =
+                UnitQuaternion::new_normalize(Quaternion::new(y[3][l], y[4][l], y[5][l], y[6][l]));
+            let m = m0 - position.cross(&n);
+            out[l].push(Station {
+                s: i as f64 * h,
+                position,
+                force_local: q.inverse_transform_vector(&n),
+                moment_local: q.inverse_transform_vector(&m),
+            });
+        }
+        if i < segments {
+            p.gbs_step(&mut y);
+        }
+    }
+    out
+}
+
+/// Per-lane constants of [`shoot_lanes`].
+struct LaneParams<const L: usize> {
+    n: [[f64; L]; 3],
+    m0: [[f64; L]; 3],
+    inv_ea: [f64; L],
+    inv_gj: [f64; L],
+    inv_eiy: [f64; L],
+    inv_eiz: [f64; L],
+    big_h: [f64; L],
+    length: [f64; L],
+}
+
+impl<const L: usize> LaneParams<L> {
+    fn new(rods: [&Rod; L], segments: usize, w: &[[f64; 6]; L]) -> Self {
+        LaneParams {
+            n: std::array::from_fn(|k| std::array::from_fn(|l| w[l][k])),
+            m0: std::array::from_fn(|k| std::array::from_fn(|l| w[l][3 + k])),
+            inv_ea: std::array::from_fn(|l| rods[l].inv_ea),
+            inv_gj: std::array::from_fn(|l| rods[l].inv_gj),
+            inv_eiy: std::array::from_fn(|l| rods[l].inv_eiy),
+            inv_eiz: std::array::from_fn(|l| rods[l].inv_eiz),
+            big_h: std::array::from_fn(|l| rods[l].length / segments as f64),
+            length: std::array::from_fn(|l| rods[l].length),
+        }
+    }
+
+    /// [`Rod::rhs`] lane by lane.
+    #[inline(always)]
+    fn rhs(&self, y: &Lanes<L>) -> Lanes<L> {
+        let mut out = [[0.0; L]; 7];
+        for l in 0..L {
+            let (qw, qx, qy, qz) = (y[3][l], y[4][l], y[5][l], y[6][l]);
+            let inv = 1.0 / (qw * qw + qx * qx + qy * qy + qz * qz);
+            let (w, x, yy, z) = (qw, qx, qy, qz);
+            let r00 = 1.0 - 2.0 * (yy * yy + z * z) * inv;
+            let r01 = 2.0 * (x * yy - w * z) * inv;
+            let r02 = 2.0 * (x * z + w * yy) * inv;
+            let r10 = 2.0 * (x * yy + w * z) * inv;
+            let r11 = 1.0 - 2.0 * (x * x + z * z) * inv;
+            let r12 = 2.0 * (yy * z - w * x) * inv;
+            let r20 = 2.0 * (x * z - w * yy) * inv;
+            let r21 = 2.0 * (yy * z + w * x) * inv;
+            let r22 = 1.0 - 2.0 * (x * x + yy * yy) * inv;
+            let (nx, ny, nz) = (self.n[0][l], self.n[1][l], self.n[2][l]);
+            let (px, py, pz) = (y[0][l], y[1][l], y[2][l]);
+            let mx = self.m0[0][l] - (py * nz - pz * ny);
+            let my = self.m0[1][l] - (pz * nx - px * nz);
+            let mz = self.m0[2][l] - (px * ny - py * nx);
+            let kx = (r00 * mx + r10 * my + r20 * mz) * self.inv_gj[l];
+            let ky = (r01 * mx + r11 * my + r21 * mz) * self.inv_eiy[l];
+            let kz = (r02 * mx + r12 * my + r22 * mz) * self.inv_eiz[l];
+            let axial = r00 * nx + r10 * ny + r20 * nz;
+            let stretch = 1.0 + axial * self.inv_ea[l];
+            out[0][l] = r00 * stretch;
+            out[1][l] = r10 * stretch;
+            out[2][l] = r20 * stretch;
+            out[3][l] = 0.5 * (-qx * kx - qy * ky - qz * kz);
+            out[4][l] = 0.5 * (qw * kx + qy * kz - qz * ky);
+            out[5][l] = 0.5 * (qw * ky + qz * kx - qx * kz);
+            out[6][l] = 0.5 * (qw * kz + qx * ky - qy * kx);
+        }
+        out
+    }
+
+    /// [`Rod::gbs_step`] lane by lane: advances `y` in place, returns the error estimates.
+    fn gbs_step(&self, y: &mut Lanes<L>) -> [f64; L] {
+        let y0 = *y;
+        let f0 = self.rhs(&y0);
+        let mut table: [Lanes<L>; SEQUENCE.len()] = [[[0.0; L]; 7]; SEQUENCE.len()];
+        for (j, &steps) in SEQUENCE.iter().enumerate() {
+            let h: [f64; L] = std::array::from_fn(|l| self.big_h[l] / steps as f64);
+            let mut z0 = y0;
+            let mut z1 = [[0.0; L]; 7];
+            for k in 0..7 {
+                for l in 0..L {
+                    z1[k][l] = z0[k][l] + h[l] * f0[k][l];
+                }
+            }
+            for _ in 1..steps {
+                let f = self.rhs(&z1);
+                let mut z2 = [[0.0; L]; 7];
+                for k in 0..7 {
+                    for l in 0..L {
+                        z2[k][l] = z0[k][l] + 2.0 * h[l] * f[k][l];
+                    }
+                }
+                z0 = z1;
+                z1 = z2;
+            }
+            let f = self.rhs(&z1);
+            for k in 0..7 {
+                for l in 0..L {
+                    table[j][k][l] = 0.5 * (z0[k][l] + z1[k][l] + h[l] * f[k][l]);
+                }
+            }
+        }
+        let mut previous_diagonal = table[SEQUENCE.len() - 1];
+        for k in 1..SEQUENCE.len() {
+            for j in (k..SEQUENCE.len()).rev() {
+                let ratio = SEQUENCE[j] as f64 / SEQUENCE[j - k] as f64;
+                let denom = ratio * ratio - 1.0;
+                for c in 0..7 {
+                    for l in 0..L {
+                        table[j][c][l] += (table[j][c][l] - table[j - 1][c][l]) / denom;
+                    }
+                }
+            }
+            if k == SEQUENCE.len() - 2 {
+                previous_diagonal = table[SEQUENCE.len() - 1];
+            }
+        }
+        let best = table[SEQUENCE.len() - 1];
+        *y = best;
+        std::array::from_fn(|l| {
+            let mut err_pos: f64 = 0.0;
+            let mut err_rot: f64 = 0.0;
+            for c in 0..3 {
+                err_pos = err_pos.max((best[c][l] - previous_diagonal[c][l]).abs());
+            }
+            for c in 3..7 {
+                err_rot = err_rot.max((best[c][l] - previous_diagonal[c][l]).abs());
+            }
+            err_pos / self.length[l] + 2.0 * err_rot
+        })
+    }
+}
+
 impl Rod {
     /// A rod of `length` (m) with the given stiffnesses.
     pub fn new(length: f64, stiffness: &Stiffness) -> Self {

@@ -7,10 +7,12 @@
 //! compatibility of every member's shot end with the body it is clamped to, and the held
 //! rotation components. The tangent is assembled member by member (each member's 18×18
 //! block by finite differences of its exact shooting map) and factorised by faer's sparse
-//! LU, whose symbolic analysis is reused across iterations.
+//! LU, whose symbolic analysis is reused across iterations. The numeric factorisation is
+//! reused too (modified Newton) across iterations, load steps and solves while the steps
+//! it gives contract the residual fast enough; otherwise it is recomputed.
 
 use crate::model::{Actions, BodyId, Model};
-use crate::rod::Shot;
+use crate::rod::{Shot, shoot_lanes};
 use crate::rotation;
 use faer::Mat;
 use faer::linalg::solvers::Solve;
@@ -83,6 +85,8 @@ pub struct State {
 pub struct Report {
     /// Newton iterations over all load steps and refinements.
     pub iterations: usize,
+    /// Tangents computed and factorised (the rest of the iterations reuse one).
+    pub tangents: usize,
     /// Load steps taken (accepted).
     pub load_steps: usize,
     /// Steps that had to be cut.
@@ -172,9 +176,37 @@ pub struct Solver {
     frames: Vec<UnitQuaternion<f64>>,
     state: State,
     symbolic: Option<SymbolicLu<usize>>,
+    /// The last factorised tangent: Newton keeps using it while it contracts well (a
+    /// modified Newton), across iterations, load steps and solves.
+    factor: Option<Lu<usize, f64>>,
 }
 
+/// What a converged Newton solve returns: iterations, tangents factorised, the final
+/// scaled residual and the shots of the converged state.
+struct Converged {
+    iterations: usize,
+    tangents: usize,
+    residual: f64,
+    shots: Vec<Shot>,
+}
+
+/// A step taken with a stale tangent must reduce the residual at least by this factor, or
+/// the tangent is recomputed at the new iterate.
+const CONTRACTION: f64 = 0.25;
+
+/// A solve converged with stale-tangent steps is polished to this fraction of the
+/// tolerance (or until those steps stop contracting).
+const POLISH: f64 = 1e-3;
+
 const FD_STEP: f64 = 1e-7;
+
+/// Members shot side by side (see [`shoot_lanes`]).
+const LANES: usize = 4;
+
+/// Models with at least this many members shoot and differentiate them in parallel;
+/// smaller ones (an arm of the inverse analysis, itself solved in parallel with the
+/// others) do not gain from it.
+const PARALLEL_MEMBERS: usize = 32;
 
 impl Solver {
     /// Prepares `model`; the initial state is the undeformed structure under zero actions.
@@ -212,6 +244,7 @@ impl Solver {
             frames,
             state,
             symbolic: None,
+            factor: None,
         })
     }
 
@@ -247,6 +280,7 @@ impl Solver {
         let from = self.state.actions.clone();
         let mut report = Report {
             iterations: 0,
+            tangents: 0,
             load_steps: 0,
             cuts: 0,
             segments: vec![],
@@ -258,6 +292,7 @@ impl Solver {
         let min_step =
             0.5f64.powi(self.options.max_cuts as i32) / self.options.initial_steps.max(1) as f64;
         let mut previous: Option<(State, f64)> = None;
+        let mut last_shots: Option<Vec<Shot>> = None;
         while lambda < 1.0 {
             let next = (lambda + step).min(1.0);
             let actions = interpolate(&from, target, next);
@@ -269,19 +304,22 @@ impl Solver {
             }
             trial.actions = actions;
             match self.newton(&mut trial) {
-                Ok((iterations, _)) if self.refine_if_coarse(&mut trial) => {
+                Ok(done) if self.refine_if_coarse(&mut trial, &done.shots) => {
                     // converged on a discretisation far too coarse for this shape: such a
                     // solution may be an artefact, so redo the step on the refined members
-                    report.iterations += iterations;
+                    report.iterations += done.iterations;
+                    report.tangents += done.tangents;
                     self.state.segments = trial.segments;
                 }
-                Ok((iterations, residual)) => {
-                    report.iterations += iterations;
+                Ok(done) => {
+                    report.iterations += done.iterations;
+                    report.tangents += done.tangents;
                     report.load_steps += 1;
-                    report.residual = residual;
+                    report.residual = done.residual;
                     previous = Some((std::mem::replace(&mut self.state, trial), lambda));
+                    last_shots = Some(done.shots);
                     lambda = next;
-                    if iterations <= 4 {
+                    if done.iterations <= 4 || done.tangents <= 1 {
                         step *= 2.0;
                     }
                 }
@@ -309,7 +347,10 @@ impl Solver {
         }
         // refine members whose estimated discretisation error is too large
         loop {
-            let shots = self.shots(&self.state);
+            let shots = match last_shots.take() {
+                Some(shots) => shots,
+                None => self.shots(&self.state),
+            };
             let mut refined = false;
             let mut worst: f64 = 0.0;
             for (i, shot) in shots.iter().enumerate() {
@@ -328,10 +369,12 @@ impl Solver {
             }
             let mut trial = self.state.clone();
             match self.newton(&mut trial) {
-                Ok((iterations, residual)) => {
-                    report.iterations += iterations;
-                    report.residual = residual;
+                Ok(done) => {
+                    report.iterations += done.iterations;
+                    report.tangents += done.tangents;
+                    report.residual = done.residual;
                     self.state = trial;
+                    last_shots = Some(done.shots);
                 }
                 Err(Failure::Singular(body)) => {
                     return Err(SolveError::Singular {
@@ -353,10 +396,10 @@ impl Solver {
 
     /// Doubles the segments of every automatically discretised member of `state` whose
     /// estimated error exceeds a coarse bound (1e4 × the target); true when any was.
-    fn refine_if_coarse(&self, state: &mut State) -> bool {
+    fn refine_if_coarse(&self, state: &mut State, shots: &[Shot]) -> bool {
         let bound = 1e4 * self.options.discretisation_tolerance;
         let mut refined = false;
-        for (i, shot) in self.shots(state).iter().enumerate() {
+        for (i, shot) in shots.iter().enumerate() {
             if self.model.members[i].segments.is_none()
                 && shot.error > bound
                 && state.segments[i] < self.options.max_segments
@@ -395,21 +438,30 @@ impl Solver {
 
     /// Shoots every member of `state`.
     pub fn shots(&self, state: &State) -> Vec<Shot> {
-        let run = |i: usize| {
-            let w = &state.member_forces[i];
-            self.model.members[i].rod.shoot(
-                state.segments[i],
-                &Vector3::new(w[0], w[1], w[2]),
-                &Vector3::new(w[3], w[4], w[5]),
-            )
+        // runs of up to LANES consecutive members with the same segment count, shot side
+        // by side (a short run repeats its last member in the spare lanes)
+        let count = self.model.members.len();
+        let mut runs = Vec::with_capacity(count.div_ceil(LANES));
+        let mut i = 0;
+        while i < count {
+            let mut j = i + 1;
+            while j < count && j - i < LANES && state.segments[j] == state.segments[i] {
+                j += 1;
+            }
+            runs.push((i, j));
+            i = j;
+        }
+        let run = |&(i, j): &(usize, usize)| {
+            let pick = |l: usize| (i + l).min(j - 1);
+            let rods = std::array::from_fn(|l| &self.model.members[pick(l)].rod);
+            let w = std::array::from_fn(|l| state.member_forces[pick(l)]);
+            let shots: [Shot; LANES] = shoot_lanes(rods, state.segments[i], &w);
+            shots[..j - i].to_vec()
         };
-        if self.model.members.len() >= 8 {
-            (0..self.model.members.len())
-                .into_par_iter()
-                .map(run)
-                .collect()
+        if count >= PARALLEL_MEMBERS {
+            runs.par_iter().flat_map_iter(run).collect()
         } else {
-            (0..self.model.members.len()).map(run).collect()
+            runs.iter().flat_map(run).collect()
         }
     }
 
@@ -437,37 +489,64 @@ impl Solver {
         }
     }
 
-    fn newton(&mut self, state: &mut State) -> Result<(usize, f64), Failure> {
+    /// Newton on `state` (its actions set) with a modified-Newton strategy: the last
+    /// factorised tangent is kept while the steps it gives contract the residual by
+    /// [`CONTRACTION`]; otherwise, or when a stale step fails, the tangent is recomputed
+    /// (from the last good iterate). Convergence is judged on the true residual only.
+    fn newton(&mut self, state: &mut State) -> Result<Converged, Failure> {
         self.apply_prescribed(state);
         let n = self.layout.size;
-        let mut last = f64::INFINITY;
-        for iteration in 0..=self.options.max_iterations {
-            let shots = self.shots(state);
-            let residual = self.residual(state, &shots);
-            let norm = residual.iter().fold(0.0f64, |a, r| a.max(r.abs()));
+        let max_norm = |r: &[f64]| r.iter().fold(0.0f64, |a, r| a.max(r.abs()));
+        let mut shots = self.shots(state);
+        let mut residual = self.residual(state, &shots);
+        let mut norm = max_norm(&residual);
+        let mut iteration = 0;
+        let mut tangents = 0;
+        let mut refresh = self.factor.is_none();
+        // whether the step to the current iterate used a tangent computed at its start
+        let mut last_fresh = true;
+        let mut polished = false;
+        loop {
             if !norm.is_finite() {
                 return Err(Failure::Diverged(norm));
             }
-            if norm <= self.options.tolerance {
-                return Ok((iteration, norm));
-            }
-            if iteration == self.options.max_iterations
-                || (iteration > 3 && norm > 1e3 * last.max(1e-6))
+            // a Newton step lands near round-off once within tolerance; a stale-tangent
+            // step converges only linearly, so polish (cheaply, with the same tangent) to
+            // the accuracy a Newton step would have reached
+            if norm <= self.options.tolerance
+                && (last_fresh
+                    || polished
+                    || norm <= POLISH * self.options.tolerance
+                    || iteration >= self.options.max_iterations)
             {
+                return Ok(Converged {
+                    iterations: iteration,
+                    tangents,
+                    residual: norm,
+                    shots,
+                });
+            }
+            if iteration >= self.options.max_iterations {
                 return Err(Failure::Diverged(norm));
             }
-            last = norm;
-            let triplets = self.tangent(state, &shots);
-            let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets)
-                .map_err(|_| Failure::Diverged(norm))?;
-            if self.symbolic.is_none() {
-                self.symbolic = Some(
-                    SymbolicLu::try_new(matrix.symbolic()).map_err(|_| Failure::Diverged(norm))?,
-                );
+            if refresh {
+                let triplets = self.tangent(state, &shots);
+                let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets)
+                    .map_err(|_| Failure::Diverged(norm))?;
+                if self.symbolic.is_none() {
+                    self.symbolic = Some(
+                        SymbolicLu::try_new(matrix.symbolic())
+                            .map_err(|_| Failure::Diverged(norm))?,
+                    );
+                }
+                let symbolic = self.symbolic.clone().expect("symbolic LU set above");
+                self.factor = None;
+                let lu = Lu::try_new_with_symbolic(symbolic, matrix.as_ref())
+                    .map_err(|_| Failure::Singular(self.loosest_body(None)))?;
+                self.factor = Some(lu);
+                tangents += 1;
             }
-            let symbolic = self.symbolic.clone().expect("symbolic LU set above");
-            let lu = Lu::try_new_with_symbolic(symbolic, matrix.as_ref())
-                .map_err(|_| Failure::Singular(self.loosest_body(None)))?;
+            let lu = self.factor.as_ref().expect("a tangent is factorised above");
             let mut rhs = Mat::<f64>::from_fn(n, 1, |i, _| -residual[i]);
             lu.solve_in_place(rhs.as_mut());
             let delta: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
@@ -478,17 +557,54 @@ impl Solver {
                     f64::INFINITY
                 })
             });
-            if !big.is_finite() {
-                return Err(Failure::Singular(self.loosest_body(Some(&delta))));
-            }
-            if big > 1e8 {
+            if !big.is_finite() || big > 1e8 {
+                if !refresh {
+                    // a stale tangent: judge the step with a fresh one
+                    refresh = true;
+                    continue;
+                }
+                if !big.is_finite() {
+                    return Err(Failure::Singular(self.loosest_body(Some(&delta))));
+                }
                 // a step this large is either a load step that is too big or a free
                 // mechanism; cutting the step tells them apart
                 return Err(Failure::Huge(self.loosest_body(Some(&delta)), norm));
             }
+            let fresh = refresh;
+            let saved = (!fresh).then(|| state.clone());
             self.update(state, &delta);
+            iteration += 1;
+            let next_shots = self.shots(state);
+            let next_residual = self.residual(state, &next_shots);
+            let next_norm = max_norm(&next_residual);
+            let converged = norm <= self.options.tolerance;
+            last_fresh = fresh;
+            if fresh {
+                if iteration > 3 && next_norm > 1e3 * norm.max(1e-6) {
+                    return Err(Failure::Diverged(next_norm));
+                }
+                refresh = false;
+            } else if !(next_norm.is_finite() && next_norm < norm) {
+                // the stale tangent made things worse: step again from the last iterate
+                // with a fresh one, or, when polishing, keep that converged iterate
+                *state = saved.expect("saved before a stale step");
+                if converged {
+                    polished = true;
+                } else {
+                    refresh = true;
+                }
+                continue;
+            } else if next_norm > CONTRACTION * norm {
+                if converged {
+                    polished = true;
+                } else {
+                    refresh = true;
+                }
+            }
+            shots = next_shots;
+            residual = next_residual;
+            norm = next_norm;
         }
-        Err(Failure::Diverged(last))
     }
 
     /// The body with the largest motion in a (near) null vector of the tangent.
@@ -704,16 +820,17 @@ impl Solver {
 
     /// Triplets of the scaled tangent.
     fn tangent(&self, state: &State, shots: &[Shot]) -> Vec<Triplet<usize, usize, f64>> {
-        let blocks: Vec<Vec<Triplet<usize, usize, f64>>> = if self.model.members.len() >= 8 {
-            (0..self.model.members.len())
-                .into_par_iter()
-                .map(|m| self.member_block(m, state, &shots[m]))
-                .collect()
-        } else {
-            (0..self.model.members.len())
-                .map(|m| self.member_block(m, state, &shots[m]))
-                .collect()
-        };
+        let blocks: Vec<Vec<Triplet<usize, usize, f64>>> =
+            if self.model.members.len() >= PARALLEL_MEMBERS {
+                (0..self.model.members.len())
+                    .into_par_iter()
+                    .map(|m| self.member_block(m, state, &shots[m]))
+                    .collect()
+            } else {
+                (0..self.model.members.len())
+                    .map(|m| self.member_block(m, state, &shots[m]))
+                    .collect()
+            };
         let mut triplets: Vec<Triplet<usize, usize, f64>> = blocks.into_iter().flatten().collect();
         // dead loads at an offset: ∂(R a × f)/∂δφ = hat(f) hat(R a)
         for (l, load) in self.model.loads.iter().enumerate() {
@@ -843,18 +960,17 @@ impl Solver {
                 }
             }
         }
-        // member force columns: reshoot
-        for k in 0..6 {
+        // member force columns: reshoot, the six perturbations side by side
+        let h = FD_STEP;
+        let perturbed: [[f64; 6]; 6] = std::array::from_fn(|k| {
             let scale = if k < 3 { fs } else { fs * ls };
-            let h = FD_STEP;
             let mut wp = w;
             wp[k] += h * scale;
-            let sp = member.rod.shoot(
-                state.segments[m],
-                &Vector3::new(wp[0], wp[1], wp[2]),
-                &Vector3::new(wp[3], wp[4], wp[5]),
-            );
-            let plus = terms(&state.bodies[a], &state.bodies[b], &wp, &sp);
+            wp
+        });
+        let shots = shoot_lanes([&member.rod; 6], state.segments[m], &perturbed);
+        for k in 0..6 {
+            let plus = terms(&state.bodies[a], &state.bodies[b], &perturbed[k], &shots[k]);
             push_column(start + k, &plus, h);
         }
         out
