@@ -2,7 +2,7 @@
 //! to 1 nm, no timings) and reference vs generated set-points at 20 fixed poses. After a
 //! geometry change `cargo insta review` shows how the accuracy moved.
 
-use flexfit_fitter::compare::{StandardModels, compare, grid};
+use flexfit_fitter::compare::{PoseKind, StandardModels, compare, grid};
 use flexfit_reference::mechanism::Inverse;
 use flexfit_reference::solve::SolverOptions;
 use flexfit_tests::{fits, reference_geometry};
@@ -31,23 +31,44 @@ fn comparison_table_of_the_reference_geometry() {
     );
     for m in &c.models {
         let _ = writeln!(out, "{} (failures {})", m.model, m.failures);
-        for (part, s) in [
-            ("translations", &m.translations),
-            ("rotations", &m.rotations),
-            ("all", &m.all),
+        for (part, s, kind) in [
+            ("translations", &m.translations, Some(PoseKind::Translation)),
+            ("rotations", &m.rotations, Some(PoseKind::Rotation)),
+            ("all", &m.all, None),
         ] {
+            // the worst pose at the snapshot's resolution (errors rounded to 1 nm, ties
+            // to the first in grid order), so that sub-nm changes do not flip near-ties
+            let mut worst = (0i64, 0usize, [0.0; 6]);
+            for (i, e) in m.per_pose.iter().enumerate() {
+                if kind.is_some_and(|k| c.kinds[i] != k) {
+                    continue;
+                }
+                for (arm, v) in e.iter().flatten().enumerate() {
+                    let r = (v * 1e9).round() as i64;
+                    if r > worst.0 || worst.1 == 0 {
+                        worst = (r, arm + 1, c.poses[i]);
+                    }
+                }
+            }
             let _ = writeln!(
                 out,
                 "  {part:<12} max {:>8} nm  mean {:>8} nm  max {:>7.3} %  worst arm {} at {:?}",
                 nm(s.max),
                 nm(s.mean),
                 s.max_percent,
-                s.worst_arm,
-                s.worst_pose.map(|v| (v * 1e7).round() / 1e7)
+                worst.1,
+                worst.2.map(|v| (v * 1e7).round() / 1e7)
             );
         }
     }
     insta::assert_snapshot!(out);
+    // issue 5's goal, asserted and not only snapshotted: the generated model within
+    // 0.3 µm of the full flexure model over the whole grid, and the paper's ordering
+    let by = |name: &str| c.models.iter().find(|m| m.model == name).unwrap();
+    assert!(by("generated").all.max < 3e-7, "{:e}", by("generated").all.max);
+    assert_eq!(by("generated").failures, 0);
+    assert!(by("improved-dh").all.max < by("basic-dh").all.max);
+    assert!(by("basic-dh").all.max < by("first-order").all.max);
 }
 
 #[test]
