@@ -65,7 +65,11 @@ fn comparison_table_of_the_reference_geometry() {
     // issue 5's goal, asserted and not only snapshotted: the generated model within
     // 0.3 µm of the full flexure model over the whole grid, and the paper's ordering
     let by = |name: &str| c.models.iter().find(|m| m.model == name).unwrap();
-    assert!(by("generated").all.max < 3e-7, "{:e}", by("generated").all.max);
+    assert!(
+        by("generated").all.max < 3e-7,
+        "{:e}",
+        by("generated").all.max
+    );
     assert_eq!(by("generated").failures, 0);
     assert!(by("improved-dh").all.max < by("basic-dh").all.max);
     assert!(by("basic-dh").all.max < by("first-order").all.max);
