@@ -195,7 +195,8 @@ struct Converged {
 const CONTRACTION: f64 = 0.25;
 
 /// A solve converged with stale-tangent steps is polished to this fraction of the
-/// tolerance (or until those steps stop contracting).
+/// tolerance; when those steps stop contracting first, one step with a fresh tangent
+/// finishes it (a Newton step from a converged iterate lands at round-off).
 const POLISH: f64 = 1e-3;
 
 const FD_STEP: f64 = 1e-7;
@@ -505,7 +506,6 @@ impl Solver {
         let mut refresh = self.factor.is_none();
         // whether the step to the current iterate used a tangent computed at its start
         let mut last_fresh = true;
-        let mut polished = false;
         loop {
             if !norm.is_finite() {
                 return Err(Failure::Diverged(norm));
@@ -515,7 +515,6 @@ impl Solver {
             // the accuracy a Newton step would have reached
             if norm <= self.options.tolerance
                 && (last_fresh
-                    || polished
                     || norm <= POLISH * self.options.tolerance
                     || iteration >= self.options.max_iterations)
             {
@@ -577,7 +576,6 @@ impl Solver {
             let next_shots = self.shots(state);
             let next_residual = self.residual(state, &next_shots);
             let next_norm = max_norm(&next_residual);
-            let converged = norm <= self.options.tolerance;
             last_fresh = fresh;
             if fresh {
                 if iteration > 3 && next_norm > 1e3 * norm.max(1e-6) {
@@ -586,20 +584,13 @@ impl Solver {
                 refresh = false;
             } else if !(next_norm.is_finite() && next_norm < norm) {
                 // the stale tangent made things worse: step again from the last iterate
-                // with a fresh one, or, when polishing, keep that converged iterate
+                // with a fresh one (when polishing too: one Newton step from a converged
+                // iterate lands at round-off, which the symmetry of a sweep relies on)
                 *state = saved.expect("saved before a stale step");
-                if converged {
-                    polished = true;
-                } else {
-                    refresh = true;
-                }
+                refresh = true;
                 continue;
             } else if next_norm > CONTRACTION * norm {
-                if converged {
-                    polished = true;
-                } else {
-                    refresh = true;
-                }
+                refresh = true;
             }
             shots = next_shots;
             residual = next_residual;
