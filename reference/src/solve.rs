@@ -570,13 +570,25 @@ impl Solver {
                 return Err(Failure::Huge(self.loosest_body(Some(&delta)), norm));
             }
             let fresh = refresh;
-            let saved = (!fresh).then(|| state.clone());
+            let converged = norm <= self.options.tolerance;
+            let saved = (!fresh || converged).then(|| state.clone());
             self.update(state, &delta);
             iteration += 1;
             let next_shots = self.shots(state);
             let next_residual = self.residual(state, &next_shots);
             let next_norm = max_norm(&next_residual);
             last_fresh = fresh;
+            if fresh && converged && (next_norm > norm || next_norm.is_nan()) {
+                // the finishing Newton step found the round-off floor: keep the
+                // converged iterate it started from
+                *state = saved.expect("saved before a finishing step");
+                return Ok(Converged {
+                    iterations: iteration,
+                    tangents,
+                    residual: norm,
+                    shots,
+                });
+            }
             if fresh {
                 if iteration > 3 && next_norm > 1e3 * norm.max(1e-6) {
                     return Err(Failure::Diverged(next_norm));
