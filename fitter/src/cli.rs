@@ -6,6 +6,7 @@ use std::path::PathBuf;
 mod beam;
 pub mod calibrate;
 pub mod compare;
+mod csv_table;
 mod fit;
 mod hinge;
 mod kin;
