@@ -4,6 +4,7 @@
 //! Expected values are the injected errors or derived by hand from the stated set-up
 //! dimensions (laser at (10 mm, 0, 0), l3 = 25 mm), never the code's output.
 
+mod common;
 use flexfit_fitter::calibrate::{
     Calibration, CalibrationError, Measurement, Options, ParamId, Parameters, Problem, Selection,
     paper_trajectory, simulate,
@@ -382,33 +383,7 @@ fn paper_trajectory_six_dof_recovers_all_eight_and_the_z_lift() {
 // Through the command line.
 // ---------------------------------------------------------------------------------
 
-const GEOMETRY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
-
-fn flexfit(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_flexfit"))
-        .args(args)
-        .output()
-        .expect("the flexfit binary runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = flexfit(args);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "flexfit {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).expect("UTF-8 output")
-}
-
-fn fails(args: &[&str]) -> String {
-    let out = flexfit(args);
-    let stderr = String::from_utf8(out.stderr).expect("UTF-8 output");
-    assert_eq!(out.status.code(), Some(2), "flexfit {args:?}: {stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
-    stderr
-}
+use common::{GEOMETRY, fails_one_line as fails, ok};
 
 struct TempDir(std::path::PathBuf);
 

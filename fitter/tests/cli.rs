@@ -6,41 +6,9 @@
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-const GEOMETRY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
-
-fn flexfit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexfit"))
-        .args(args)
-        .output()
-        .expect("the flexfit binary runs")
-}
-
-/// Runs flexfit, asserts exit code 0, returns stdout.
-fn ok(args: &[&str]) -> String {
-    let out = flexfit(args);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "flexfit {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).expect("UTF-8 output")
-}
-
-/// Runs flexfit, asserts exit code 2 and a one-line message, returns stderr.
-fn fails(args: &[&str]) -> String {
-    let out = flexfit(args);
-    let stderr = String::from_utf8(out.stderr).expect("UTF-8 output");
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "flexfit {args:?} should fail with exit 2; stdout {}, stderr {stderr}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-    stderr
-}
+mod common;
+use common::{GEOMETRY, fails, flexfit, ok};
 
 fn json(text: &str) -> Value {
     serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
