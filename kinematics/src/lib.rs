@@ -31,6 +31,7 @@
 mod chain;
 mod error;
 mod forward;
+mod free_mirror;
 mod hinge;
 mod inverse;
 mod lanes;
@@ -43,6 +44,10 @@ mod real;
 
 pub use error::Error;
 pub use forward::{FORWARD_MAX_ITERATIONS, ForwardSolution};
+pub use free_mirror::{
+    FREE_MIRROR_MAX_DEGREE, FREE_MIRROR_MAX_ITERATIONS, FREE_MIRROR_TERMS, FreeMirror,
+    free_mirror_terms,
+};
 pub use hinge::{HingeShift, MAX_TERMS};
 pub use inverse::{INVERSE_MAX_ITERATIONS, InverseSolution};
 pub use load_shift::{LOAD_SHIFT_MAX_DEGREE, LOAD_SHIFT_TERMS, LoadShift, load_shift_terms};
