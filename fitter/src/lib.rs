@@ -4,6 +4,7 @@ pub mod cli;
 pub mod compare;
 pub mod elastic;
 pub mod fit;
+pub mod free_mirror;
 pub mod hinge_fit;
 pub mod load_shift;
 pub mod measure;

@@ -1,7 +1,9 @@
 //! The generated crate: same numbers as the kinematics crate with the fitted constants,
 //! allocation-free, and no input makes it panic.
 
-use flexfit_generated::{Actuators, MANIPULATOR, Model, Pose, forward, inverse};
+use flexfit_generated::{
+    Actuators, MANIPULATOR, Model, Pose, forward, forward_free_mirror, inverse, inverse_free_mirror,
+};
 use flexfit_tests::{fits, reference_geometry};
 use proptest::prelude::*;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -63,6 +65,25 @@ fn generated_equals_the_kinematics_crate_with_the_same_constants_bit_for_bit() {
 }
 
 #[test]
+fn free_mirror_forward_undoes_its_inverse() {
+    // FK(IK(p)) = p for the free mirror as for the held one: the fixed-point inversion
+    // of the pose shift converges to round-off, and the set-points differ from the held
+    // mirror's (by up to ~1 µm at the corners)
+    let mut moved: f64 = 0.0;
+    for p in workspace_poses() {
+        let r = inverse_free_mirror(&p).unwrap();
+        let back = forward_free_mirror(&r).unwrap().to_array();
+        let want = p.to_array();
+        for k in 0..6 {
+            assert!((back[k] - want[k]).abs() < 1e-12, "{p:?} {k}: {}", back[k]);
+        }
+        let held = inverse(&p).unwrap();
+        moved = moved.max((0..6).fold(0.0f64, |a, k| a.max((r[k] - held[k]).abs())));
+    }
+    assert!(moved > 1e-8, "{moved}");
+}
+
+#[test]
 fn generated_constants_are_the_current_fit_of_the_reference_geometry() {
     // the constants are the fit rounded to 12 significant digits: set-points agree with
     // the unrounded fit to far below a nanometre
@@ -94,6 +115,8 @@ fn inverse_and_forward_do_not_allocate() {
     for p in &poses {
         let r: Actuators = inverse(p).unwrap();
         sink += forward(&r).unwrap().x;
+        let r: Actuators = inverse_free_mirror(p).unwrap();
+        sink += forward_free_mirror(&r).unwrap().x;
     }
     MEASURING.with(|m| m.set(false));
     let after = ALLOCATIONS.load(Ordering::SeqCst);
@@ -114,6 +137,12 @@ proptest! {
             prop_assert!(r.iter().all(|x| x.is_finite()));
         }
         if let Ok(p) = forward(&v) {
+            prop_assert!(p.to_array().iter().all(|x| x.is_finite()));
+        }
+        if let Ok(r) = inverse_free_mirror(&Pose::from_array(v)) {
+            prop_assert!(r.iter().all(|x| x.is_finite()));
+        }
+        if let Ok(p) = forward_free_mirror(&v) {
             prop_assert!(p.to_array().iter().all(|x| x.is_finite()));
         }
     }

@@ -55,6 +55,13 @@ struct LibTemplate {
     ls_rms_residual_nm: String,
     ls_coefficients: String,
     ls_inverse_scale: String,
+    fm_degree: usize,
+    fm_terms: usize,
+    fm_samples: usize,
+    fm_max_shift: String,
+    fm_max_residual: String,
+    fm_coefficients: Vec<String>,
+    fm_inverse_scale: String,
 }
 
 /// A literal that parses back to exactly `v`.
@@ -151,8 +158,24 @@ pub fn render(path: &Path, shown: &str, flag: &str) -> Result<String, String> {
     let fits: Vec<HingeFit> = raw.iter().map(rounded).collect();
     let m = manipulator(&geometry, Some(&fits)).map_err(|e| e.to_string())?;
     // fitted against the model with the rounded pivot shifts, i.e. the crate's own
-    let load = flexfit_fitter::load_shift::fit_geometry(&geometry, &m)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    // two independent series of reference analyses: one thread each
+    let (load, free) = std::thread::scope(|s| {
+        let free = s.spawn(|| flexfit_fitter::free_mirror::fit_geometry(&geometry));
+        let load = flexfit_fitter::load_shift::fit_geometry(&geometry, &m);
+        let free = free
+            .join()
+            .unwrap_or(Err(flexfit_fitter::free_mirror::FreeMirrorError::Panicked));
+        (load, free)
+    });
+    let load = load.map_err(|e| format!("{}: {e}", path.display()))?;
+    let free = free.map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut fm = free.mirror;
+    for c in fm.coefficients.iter_mut().flatten() {
+        *c = round12(*c);
+    }
+    for v in fm.inverse_scale.iter_mut() {
+        *v = round12(*v);
+    }
     let mut ls = load.shift;
     for c in ls.coefficients.iter_mut() {
         *c = round12(*c);
@@ -213,6 +236,25 @@ pub fn render(path: &Path, shown: &str, flag: &str) -> Result<String, String> {
         ls_rms_residual_nm: format!("{:.2}", load.rms_residual * 1e9),
         ls_coefficients: list(&ls.coefficients)?,
         ls_inverse_scale: lit(ls.inverse_scale)?,
+        fm_degree: fm.degree,
+        fm_terms: fm.terms(),
+        fm_samples: free.samples,
+        fm_max_shift: format!(
+            "{:.1} nm, {:.2} µrad",
+            free.max_shift[0] * 1e9,
+            free.max_shift[1] * 1e6
+        ),
+        fm_max_residual: format!(
+            "{:.2} nm, {:.3} µrad",
+            free.max_residual[0] * 1e9,
+            free.max_residual[1] * 1e6
+        ),
+        fm_coefficients: fm
+            .coefficients
+            .iter()
+            .map(|c| list(c))
+            .collect::<Result<Vec<_>, _>>()?,
+        fm_inverse_scale: list(&fm.inverse_scale)?,
     };
     t.render().map_err(|e| format!("template: {e}"))
 }
