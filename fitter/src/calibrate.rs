@@ -47,7 +47,7 @@
 #![allow(clippy::needless_range_loop)]
 use crate::measure::{Gaussian, MeasureError, Setup, SetupKind};
 use faer::Mat;
-use flexfit_kinematics::{Manipulator, Model, Pose};
+use flexfit_kinematics::{FreeMirror, Manipulator, Model, Pose};
 use serde::{Deserialize, Serialize};
 
 /// Expected error of an actuator offset Δz, m (paper section 4.4).
@@ -400,8 +400,19 @@ fn kin_err(row: usize, what: &str, e: impl std::fmt::Display) -> CalibrationErro
     }
 }
 
+/// The nominal model that commands the set-points of a simulation.
+#[derive(Debug, Clone, Copy)]
+pub struct Commanding<'a> {
+    /// The nominal manipulator.
+    pub manipulator: &'a Manipulator,
+    /// Its model.
+    pub model: Model,
+    /// The free mirror's pose shift, for a model of the free mirror.
+    pub free_mirror: Option<&'a FreeMirror>,
+}
+
 /// Simulated measurements: set-points from `nominal`'s inverse (`model`) of each
-/// commanded pose, the attained pose from `truth` at those set-points (e.g. the forward
+/// commanded pose (of its held pose when `nominal` has a free mirror's shift), the attained pose from `truth` at those set-points (e.g. the forward
 /// kinematics of a manipulator with injected errors), readings from `setup` with
 /// `errors`' set-up errors plus Gaussian noise. With noise on, the recorded set-points
 /// are the encoder readings: the commanded ones quantised to the encoder resolution.
@@ -409,8 +420,7 @@ fn kin_err(row: usize, what: &str, e: impl std::fmt::Display) -> CalibrationErro
 /// from a second generator (seed `seed` XOR a constant), so that x1 … y2 are the same as
 /// the two-PSD simulation's with the same seed.
 pub fn simulate(
-    nominal: &Manipulator,
-    model: Model,
+    nominal: Commanding<'_>,
     truth: &dyn Fn(&[f64; 6]) -> Result<Pose, String>,
     setup: &Setup,
     errors: &Parameters,
@@ -424,8 +434,17 @@ pub fn simulate(
     let mut out = Vec::with_capacity(poses.len());
     for (i, pose) in poses.iter().enumerate() {
         let row = i + 1;
+        // with a free-mirror shift the nominal model is told the held pose whose
+        // release lands the mirror at `pose`
+        let target = match nominal.free_mirror {
+            Some(f) => f
+                .held_pose(pose)
+                .map_err(|e| kin_err(row, "free-mirror pose shift", e))?,
+            None => *pose,
+        };
         let q = nominal
-            .inverse(model, pose)
+            .manipulator
+            .inverse(nominal.model, &target)
             .map_err(|e| kin_err(row, "nominal inverse kinematics", e))?;
         // The actuators reach the commanded set-points; their encoders report them
         // quantised, which is what the measurement records (a uniform error of ±res/2).
@@ -970,6 +989,9 @@ pub struct Problem<'a> {
     pub selection: Selection,
     /// The measurements.
     pub measurements: &'a [Measurement],
+    /// The free mirror's pose shift added to the model's forward kinematics (a
+    /// free-mirror truth, see [`crate::free_mirror`]); `None`: the model's pose as is.
+    pub free_mirror: Option<FreeMirror>,
     measured: Vec<[f64; 6]>,
 }
 
@@ -1005,8 +1027,15 @@ impl<'a> Problem<'a> {
             setup,
             selection,
             measurements,
+            free_mirror: None,
             measured,
         })
+    }
+
+    /// The problem with the model's poses shifted by `free_mirror` (when `Some`).
+    pub fn with_free_mirror(mut self, free_mirror: Option<FreeMirror>) -> Self {
+        self.free_mirror = free_mirror;
+        self
     }
 
     /// Which set-up: the layout of the equations.
@@ -1041,9 +1070,14 @@ impl<'a> Problem<'a> {
             .enumerate()
             .map(|(i, meas)| {
                 let row = i + 1;
-                let pose = m
+                let mut pose = m
                     .forward(self.model, &meas.setpoints)
                     .map_err(|e| kin_err(row, "model forward kinematics", e))?;
+                if let Some(f) = &self.free_mirror {
+                    pose = f
+                        .free_pose(&pose)
+                        .map_err(|e| kin_err(row, "free-mirror pose shift", e))?;
+                }
                 let r = setup
                     .all_readings(&pose)
                     .map_err(|source| CalibrationError::Measure { row, source })?;

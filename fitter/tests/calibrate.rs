@@ -2,7 +2,7 @@
 //! Expected numbers are derived by hand from the geometry, not from the code under test.
 
 use flexfit_fitter::calibrate::{
-    CalibrationError, Measurement, Options, ParamId, Parameters, Problem, Selection,
+    CalibrationError, Commanding, Measurement, Options, ParamId, Parameters, Problem, Selection,
     paper_trajectory, simulate,
 };
 use flexfit_fitter::fit::Objective;
@@ -203,8 +203,11 @@ fn try_simulate_improved(
             .map_err(|e| e.to_string())
     };
     simulate(
-        nominal,
-        Model::ImprovedDh,
+        Commanding {
+            manipulator: nominal,
+            model: Model::ImprovedDh,
+            free_mirror: None,
+        },
         &truth,
         &setup(),
         errors,

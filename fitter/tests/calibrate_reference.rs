@@ -1,8 +1,11 @@
 //! Calibration against the full flexure model (issue 6): the reference model of the
-//! geometry with injected errors of the paper's magnitudes is the truth, the PSDs and
-//! encoders add noise, and the improved D-H model is calibrated with `flexfit calibrate`.
-//! Expected values are the injected errors and the set-up's noise figures, never the
-//! program's output. One simulated data set is shared by all tests (OnceLock).
+//! geometry with injected errors of the paper's magnitudes is the truth (its forward
+//! analysis: sliders held at the set-points, mirror free), the PSDs and encoders add
+//! noise, and the model of a free mirror (`--model improved-dh+load+free`: improved D-H,
+//! load-dependent correction, free mirror's pose shift) is calibrated with `flexfit
+//! calibrate`. Expected values are the injected errors and the set-up's noise figures,
+//! never the program's output. The simulated data sets are shared by all tests
+//! (OnceLock).
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -93,9 +96,14 @@ fn held_out_poses() -> String {
     s
 }
 
+/// The calibrated model: the one whose prediction is the free mirror's pose.
+const MODEL: &str = "improved-dh+load+free";
+
 struct Data {
     dir: PathBuf,
     meas: PathBuf,
+    /// The calibration poses without noise.
+    exact: PathBuf,
     held: PathBuf,
 }
 
@@ -113,7 +121,11 @@ fn data() -> &'static Data {
         std::fs::write(&poses, calibration_poses()).unwrap();
         let held_poses = dir.join("held_poses.csv");
         std::fs::write(&held_poses, held_out_poses()).unwrap();
-        let (meas, held) = (dir.join("meas.csv"), dir.join("held.csv"));
+        let (meas, exact, held) = (
+            dir.join("meas.csv"),
+            dir.join("exact.csv"),
+            dir.join("held.csv"),
+        );
         let simulate = |poses: &Path, out: &Path, noise: &str| {
             flexfit(&[
                 "simulate",
@@ -134,8 +146,14 @@ fn data() -> &'static Data {
             ])
         };
         simulate(&poses, &meas, "1");
+        simulate(&poses, &exact, "0");
         simulate(&held_poses, &held, "0");
-        Data { dir, meas, held }
+        Data {
+            dir,
+            meas,
+            exact,
+            held,
+        }
     })
 }
 
@@ -151,10 +169,45 @@ fn validated() -> &'static Value {
             s(&d.held),
             "--geometry",
             GEOMETRY,
+            "--model",
+            MODEL,
             "--json",
         ]);
         serde_json::from_str(&out).expect("JSON")
     })
+}
+
+/// `flexfit calibrate --json` of the noise-free calibration poses with `model`.
+fn exact_with(model: &str) -> Value {
+    let d = data();
+    let out = flexfit(&[
+        "calibrate",
+        s(&d.exact),
+        "--validate",
+        s(&d.held),
+        "--geometry",
+        GEOMETRY,
+        "--model",
+        model,
+        "--json",
+    ]);
+    serde_json::from_str(&out).expect("JSON")
+}
+
+/// Estimate − injected error of every parameter of a `--json` output.
+fn errors_of(v: &Value) -> Vec<(String, f64)> {
+    let est = &v["estimate"];
+    let mut out: Vec<(String, f64)> = (0..6)
+        .map(|i| {
+            let name = format!("dz[{}]", i + 1);
+            let e = num(&est["dz"][i]) - injected(&name);
+            (name, e)
+        })
+        .collect();
+    for key in ["dl1", "dphiz2"] {
+        out.push((key.to_string(), num(&est[key]) - injected(key)));
+    }
+    out
 }
 
 fn num(v: &Value) -> f64 {
@@ -204,8 +257,7 @@ fn identifiable_parameters_are_within_their_95_percent_intervals() {
     let v = validated();
     eprintln!("estimate {}\nstd {}", v["estimate"], v["std"]);
     eprintln!("interval95 {}", v["interval95"]);
-    // The parameters outside the z-lift combination (dz[1] + dz[3] + dz[5], which the
-    // PSDs see only through the beam tilt) are identified on their own.
+    assert_eq!(v["rank"], 8, "{}", v["rank_selection"]);
     let est = &v["estimate"];
     let int = &v["interval95"];
     let pick = |key: &str, i: Option<usize>| -> (f64, [f64; 2]) {
@@ -215,10 +267,16 @@ fn identifiable_parameters_are_within_their_95_percent_intervals() {
         };
         (num(e), [num(&iv[0]), num(&iv[1])])
     };
+    // All eight, the z lift (dz[1] + dz[3] + dz[5], which the PSDs see only through the
+    // beam tilt) included.
     for (name, key, i) in [
+        ("dz[1]", "dz", Some(0)),
         ("dz[2]", "dz", Some(1)),
+        ("dz[3]", "dz", Some(2)),
         ("dz[4]", "dz", Some(3)),
+        ("dz[5]", "dz", Some(4)),
         ("dz[6]", "dz", Some(5)),
+        ("dl1", "dl1", None),
         ("dphiz2", "dphiz2", None),
     ] {
         let (e, [lo, hi]) = pick(key, i);
@@ -231,15 +289,11 @@ fn identifiable_parameters_are_within_their_95_percent_intervals() {
         // And the interval is informative: narrower than the error itself.
         assert!(hi - lo < truth.abs(), "{name}: [{lo}, {hi}]");
     }
-    // Every identified combination but the z lift, jointly: Σ z_j² below the 95 %
-    // quantile of χ² with 7 degrees of freedom (14.07).
-    let z_lift = 8;
+    // Every identified combination jointly: Σ z_j² below the 95 % quantile of χ² with 8
+    // degrees of freedom (15.51).
     let mut chi2 = 0.0;
     let mut count = 0;
     for c in v["identifiable"].as_array().unwrap() {
-        if c["index"] == z_lift {
-            continue;
-        }
         let truth: f64 = c["coefficients"]
             .as_array()
             .unwrap()
@@ -251,8 +305,44 @@ fn identifiable_parameters_are_within_their_95_percent_intervals() {
         chi2 += z * z;
         count += 1;
     }
-    assert_eq!(count, 7, "rank {}", v["rank"]);
-    assert!(chi2 < 14.07, "χ² = {chi2}");
+    assert_eq!(count, 8, "rank {}", v["rank"]);
+    assert!(chi2 < 15.51, "χ² = {chi2}");
+}
+
+#[test]
+fn noise_free_errors_are_recovered_to_the_model_accuracy() {
+    // Without noise what is left is the model's own error against the flexure model:
+    // about 10 nm in set-points (the load-dependent correction) and 1 µrad in the pose
+    // (the free mirror's pose shift), amplified by the identification's condition
+    // number (~70): tenths of a µm, a few µrad.
+    let v = exact_with(MODEL);
+    for (name, e) in errors_of(&v) {
+        eprintln!("{name}: estimate − injected = {e:e}");
+        let bound = if name == "dphiz2" { 5e-6 } else { 0.5e-6 };
+        assert!(e.abs() < bound, "{name}: off by {e}");
+    }
+    let val = &v["validation"];
+    assert!(num(&val["max_xy"]) < 20e-9, "{val}");
+    assert!(num(&val["max_ab"]) < 2e-6, "{val}");
+}
+
+#[test]
+fn the_held_mirror_model_misreads_the_z_lift() {
+    // The same noise-free data with the model of the held mirror (the flexure model's
+    // inverse analysis, which the generated `inverse` reproduces): the free mirror's
+    // pose shift, up to ~80 µrad at these poses, is absorbed by the weakest combination,
+    // the z lift, which comes out biased by more than ten micrometres.
+    let v = exact_with("improved-dh+load");
+    let errors = errors_of(&v);
+    for (name, e) in &errors {
+        eprintln!("held-mirror model, {name}: estimate − injected = {e:e}");
+    }
+    let lift: Vec<f64> = errors
+        .iter()
+        .filter(|(n, _)| ["dz[1]", "dz[3]", "dz[5]"].contains(&n.as_str()))
+        .map(|(_, e)| *e)
+        .collect();
+    assert!(lift.iter().all(|e| *e > 5e-6), "{lift:?}");
 }
 
 #[test]
@@ -302,6 +392,8 @@ fn leave_one_out_without_a_validation_file_and_calibrated_geometry() {
         s(&d.meas),
         "--geometry",
         GEOMETRY,
+        "--model",
+        MODEL,
         "--json",
         "--out",
         s(&out_path),
@@ -361,6 +453,8 @@ fn robust_calibration_flags_a_corrupted_row() {
             s(&d.held),
             "--geometry",
             GEOMETRY,
+            "--model",
+            MODEL,
             "--json",
         ];
         if robust {

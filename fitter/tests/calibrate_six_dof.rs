@@ -6,8 +6,8 @@
 
 mod common;
 use flexfit_fitter::calibrate::{
-    Calibration, CalibrationError, Measurement, Options, ParamId, Parameters, Problem, Selection,
-    paper_trajectory, simulate,
+    Calibration, CalibrationError, Commanding, Measurement, Options, ParamId, Parameters, Problem,
+    Selection, paper_trajectory, simulate,
 };
 use flexfit_fitter::fit::Objective;
 use flexfit_fitter::hinge_fit::{ParityChoice, fit_sweep};
@@ -89,8 +89,11 @@ fn measure(errors: &Parameters, setup: &Setup, poses: &[Pose]) -> Vec<Measuremen
             .map_err(|e| e.to_string())
     };
     simulate(
-        nominal,
-        Model::ImprovedDh,
+        Commanding {
+            manipulator: nominal,
+            model: Model::ImprovedDh,
+            free_mirror: None,
+        },
         &truth,
         setup,
         errors,

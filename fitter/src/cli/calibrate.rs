@@ -11,7 +11,7 @@ use crate::calibrate::{
 use crate::fit::Objective;
 use crate::hinge_fit::ParityChoice;
 use crate::measure::{Setup, SetupKind};
-use flexfit_kinematics::{Manipulator, Model};
+use flexfit_kinematics::{FreeMirror, Manipulator, Model};
 use flexfit_reference::geometry::{Geometry, fnv1a64};
 use serde_json::{Map, Value, json};
 use std::fmt::Write as _;
@@ -39,6 +39,13 @@ pub enum ModelArg {
     /// file is the one it was generated from (same FNV-1a hash), else fitted now (~12 s).
     #[value(name = "improved-dh+load")]
     ImprovedDhLoad,
+    /// `improved-dh+load` for a free mirror: its poses shifted by where the mirror
+    /// settles when released at the held-mirror set-points (`flexfit_fitter::free_mirror`),
+    /// the model of a real mount (actuators hold the sliders, the mirror is free). The
+    /// generated crate's constants when the geometry file is the one it was generated
+    /// from, else fitted now (~25 s).
+    #[value(name = "improved-dh+load+free")]
+    ImprovedDhLoadFree,
 }
 
 impl ModelArg {
@@ -47,6 +54,7 @@ impl ModelArg {
         match self {
             ModelArg::ImprovedDh => "improved-dh",
             ModelArg::ImprovedDhLoad => "improved-dh+load",
+            ModelArg::ImprovedDhLoadFree => "improved-dh+load+free",
         }
     }
 }
@@ -64,6 +72,9 @@ pub struct Nominal {
     /// Where the load-dependent correction came from: `"generated"` (the generated
     /// crate's constants), `"fitted"` (fitted now) or `"none"`.
     pub load_shift: &'static str,
+    /// The free mirror's pose shift added to the model's poses (only
+    /// [`ModelArg::ImprovedDhLoadFree`]).
+    pub free_mirror: Option<FreeMirror>,
     /// One line for the output.
     pub description: String,
 }
@@ -75,49 +86,77 @@ pub struct Nominal {
 /// poses, ~12 s in release).
 pub fn nominal_model(g: &Geometry, path: &Path, model: ModelArg) -> Result<Nominal, CliError> {
     let improved = nominal_manipulator(g, path)?;
-    match model {
-        ModelArg::ImprovedDh => Ok(Nominal {
+    if model == ModelArg::ImprovedDh {
+        return Ok(Nominal {
             manipulator: improved,
             model,
             load_shift: "none",
+            free_mirror: None,
             description: "improved D-H (pivot shifts, no load-dependent correction)".into(),
-        }),
-        ModelArg::ImprovedDhLoad => {
-            let bytes = std::fs::read(path)
-                .map_err(|e| CliError(format!("{}: cannot read: {e}", path.display())))?;
-            let hash = fnv1a64(&bytes);
-            if hash == flexfit_generated::GEOMETRY_HASH {
-                Ok(Nominal {
-                    manipulator: crate::params::with_load_shift(
-                        &improved,
-                        &flexfit_generated::LOAD_SHIFT,
-                    ),
-                    model,
-                    load_shift: "generated",
-                    description: format!(
-                        "improved D-H with the load-dependent set-point correction of the \
-                         generated crate (geometry hash 0x{hash:016x} matches)"
-                    ),
-                })
-            } else {
-                let fit = crate::load_shift::fit_geometry(g, &improved)
-                    .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-                Ok(Nominal {
-                    manipulator: crate::params::with_load_shift(&improved, &fit.shift),
-                    model,
-                    load_shift: "fitted",
-                    description: format!(
-                        "improved D-H with the load-dependent set-point correction fitted now \
-                         (geometry hash 0x{hash:016x}, not the generated crate's \
-                         0x{:016x}; {} samples, max residual {:.2} nm)",
-                        flexfit_generated::GEOMETRY_HASH,
-                        fit.samples,
-                        fit.max_residual * 1e9
-                    ),
-                })
-            }
-        }
+        });
     }
+    let bytes = std::fs::read(path)
+        .map_err(|e| CliError(format!("{}: cannot read: {e}", path.display())))?;
+    let hash = fnv1a64(&bytes);
+    let generated = hash == flexfit_generated::GEOMETRY_HASH;
+    let free = model == ModelArg::ImprovedDhLoadFree;
+    let at = |e: &dyn std::fmt::Display| CliError(format!("{}: {e}", path.display()));
+    let (manipulator, load_shift, free_mirror, mut description) = if generated {
+        (
+            crate::params::with_load_shift(&improved, &flexfit_generated::LOAD_SHIFT),
+            "generated",
+            free.then_some(flexfit_generated::FREE_MIRROR),
+            format!(
+                "improved D-H with the load-dependent set-point correction{} of the \
+                 generated crate (geometry hash 0x{hash:016x} matches)",
+                if free {
+                    " and the free mirror's pose shift"
+                } else {
+                    ""
+                }
+            ),
+        )
+    } else {
+        let fit = crate::load_shift::fit_geometry(g, &improved).map_err(|e| at(&e))?;
+        let mut description = format!(
+            "improved D-H with the load-dependent set-point correction fitted now \
+             (geometry hash 0x{hash:016x}, not the generated crate's 0x{:016x}; {} samples, \
+             max residual {:.2} nm)",
+            flexfit_generated::GEOMETRY_HASH,
+            fit.samples,
+            fit.max_residual * 1e9
+        );
+        let mirror = if free {
+            let m = crate::free_mirror::fit_geometry(g).map_err(|e| at(&e))?;
+            let _ = write!(
+                description,
+                " and the free mirror's pose shift fitted now ({} poses, max residual {:.2} nm, \
+                 {:.3} µrad)",
+                m.samples,
+                m.max_residual[0] * 1e9,
+                m.max_residual[1] * 1e6
+            );
+            Some(m.mirror)
+        } else {
+            None
+        };
+        (
+            crate::params::with_load_shift(&improved, &fit.shift),
+            "fitted",
+            mirror,
+            description,
+        )
+    };
+    if free {
+        description.push_str(" (a free mirror: the model's poses + δp)");
+    }
+    Ok(Nominal {
+        manipulator,
+        model,
+        load_shift,
+        free_mirror,
+        description,
+    })
 }
 
 /// A calibration error with its pose row replaced by `place(row)` (file and line).
@@ -332,7 +371,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         )
     };
     let problem = Problem::new(&nominal, Model::ImprovedDh, setup, selection.clone(), &meas)
-        .map_err(|e| locate(e, &place))?;
+        .map_err(|e| locate(e, &place))?
+        .with_free_mirror(nominal_model.free_mirror);
     let check = match (&held, args.validate) {
         (Some((m, l)), Some(p)) => {
             let name = p.display().to_string();
@@ -344,7 +384,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             };
             Some(
                 Problem::new(&nominal, Model::ImprovedDh, setup, selection.clone(), m)
-                    .map_err(|e| locate(e, &place))?,
+                    .map_err(|e| locate(e, &place))?
+                    .with_free_mirror(nominal_model.free_mirror),
             )
         }
         _ => None,

@@ -5,7 +5,7 @@
 use super::calibrate::{ModelArg, locate, nominal_model};
 use super::meas_file::{format_measurements, write_atomic};
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
-use crate::calibrate::{Noise, Parameters, paper_trajectory, simulate};
+use crate::calibrate::{Commanding, Noise, Parameters, paper_trajectory, simulate};
 use crate::measure::{Setup, SetupKind};
 use flexfit_kinematics::{Model, Pose};
 use flexfit_reference::geometry::{Geometry, Location};
@@ -210,8 +210,11 @@ pub fn run(args: &Args) -> Result<String, CliError> {
                     .map_err(|e| e.to_string())
             };
             simulate(
-                &nominal,
-                Model::ImprovedDh,
+                Commanding {
+                    manipulator: &nominal,
+                    model: Model::ImprovedDh,
+                    free_mirror: nominal_model.free_mirror.as_ref(),
+                },
                 &truth,
                 &setup,
                 &errors,
@@ -232,8 +235,11 @@ pub fn run(args: &Args) -> Result<String, CliError> {
                     .map_err(|e| e.to_string())
             };
             simulate(
-                &nominal,
-                Model::ImprovedDh,
+                Commanding {
+                    manipulator: &nominal,
+                    model: Model::ImprovedDh,
+                    free_mirror: nominal_model.free_mirror.as_ref(),
+                },
                 &truth,
                 &setup,
                 &errors,
