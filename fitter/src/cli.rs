@@ -175,17 +175,19 @@ enum Command {
         #[arg(long, value_enum, default_value_t = simulate::SetupArg::TwoPsd)]
         setup: simulate::SetupArg,
         /// The nominal model whose inverse commands the set-points (and the truth before
-        /// the errors with --truth improved-dh): improved-dh (pivot shifts), or
+        /// the errors with --truth improved-dh): improved-dh (pivot shifts),
         /// improved-dh+load (plus the load-dependent set-point correction: the generated
         /// crate's constants if the geometry file is the one it was generated from, else
-        /// fitted now, ~12 s).
+        /// fitted now, ~12 s), or improved-dh+load+free (that model for a free mirror:
+        /// plus the free mirror's pose shift, likewise generated or fitted now, ~10 s more).
         #[arg(long, value_enum, default_value_t = calibrate::DEFAULT_MODEL)]
         model: calibrate::ModelArg,
     },
     /// Calibrate the improved D-H model from a measurement file (iterated truncated SVD).
     ///
     /// With --model improved-dh+load the model includes the load-dependent set-point
-    /// correction.
+    /// correction; with improved-dh+load+free also the free mirror's pose shift, the model
+    /// of a real mount (and of the flexure model's forward analysis, --truth reference).
     ///
     /// Prints the weights, condition number, singular values, small-singular-value
     /// combinations, the error norm against the number of singular values kept (rank
@@ -223,9 +225,10 @@ enum Command {
         /// else two-psd]; two-psd on a six-DOF file ignores PSD 3.
         #[arg(long, value_enum)]
         setup: Option<simulate::SetupArg>,
-        /// The model calibrated: improved-dh (pivot shifts), or improved-dh+load (plus the
+        /// The model calibrated: improved-dh (pivot shifts), improved-dh+load (plus the
         /// load-dependent set-point correction: the generated crate's constants if the
-        /// geometry file is the one it was generated from, else fitted now, ~12 s).
+        /// geometry file is the one it was generated from, else fitted now, ~12 s), or
+        /// improved-dh+load+free (plus the free mirror's pose shift, likewise).
         #[arg(long, value_enum, default_value_t = calibrate::DEFAULT_MODEL)]
         model: calibrate::ModelArg,
     },

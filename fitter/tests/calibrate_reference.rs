@@ -255,6 +255,8 @@ fn z_lift_is_the_weakest_combination() {
 #[test]
 fn identifiable_parameters_are_within_their_95_percent_intervals() {
     let v = validated();
+    assert_eq!(v["model"]["name"], MODEL);
+    assert_eq!(v["model"]["free_mirror"], "generated");
     eprintln!("estimate {}\nstd {}", v["estimate"], v["std"]);
     eprintln!("interval95 {}", v["interval95"]);
     assert_eq!(v["rank"], 8, "{}", v["rank_selection"]);

@@ -237,6 +237,55 @@ fn generated_model_agrees_with_improved_dh_fitted_now() {
 }
 
 #[test]
+fn free_mirror_set_points_put_the_flexure_models_free_mirror_at_the_pose() {
+    // The physical check of `generated+free`: the full flexure model's forward analysis
+    // (sliders held at the set-points, mirror free) of its set-points lands at the
+    // commanded pose, while the held-mirror set-points of `generated` miss it by the free
+    // mirror's pose shift. A workspace corner at full tilt.
+    let pose = [2.5e-3, -2.5e-3, 0.0, 0.045, -0.045, 0.01];
+    let ik = |model: &str| {
+        numbers(
+            &json(&ok(&[
+                "ik",
+                "--model",
+                model,
+                "--pose",
+                &csv_row(&pose),
+                "--json",
+            ]))["results"][0]["actuators"],
+        )
+    };
+    let fk = |model: &str, r: &[f64]| {
+        let mut args = vec!["fk", "--model", model, "--json"];
+        let r = csv_row(r);
+        args.extend(["--actuators", &r]);
+        if model == "reference" {
+            args.extend(["--geometry", GEOMETRY]);
+        }
+        numbers(&json(&ok(&args))["results"][0]["pose"])
+    };
+    let miss = |p: &[f64]| -> [f64; 2] {
+        let t = (0..3).fold(0.0f64, |a, k| a.max((p[k] - pose[k]).abs()));
+        let r = (3..6).fold(0.0f64, |a, k| a.max((p[k] - pose[k]).abs()));
+        [t, r]
+    };
+    let free = ik("generated+free");
+    let held = ik("generated");
+    // its own forward undoes it
+    let own = miss(&fk("generated+free", &free));
+    assert!(own[0] < 1e-12 && own[1] < 1e-12, "{own:?}");
+    // the flexure model's free mirror: at the pose to the fits' accuracy (the load
+    // correction's ~10 nm of set-point, the pose shift's < 1 µrad)
+    let physical = miss(&fk("reference", &free));
+    eprintln!("free-mirror set-points: reference forward misses by {physical:?}");
+    assert!(physical[0] < 50e-9 && physical[1] < 2e-6, "{physical:?}");
+    // the held-mirror set-points: tens of µrad off
+    let held_miss = miss(&fk("reference", &held));
+    eprintln!("held-mirror set-points: reference forward misses by {held_miss:?}");
+    assert!(held_miss[1] > 20e-6, "{held_miss:?}");
+}
+
+#[test]
 fn unreachable_pose_is_a_row_error_not_a_failure() {
     let dir = TempDir::new("unreachable");
     let poses = dir.file(

@@ -613,6 +613,12 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             "model": {
                 "name": nominal_model.model.name(),
                 "load_shift": nominal_model.load_shift,
+                // generated or fitted together with the load-dependent correction
+                "free_mirror": if nominal_model.free_mirror.is_some() {
+                    nominal_model.load_shift
+                } else {
+                    "none"
+                },
                 "description": nominal_model.description,
             },
             "time": elapsed,

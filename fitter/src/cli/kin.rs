@@ -5,7 +5,7 @@ use super::csv_table::{parse_number, read_table};
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
 use crate::fit::Objective;
 use crate::hinge_fit::ParityChoice;
-use flexfit_kinematics::{Manipulator, Model, Pose};
+use flexfit_kinematics::{FreeMirror, Manipulator, Model, Pose};
 use flexfit_reference::mechanism::{Forward, Inverse};
 use flexfit_reference::solve::SolverOptions;
 use serde::Serialize;
@@ -32,8 +32,14 @@ pub enum ModelArg {
     #[value(name = "improved-dh+load")]
     ImprovedDhLoad,
     /// The improved model with the load-dependent correction and the constants baked into
-    /// the flexfit-generated crate.
+    /// the flexfit-generated crate (`inverse`/`forward`: the mirror held, as the flexure
+    /// model's inverse analysis).
     Generated,
+    /// The generated crate for a free mirror (`inverse_free_mirror`/`forward_free_mirror`:
+    /// the model plus the free mirror's pose shift, as the flexure model's forward
+    /// analysis, i.e. a real mount).
+    #[value(name = "generated+free")]
+    GeneratedFree,
     /// The full flexure model (78 beam members), solved by the reference solver; batch
     /// rows continue from the previous row's solution.
     Reference,
@@ -48,6 +54,7 @@ impl ModelArg {
             ModelArg::ImprovedDh => "improved-dh",
             ModelArg::ImprovedDhLoad => "improved-dh+load",
             ModelArg::Generated => "generated",
+            ModelArg::GeneratedFree => "generated+free",
             ModelArg::Reference => "reference",
         }
     }
@@ -99,7 +106,8 @@ struct Solver {
 /// What evaluates the kinematics: a kinematic model over its parameters, or the full
 /// flexure model (whose analyses are built on first use and then warm-started).
 enum Backend {
-    Kinematic(Box<Manipulator>, Model),
+    /// The model over its parameters, with the free mirror's pose shift for a free mirror.
+    Kinematic(Box<Manipulator>, Model, Option<Box<FreeMirror>>),
     Reference {
         geometry: Box<flexfit_reference::geometry::Geometry>,
         inverse: Option<Box<Inverse>>,
@@ -111,10 +119,15 @@ impl Solver {
     /// Set-points (m) and joints of every arm for `pose`.
     fn ik(&mut self, pose: &[f64; 6]) -> Result<([f64; 6], [[f64; 6]; 6]), String> {
         match &mut self.backend {
-            Backend::Kinematic(m, model) => m
-                .inverse_with_stats(*model, &Pose::from_array(*pose))
-                .map(|s| (s.actuators, s.joints))
-                .map_err(|e| e.to_string()),
+            Backend::Kinematic(m, model, free) => {
+                let mut p = Pose::from_array(*pose);
+                if let Some(f) = free {
+                    p = f.held_pose(&p).map_err(|e| e.to_string())?;
+                }
+                m.inverse_with_stats(*model, &p)
+                    .map(|s| (s.actuators, s.joints))
+                    .map_err(|e| e.to_string())
+            }
             Backend::Reference {
                 geometry, inverse, ..
             } => {
@@ -135,10 +148,13 @@ impl Solver {
     /// The pose (m, rad) for the set-points `actuators` (m).
     fn fk(&mut self, actuators: &[f64; 6]) -> Result<[f64; 6], String> {
         match &mut self.backend {
-            Backend::Kinematic(m, model) => m
-                .forward(*model, actuators)
-                .map(|p| p.to_array())
-                .map_err(|e| e.to_string()),
+            Backend::Kinematic(m, model, free) => {
+                let mut p = m.forward(*model, actuators).map_err(|e| e.to_string())?;
+                if let Some(f) = free {
+                    p = f.free_pose(&p).map_err(|e| e.to_string())?;
+                }
+                Ok(p.to_array())
+            }
             Backend::Reference {
                 geometry, forward, ..
             } => {
@@ -162,7 +178,7 @@ fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> 
         ModelArg::FirstOrder => Model::FirstOrder,
         ModelArg::BasicDh => Model::BasicDh,
         ModelArg::ImprovedDh | ModelArg::ImprovedDhLoad => Model::ImprovedDh,
-        ModelArg::Generated => return generated(geometry),
+        ModelArg::Generated | ModelArg::GeneratedFree => return generated(model, geometry),
         ModelArg::Reference => {
             let path = geometry.unwrap_or(Path::new(DEFAULT_GEOMETRY));
             return Ok(Solver {
@@ -194,7 +210,7 @@ fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> 
         manipulator = crate::params::with_load_shift(&manipulator, &fit.shift);
     }
     Ok(Solver {
-        backend: Backend::Kinematic(Box::new(manipulator), kinematic),
+        backend: Backend::Kinematic(Box::new(manipulator), kinematic, None),
         source: format!(
             "{}{}",
             path.display(),
@@ -209,20 +225,30 @@ fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> 
 
 /// The model baked into flexfit-generated: its parameters with the improved D–H model,
 /// which is what `flexfit_generated::inverse`/`forward` evaluate (here also the joints).
-fn generated(geometry: Option<&Path>) -> Result<Solver, CliError> {
+fn generated(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> {
     // Silently ignoring the file would print numbers of a different geometry.
     if let Some(g) = geometry {
         return Err(CliError(format!(
-            "--model generated uses the constants baked into the flexfit-generated crate, so \
+            "--model {} uses the constants baked into the flexfit-generated crate, so \
              --geometry {} does not apply; regenerate it with `cargo xtask regenerate \
              --geometry {}` or use --model improved-dh+load",
+            model.name(),
             g.display(),
             g.display()
         )));
     }
+    let free = model == ModelArg::GeneratedFree;
     Ok(Solver {
-        backend: Backend::Kinematic(Box::new(flexfit_generated::MANIPULATOR), Model::ImprovedDh),
-        source: "the constants baked into flexfit-generated".into(),
+        backend: Backend::Kinematic(
+            Box::new(flexfit_generated::MANIPULATOR),
+            Model::ImprovedDh,
+            free.then(|| Box::new(flexfit_generated::FREE_MIRROR)),
+        ),
+        source: if free {
+            "the constants baked into flexfit-generated, free mirror".into()
+        } else {
+            "the constants baked into flexfit-generated".into()
+        },
     })
 }
 
