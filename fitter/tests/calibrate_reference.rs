@@ -157,34 +157,13 @@ fn data() -> &'static Data {
     })
 }
 
-/// `flexfit calibrate --validate` on the shared data, once.
-fn validated() -> &'static Value {
-    static V: OnceLock<Value> = OnceLock::new();
-    V.get_or_init(|| {
-        let d = data();
-        let out = flexfit(&[
-            "calibrate",
-            s(&d.meas),
-            "--validate",
-            s(&d.held),
-            "--geometry",
-            GEOMETRY,
-            "--model",
-            MODEL,
-            "--json",
-        ]);
-        serde_json::from_str(&out).expect("JSON")
-    })
-}
-
-/// `flexfit calibrate --json` of the noise-free calibration poses with `model`.
-fn exact_with(model: &str) -> Value {
-    let d = data();
+/// `flexfit calibrate MEAS --validate HELD --model MODEL --json`.
+fn calibrate_validated(meas: &Path, model: &str) -> Value {
     let out = flexfit(&[
         "calibrate",
-        s(&d.exact),
+        s(meas),
         "--validate",
-        s(&d.held),
+        s(&data().held),
         "--geometry",
         GEOMETRY,
         "--model",
@@ -192,6 +171,17 @@ fn exact_with(model: &str) -> Value {
         "--json",
     ]);
     serde_json::from_str(&out).expect("JSON")
+}
+
+/// The calibration of the shared (noisy) data, once.
+fn validated() -> &'static Value {
+    static V: OnceLock<Value> = OnceLock::new();
+    V.get_or_init(|| calibrate_validated(&data().meas, MODEL))
+}
+
+/// The calibration of the noise-free calibration poses with `model`.
+fn exact_with(model: &str) -> Value {
+    calibrate_validated(&data().exact, model)
 }
 
 /// Estimate − injected error of every parameter of a `--json` output.
