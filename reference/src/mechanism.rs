@@ -13,11 +13,12 @@
 
 use crate::geometry::{Geometry, HingeAxis};
 use crate::hinge::peak_stress;
+use crate::model::Actions;
 use crate::model::{BodyId, Model, ModelError};
 use crate::pose::{PoseError, from_xyzabc, to_xyzabc};
 use crate::rotation;
 use crate::section::Section;
-use crate::solve::{Report, SolveError, Solver, SolverOptions};
+use crate::solve::{Report, SolveError, Solver, SolverOptions, State};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
@@ -207,8 +208,31 @@ type ArmOutcome = (Report, [f64; 6], f64);
 
 struct ArmSolver {
     solver: Solver,
+    /// The undeformed state, where a failed warm start starts again.
+    neutral: State,
     bodies: ArmBodies,
     dz: f64,
+}
+
+/// `solver.solve(actions)`, continuing from the last solution; if that path fails, once
+/// more from `neutral` (the undeformed state). Warm starting is only a shortcut: near a
+/// limit of the design (very thin leaves close to buckling under the torsion link's
+/// torque) the path from a neighbouring pose can fail where the path from the
+/// undeformed state succeeds. The error is that of the cold start.
+fn solve_or_restart(
+    solver: &mut Solver,
+    neutral: &State,
+    actions: &Actions,
+) -> Result<Report, SolveError> {
+    let warm = solver.state().actions != neutral.actions;
+    match solver.solve(actions) {
+        Ok(r) => Ok(r),
+        Err(_) if warm => {
+            solver.set_state(neutral.clone());
+            solver.solve(actions)
+        }
+        Err(e) => Err(e),
+    }
 }
 
 /// The inverse analysis: six independent arm problems with the mirror prescribed.
@@ -236,6 +260,7 @@ impl Inverse {
                 source,
             })?;
             arms.push(ArmSolver {
+                neutral: solver.state().clone(),
                 solver,
                 bodies,
                 dz: geometry.arms()[i].dz,
@@ -250,29 +275,27 @@ impl Inverse {
         let (t, q) = from_xyzabc(pose)?;
         let psi = rotation::log(&q);
         let target = [t.x, t.y, t.z, psi.x, psi.y, psi.z];
-        let results: Vec<Result<ArmOutcome, MechanismError>> = self
-            .arms
-            .par_iter_mut()
-            .enumerate()
-            .map(|(i, arm)| {
-                let mut actions = arm.solver.model().zero_actions();
-                actions.prescribed[1] = target;
-                let report =
-                    arm.solver
-                        .solve(&actions)
+        let results: Vec<Result<ArmOutcome, MechanismError>> =
+            self.arms
+                .par_iter_mut()
+                .enumerate()
+                .map(|(i, arm)| {
+                    let mut actions = arm.solver.model().zero_actions();
+                    actions.prescribed[1] = target;
+                    let report = solve_or_restart(&mut arm.solver, &arm.neutral, &actions)
                         .map_err(|source| MechanismError::Solve {
                             what: format!("inverse analysis of arm {} at pose {pose:?}", i + 1),
                             source,
                         })?;
-                let members: Vec<usize> =
-                    arm.bodies.hinge_members.iter().flatten().copied().collect();
-                Ok((
-                    report,
-                    joints(&arm.solver, &arm.bodies, arm.dz),
-                    peak_stress(&arm.solver, &members),
-                ))
-            })
-            .collect();
+                    let members: Vec<usize> =
+                        arm.bodies.hinge_members.iter().flatten().copied().collect();
+                    Ok((
+                        report,
+                        joints(&arm.solver, &arm.bodies, arm.dz),
+                        peak_stress(&arm.solver, &members),
+                    ))
+                })
+                .collect();
         let mut out = InverseResult {
             actuators: [0.0; 6],
             joints: [[0.0; 6]; 6],
@@ -306,6 +329,8 @@ pub struct ForwardResult {
 /// The forward analysis: the whole mechanism with prescribed actuator travels.
 pub struct Forward {
     solver: Solver,
+    /// The undeformed state, where a failed warm start starts again.
+    neutral: State,
     arms: Vec<ArmBodies>,
     mirror: BodyId,
     dz: [f64; 6],
@@ -329,6 +354,7 @@ impl Forward {
         let dz = std::array::from_fn(|i| geometry.arms()[i].dz);
         // the undeformed state is the as-built one: sliders at travel 0, i.e. set-points −dz
         Ok(Forward {
+            neutral: solver.state().clone(),
             solver,
             arms,
             mirror,
@@ -353,12 +379,12 @@ impl Forward {
     /// The mirror pose for the set-points `actuators` (m), continuing from the last solution.
     pub fn solve(&mut self, actuators: &[f64; 6]) -> Result<ForwardResult, MechanismError> {
         let actions = self.actions(actuators)?;
-        let report = self
-            .solver
-            .solve(&actions)
-            .map_err(|source| MechanismError::Solve {
-                what: format!("forward analysis at set-points {actuators:?}"),
-                source,
+        let report =
+            solve_or_restart(&mut self.solver, &self.neutral, &actions).map_err(|source| {
+                MechanismError::Solve {
+                    what: format!("forward analysis at set-points {actuators:?}"),
+                    source,
+                }
             })?;
         let m = self.solver.state().bodies[self.mirror.0];
         let joints = std::array::from_fn(|i| joints(&self.solver, &self.arms[i], self.dz[i]));

@@ -108,3 +108,52 @@ fn a_pose_outside_the_mechanism_gives_an_error_not_a_panic() {
     assert!(inv.solve(&[f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]).is_err());
     assert!(inv.solve(&[0.0, 0.0, 0.0, 4.0, 0.0, 0.0]).is_err());
 }
+
+/// The reference design with 50 µm leaves instead of 100 µm: eight times softer hinges
+/// against the same torsion link, close to the design's limit.
+fn thin_leaves() -> Geometry {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let thin = text.replace("\nthickness = 1.0e-4 ", "\nthickness = 5.0e-5 ");
+    assert_ne!(thin, text, "the leaf thickness line of the reference geometry");
+    Geometry::from_str(&thin, "reference.toml with 50 µm leaves").unwrap()
+}
+
+#[test]
+fn a_warm_start_that_fails_starts_again_from_the_undeformed_state() {
+    // Two neighbouring sample poses of the load correction (58 and 59 of its tour) for
+    // which the path from the first to the second fails on the thin-leaved design while
+    // the path from the undeformed state succeeds: the analysis must give the cold-start
+    // answer, not an error.
+    let g = thin_leaves();
+    let first = [
+        2.6856446926424915e-4,
+        -1.2567329639661688e-3,
+        -4.36026354021765e-4,
+        3.908882601998273e-2,
+        -4.1998382205302054e-2,
+        9.3800405614082e-3,
+    ];
+    let second = [
+        -3.407458787570885e-4,
+        -2.078893819462666e-3,
+        -3.1409012161840116e-4,
+        3.6497538660647554e-2,
+        -2.4403162956316976e-2,
+        7.426717084204742e-3,
+    ];
+    let mut warm = Inverse::new(&g, SolverOptions::default()).unwrap();
+    warm.solve(&first).unwrap();
+    let after = warm.solve(&second).expect("restarted from the undeformed state");
+    let mut cold = Inverse::new(&g, SolverOptions::default()).unwrap();
+    let direct = cold.solve(&second).unwrap();
+    for i in 0..6 {
+        assert!(
+            (after.actuators[i] - direct.actuators[i]).abs() < 1e-11,
+            "arm {}: {} vs {}",
+            i + 1,
+            after.actuators[i],
+            direct.actuators[i]
+        );
+    }
+}
