@@ -246,7 +246,8 @@ pub struct StandardModels {
     ideal: Manipulator,
     shifted: Manipulator,
     loaded: Manipulator,
-    generated: Manipulator,
+    /// `None` when the geometry is not the one the generated crate was made from.
+    generated: Option<Manipulator>,
 }
 
 /// Why the standard models of a geometry cannot be set up.
@@ -273,14 +274,22 @@ impl StandardModels {
             ideal: crate::params::manipulator(geometry, None)?,
             loaded: crate::params::with_load_shift(&shifted, &load.shift),
             shifted,
-            generated: flexfit_generated::MANIPULATOR,
+            generated: Some(flexfit_generated::MANIPULATOR),
         })
     }
 
+    /// The same without the generated crate's row: for a geometry it was not generated
+    /// from, whose row would compare another design's constants.
+    pub fn without_generated(mut self) -> Self {
+        self.generated = None;
+        self
+    }
+
     /// First-order, basic D-H, improved D-H (pivot shifts only, as in the paper), improved
-    /// D-H with the load-dependent correction, and generated (which has it), in that order.
-    pub fn candidates(&self) -> [Candidate<'_>; 5] {
-        [
+    /// D-H with the load-dependent correction, and generated (which has it, unless
+    /// [`without_generated`](Self::without_generated)), in that order.
+    pub fn candidates(&self) -> Vec<Candidate<'_>> {
+        let mut out = vec![
             Candidate {
                 name: "first-order",
                 manipulator: &self.ideal,
@@ -301,11 +310,14 @@ impl StandardModels {
                 manipulator: &self.loaded,
                 model: Model::ImprovedDh,
             },
-            Candidate {
+        ];
+        if let Some(generated) = &self.generated {
+            out.push(Candidate {
                 name: "generated",
-                manipulator: &self.generated,
+                manipulator: generated,
                 model: Model::ImprovedDh,
-            },
-        ]
+            });
+        }
+        out
     }
 }

@@ -4,6 +4,7 @@ use super::{CliError, load_geometry};
 use crate::compare::{Comparison, StandardModels, Stats, compare};
 use crate::fit::Objective;
 use crate::hinge_fit::ParityChoice;
+use flexfit_reference::geometry::fnv1a64;
 use std::fmt::Write;
 use std::path::Path;
 
@@ -13,8 +14,20 @@ pub fn run(path: &Path, json: bool, plot: Option<&Path>) -> Result<String, CliEr
     let g = load_geometry(path)?;
     let (_, fits) =
         super::fit::fit_geometry(&g, path, Objective::L2, ParityChoice::Geometry, None)?;
-    let models =
+    let mut models =
         StandardModels::new(&g, &fits).map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+    let bytes = std::fs::read(path)
+        .map_err(|e| CliError(format!("{}: cannot read: {e}", path.display())))?;
+    let hash = fnv1a64(&bytes);
+    if hash != flexfit_generated::GEOMETRY_HASH {
+        eprintln!(
+            "{}: not the geometry flexfit-generated was made from (hash 0x{hash:016x}, the \
+             crate's 0x{:016x}): no `generated` row",
+            path.display(),
+            flexfit_generated::GEOMETRY_HASH
+        );
+        models = models.without_generated();
+    }
     let candidates = models.candidates();
     let c = compare(&g, &candidates).map_err(|e| CliError(format!("{}: {e}", path.display())))?;
     if let Some(dir) = plot {
