@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! The free mirror's pose shift: its monomials against an independent enumeration, exact
 //! zeros where the shift must vanish, the held-pose inversion, and errors for bad
 //! coefficients.
