@@ -115,7 +115,10 @@ fn thin_leaves() -> Geometry {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
     let text = std::fs::read_to_string(path).unwrap();
     let thin = text.replace("\nthickness = 1.0e-4 ", "\nthickness = 5.0e-5 ");
-    assert_ne!(thin, text, "the leaf thickness line of the reference geometry");
+    assert_ne!(
+        thin, text,
+        "the leaf thickness line of the reference geometry"
+    );
     Geometry::from_str(&thin, "reference.toml with 50 µm leaves").unwrap()
 }
 
@@ -144,7 +147,9 @@ fn a_warm_start_that_fails_starts_again_from_the_undeformed_state() {
     ];
     let mut warm = Inverse::new(&g, SolverOptions::default()).unwrap();
     warm.solve(&first).unwrap();
-    let after = warm.solve(&second).expect("restarted from the undeformed state");
+    let after = warm
+        .solve(&second)
+        .expect("restarted from the undeformed state");
     let mut cold = Inverse::new(&g, SolverOptions::default()).unwrap();
     let direct = cold.solve(&second).unwrap();
     for i in 0..6 {
