@@ -257,10 +257,7 @@ pub(crate) fn hinge_shifts<T: Real>(
     reduce: bool,
 ) -> [Shift; 4] {
     let mode = |h: &HingeShift<T>, axis: usize| {
-        let c = &h.coefficients;
-        if !pivot_shift
-            || (h.degree == 0 && c[0][0] == T::ZERO && c[1][0] == T::ZERO && c[2][0] == T::ZERO)
-        {
+        if !pivot_shift || h.is_ideal() {
             Shift::None
         } else if reduce && h.is_zero(axis) {
             Shift::Reduced

@@ -1,6 +1,7 @@
 //! Pivot shift of a flexure hinge (paper section 2.7, eq. 11).
 
 use crate::Real;
+use crate::lanes::Num;
 
 /// Capacity of a pivot-shift polynomial: coefficients of θ^0 … θ^15.
 pub const MAX_TERMS: usize = 16;
@@ -94,6 +95,41 @@ impl<T: Real> HingeShift<T> {
             .is_some_and(|c| c[..=n].iter().all(|&c| c == T::ZERO))
     }
 
+    /// Whether the hinge is ideal: degree 0 and ε(0) = 0 (each coefficient
+    /// ±0; a NaN is not), so that ε ≡ 0 and the improved model may skip it
+    /// exactly as the basic model does.
+    #[inline(always)]
+    pub(crate) fn is_ideal(&self) -> bool {
+        let c = &self.coefficients;
+        self.degree == 0 && (bits(c[0][0]) | bits(c[1][0]) | bits(c[2][0])) == 0
+    }
+
+    /// Bits that are zero exactly when ε has the structure of a TFCH fit
+    /// about `axis` (0: x, 1: y) that [`eval_structured`] evaluates: degree
+    /// ≤ 7, ε_axis ≡ 0, the other lateral component odd in θ, ε_z even, and
+    /// the coefficients of θ^(degree+1) … θ^7 zero (so that the polynomials
+    /// can be evaluated over the whole window θ^0 … θ^7). A coefficient
+    /// counts as zero if it is ±0 (a NaN does not): the result is the OR of
+    /// the [`bits`] of the coefficients that must vanish, so the OR of two
+    /// hinges' results tests both.
+    #[inline(always)]
+    pub(crate) fn off_structure(&self, axis: usize) -> u64 {
+        if self.degree >= STRUCTURED_TERMS {
+            return u64::MAX;
+        }
+        let c = &self.coefficients;
+        let (own, lateral) = if axis == 0 { (0, 1) } else { (1, 0) };
+        let mut off = 0u64;
+        for m in 0..STRUCTURED_TERMS / 2 {
+            off |= bits(c[own][2 * m]) | bits(c[own][2 * m + 1]);
+            off |= bits(c[lateral][2 * m]) | bits(c[2][2 * m + 1]);
+        }
+        for i in self.degree + 1..STRUCTURED_TERMS {
+            off |= bits(c[lateral][i]) | bits(c[2][i]);
+        }
+        off
+    }
+
     /// [`eval`](Self::eval) for a hinge whose component `Z` (0 or 1) is
     /// identically zero ([`is_zero`](Self::is_zero)): that component is
     /// returned as +0, the other two bit for bit as `eval` computes them
@@ -122,5 +158,149 @@ impl<T: Real> HingeShift<T> {
         de[a] = d[0];
         de[2] = d[1];
         (e, de)
+    }
+}
+
+/// The bits of `v` without the sign: zero exactly for ±0, so an OR of them
+/// tests many coefficients for zero at once (`== 0.0` one by one costs a
+/// compare and a flag merge each).
+#[inline(always)]
+fn bits<T: Real>(v: T) -> u64 {
+    v.to_f64().to_bits() << 1
+}
+
+/// Coefficients of θ^0 … θ^7: the window of [`HingeShift::off_structure`].
+const STRUCTURED_TERMS: usize = 8;
+
+/// (ε, dε/dθ) at `theta` \[rad\] (m, m/rad) of a hinge about `axis` (0: x,
+/// 1: y) with the structure of [`HingeShift::off_structure`]; `c(k, i)` is
+/// the coefficient of θ^i in ε_k (m/rad^i), for i ≤ 7.
+///
+/// The lateral component is θ P(u), u = θ², with dε/dθ = P + 2u P'(u), the
+/// axial one Q(u) with dε/dθ = 2θ Q'(u), both over the fixed window θ^0 …
+/// θ^7 (the zeros above the degree add exact zeros), and ε_axis is +0:
+/// straight-line code with a third of the operations of
+/// [`HingeShift::eval`]'s Horner scheme in θ over all three components. As
+/// accurate (one rounding more for u, no additions of zero coefficients),
+/// but not the same bits.
+#[inline(always)]
+pub(crate) fn eval_structured<N: Num>(
+    axis: usize,
+    theta: N,
+    c: impl Fn(usize, usize) -> N,
+) -> ([N; 3], [N; 3]) {
+    const TOP: usize = STRUCTURED_TERMS / 2 - 1;
+    let zero = N::cst(0.0);
+    let lateral = if axis == 0 { 1 } else { 0 };
+    let u = theta * theta;
+    // P(u) = Σ c_{2m+1} u^m and Q(u) = Σ c_{2m} u^m with their derivatives,
+    // two independent Horner schemes for the processor to overlap; the
+    // derivatives' first step (0 · u + leading coefficient) is folded.
+    let mut p = c(lateral, 2 * TOP + 1);
+    let mut q = c(2, 2 * TOP);
+    let (mut dp, mut dq) = (p, q);
+    p = p * u + c(lateral, 2 * TOP - 1);
+    q = q * u + c(2, 2 * TOP - 2);
+    for m in (0..TOP - 1).rev() {
+        dp = dp * u + p;
+        p = p * u + c(lateral, 2 * m + 1);
+        dq = dq * u + q;
+        q = q * u + c(2, 2 * m);
+    }
+    let mut e = [zero; 3];
+    let mut de = [zero; 3];
+    e[lateral] = theta * p;
+    de[lateral] = p + (u + u) * dp;
+    e[2] = q;
+    de[2] = (theta + theta) * dq;
+    (e, de)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An x-hinge of the generated fit's shape: ε_x ≡ 0, ε_y odd, ε_z even.
+    fn tfch_x() -> HingeShift<f64> {
+        let mut c = [[0.0; MAX_TERMS]; 3];
+        c[1][1] = -1.86e-9;
+        c[1][3] = -7.91e-4;
+        c[1][5] = 1.03e-4;
+        c[2][2] = 1.58e-3;
+        c[2][4] = -3.43e-4;
+        c[2][6] = 3.85e-5;
+        HingeShift {
+            coefficients: c,
+            degree: 6,
+            range: [-0.35, 0.35],
+        }
+    }
+
+    /// The same hinge turned onto the y axis.
+    fn tfch_y() -> HingeShift<f64> {
+        let x = tfch_x();
+        let mut h = x;
+        h.coefficients[0] = x.coefficients[1].map(|v| -v);
+        h.coefficients[1] = [0.0; MAX_TERMS];
+        h
+    }
+
+    #[test]
+    fn structured_evaluation_agrees_with_horner() {
+        for (axis, h) in [(0, tfch_x()), (1, tfch_y())] {
+            assert_eq!(h.off_structure(axis), 0);
+            for k in -40..=40 {
+                let theta = 0.35 * k as f64 / 40.0;
+                let (e, de) = h.eval(theta);
+                let (s, ds) = eval_structured(axis, theta, |c, i| h.coefficients[c][i]);
+                assert_eq!(s[axis].to_bits(), 0, "ε_axis is +0");
+                assert_eq!(ds[axis].to_bits(), 0);
+                for c in 0..3 {
+                    assert!((s[c] - e[c]).abs() <= 4.0 * f64::EPSILON * e[c].abs() + 1e-30);
+                    assert!((ds[c] - de[c]).abs() <= 8.0 * f64::EPSILON * de[c].abs() + 1e-30);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn anything_off_the_structure_is_detected() {
+        let h = tfch_x();
+        // the other axis, and each kind of coefficient that must vanish
+        assert_ne!(h.off_structure(1), 0);
+        for (c, i) in [(0, 3), (1, 2), (2, 1), (1, 0), (2, 7), (1, 7)] {
+            let mut g = h;
+            g.coefficients[c][i] = 1e-12;
+            assert_ne!(g.off_structure(0), 0, "coefficient [{c}][{i}]");
+            g.coefficients[c][i] = f64::NAN;
+            assert_ne!(g.off_structure(0), 0, "NaN at [{c}][{i}]");
+        }
+        // a coefficient above the degree (ignored by `eval`) must not be
+        // evaluated over the window either
+        let mut g = h;
+        g.degree = 5;
+        assert_ne!(g.off_structure(0), 0);
+        g.coefficients[2][6] = 0.0;
+        assert_eq!(g.off_structure(0), 0);
+        // beyond the window
+        let mut g = h;
+        g.degree = 8;
+        assert_ne!(g.off_structure(0), 0);
+        // signed zeros are zeros
+        let mut g = h;
+        g.coefficients[0][4] = -0.0;
+        g.coefficients[2][3] = -0.0;
+        assert_eq!(g.off_structure(0), 0);
+    }
+
+    #[test]
+    fn ideal_means_degree_zero_and_no_offset() {
+        assert!(HingeShift::<f64>::IDEAL.is_ideal());
+        let mut h = HingeShift::<f64>::IDEAL;
+        h.coefficients[2][0] = -0.0;
+        assert!(h.is_ideal());
+        h.coefficients[1][0] = f64::NAN;
+        assert!(!h.is_ideal());
+        assert!(!tfch_x().is_ideal());
     }
 }

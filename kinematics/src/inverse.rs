@@ -1,8 +1,10 @@
 //! Inverse kinematics: mirror pose → actuator set-points.
 
 use crate::chain::{self, Angles, ArmSolver, Block, Goal, Links, Neutral, Shift};
+use crate::hinge::eval_structured;
 use crate::lanes::{Num, P2};
 use crate::linalg::{V3, add, dot, mul_mv, sub};
+use crate::load_shift::correction_pair;
 use crate::pose::rotation_minus_identity;
 use crate::{Actuators, ArmParams, Error, Joints, Manipulator, Model, Pose, Real};
 use crate::{HingeShift, MAX_TERMS};
@@ -111,18 +113,27 @@ impl<T: Real> Manipulator<T> {
                     // the chain's r plus what the hinges' load-dependent
                     // deflection adds (skipped without a correction, so that
                     // ε ≡ 0 stays bit for bit the basic model)
-                    for (i, arm) in self.arms.iter().enumerate() {
-                        if arm.load_shift.degree == 0 {
+                    for (p, s) in pairs.iter().enumerate() {
+                        let arms = [&self.arms[2 * p], &self.arms[2 * p + 1]];
+                        if arms[0].load_shift.degree == 0 && arms[1].load_shift.degree == 0 {
                             continue;
                         }
-                        let q = out.joints[i];
-                        let dr = arm.load_shift.correction(&[q[1], q[2], q[3], q[4], q[5]]);
-                        out.actuators[i] += dr;
-                        out.joints[i][0] = out.actuators[i];
-                        if !out.actuators[i].is_finite() {
-                            return Err(Error::Overflow {
-                                arm: Some(i as u8 + 1),
-                            });
+                        let dr = correction_pair(
+                            [&arms[0].load_shift, &arms[1].load_shift],
+                            &s.angles.th,
+                        );
+                        for l in 0..2 {
+                            let i = 2 * p + l;
+                            if arms[l].load_shift.degree == 0 {
+                                continue;
+                            }
+                            out.actuators[i] += dr.0[l];
+                            out.joints[i][0] = out.actuators[i];
+                            if !out.actuators[i].is_finite() {
+                                return Err(Error::Overflow {
+                                    arm: Some(i as u8 + 1),
+                                });
+                            }
                         }
                     }
                 }
@@ -165,9 +176,12 @@ pub(crate) struct PairNewton<T> {
     pub goal: Goal<P2<T>>,
     pub r: P2<T>,
     pub angles: Angles<P2<T>>,
-    /// How each hinge's pivot shift is evaluated for both arms: the more
-    /// general of the two arms' [`chain::hinge_shifts`].
+    /// Whether each hinge's pivot shift is evaluated ([`Shift::Full`]) or not
+    /// ([`Shift::None`]: ideal in both arms, or the basic model).
     pub shifts: [Shift; 4],
+    /// Whether both arms' hinge has the structure of
+    /// [`HingeShift::off_structure`].
+    pub structured: [bool; 4],
     pub iterations: [u8; 2],
     pub done: [bool; 2],
 }
@@ -191,6 +205,7 @@ impl<T: Real> PairNewton<T> {
                 c: [z; 5],
             },
             shifts: [Shift::None; 4],
+            structured: [false; 4],
             iterations: [0; 2],
             done: [false; 2],
         }
@@ -206,10 +221,9 @@ impl<T: Real> PairNewton<T> {
         rm1: &[[T; 3]; 3],
         q: &[T; 4],
     ) {
+        let mut off = [0u64; 4];
         for (l, arm) in arms.into_iter().enumerate() {
             let n = Neutral::of(arm);
-            // Two evaluations per arm do not repay the scan for zero components.
-            let sh = chain::hinge_shifts(arm, pivot_shift, false);
             let g = chain::goal(arm, &n, t, rm1, q);
             self.length.0[l] = n.length;
             self.inv_length.0[l] = n.inv_length;
@@ -222,16 +236,22 @@ impl<T: Real> PairNewton<T> {
                     self.goal.k[k][j].0[l] = g.k[k][j];
                 }
             }
-            // The pair's mode: the more general of the two.
-            for k in 0..4 {
-                self.shifts[k] = match (self.shifts[k], sh[k]) {
-                    (Shift::Full, _) | (_, Shift::Full) => Shift::Full,
-                    (Shift::None, m) if l == 0 => m,
-                    (Shift::None, Shift::None) => Shift::None,
-                    _ => Shift::Reduced,
-                };
+            // Each hinge of the pair is evaluated unless it is ideal in both
+            // arms (as `chain::hinge_shifts` decides). An ideal hinge of one
+            // arm is then evaluated too, so it takes part in the structure
+            // test (which fails if it has ignored coefficients above degree
+            // 0: the general path masks them).
+            if pivot_shift {
+                for k in 0..4 {
+                    let h = &arm.hinges[k];
+                    if !h.is_ideal() {
+                        self.shifts[k] = Shift::Full;
+                    }
+                    off[k] |= h.off_structure(k & 1);
+                }
             }
         }
+        self.structured = off.map(|o| o == 0);
         let (r, th) = estimate(&self.lengths, &self.goal);
         self.r = r;
         self.angles = Angles::from_angles(th);
@@ -243,6 +263,7 @@ struct PairLinks<'a, T> {
     arms: [&'a ArmParams<T>; 2],
     lengths: [P2<T>; 6],
     shifts: [Shift; 4],
+    structured: [bool; 4],
 }
 
 /// Highest power of `h` evaluated.
@@ -261,15 +282,24 @@ impl<T: Real> Links<P2<T>> for PairLinks<'_, T> {
         self.lengths
     }
 
-    /// [`HingeShift::eval`] of both arms' hinge `k`; a lane of lower degree
-    /// (or an ideal hinge) gets leading zero coefficients, which add exact
-    /// zeros to Horner's scheme.
+    /// [`HingeShift::eval`] of both arms' hinge `k`, or [`eval_structured`]
+    /// if both have that structure; a lane of lower degree (or an ideal hinge)
+    /// gets leading zero coefficients, which add exact zeros to Horner's
+    /// scheme.
     #[inline(always)]
     fn shift(&self, k: usize, theta: P2<T>) -> Option<(V3<P2<T>>, V3<P2<T>>, bool)> {
         if self.shifts[k] == Shift::None {
             return None;
         }
         let h = [&self.arms[0].hinges[k], &self.arms[1].hinges[k]];
+        let (c0, c1) = (&h[0].coefficients, &h[1].coefficients);
+        if self.structured[k] {
+            // x-hinges (θ1, θ4) have their own axis x, y-hinges y
+            let (e, de) = eval_structured(k & 1, theta, |c, i| {
+                P2([c0[c % 3][i % MAX_TERMS], c1[c % 3][i % MAX_TERMS]])
+            });
+            return Some((e, de, true));
+        }
         let deg = [degree(h[0]), degree(h[1])];
         let n = if deg[1] > deg[0] { deg[1] } else { deg[0] };
         let zero = P2::splat(T::ZERO);
@@ -284,7 +314,6 @@ impl<T: Real> Links<P2<T>> for PairLinks<'_, T> {
             }
             Some((v, d, false))
         };
-        let (c0, c1) = (&h[0].coefficients, &h[1].coefficients);
         if deg[0] == deg[1] {
             horner(&|c, i| P2([c0[c][i], c1[c][i]]))
         } else {
@@ -408,6 +437,7 @@ pub(crate) fn solve_pairs<T: Real>(
                 arms: [&params[2 * p], &params[2 * p + 1]],
                 lengths: s.lengths,
                 shifts: s.shifts,
+                structured: s.structured,
             };
             let ch = chain::eval_links(&links, s.length, s.r, &s.angles);
             let d = chain::residual(&ch, &s.goal);

@@ -9,7 +9,7 @@
 //! constant term in the scaled angles θ / s.
 
 use crate::Real;
-use crate::lanes::Num;
+use crate::lanes::{Num, P2};
 
 /// Highest total degree of the correction polynomial.
 pub const LOAD_SHIFT_MAX_DEGREE: usize = 4;
@@ -79,7 +79,11 @@ impl<T: Real> LoadShift<T> {
         }
         let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
         if self.degree >= LOAD_SHIFT_MAX_DEGREE {
-            return quartic(&self.coefficients, &x, None);
+            return quartic::<T, false>(
+                &|k| self.coefficients[k % LOAD_SHIFT_TERMS],
+                &x,
+                &mut [T::ZERO; 5],
+            );
         }
         horner(self.degree, &x, |k| self.coefficients[k % LOAD_SHIFT_TERMS])
     }
@@ -93,7 +97,7 @@ impl<T: Real> LoadShift<T> {
         let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
         if self.degree >= LOAD_SHIFT_MAX_DEGREE {
             let mut g = [T::ZERO; 5];
-            let v = quartic(&self.coefficients, &x, Some(&mut g));
+            let v = quartic::<T, true>(&|k| self.coefficients[k % LOAD_SHIFT_TERMS], &x, &mut g);
             return (v, g.map(|d| d * self.inverse_scale));
         }
         // lower degrees (not what the fitter makes): central differences,
@@ -109,8 +113,53 @@ impl<T: Real> LoadShift<T> {
     }
 }
 
+/// Δr (m) of two arms at their joint angles θ1 … θ5 \[rad\], one per lane:
+/// lane for lane bit for bit [`LoadShift::correction`], with the degree-4
+/// polynomials of both arms evaluated side by side.
+// Out of line: inlined into the inverse solver, its 250 coefficient pairs
+// compete with the solver's state for registers and it spills more.
+#[inline(never)]
+pub(crate) fn correction_pair<T: Real>(shifts: [&LoadShift<T>; 2], angles: &[P2<T>; 5]) -> P2<T> {
+    let [a, b] = shifts;
+    if a.degree >= LOAD_SHIFT_MAX_DEGREE && b.degree >= LOAD_SHIFT_MAX_DEGREE {
+        let s = P2([a.inverse_scale, b.inverse_scale]);
+        let x: [P2<T>; 5] = core::array::from_fn(|i| angles[i] * s);
+        let c = |k: usize| {
+            let k = k % LOAD_SHIFT_TERMS;
+            P2([a.coefficients[k], b.coefficients[k]])
+        };
+        return quartic::<_, false>(&c, &x, &mut [P2::splat(T::ZERO); 5]);
+    }
+    P2(core::array::from_fn(|l| {
+        shifts[l].correction(&angles.map(|v| v.0[l]))
+    }))
+}
+
 /// Start in [`children`] of the children of x_k (x_k, then q_kk … q_k4).
 const CHILD_START: [usize; 5] = [0, 6, 11, 15, 18];
+
+/// Index of the coefficient c_ij of the block of the pair (i, j), i ≤ j, in
+/// coefficient order: row i (c_i, then its blocks j = i … 4) follows the
+/// rows before it, and a block is c_ij and its 20 − start(j) products.
+const fn block_start(i: usize, j: usize) -> usize {
+    let mut n = 0;
+    let mut r = 0;
+    while r <= i {
+        n += 1; // c_r
+        let mut k = r;
+        while k < 5 && !(r == i && k == j) {
+            n += 21 - CHILD_START[k];
+            k += 1;
+        }
+        r += 1;
+    }
+    n
+}
+
+/// Index of the coefficient c_i of x_i.
+const fn row_start(i: usize) -> usize {
+    block_start(i, i) - 1
+}
 
 /// The degree-4 polynomial, block by block. In coefficient order (depth first
 /// over i ≤ j ≤ k ≤ l) the block of the pair (i, j) is c_ij followed by the
@@ -119,39 +168,53 @@ const CHILD_START: [usize; 5] = [0, 6, 11, 15, 18];
 /// Δr = Σ_i c_i x_i + Σ_{i ≤ j} q_ij (c_ij + C_ij · V[start(j)..])
 ///
 /// with V = (x_0, q_00 … q_04, x_1, q_11 … q_14, …, x_4, q_44): fifteen dot
-/// products of fixed length over contiguous coefficients. With `gradient` it
-/// also accumulates ∂Δr/∂x (the adjoint of V, by the same blocks).
+/// products of fixed length over contiguous coefficients. With `G` it also
+/// accumulates ∂Δr/∂x into `gradient` (the adjoint of V, by the same blocks).
+///
+/// Generic over [`Num`] so that a pair of arms ([`crate::lanes::P2`]) runs
+/// lane for lane the scalar operations; `c(k)` is coefficient k. Every block
+/// is its own instantiation, so all indices are constants and no bounds are
+/// checked.
 #[inline(always)]
-fn quartic<T: Real>(c: &[T; LOAD_SHIFT_TERMS], x: &[T; 5], gradient: Option<&mut [T; 5]>) -> T {
+fn quartic<N: Num, const G: bool>(c: &impl Fn(usize) -> N, x: &[N; 5], gradient: &mut [N; 5]) -> N {
     let v = children(x);
-    let want = gradient.is_some();
-    let mut adj = [T::ZERO; 20];
-    let mut gx = [T::ZERO; 5];
-    let mut total = T::ZERO;
-    let mut n = 0;
-    for i in 0..5 {
-        total += c[n] * x[i];
-        gx[i] += c[n];
-        n += 1;
-        for j in i..5 {
-            let qij = x[i] * x[j];
-            // fixed lengths, so that each block unrolls into straight-line code
-            let (s, len) = match j {
-                0 => block::<T, 20>(c, n, &v, qij, &mut adj, want),
-                1 => block::<T, 14>(c, n, &v, qij, &mut adj, want),
-                2 => block::<T, 9>(c, n, &v, qij, &mut adj, want),
-                3 => block::<T, 5>(c, n, &v, qij, &mut adj, want),
-                _ => block::<T, 2>(c, n, &v, qij, &mut adj, want),
-            };
-            total += qij * s;
-            if want {
-                gx[i] += s * x[j];
-                gx[j] += s * x[i];
+    let zero = N::cst(0.0);
+    let mut adj = [zero; 20];
+    let mut gx = [zero; 5];
+    let mut total = zero;
+    // A loop over the rows, each a straight-line arm of the `match`: one
+    // basic block per row keeps the scheduler from interleaving all fifteen
+    // blocks' loads (which spills most of them).
+    macro_rules! rows {
+        ($($i:literal: $($j:literal)+;)+) => {
+            for i in 0..5 {
+                match i {$(
+                    $i => {
+                        let ci = c(const { row_start($i) });
+                        total += ci * x[$i];
+                        if G {
+                            gx[$i] += ci;
+                        }
+                        $(
+                            let qij = x[$i] * x[$j];
+                            let s = block::<N, G, { block_start($i, $j) }, { 20 - CHILD_START[$j] }>(
+                                c, &v, qij, &mut adj,
+                            );
+                            total += qij * s;
+                            if G {
+                                gx[$i] += s * x[$j];
+                                gx[$j] += s * x[$i];
+                            }
+                        )+
+                    }
+                )+
+                    _ => {}
+                }
             }
-            n += 1 + len;
-        }
+        };
     }
-    if let Some(g) = gradient {
+    rows!(0: 0 1 2 3 4; 1: 1 2 3 4; 2: 2 3 4; 3: 3 4; 4: 4;);
+    if G {
         for k in 0..5 {
             let start = CHILD_START[k];
             gx[k] += adj[start];
@@ -161,46 +224,42 @@ fn quartic<T: Real>(c: &[T; LOAD_SHIFT_TERMS], x: &[T; 5], gradient: Option<&mut
                 gx[l] += a * x[k];
             }
         }
-        *g = gx;
+        *gradient = gx;
     }
     total
 }
 
-/// One block of [`quartic`]: (c_ij + C_ij · V[20 − L..], L) for the block
-/// starting at coefficient `n`; with `want`, adds q_ij C_ij to the adjoint of
-/// V[20 − L..].
+/// One block of [`quartic`]: c_ij + C_ij · V[20 − L..] for the block whose
+/// c_ij is coefficient `S`, the products summed in four interleaved partial
+/// sums (a short dependency chain); with `G`, adds q_ij C_ij to the adjoint
+/// of V[20 − L..].
 #[inline(always)]
-fn block<T: Real, const L: usize>(
-    c: &[T; LOAD_SHIFT_TERMS],
-    n: usize,
-    v: &[T; 20],
-    qij: T,
-    adj: &mut [T; 20],
-    want: bool,
-) -> (T, usize) {
-    let cij = c.get(n).copied().unwrap_or(T::ZERO);
-    let Some(Ok(cb)) = c.get(n + 1..n + 1 + L).map(<&[T; L]>::try_from) else {
-        return (T::ZERO, L); // unreachable: the blocks tile the 125 coefficients
-    };
-    let Ok(tail) = <&[T; L]>::try_from(&v[20 - L..]) else {
-        return (T::ZERO, L);
-    };
-    let mut acc = [T::ZERO; 4];
+fn block<N: Num, const G: bool, const S: usize, const L: usize>(
+    c: &impl Fn(usize) -> N,
+    v: &[N; 20],
+    qij: N,
+    adj: &mut [N; 20],
+) -> N {
+    let term = |t: usize| c(S + 1 + t) * v[(20 - L + t) % 20];
+    // Started at the first products rather than at zero: that only changes
+    // the sign of a zero partial sum, which `total` (a sum started at +0)
+    // cannot see, and saves an addition each.
+    let mut acc = [N::cst(0.0); 4];
     for t in 0..L {
-        acc[t % 4] += cb[t] * tail[t];
+        acc[t % 4] = if t < 4 { term(t) } else { acc[t % 4] + term(t) };
     }
-    if want {
+    if G {
         for t in 0..L {
-            adj[20 - L + t] += qij * cb[t];
+            adj[(20 - L + t) % 20] += qij * c(S + 1 + t);
         }
     }
-    (cij + ((acc[0] + acc[1]) + (acc[2] + acc[3])), L)
+    c(S) + ((acc[0] + acc[1]) + (acc[2] + acc[3]))
 }
 
 /// V of [`quartic`]: for each k, x_k and then q_kl = x_k x_l for l ≥ k.
 #[inline(always)]
-fn children<T: Real>(x: &[T; 5]) -> [T; 20] {
-    let mut v = [T::ZERO; 20];
+fn children<N: Num>(x: &[N; 5]) -> [N; 20] {
+    let mut v = [N::cst(0.0); 20];
     let mut n = 0;
     for k in 0..5 {
         v[n % 20] = x[k];
@@ -407,6 +466,33 @@ mod tests {
                     g[k]
                 );
             }
+        }
+    }
+
+    #[test]
+    fn a_pair_is_lane_for_lane_the_scalar_correction() {
+        let mut a = LoadShift::<f64> {
+            degree: 4,
+            inverse_scale: 4.0,
+            ..LoadShift::NONE
+        };
+        let mut b = a;
+        for k in 0..LOAD_SHIFT_TERMS {
+            a.coefficients[k] = 1e-7 * (1.0 + k as f64).sin();
+            b.coefficients[k] = 3e-7 * (0.5 * k as f64).cos();
+        }
+        b.inverse_scale = 5.0;
+        let ta = [0.11, -0.07, 0.05, 0.2, -0.13];
+        let tb = [-0.21, 0.03, -0.15, 0.01, 0.3];
+        let angles = core::array::from_fn(|i| P2([ta[i], tb[i]]));
+        for (x, y) in [
+            (a, b),
+            (a, LoadShift::NONE),
+            (LoadShift { degree: 2, ..b }, a),
+        ] {
+            let p = correction_pair([&x, &y], &angles);
+            assert_eq!(p.0[0].to_bits(), x.correction(&ta).to_bits());
+            assert_eq!(p.0[1].to_bits(), y.correction(&tb).to_bits());
         }
     }
 
