@@ -25,6 +25,15 @@ pub enum Error {
     /// A quaternion of zero norm, or a matrix that is not a proper rotation
     /// (not orthonormal or a reflection), was given to a pose constructor.
     NotARotation,
+    /// The free mirror's pose shift could not be inverted
+    /// ([`FreeMirror::held_pose`](crate::FreeMirror::held_pose)): the
+    /// fixed-point iteration stopped at its cap still moving.
+    FreeMirrorNotConverged {
+        /// Iterations done.
+        iterations: u8,
+        /// The last change of the pose, m or rad.
+        change: f64,
+    },
     /// Newton–Raphson stopped at its iteration cap with the residual still
     /// above the tolerance.
     NotConverged {
@@ -93,6 +102,12 @@ impl fmt::Display for Error {
                 f,
                 "not a rotation: the quaternion has zero norm or the matrix is not orthonormal with \
                  determinant +1; pass a proper rotation"
+            ),
+            Error::FreeMirrorNotConverged { iterations, change } => write!(
+                f,
+                "the free mirror's pose shift could not be inverted in {iterations} fixed-point \
+                 iterations (last change {change:e}); the pose is probably far outside the box \
+                 the shift was fitted on"
             ),
             Error::NotConverged {
                 arm: Some(arm),

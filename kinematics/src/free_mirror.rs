@@ -178,10 +178,9 @@ impl<T: Real> FreeMirror<T> {
                 return Ok(Pose::from_array(p));
             }
             if it + 1 == FREE_MIRROR_MAX_ITERATIONS {
-                return Err(Error::NotConverged {
-                    arm: None,
+                return Err(Error::FreeMirrorNotConverged {
                     iterations: FREE_MIRROR_MAX_ITERATIONS,
-                    residual: change.to_f64(),
+                    change: change.to_f64(),
                 });
             }
         }

@@ -159,3 +159,22 @@ fn bad_coefficients_and_inputs_are_errors() {
     // far outside any fit the polynomial overflows: an error, not a number
     assert!(g.shift(&Pose::new(1e300, 0.0, 0.0, 0.0, 0.0, 0.0)).is_err());
 }
+
+#[test]
+fn a_shift_that_is_no_contraction_is_an_error_naming_the_free_mirror() {
+    // δa = 2a: the fixed point p = free − 2p exists (free / 3) but the iteration
+    // p ← free − 2p moves away from it; it must stop with an error, not a number.
+    let mut f = FreeMirror {
+        degree: 1,
+        ..FreeMirror::NONE
+    };
+    f.coefficients[3][3] = 2.0;
+    let e = f
+        .held_pose(&Pose::new(0.0, 0.0, 0.0, 0.01, 0.0, 0.0))
+        .unwrap_err();
+    assert!(
+        matches!(e, Error::FreeMirrorNotConverged { iterations: 8, .. }),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("free mirror"), "{e}");
+}
