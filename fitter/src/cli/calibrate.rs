@@ -80,10 +80,11 @@ pub struct Nominal {
 }
 
 /// The nominal `model` of `g` read from `path`: [`nominal_manipulator`], with
-/// [`ModelArg::ImprovedDhLoad`] plus the load-dependent correction — the constants of
+/// [`ModelArg::ImprovedDhLoad`] plus the load-dependent correction, and with
+/// [`ModelArg::ImprovedDhLoadFree`] also the free mirror's pose shift — the constants of
 /// `flexfit_generated` when the file's bytes hash (FNV-1a 64) to
 /// `flexfit_generated::GEOMETRY_HASH`, else fitted now against the reference (464
-/// poses, ~12 s in release).
+/// poses, ~12 s in release, and ~10 s more for the free mirror).
 pub fn nominal_model(g: &Geometry, path: &Path, model: ModelArg) -> Result<Nominal, CliError> {
     let improved = nominal_manipulator(g, path)?;
     if model == ModelArg::ImprovedDh {
