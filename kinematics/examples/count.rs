@@ -1,10 +1,12 @@
 //! Calls one kinematics function N times over 64 workspace poses of the
 //! reference design, for instruction counting with callgrind:
-//! `count <first|basic|improved|forward>[6][L] <N>` (6: degree-6 fits, L: with a
-//! load-dependent correction); the difference of two runs
+//! `count <first|basic|improved|forward>[6][L][P] <N>` (6: degree-6 fits, L: with a
+//! load-dependent correction, P: the inverse through `Prepared`); the difference of two runs
 //! with different N is the cost of the extra calls.
 
-use flexfit_kinematics::{ArmParams, HingeShift, LoadShift, MAX_TERMS, Manipulator, Model, Pose};
+use flexfit_kinematics::{
+    ArmParams, HingeShift, LoadShift, MAX_TERMS, Manipulator, Model, Pose, Prepared,
+};
 use std::hint::black_box;
 
 /// The reference design of the benchmark (cross-spring-sized pivot shift).
@@ -99,6 +101,8 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let what = args.next().unwrap_or_default();
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(640);
+    let prepared = what.ends_with('P');
+    let what = what.trim_end_matches('P');
     // a trailing L adds a degree-4 load-dependent correction of realistic size
     let loaded = what.ends_with('L');
     let what = what.trim_end_matches('L');
@@ -122,6 +126,7 @@ fn main() {
     }
     let what = what.trim_end_matches('6');
     let poses = poses();
+    let p = Prepared::new(&m);
     let setpoints: Vec<_> = poses
         .iter()
         .map(|p| m.inverse(Model::ImprovedDh, p).unwrap())
@@ -132,6 +137,9 @@ fn main() {
         acc += match what {
             "first" => m.inverse(Model::FirstOrder, black_box(&poses[k])).unwrap()[0],
             "basic" => m.inverse(Model::BasicDh, black_box(&poses[k])).unwrap()[0],
+            "improved" if prepared => {
+                p.inverse(Model::ImprovedDh, black_box(&poses[k])).unwrap()[0]
+            }
             "improved" => m.inverse(Model::ImprovedDh, black_box(&poses[k])).unwrap()[0],
             "forward" => {
                 m.forward(Model::ImprovedDh, black_box(&setpoints[k]))

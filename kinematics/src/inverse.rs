@@ -1,11 +1,12 @@
 //! Inverse kinematics: mirror pose → actuator set-points.
 
-use crate::chain::{self, Angles, ArmSolver, Block, Goal, Links, Neutral, Shift};
+use crate::chain::{self, Angles, ArmSolver, Block, Goal, Links, Shift};
 use crate::hinge::eval_structured;
 use crate::lanes::{Num, P2};
 use crate::linalg::{V3, add, dot, mul_mv, sub};
 use crate::load_shift::correction_pair;
 use crate::pose::rotation_minus_identity;
+use crate::prepared::ArmConstants;
 use crate::{Actuators, ArmParams, Error, Joints, Manipulator, Model, Pose, Real};
 use crate::{HingeShift, MAX_TERMS};
 
@@ -35,7 +36,7 @@ impl<T: Real> Manipulator<T> {
         // The solver inlined here rather than called: its joints and counts
         // are then dead stores instead of a copied-out `InverseSolution`.
         let mut out = InverseSolution::ZERO;
-        self.inverse_into(model, pose, &mut out)?;
+        self.inverse_into(model, pose, None, &mut out)?;
         Ok(out.actuators)
     }
 
@@ -53,17 +54,20 @@ impl<T: Real> Manipulator<T> {
         pose: &Pose<T>,
     ) -> Result<InverseSolution<T>, Error> {
         let mut out = InverseSolution::ZERO;
-        self.inverse_into(model, pose, &mut out)?;
+        self.inverse_into(model, pose, None, &mut out)?;
         Ok(out)
     }
 
     /// [`inverse_with_stats`](Self::inverse_with_stats) into `out` (which
-    /// must be [`InverseSolution::ZERO`]).
+    /// must be [`InverseSolution::ZERO`]), with the arms' constants from
+    /// `prepared` or, when `None`, worked out now (only the D–H models need
+    /// them).
     #[inline(always)]
-    fn inverse_into(
+    pub(crate) fn inverse_into(
         &self,
         model: Model,
         pose: &Pose<T>,
+        prepared: Option<&[ArmConstants<T>; 6]>,
         out: &mut InverseSolution<T>,
     ) -> Result<(), Error> {
         pose.check_finite()?;
@@ -89,13 +93,15 @@ impl<T: Real> Manipulator<T> {
                 // costs more in copies than the whole first-order model.
                 let mut pairs = [PairNewton::<T>::EMPTY; 3];
                 for (p, s) in pairs.iter_mut().enumerate() {
-                    s.start(
-                        [&self.arms[2 * p], &self.arms[2 * p + 1]],
-                        shift,
-                        t,
-                        &rm1,
-                        &lambda.q,
-                    );
+                    let (a, b) = (&self.arms[2 * p], &self.arms[2 * p + 1]);
+                    let consts = match prepared {
+                        Some(c) => [c[2 * p], c[2 * p + 1]],
+                        None => [
+                            ArmConstants::for_model(a, shift),
+                            ArmConstants::for_model(b, shift),
+                        ],
+                    };
+                    s.start([a, b], consts, shift, t, &rm1, &lambda.q);
                 }
                 solve_pairs(&self.arms, &mut pairs)?;
                 for (i, arm) in self.arms.iter().enumerate() {
@@ -145,7 +151,7 @@ impl<T: Real> Manipulator<T> {
 
 impl<T: Real> InverseSolution<T> {
     /// All zeros, the start of [`Manipulator::inverse_into`].
-    const ZERO: Self = InverseSolution {
+    pub(crate) const ZERO: Self = InverseSolution {
         actuators: [T::ZERO; 6],
         joints: [[T::ZERO; 6]; 6],
         iterations: [0; 6],
@@ -216,14 +222,15 @@ impl<T: Real> PairNewton<T> {
     pub fn start(
         &mut self,
         arms: [&ArmParams<T>; 2],
+        consts: [ArmConstants<T>; 2],
         pivot_shift: bool,
         t: V3<T>,
         rm1: &[[T; 3]; 3],
         q: &[T; 4],
     ) {
-        let mut off = [0u64; 4];
-        for (l, arm) in arms.into_iter().enumerate() {
-            let n = Neutral::of(arm);
+        let mut structured = [true; 4];
+        for (l, (arm, c)) in arms.into_iter().zip(consts).enumerate() {
+            let n = c.neutral();
             let g = chain::goal(arm, &n, t, rm1, q);
             self.length.0[l] = n.length;
             self.inv_length.0[l] = n.inv_length;
@@ -243,15 +250,14 @@ impl<T: Real> PairNewton<T> {
             // 0: the general path masks them).
             if pivot_shift {
                 for k in 0..4 {
-                    let h = &arm.hinges[k];
-                    if !h.is_ideal() {
+                    if c.shifting[k] {
                         self.shifts[k] = Shift::Full;
                     }
-                    off[k] |= h.off_structure(k & 1);
+                    structured[k] &= c.structured[k];
                 }
             }
         }
-        self.structured = off.map(|o| o == 0);
+        self.structured = structured;
         let (r, th) = estimate(&self.lengths, &self.goal);
         self.r = r;
         self.angles = Angles::from_angles(th);

@@ -40,6 +40,7 @@ mod load_shift;
 mod manipulator;
 mod model;
 mod pose;
+mod prepared;
 mod real;
 
 pub use error::Error;
@@ -54,6 +55,7 @@ pub use load_shift::{LOAD_SHIFT_MAX_DEGREE, LOAD_SHIFT_TERMS, LoadShift, load_sh
 pub use manipulator::{ArmParams, Manipulator};
 pub use model::Model;
 pub use pose::Pose;
+pub use prepared::{ArmConstants, Prepared};
 pub use real::Real;
 
 /// Actuator set-points r of arms 1 … 6, m; all zero in the neutral pose.

@@ -1,0 +1,93 @@
+#![allow(clippy::needless_range_loop)]
+//! `Prepared` (the per-arm constants worked out once) computes what `Manipulator`
+//! computes, bit for bit, for every model, with general and fitted-shape hinges, ideal
+//! hinges and a mounting rotation; and it notices constants that do not belong to its
+//! parameters.
+
+mod common;
+
+use common::*;
+use flexfit_kinematics::{HingeShift, Manipulator, Model, Pose, Prepared};
+
+/// The test hinges with only the coefficients of the fitted shape (lateral odd, axial
+/// even), so that the structured path runs.
+fn structured(m: &Manipulator) -> Manipulator {
+    let mut out = *m;
+    for arm in &mut out.arms {
+        for (k, h) in arm.hinges.iter_mut().enumerate() {
+            let lateral = if k & 1 == 0 { 1 } else { 0 };
+            for i in 0..h.coefficients[0].len() {
+                h.coefficients[1 - lateral][i] = 0.0;
+                if i % 2 == 0 {
+                    h.coefficients[lateral][i] = 0.0;
+                } else {
+                    h.coefficients[2][i] = 0.0;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Arm 2 mounted turned by 2 mrad about its x axis, arm 5 with ideal hinges.
+fn mixed(m: &Manipulator) -> Manipulator {
+    let mut out = *m;
+    let (s, c) = 2e-3f64.sin_cos();
+    let f = out.arms[1].base_frame;
+    // columns y, z turned about x
+    for k in 0..3 {
+        out.arms[1].base_frame[1][k] = c * f[1][k] + s * f[2][k];
+        out.arms[1].base_frame[2][k] = -s * f[1][k] + c * f[2][k];
+    }
+    out.arms[4].hinges = [HingeShift::IDEAL; 4];
+    out
+}
+
+#[test]
+fn prepared_inverse_is_the_manipulators_bit_for_bit() {
+    let base = reference();
+    let mut rng = Rng(11);
+    let poses: Vec<Pose> = (0..100)
+        .map(|_| workspace_pose(core::array::from_fn(|_| rng.sym())))
+        .chain([Pose::NEUTRAL, Pose::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0)])
+        .collect();
+    for m in [
+        base,
+        structured(&base),
+        mixed(&base),
+        mixed(&structured(&base)),
+    ] {
+        let p = Prepared::new(&m);
+        assert!(p.is_consistent());
+        for pose in &poses {
+            for model in [Model::FirstOrder, Model::BasicDh, Model::ImprovedDh] {
+                let a = m.inverse_with_stats(model, pose);
+                let b = p.inverse_with_stats(model, pose);
+                match (a, b) {
+                    (Ok(a), Ok(b)) => {
+                        assert_eq!(
+                            a.actuators.map(f64::to_bits),
+                            b.actuators.map(f64::to_bits),
+                            "{model:?} {pose:?}"
+                        );
+                        assert_eq!(a.iterations, b.iterations);
+                    }
+                    (a, b) => assert_eq!(a.err(), b.err(), "{model:?} {pose:?}"),
+                }
+                let r = p.inverse(model, pose);
+                assert_eq!(r.ok(), m.inverse(model, pose).ok());
+            }
+        }
+    }
+}
+
+#[test]
+fn constants_of_other_parameters_are_not_consistent() {
+    let m = reference();
+    let mut p = Prepared::new(&m);
+    p.manipulator.arms[3].lengths[2] += 1e-6;
+    assert!(!p.is_consistent());
+    let mut p = Prepared::new(&structured(&m));
+    p.manipulator.arms[0].hinges[0].coefficients[2][1] = 1e-9;
+    assert!(!p.is_consistent(), "a hinge that lost its fitted shape");
+}
