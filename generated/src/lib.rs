@@ -19,8 +19,9 @@
 #![forbid(unsafe_code)]
 
 pub use flexfit_kinematics::{
-    Actuators, ArmParams, Error, FREE_MIRROR_TERMS, ForwardSolution, FreeMirror, HingeShift,
-    InverseSolution, LOAD_SHIFT_TERMS, LoadShift, MAX_TERMS, Manipulator, Model, Pose,
+    Actuators, ArmConstants, ArmParams, Error, FREE_MIRROR_TERMS, ForwardSolution, FreeMirror,
+    HingeShift, InverseSolution, LOAD_SHIFT_TERMS, LoadShift, MAX_TERMS, Manipulator, Model, Pose,
+    Prepared,
 };
 
 /// FNV-1a 64 hash of the geometry file this crate was generated from.
@@ -1685,6 +1686,69 @@ pub const MANIPULATOR: Manipulator = Manipulator {
     ],
 };
 
+/// [`MANIPULATOR`] with the per-arm constants of its inverse kinematics worked out by the
+/// generator (what `Prepared::new(&MANIPULATOR)` computes, checked by a test), so that
+/// [`inverse`] does not derive them on every call.
+pub const PREPARED: Prepared = Prepared {
+    manipulator: MANIPULATOR,
+    arms: [
+        ArmConstants {
+            length: 0.074,
+            inv_length: 13.513513513513514,
+            offset: [0.0, 0.0, 0.0],
+            rot: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
+            mounted: false,
+            shifting: [true, true, true, true],
+            structured: [true, true, true, true],
+        },
+        ArmConstants {
+            length: 0.074,
+            inv_length: 13.513513513513514,
+            offset: [0.0, 0.0, 0.0],
+            rot: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
+            mounted: false,
+            shifting: [true, true, true, true],
+            structured: [true, true, true, true],
+        },
+        ArmConstants {
+            length: 0.074,
+            inv_length: 13.513513513513514,
+            offset: [0.0, 0.0, 0.0],
+            rot: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
+            mounted: false,
+            shifting: [true, true, true, true],
+            structured: [true, true, true, true],
+        },
+        ArmConstants {
+            length: 0.074,
+            inv_length: 13.513513513513514,
+            offset: [0.0, 0.0, 0.0],
+            rot: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
+            mounted: false,
+            shifting: [true, true, true, true],
+            structured: [true, true, true, true],
+        },
+        ArmConstants {
+            length: 0.074,
+            inv_length: 13.513513513513514,
+            offset: [0.0, 0.0, 0.0],
+            rot: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
+            mounted: false,
+            shifting: [true, true, true, true],
+            structured: [true, true, true, true],
+        },
+        ArmConstants {
+            length: 0.074,
+            inv_length: 13.513513513513514,
+            offset: [0.0, 0.0, 0.0],
+            rot: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
+            mounted: false,
+            shifting: [true, true, true, true],
+            structured: [true, true, true, true],
+        },
+    ],
+};
+
 /// Inverse kinematics with the improved D-H model and its load-dependent correction: the six actuator set-points (m) that
 /// put the mirror at `pose` (m, rad).
 ///
@@ -1692,7 +1756,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
 /// Non-finite input, a pose that is not representable, a hinge angle outside the fitted
 /// range, a singular arm Jacobian or no convergence within the fixed iteration cap.
 pub fn inverse(pose: &Pose) -> Result<Actuators, Error> {
-    MANIPULATOR.inverse(Model::ImprovedDh, pose)
+    PREPARED.inverse(Model::ImprovedDh, pose)
 }
 
 /// Forward kinematics with the improved D-H model and its load-dependent correction: the mirror pose (m, rad) reached by
@@ -1710,7 +1774,7 @@ pub fn forward(actuators: &Actuators) -> Result<Pose, Error> {
 /// # Errors
 /// As [`inverse`]; also when the pose shift's fixed-point iteration does not converge.
 pub fn inverse_free_mirror(pose: &Pose) -> Result<Actuators, Error> {
-    MANIPULATOR.inverse(Model::ImprovedDh, &FREE_MIRROR.held_pose(pose)?)
+    PREPARED.inverse(Model::ImprovedDh, &FREE_MIRROR.held_pose(pose)?)
 }
 
 /// The pose (m, rad) of a free mirror at the set-points `actuators` (m): [`forward`]

@@ -2,7 +2,8 @@
 //! allocation-free, and no input makes it panic.
 
 use flexfit_generated::{
-    Actuators, MANIPULATOR, Model, Pose, forward, forward_free_mirror, inverse, inverse_free_mirror,
+    Actuators, MANIPULATOR, Model, PREPARED, Pose, Prepared, forward, forward_free_mirror, inverse,
+    inverse_free_mirror,
 };
 use flexfit_tests::{fits, reference_geometry};
 use proptest::prelude::*;
@@ -62,6 +63,15 @@ fn generated_equals_the_kinematics_crate_with_the_same_constants_bit_for_bit() {
             pk.to_array().map(f64::to_bits)
         );
     }
+}
+
+#[test]
+fn prepared_constants_are_those_of_the_manipulator() {
+    // written by the generator, recomputed here from the parameters
+    assert_eq!(PREPARED, Prepared::new(&MANIPULATOR));
+    assert!(PREPARED.is_consistent());
+    // the reference design's hinges have the fitted shape: the fast path is the one taken
+    assert!(PREPARED.arms.iter().all(|a| a.structured == [true; 4]));
 }
 
 #[test]

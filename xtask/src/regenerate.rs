@@ -62,6 +62,7 @@ struct LibTemplate {
     fm_max_residual: String,
     fm_coefficients: Vec<String>,
     fm_inverse_scale: String,
+    arm_constants: Vec<String>,
 }
 
 /// A literal that parses back to exactly `v`.
@@ -141,6 +142,26 @@ fn hinge_view(fit: &HingeFit, hs: &HingeShift) -> Result<HingeView, String> {
     })
 }
 
+/// An `ArmConstants { … }` literal of `c`.
+fn constants_literal(c: &flexfit_kinematics::ArmConstants) -> Result<String, String> {
+    let rows = c
+        .rot
+        .iter()
+        .map(|r| list(r).map(|s| format!("[{s}]")))
+        .collect::<Result<Vec<_>, _>>()?
+        .join(", ");
+    Ok(format!(
+        "ArmConstants {{ length: {}, inv_length: {}, offset: [{}], rot: [{rows}], mounted: {}, \
+         shifting: {:?}, structured: {:?} }}",
+        lit(c.length)?,
+        lit(c.inv_length)?,
+        list(&c.offset)?,
+        c.mounted,
+        c.shifting,
+        c.structured
+    ))
+}
+
 /// Renders the generated crate's `lib.rs` for `geometry` (read from `path`).
 pub fn render(path: &Path, shown: &str, flag: &str) -> Result<String, String> {
     let bytes = std::fs::read(path)
@@ -216,6 +237,11 @@ pub fn render(path: &Path, shown: &str, flag: &str) -> Result<String, String> {
         });
     }
     let max_error = fits.iter().fold(0.0f64, |a, f| a.max(f.max_error));
+    let arm_constants = flexfit_kinematics::Prepared::new(&m)
+        .arms
+        .iter()
+        .map(constants_literal)
+        .collect::<Result<Vec<_>, _>>()?;
     let t = LibTemplate {
         geometry_flag: flag.to_string(),
         geometry_name: shown.to_string(),
@@ -255,6 +281,7 @@ pub fn render(path: &Path, shown: &str, flag: &str) -> Result<String, String> {
             .map(|c| list(c))
             .collect::<Result<Vec<_>, _>>()?,
         fm_inverse_scale: list(&fm.inverse_scale)?,
+        arm_constants,
     };
     t.render().map_err(|e| format!("template: {e}"))
 }
