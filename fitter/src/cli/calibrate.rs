@@ -824,44 +824,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             format!("[{:.4}, {:.4}]", (v - t * s) * f, (v + t * s) * f)
         );
     }
-    let rms = |s: &ErrorStats, a: usize| (0.5 * (s.rms[a].powi(2) + s.rms[a + 1].powi(2))).sqrt();
-    let _ = writeln!(
-        o,
-        "\nresidual on the calibration poses: RMS x, y {:.4} µm, a, b {:.4} µrad; max x, y {:.4} µm, a, b {:.4} µrad",
-        rms(&fit, 0) * 1e6,
-        rms(&fit, 2) * 1e6,
-        fit.max[0].max(fit.max[1]) * 1e6,
-        fit.max[2].max(fit.max[3]) * 1e6
-    );
-    if let Some(z) = fit.zc {
-        let _ = writeln!(
-            o,
-            "  z, c: RMS {:.4} µm, {:.4} µrad; max {:.4} µm, {:.4} µrad",
-            z.rms[0] * 1e6,
-            z.rms[1] * 1e6,
-            z.max[0] * 1e6,
-            z.max[1] * 1e6
-        );
-    }
-    let h = &held_stats;
-    let _ = writeln!(
-        o,
-        "held out ({method}): RMS x, y {:.4} µm, a, b {:.4} µrad; max x, y {:.4} µm, a, b {:.4} µrad",
-        rms(h, 0) * 1e6,
-        rms(h, 2) * 1e6,
-        h.max[0].max(h.max[1]) * 1e6,
-        h.max[2].max(h.max[3]) * 1e6
-    );
-    if let Some(z) = h.zc {
-        let _ = writeln!(
-            o,
-            "  z, c: RMS {:.4} µm, {:.4} µrad; max {:.4} µm, {:.4} µrad",
-            z.rms[0] * 1e6,
-            z.rms[1] * 1e6,
-            z.max[0] * 1e6,
-            z.max[1] * 1e6
-        );
-    }
+    residual_lines(&mut o, "\nresidual on the calibration poses", &fit);
+    residual_lines(&mut o, &format!("held out ({method})"), &held_stats);
     if let Some(r) = &robust {
         let _ = writeln!(
             o,
@@ -976,4 +940,27 @@ pub fn write_calibrated(
     Geometry::from_str(&new_text, &name)
         .map_err(|e| CliError(format!("the calibrated geometry does not validate: {e}")))?;
     write_atomic(out, new_text.as_bytes())
+}
+
+/// "LABEL: RMS x, y … µm, a, b … µrad; max …" of `s`, plus z, c with a third sensor.
+fn residual_lines(o: &mut String, label: &str, s: &ErrorStats) {
+    let rms = |a: usize| (0.5 * (s.rms[a].powi(2) + s.rms[a + 1].powi(2))).sqrt();
+    let _ = writeln!(
+        o,
+        "{label}: RMS x, y {:.4} µm, a, b {:.4} µrad; max x, y {:.4} µm, a, b {:.4} µrad",
+        rms(0) * 1e6,
+        rms(2) * 1e6,
+        s.max[0].max(s.max[1]) * 1e6,
+        s.max[2].max(s.max[3]) * 1e6
+    );
+    if let Some(z) = s.zc {
+        let _ = writeln!(
+            o,
+            "  z, c: RMS {:.4} µm, {:.4} µrad; max {:.4} µm, {:.4} µrad",
+            z.rms[0] * 1e6,
+            z.rms[1] * 1e6,
+            z.max[0] * 1e6,
+            z.max[1] * 1e6
+        );
+    }
 }
