@@ -1,58 +1,17 @@
 //! The measurement set-up model and the kinematic calibration (issue 6, first part).
 //! Expected numbers are derived by hand from the geometry, not from the code under test.
 
+mod common;
+use common::nominal::{geometry, improved};
 use flexfit_fitter::calibrate::{
     CalibrationError, Commanding, Measurement, Options, ParamId, Parameters, Problem, Selection,
     paper_trajectory, simulate,
 };
-use flexfit_fitter::fit::Objective;
-use flexfit_fitter::hinge_fit::{ParityChoice, fit_sweep};
 use flexfit_fitter::measure::{MeasureError, Setup};
-use flexfit_fitter::params::manipulator;
-use flexfit_fitter::sweep::sweep_all;
-use flexfit_kinematics::{Manipulator, Model, Pose};
-use flexfit_reference::geometry::Geometry;
-use std::sync::OnceLock;
-
-fn geometry() -> &'static Geometry {
-    static G: OnceLock<Geometry> = OnceLock::new();
-    G.get_or_init(|| {
-        Geometry::from_path(std::path::Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../geometry/reference.toml"
-        )))
-        .expect("reference geometry")
-    })
-}
+use flexfit_kinematics::{Model, Pose};
 
 fn setup() -> Setup {
     Setup::from_spec(geometry().measurement().expect("[measurement]"))
-}
-
-/// The improved D-H parameters of the reference geometry (as tests/src/lib.rs `fits`).
-fn improved() -> &'static Manipulator {
-    static M: OnceLock<Manipulator> = OnceLock::new();
-    M.get_or_init(|| {
-        let g = geometry();
-        let f = g.fit();
-        let sweeps = sweep_all(g, None, f.range, f.points, false).expect("sweeps");
-        let fits: Vec<_> = sweeps
-            .hinges
-            .iter()
-            .map(|s| {
-                fit_sweep(
-                    g,
-                    s,
-                    Objective::L2,
-                    ParityChoice::Geometry,
-                    f.max_error,
-                    f.max_degree,
-                )
-                .expect("fit")
-            })
-            .collect();
-        manipulator(g, Some(&fits)).expect("parameters")
-    })
 }
 
 fn close(a: f64, b: f64, tol: f64) -> bool {

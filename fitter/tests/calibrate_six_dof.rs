@@ -5,62 +5,16 @@
 //! dimensions (laser at (10 mm, 0, 0), l3 = 25 mm), never the code's output.
 
 mod common;
+use common::nominal::{improved, two_psd};
 use flexfit_fitter::calibrate::{
     Calibration, CalibrationError, Commanding, Measurement, Options, ParamId, Parameters, Problem,
     Selection, paper_trajectory, simulate,
 };
-use flexfit_fitter::fit::Objective;
-use flexfit_fitter::hinge_fit::{ParityChoice, fit_sweep};
 use flexfit_fitter::measure::{MeasureError, PSD3_L, PSD3_NOISE, Setup, SetupKind};
-use flexfit_fitter::params::manipulator;
-use flexfit_fitter::sweep::sweep_all;
-use flexfit_kinematics::{Manipulator, Model, Pose};
-use flexfit_reference::geometry::Geometry;
-use std::sync::OnceLock;
-
-fn geometry() -> &'static Geometry {
-    static G: OnceLock<Geometry> = OnceLock::new();
-    G.get_or_init(|| {
-        Geometry::from_path(std::path::Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../geometry/reference.toml"
-        )))
-        .expect("reference geometry")
-    })
-}
-
-fn two_psd() -> Setup {
-    Setup::from_spec(geometry().measurement().expect("[measurement]"))
-}
+use flexfit_kinematics::{Model, Pose};
 
 fn six_dof() -> Setup {
     two_psd().six_dof()
-}
-
-/// The improved D-H parameters of the reference geometry (as tests/calibrate.rs).
-fn improved() -> &'static Manipulator {
-    static M: OnceLock<Manipulator> = OnceLock::new();
-    M.get_or_init(|| {
-        let g = geometry();
-        let f = g.fit();
-        let sweeps = sweep_all(g, None, f.range, f.points, false).expect("sweeps");
-        let fits: Vec<_> = sweeps
-            .hinges
-            .iter()
-            .map(|s| {
-                fit_sweep(
-                    g,
-                    s,
-                    Objective::L2,
-                    ParityChoice::Geometry,
-                    f.max_error,
-                    f.max_degree,
-                )
-                .expect("fit")
-            })
-            .collect();
-        manipulator(g, Some(&fits)).expect("parameters")
-    })
 }
 
 /// The example errors, plus a z lift (Δz1 = Δz3 = Δz5 += 150 µm) so that the

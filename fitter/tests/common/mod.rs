@@ -4,6 +4,8 @@
 
 use std::process::{Command, Output};
 
+pub mod nominal;
+
 /// The reference geometry file.
 pub const GEOMETRY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
 
