@@ -7,12 +7,12 @@
 //! never the program's output. The simulated data sets are shared by all tests
 //! (OnceLock).
 
+mod common;
+
+use common::{GEOMETRY, ok as flexfit};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::OnceLock;
-
-const GEOMETRY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
 
 /// Paper magnitudes (section 4.4/5): Δz of a few hundred µm, Δl1 of a few mm, Δφz2 of
 /// about 10 mrad.
@@ -37,20 +37,6 @@ fn injected(name: &str) -> f64 {
             DZ[i - 1]
         }
     }
-}
-
-fn flexfit(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_flexfit"))
-        .args(args)
-        .output()
-        .expect("the flexfit binary runs");
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "flexfit {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).expect("UTF-8 output")
 }
 
 fn s(p: &Path) -> &str {
