@@ -274,7 +274,10 @@ impl StandardModels {
             ideal: crate::params::manipulator(geometry, None)?,
             loaded: crate::params::with_load_shift(&shifted, &load.shift),
             shifted,
+            #[cfg(feature = "generated")]
             generated: Some(flexfit_generated::MANIPULATOR),
+            #[cfg(not(feature = "generated"))]
+            generated: None,
         })
     }
 

@@ -1,5 +1,6 @@
 //! Sweeps, fits, comparison and calibration on top of the reference solver.
 pub mod calibrate;
+#[cfg(feature = "generated")]
 pub mod cli;
 pub mod compare;
 pub mod elastic;
