@@ -20,8 +20,8 @@
 
 pub use flexfit_kinematics::{
     Actuators, ArmConstants, ArmParams, Error, FREE_MIRROR_TERMS, ForwardSolution, FreeMirror,
-    HingeShift, InverseSolution, LOAD_SHIFT_TERMS, LoadShift, MAX_TERMS, Manipulator, Model, Pose,
-    Prepared,
+    HingeShift, InverseSolution, LOAD_SHIFT_TERMS, LoadShift, MAX_TERMS, Manipulator, Model,
+    PairConstants, Pose, Prepared,
 };
 
 /// FNV-1a 64 hash of the geometry file this crate was generated from.
@@ -1687,8 +1687,9 @@ pub const MANIPULATOR: Manipulator = Manipulator {
 };
 
 /// [`MANIPULATOR`] with the per-arm constants of its inverse kinematics worked out by the
-/// generator (what `Prepared::new(&MANIPULATOR)` computes, checked by a test), so that
-/// [`inverse`] does not derive them on every call.
+/// generator and the arm pairs' coefficients interleaved at compile time (what
+/// `Prepared::new(&MANIPULATOR)` computes, checked by a test), so that [`inverse`] does not
+/// derive them on every call.
 pub const PREPARED: Prepared = Prepared {
     manipulator: MANIPULATOR,
     arms: [
@@ -1747,6 +1748,7 @@ pub const PREPARED: Prepared = Prepared {
             structured: [true, true, true, true],
         },
     ],
+    pairs: PairConstants::all(&MANIPULATOR),
 };
 
 /// Inverse kinematics with the improved D-H model and its load-dependent correction: the six actuator set-points (m) that

@@ -170,7 +170,7 @@ fn bits<T: Real>(v: T) -> u64 {
 }
 
 /// Coefficients of θ^0 … θ^7: the window of [`HingeShift::off_structure`].
-const STRUCTURED_TERMS: usize = 8;
+pub(crate) const STRUCTURED_TERMS: usize = 8;
 
 /// (ε, dε/dθ) at `theta` \[rad\] (m, m/rad) of a hinge about `axis` (0: x,
 /// 1: y) with the structure of [`HingeShift::off_structure`]; `c(k, i)` is

@@ -1,12 +1,12 @@
 //! Inverse kinematics: mirror pose → actuator set-points.
 
 use crate::chain::{self, Angles, ArmSolver, Block, Goal, Links, Shift};
-use crate::hinge::eval_structured;
+use crate::hinge::{STRUCTURED_TERMS, eval_structured};
 use crate::lanes::{Num, P2};
 use crate::linalg::{V3, add, dot, mul_mv, sub};
-use crate::load_shift::correction_pair;
+use crate::load_shift::{correction_pair, correction_pair_interleaved};
 use crate::pose::rotation_minus_identity;
-use crate::prepared::ArmConstants;
+use crate::prepared::{ArmConstants, PairConstants, Prepared};
 use crate::{Actuators, ArmParams, Error, Joints, Manipulator, Model, Pose, Real};
 use crate::{HingeShift, MAX_TERMS};
 
@@ -59,15 +59,16 @@ impl<T: Real> Manipulator<T> {
     }
 
     /// [`inverse_with_stats`](Self::inverse_with_stats) into `out` (which
-    /// must be [`InverseSolution::ZERO`]), with the arms' constants from
-    /// `prepared` or, when `None`, worked out now (only the D–H models need
-    /// them).
+    /// must be [`InverseSolution::ZERO`]), with the arms' constants and the
+    /// pairs' interleaved coefficients from `prepared` (whose parameters are
+    /// `self`) or, when `None`, worked out now and read from the parameters
+    /// (only the D–H models need them).
     #[inline(always)]
     pub(crate) fn inverse_into(
         &self,
         model: Model,
         pose: &Pose<T>,
-        prepared: Option<&[ArmConstants<T>; 6]>,
+        prepared: Option<&Prepared<T>>,
         out: &mut InverseSolution<T>,
     ) -> Result<(), Error> {
         pose.check_finite()?;
@@ -95,7 +96,7 @@ impl<T: Real> Manipulator<T> {
                 for (p, s) in pairs.iter_mut().enumerate() {
                     let (a, b) = (&self.arms[2 * p], &self.arms[2 * p + 1]);
                     let consts = match prepared {
-                        Some(c) => [c[2 * p], c[2 * p + 1]],
+                        Some(c) => [c.arms[2 * p], c.arms[2 * p + 1]],
                         None => [
                             ArmConstants::for_model(a, shift),
                             ArmConstants::for_model(b, shift),
@@ -103,7 +104,8 @@ impl<T: Real> Manipulator<T> {
                     };
                     s.start([a, b], consts, shift, t, &rm1, &lambda.q);
                 }
-                solve_pairs(&self.arms, &mut pairs)?;
+                let interleaved = prepared.map(|c| &c.pairs);
+                solve_pairs(&self.arms, interleaved, &mut pairs)?;
                 for (i, arm) in self.arms.iter().enumerate() {
                     let (s, l) = (&pairs[i / 2], i % 2);
                     let a = s.angles.th.map(|v| v.0[l]);
@@ -124,10 +126,11 @@ impl<T: Real> Manipulator<T> {
                         if arms[0].load_shift.degree == 0 && arms[1].load_shift.degree == 0 {
                             continue;
                         }
-                        let dr = correction_pair(
-                            [&arms[0].load_shift, &arms[1].load_shift],
-                            &s.angles.th,
-                        );
+                        let shifts = [&arms[0].load_shift, &arms[1].load_shift];
+                        let dr = match interleaved {
+                            Some(pc) => correction_pair_interleaved(shifts, &pc[p], &s.angles.th),
+                            None => correction_pair(shifts, &s.angles.th),
+                        };
                         for l in 0..2 {
                             let i = 2 * p + l;
                             if arms[l].load_shift.degree == 0 {
@@ -267,6 +270,8 @@ impl<T: Real> PairNewton<T> {
 /// The [`Links`] of two arms.
 struct PairLinks<'a, T> {
     arms: [&'a ArmParams<T>; 2],
+    /// Their coefficients interleaved, if prepared.
+    interleaved: Option<&'a PairConstants<T>>,
     lengths: [P2<T>; 6],
     shifts: [Shift; 4],
     structured: [bool; 4],
@@ -301,9 +306,21 @@ impl<T: Real> Links<P2<T>> for PairLinks<'_, T> {
         let (c0, c1) = (&h[0].coefficients, &h[1].coefficients);
         if self.structured[k] {
             // x-hinges (θ1, θ4) have their own axis x, y-hinges y
-            let (e, de) = eval_structured(k & 1, theta, |c, i| {
-                P2([c0[c % 3][i % MAX_TERMS], c1[c % 3][i % MAX_TERMS]])
-            });
+            let (e, de) = match self.interleaved {
+                // the same numbers (PairConstants::of), laid out for the lanes:
+                // ε_z's θ^i at 4 + i/2, the lateral component's at i/2
+                Some(pc) => eval_structured(k & 1, theta, |c, i| {
+                    let m = if c == 2 {
+                        STRUCTURED_TERMS / 2 + i / 2
+                    } else {
+                        i / 2
+                    };
+                    pc.hinges[k][m % STRUCTURED_TERMS]
+                }),
+                None => eval_structured(k & 1, theta, |c, i| {
+                    P2([c0[c % 3][i % MAX_TERMS], c1[c % 3][i % MAX_TERMS]])
+                }),
+            };
             return Some((e, de, true));
         }
         let deg = [degree(h[0]), degree(h[1])];
@@ -336,19 +353,21 @@ impl<T: Real> Links<P2<T>> for PairLinks<'_, T> {
     }
 }
 
-/// max(|position| / L, |orientation|), or NaN if any component is not finite
-/// (a plain max would drop a NaN).
+/// max(|position| / L, |orientation|) of each lane, or ∞ if any component is
+/// not finite (a plain max would drop a NaN).
 #[inline(always)]
-fn residual_norm<T: Real>(d: &[T; 6], inv_len: T) -> T {
-    let m = |a: T, b: T| if a > b { a } else { b };
-    let p = m(m(d[0].abs(), d[1].abs()), d[2].abs()) * inv_len;
-    let o = m(m(d[3].abs(), d[4].abs()), d[5].abs());
+fn residual_norms<T: Real>(d: &[P2<T>; 6], inv_len: P2<T>) -> [T; 2] {
+    let p = d[0].abs().max(d[1].abs()).max(d[2].abs()) * inv_len;
+    let o = d[3].abs().max(d[4].abs()).max(d[5].abs());
     let sum = d[0] + d[1] + d[2] + d[3] + d[4] + d[5];
-    if sum.is_finite() {
-        m(p, o)
-    } else {
-        T::INFINITY
-    }
+    let m = p.max(o);
+    core::array::from_fn(|l| {
+        if sum.0[l].is_finite() {
+            m.0[l]
+        } else {
+            T::INFINITY
+        }
+    })
 }
 
 /// Whether a Newton step (angle components \[rad\] and the non-dimensional
@@ -361,10 +380,19 @@ fn residual_norm<T: Real>(d: &[T; 6], inv_len: T) -> T {
 /// |δ| ≤ 1e-8 that is ≤ 1.2e-15, eighty times below [`Real::TOLERANCE`] (f64).
 /// A NaN never passes. f32 keeps verifying every iterate (its residual is at
 /// the round-off level of the tolerance, so a small step proves nothing).
+/// Both lanes at once.
 #[inline(always)]
-pub(crate) fn newton_step_converged<T: Real>(dth: &[T; 5], dr: T) -> bool {
+fn newton_step_converged<T: Real>(dth: &[P2<T>; 5], dr: P2<T>) -> [bool; 2] {
     let limit = step_limit::<T>();
-    dth.iter().all(|d| d.abs() <= limit) && dr.abs() <= limit
+    let mut m = dr.abs();
+    let mut sum = dr;
+    for d in dth {
+        m = m.max(d.abs());
+        sum += *d;
+    }
+    // max drops a NaN, the sum keeps it: all |δ| ≤ limit ⇔ max ≤ limit with
+    // a finite sum
+    core::array::from_fn(|l| m.0[l] <= limit && sum.0[l].is_finite())
 }
 
 /// The step below which [`newton_step_converged`] holds: 1e-8 in f64, −1
@@ -431,6 +459,7 @@ pub(crate) fn estimate<T: Num>(l: &[T; 6], g: &Goal<T>) -> (T, [T; 5]) {
 #[inline(always)]
 pub(crate) fn solve_pairs<T: Real>(
     params: &[ArmParams<T>; 6],
+    interleaved: Option<&[PairConstants<T>; 3]>,
     pairs: &mut [PairNewton<T>; 3],
 ) -> Result<(), Error> {
     for it in 0..=INVERSE_MAX_ITERATIONS {
@@ -441,6 +470,7 @@ pub(crate) fn solve_pairs<T: Real>(
             }
             let links = PairLinks {
                 arms: [&params[2 * p], &params[2 * p + 1]],
+                interleaved: interleaved.map(|pc| &pc[p]),
                 lengths: s.lengths,
                 shifts: s.shifts,
                 structured: s.structured,
@@ -449,12 +479,11 @@ pub(crate) fn solve_pairs<T: Real>(
             let d = chain::residual(&ch, &s.goal);
             let inv_len = s.inv_length;
             let mut pending = [false; 2];
-            let mut res = [T::ZERO; 2];
+            let res = residual_norms(&d, inv_len);
             for l in 0..2 {
                 if s.done[l] {
                     continue;
                 }
-                res[l] = residual_norm(&d.map(|v| v.0[l]), inv_len.0[l]);
                 if res[l] <= T::TOLERANCE {
                     s.done[l] = true;
                     s.iterations[l] = it;
@@ -521,9 +550,8 @@ pub(crate) fn solve_pairs<T: Real>(
             // step: a step this small has put it far below the tolerance, so
             // the verifying chain evaluation is skipped (see `newton_step_converged`),
             // and so are the sines and cosines of the final angles.
-            let converged: [bool; 2] = core::array::from_fn(|l| {
-                pending[l] && newton_step_converged(&dth.map(|v| v.0[l]), dr.0[l] * inv_len.0[l])
-            });
+            let small = newton_step_converged(&dth, dr * inv_len);
+            let converged = [pending[0] && small[0], pending[1] && small[1]];
             if pending[0] && pending[1] {
                 s.r += dr;
                 if converged[0] && converged[1] {

@@ -39,14 +39,33 @@ impl<T: Real> Num for T {
     }
 }
 
-/// One number of each of two arms.
+/// One number of each of two arms, `[a, b]`, aligned for a two-wide vector
+/// register (16 bytes in f64), so that arithmetic can take it straight from
+/// memory.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct P2<T>(pub [T; 2]);
+#[repr(align(16))]
+pub struct P2<T>(pub [T; 2]);
 
 impl<T: Real> P2<T> {
+    /// `a` in both lanes.
     #[inline(always)]
     pub fn splat(a: T) -> Self {
         P2([a, a])
+    }
+
+    /// |x| lane-wise.
+    #[inline(always)]
+    pub fn abs(self) -> Self {
+        P2([self.0[0].abs(), self.0[1].abs()])
+    }
+
+    /// Lane-wise `if a > b { a } else { b }` (one `maxpd` on x86-64); a NaN
+    /// in `self` is dropped, so callers that must see it test finiteness
+    /// separately.
+    #[inline(always)]
+    pub fn max(self, o: Self) -> Self {
+        let m = |a: T, b: T| if a > b { a } else { b };
+        P2([m(self.0[0], o.0[0]), m(self.0[1], o.0[1])])
     }
 }
 

@@ -51,11 +51,12 @@ pub use free_mirror::{
 };
 pub use hinge::{HingeShift, MAX_TERMS};
 pub use inverse::{INVERSE_MAX_ITERATIONS, InverseSolution};
+pub use lanes::P2;
 pub use load_shift::{LOAD_SHIFT_MAX_DEGREE, LOAD_SHIFT_TERMS, LoadShift, load_shift_terms};
 pub use manipulator::{ArmParams, Manipulator};
 pub use model::Model;
 pub use pose::Pose;
-pub use prepared::{ArmConstants, Prepared};
+pub use prepared::{ArmConstants, PairConstants, Prepared};
 pub use real::Real;
 
 /// Actuator set-points r of arms 1 … 6, m; all zero in the neutral pose.

@@ -135,6 +135,25 @@ pub(crate) fn correction_pair<T: Real>(shifts: [&LoadShift<T>; 2], angles: &[P2<
     }))
 }
 
+/// [`correction_pair`] with both arms' coefficients read from `interleaved`
+/// (their copy, lane by lane, in [`crate::PairConstants::load_shift`]): the
+/// same numbers, one load per coefficient pair.
+#[inline(never)]
+pub(crate) fn correction_pair_interleaved<T: Real>(
+    shifts: [&LoadShift<T>; 2],
+    interleaved: &crate::PairConstants<T>,
+    angles: &[P2<T>; 5],
+) -> P2<T> {
+    let [a, b] = shifts;
+    if a.degree >= LOAD_SHIFT_MAX_DEGREE && b.degree >= LOAD_SHIFT_MAX_DEGREE {
+        let s = P2([a.inverse_scale, b.inverse_scale]);
+        let x: [P2<T>; 5] = core::array::from_fn(|i| angles[i] * s);
+        let c = |k: usize| interleaved.load_shift[k % LOAD_SHIFT_TERMS];
+        return quartic::<_, false>(&c, &x, &mut [P2::splat(T::ZERO); 5]);
+    }
+    correction_pair(shifts, angles)
+}
+
 /// Start in [`children`] of the children of x_k (x_k, then q_kk … q_k4).
 const CHILD_START: [usize; 5] = [0, 6, 11, 15, 18];
 

@@ -10,7 +10,9 @@
 //! for bit [`Manipulator::inverse`]'s without that set-up.
 
 use crate::chain::Neutral;
+use crate::lanes::P2;
 use crate::{Actuators, ArmParams, Error, InverseSolution, Manipulator, Model, Pose, Real};
+use crate::{LOAD_SHIFT_TERMS, hinge::STRUCTURED_TERMS};
 
 /// The constants of one arm's inverse kinematics (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -72,6 +74,69 @@ impl<T: Real> ArmConstants<T> {
     }
 }
 
+/// The coefficients of arms 2p + 1 and 2p + 2 (p = 0, 1, 2) side by side,
+/// `[arm 2p + 1, arm 2p + 2]`, in the order the inverse kinematics reads
+/// them, which solves two arms at once in two-wide vector registers: each
+/// coefficient pair is then one aligned load (or a memory operand) instead of
+/// two loads and a shuffle.
+/// Copies of [`ArmParams`] entries only, made by the `const fn`
+/// [`PairConstants::of`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairConstants<T = f64> {
+    /// Per hinge θ1, θ2, θ4, θ5: the coefficients of its fitted shape (see
+    /// [`ArmConstants::structured`]), the lateral component's θ¹, θ³, θ⁵, θ⁷
+    /// then ε_z's θ⁰, θ², θ⁴, θ⁶ (m / rad^i); read only for a hinge that has
+    /// that shape in both arms.
+    pub hinges: [[P2<T>; STRUCTURED_TERMS]; 4],
+    /// [`LoadShift::coefficients`](crate::LoadShift::coefficients) of both
+    /// arms, m.
+    pub load_shift: [P2<T>; LOAD_SHIFT_TERMS],
+}
+
+impl<T: Real> PairConstants<T> {
+    /// The interleaved coefficients of the arms `a` and `b`.
+    pub const fn of(a: &ArmParams<T>, b: &ArmParams<T>) -> Self {
+        let arms = [a, b];
+        let any = a.lengths[0];
+        let mut hinges = [[P2([any; 2]); STRUCTURED_TERMS]; 4];
+        let mut load_shift = [P2([any; 2]); LOAD_SHIFT_TERMS];
+        let half = STRUCTURED_TERMS / 2;
+        let mut l = 0;
+        while l < 2 {
+            let mut k = 0;
+            while k < 4 {
+                let c = &arms[l].hinges[k].coefficients;
+                // x-hinges (θ1, θ4) shift along y, y-hinges along x
+                let lateral = if k & 1 == 0 { 1 } else { 0 };
+                let mut m = 0;
+                while m < half {
+                    hinges[k][m].0[l] = c[lateral][2 * m + 1];
+                    hinges[k][half + m].0[l] = c[2][2 * m];
+                    m += 1;
+                }
+                k += 1;
+            }
+            let mut t = 0;
+            while t < LOAD_SHIFT_TERMS {
+                load_shift[t].0[l] = arms[l].load_shift.coefficients[t];
+                t += 1;
+            }
+            l += 1;
+        }
+        PairConstants { hinges, load_shift }
+    }
+
+    /// The three pairs of `m`.
+    pub const fn all(m: &Manipulator<T>) -> [Self; 3] {
+        let a = &m.arms;
+        [
+            Self::of(&a[0], &a[1]),
+            Self::of(&a[2], &a[3]),
+            Self::of(&a[4], &a[5]),
+        ]
+    }
+}
+
 /// A [`Manipulator`] with its [`ArmConstants`]. Build it with
 /// [`Prepared::new`]; a `const` written by a code generator must hold exactly
 /// what `new` computes ([`Prepared::is_consistent`] checks).
@@ -81,6 +146,9 @@ pub struct Prepared<T = f64> {
     pub manipulator: Manipulator<T>,
     /// The constants of each arm, from `manipulator`.
     pub arms: [ArmConstants<T>; 6],
+    /// The coefficients of each arm pair, from `manipulator`
+    /// ([`PairConstants::all`]).
+    pub pairs: [PairConstants<T>; 3],
 }
 
 impl<T: Real> Prepared<T> {
@@ -89,6 +157,7 @@ impl<T: Real> Prepared<T> {
         Prepared {
             manipulator: *manipulator,
             arms: core::array::from_fn(|i| ArmConstants::of(&manipulator.arms[i])),
+            pairs: PairConstants::all(manipulator),
         }
     }
 
@@ -102,7 +171,7 @@ impl<T: Real> Prepared<T> {
     pub fn inverse(&self, model: Model, pose: &Pose<T>) -> Result<Actuators<T>, Error> {
         let mut out = InverseSolution::ZERO;
         self.manipulator
-            .inverse_into(model, pose, Some(&self.arms), &mut out)?;
+            .inverse_into(model, pose, Some(self), &mut out)?;
         Ok(out.actuators)
     }
 
@@ -114,7 +183,7 @@ impl<T: Real> Prepared<T> {
     ) -> Result<InverseSolution<T>, Error> {
         let mut out = InverseSolution::ZERO;
         self.manipulator
-            .inverse_into(model, pose, Some(&self.arms), &mut out)?;
+            .inverse_into(model, pose, Some(self), &mut out)?;
         Ok(out)
     }
 }

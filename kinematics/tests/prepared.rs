@@ -7,7 +7,9 @@
 mod common;
 
 use common::*;
-use flexfit_kinematics::{HingeShift, Manipulator, Model, Pose, Prepared};
+use flexfit_kinematics::{
+    HingeShift, LOAD_SHIFT_TERMS, LoadShift, Manipulator, Model, Pose, Prepared,
+};
 
 /// The test hinges with only the coefficients of the fitted shape (lateral odd, axial
 /// even), so that the structured path runs.
@@ -43,6 +45,45 @@ fn mixed(m: &Manipulator) -> Manipulator {
     out
 }
 
+/// Every arm's hinges scaled by its own factor, and a degree-4 load-dependent correction
+/// of realistic size (≤ 0.3 µm) with its own coefficients and scale on every arm.
+fn distinct(m: &Manipulator) -> Manipulator {
+    let mut out = *m;
+    for (i, arm) in out.arms.iter_mut().enumerate() {
+        let f = 1.0 + 0.07 * i as f64;
+        for c in arm
+            .hinges
+            .iter_mut()
+            .flat_map(|h| h.coefficients.iter_mut().flatten())
+        {
+            *c *= f;
+        }
+        let mut ls = LoadShift {
+            degree: 4,
+            inverse_scale: 4.0 + 0.5 * i as f64,
+            ..LoadShift::NONE
+        };
+        for (k, c) in ls
+            .coefficients
+            .iter_mut()
+            .enumerate()
+            .take(LOAD_SHIFT_TERMS)
+        {
+            *c = 3e-8 * (1.3 * k as f64 + i as f64).sin();
+        }
+        arm.load_shift = ls;
+    }
+    out
+}
+
+/// Arm 4's correction of degree 2 (its pair takes the arm-by-arm path) and arm 6's none.
+fn mixed_load(m: &Manipulator) -> Manipulator {
+    let mut out = *m;
+    out.arms[3].load_shift.degree = 2;
+    out.arms[5].load_shift = LoadShift::NONE;
+    out
+}
+
 #[test]
 fn prepared_inverse_is_the_manipulators_bit_for_bit() {
     let base = reference();
@@ -56,6 +97,10 @@ fn prepared_inverse_is_the_manipulators_bit_for_bit() {
         structured(&base),
         mixed(&base),
         mixed(&structured(&base)),
+        distinct(&base),
+        distinct(&structured(&base)),
+        mixed_load(&distinct(&structured(&base))),
+        mixed(&distinct(&structured(&base))),
     ] {
         let p = Prepared::new(&m);
         assert!(p.is_consistent());
