@@ -9,7 +9,7 @@
 //! (0, 0, L) and rotations as R − I, so that the neutral pose yields exact
 //! zeros and small motions keep their full relative precision.
 
-use crate::lanes::Num;
+use crate::lanes::{Num, P2};
 use crate::linalg::{Lu, M3, V3, add, axpy, cross, dot, mul_cols, mul_cols_t, mul_mv, scale, sub};
 use crate::{ArmParams, Error, HingeShift, Joints, Real};
 
@@ -199,21 +199,81 @@ pub(crate) fn goal<T: Real>(
     rm1: &M3<T>,
     q: &[T; 4],
 ) -> Goal<T> {
-    let moved = add(t, mul_mv(rm1, arm.attach));
-    let disp = add(n.offset, mul_cols_t(&arm.base_frame, moved));
-    let v = mul_cols_t(&arm.base_frame, [q[1], q[2], q[3]]);
-    let mut k = crate::pose::rotation_minus_identity(&[q[0], v[0], v[1], v[2]]);
+    let mut g = goal_unmounted(&arm.base_frame, arm.attach, n.offset, t, rm1, q);
     if n.mounted {
-        let qm = k;
-        for (j, row) in k.iter_mut().enumerate() {
-            for (kk, x) in row.iter_mut().enumerate() {
-                let qn =
-                    qm[j][0] * n.rot[0][kk] + qm[j][1] * n.rot[1][kk] + qm[j][2] * n.rot[2][kk];
-                *x = (*x + n.rot[j][kk]) + qn;
+        g.k = mounted(&g.k, &n.rot);
+    }
+    g
+}
+
+/// [`goal`] of two arms, one per lane: lane for lane the same operations.
+#[inline(always)]
+pub(crate) fn goal_pair<T: Real>(
+    arms: [&ArmParams<T>; 2],
+    n: [&Neutral<T>; 2],
+    t: V3<T>,
+    rm1: &M3<T>,
+    q: &[T; 4],
+) -> Goal<P2<T>> {
+    let [a, b] = arms;
+    let pack3 = |x: V3<T>, y: V3<T>| [P2([x[0], y[0]]), P2([x[1], y[1]]), P2([x[2], y[2]])];
+    let s3 = |x: V3<T>| x.map(P2::splat);
+    let frame = [
+        pack3(a.base_frame[0], b.base_frame[0]),
+        pack3(a.base_frame[1], b.base_frame[1]),
+        pack3(a.base_frame[2], b.base_frame[2]),
+    ];
+    let mut g = goal_unmounted(
+        &frame,
+        pack3(a.attach, b.attach),
+        pack3(n[0].offset, n[1].offset),
+        s3(t),
+        &rm1.map(s3),
+        &q.map(P2::splat),
+    );
+    for (l, n) in n.into_iter().enumerate() {
+        if n.mounted {
+            let k = mounted(&g.k.map(|row| row.map(|v| v.0[l])), &n.rot);
+            for (row, kr) in g.k.iter_mut().zip(k) {
+                for (v, kv) in row.iter_mut().zip(kr) {
+                    v.0[l] = kv;
+                }
             }
         }
     }
+    g
+}
+
+/// [`goal`] without the mounting rotation: `frame` = R_b (columns),
+/// `attach` = p, `offset` = [`Neutral::offset`].
+#[inline(always)]
+fn goal_unmounted<N: Num>(
+    frame: &[V3<N>; 3],
+    attach: V3<N>,
+    offset: V3<N>,
+    t: V3<N>,
+    rm1: &M3<N>,
+    q: &[N; 4],
+) -> Goal<N> {
+    let moved = add(t, mul_mv(rm1, attach));
+    let disp = add(offset, mul_cols_t(frame, moved));
+    let v = mul_cols_t(frame, [q[1], q[2], q[3]]);
+    let k = crate::pose::rotation_minus_identity(&[q[0], v[0], v[1], v[2]]);
     Goal { disp, k }
+}
+
+/// Q + N + Q N for the rotation goal Q (minus I) and the mounting rotation N
+/// (minus I) of [`goal`].
+#[inline(always)]
+fn mounted<T: Real>(qm: &M3<T>, rot: &M3<T>) -> M3<T> {
+    let mut k = *qm;
+    for (j, row) in k.iter_mut().enumerate() {
+        for (kk, x) in row.iter_mut().enumerate() {
+            let qn = qm[j][0] * rot[0][kk] + qm[j][1] * rot[1][kk] + qm[j][2] * rot[2][kk];
+            *x = (*x + rot[j][kk]) + qn;
+        }
+    }
+    k
 }
 
 /// The chain evaluated at one joint vector, local base frame.
@@ -731,5 +791,58 @@ impl<T: Real> ArmParams<T> {
             }
         }
         Ok((rot, t))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{HingeShift, LoadShift};
+
+    /// An arm along `z` from `base` with the mounting frame turned by `tilt` rad about
+    /// x (0: none).
+    fn arm(base: V3<f64>, tilt: f64) -> ArmParams<f64> {
+        let frame = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let (s, c) = tilt.sin_cos();
+        let lengths = [9.75e-3, 12.5e-3, 14.75e-3, 14.75e-3, 12.5e-3, 9.75e-3];
+        let l: f64 = lengths.iter().sum();
+        ArmParams {
+            base,
+            // a 3 µm offset from the chain's neutral end, so that `offset` is not zero
+            attach: [base[0] + 3e-6, base[1], base[2] + l],
+            frame: [frame[0], [0.0, c, s], [0.0, -s, c]],
+            base_frame: frame,
+            lengths,
+            hinges: [HingeShift::IDEAL; 4],
+            load_shift: LoadShift::NONE,
+        }
+    }
+
+    #[test]
+    fn the_pair_goal_is_the_scalar_goal_lane_for_lane() {
+        let q = crate::Pose::new(1e-3, -2e-3, 3e-4, 0.02, -0.03, 0.01)
+            .lambda()
+            .unwrap()
+            .q;
+        let rm1 = crate::pose::rotation_minus_identity(&q);
+        let t = [1e-3, -2e-3, 3e-4];
+        let arms = [
+            arm([0.025, 0.0, -0.074], 0.0),
+            arm([0.0, 0.02, -0.07], 2e-3),
+        ];
+        let n = arms.map(|a| Neutral::of(&a));
+        assert!(!n[0].mounted && n[1].mounted && n[0].offset[0] != 0.0);
+        for (a, b) in [(0, 1), (1, 0), (0, 0), (1, 1)] {
+            let g = goal_pair([&arms[a], &arms[b]], [&n[a], &n[b]], t, &rm1, &q);
+            for (lane, i) in [(0, a), (1, b)] {
+                let s = goal(&arms[i], &n[i], t, &rm1, &q);
+                for k in 0..3 {
+                    assert_eq!(g.disp[k].0[lane].to_bits(), s.disp[k].to_bits());
+                    for j in 0..3 {
+                        assert_eq!(g.k[k][j].0[lane].to_bits(), s.k[k][j].to_bits());
+                    }
+                }
+            }
+        }
     }
 }

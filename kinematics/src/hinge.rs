@@ -106,9 +106,9 @@ impl<T: Real> HingeShift<T> {
 
     /// Bits that are zero exactly when ε has the structure of a TFCH fit
     /// about `axis` (0: x, 1: y) that [`eval_structured`] evaluates: degree
-    /// ≤ 7, ε_axis ≡ 0, the other lateral component odd in θ, ε_z even, and
-    /// the coefficients of θ^(degree+1) … θ^7 zero (so that the polynomials
-    /// can be evaluated over the whole window θ^0 … θ^7). A coefficient
+    /// ≤ 6, ε_axis ≡ 0, the other lateral component odd in θ, ε_z even, and
+    /// the coefficients of θ^(degree+1) … θ^6 zero (so that the polynomials
+    /// can be evaluated over the whole window θ^0 … θ^6). A coefficient
     /// counts as zero if it is ±0 (a NaN does not): the result is the OR of
     /// the [`bits`] of the coefficients that must vanish, so the OR of two
     /// hinges' results tests both.
@@ -120,9 +120,10 @@ impl<T: Real> HingeShift<T> {
         let c = &self.coefficients;
         let (own, lateral) = if axis == 0 { (0, 1) } else { (1, 0) };
         let mut off = 0u64;
-        for m in 0..STRUCTURED_TERMS / 2 {
-            off |= bits(c[own][2 * m]) | bits(c[own][2 * m + 1]);
-            off |= bits(c[lateral][2 * m]) | bits(c[2][2 * m + 1]);
+        for i in 0..STRUCTURED_TERMS {
+            // the lateral component has no even powers, ε_z no odd ones
+            let wrong = if i % 2 == 0 { lateral } else { 2 };
+            off |= bits(c[own][i]) | bits(c[wrong][i]);
         }
         for i in self.degree + 1..STRUCTURED_TERMS {
             off |= bits(c[lateral][i]) | bits(c[2][i]);
@@ -169,16 +170,34 @@ fn bits<T: Real>(v: T) -> u64 {
     v.to_f64().to_bits() << 1
 }
 
-/// Coefficients of θ^0 … θ^7: the window of [`HingeShift::off_structure`].
-pub(crate) const STRUCTURED_TERMS: usize = 8;
+/// Coefficients of θ^0 … θ^6: the window of [`HingeShift::off_structure`]
+/// (the fitter's degree 6; a degree-7 fit takes the general path).
+pub(crate) const STRUCTURED_TERMS: usize = 7;
+
+/// Highest power of u = θ² in the lateral component's P(u) (θ^5) and in
+/// ε_z's Q(u) (θ^6) of [`eval_structured`].
+const LATERAL_TOP: usize = (STRUCTURED_TERMS - 2) / 2;
+const AXIAL_TOP: usize = (STRUCTURED_TERMS - 1) / 2;
+
+/// Where [`eval_structured`]'s coefficient of θ^i is in a packed list of the
+/// lateral component's odd powers then ε_z's even powers
+/// ([`crate::PairConstants::hinges`]).
+#[inline(always)]
+pub(crate) const fn structured_slot(axial: bool, i: usize) -> usize {
+    if axial {
+        LATERAL_TOP + 1 + i / 2
+    } else {
+        i / 2
+    }
+}
 
 /// (ε, dε/dθ) at `theta` \[rad\] (m, m/rad) of a hinge about `axis` (0: x,
 /// 1: y) with the structure of [`HingeShift::off_structure`]; `c(k, i)` is
-/// the coefficient of θ^i in ε_k (m/rad^i), for i ≤ 7.
+/// the coefficient of θ^i in ε_k (m/rad^i), for i ≤ 6.
 ///
 /// The lateral component is θ P(u), u = θ², with dε/dθ = P + 2u P'(u), the
-/// axial one Q(u) with dε/dθ = 2θ Q'(u), both over the fixed window θ^0 …
-/// θ^7 (the zeros above the degree add exact zeros), and ε_axis is +0:
+/// axial one Q(u) with dε/dθ = 2θ Q'(u), over the fixed window θ^0 … θ^6
+/// (the zeros above the degree add exact zeros), and ε_axis is +0:
 /// straight-line code with a third of the operations of
 /// [`HingeShift::eval`]'s Horner scheme in θ over all three components. As
 /// accurate (one rounding more for u, no additions of zero coefficients),
@@ -189,21 +208,23 @@ pub(crate) fn eval_structured<N: Num>(
     theta: N,
     c: impl Fn(usize, usize) -> N,
 ) -> ([N; 3], [N; 3]) {
-    const TOP: usize = STRUCTURED_TERMS / 2 - 1;
     let zero = N::cst(0.0);
     let lateral = if axis == 0 { 1 } else { 0 };
     let u = theta * theta;
     // P(u) = Σ c_{2m+1} u^m and Q(u) = Σ c_{2m} u^m with their derivatives,
     // two independent Horner schemes for the processor to overlap; the
     // derivatives' first step (0 · u + leading coefficient) is folded.
-    let mut p = c(lateral, 2 * TOP + 1);
-    let mut q = c(2, 2 * TOP);
-    let (mut dp, mut dq) = (p, q);
-    p = p * u + c(lateral, 2 * TOP - 1);
-    q = q * u + c(2, 2 * TOP - 2);
-    for m in (0..TOP - 1).rev() {
+    let mut p = c(lateral, 2 * LATERAL_TOP + 1);
+    let mut dp = p;
+    p = p * u + c(lateral, 2 * LATERAL_TOP - 1);
+    for m in (0..LATERAL_TOP - 1).rev() {
         dp = dp * u + p;
         p = p * u + c(lateral, 2 * m + 1);
+    }
+    let mut q = c(2, 2 * AXIAL_TOP);
+    let mut dq = q;
+    q = q * u + c(2, 2 * AXIAL_TOP - 2);
+    for m in (0..AXIAL_TOP - 1).rev() {
         dq = dq * u + q;
         q = q * u + c(2, 2 * m);
     }
@@ -268,13 +289,21 @@ mod tests {
         let h = tfch_x();
         // the other axis, and each kind of coefficient that must vanish
         assert_ne!(h.off_structure(1), 0);
-        for (c, i) in [(0, 3), (1, 2), (2, 1), (1, 0), (2, 7), (1, 7)] {
+        for (c, i) in [(0, 3), (1, 2), (2, 1), (1, 0), (2, 5), (1, 6), (0, 6)] {
             let mut g = h;
             g.coefficients[c][i] = 1e-12;
             assert_ne!(g.off_structure(0), 0, "coefficient [{c}][{i}]");
             g.coefficients[c][i] = f64::NAN;
             assert_ne!(g.off_structure(0), 0, "NaN at [{c}][{i}]");
         }
+        // θ^7 is outside the window: ignored at degree 6 (as `eval` ignores
+        // it), a degree-7 hinge takes the general path
+        let mut g = h;
+        g.coefficients[2][7] = 1e-3;
+        g.coefficients[1][7] = 1e-3;
+        assert_eq!(g.off_structure(0), 0);
+        g.degree = 7;
+        assert_ne!(g.off_structure(0), 0);
         // a coefficient above the degree (ignored by `eval`) must not be
         // evaluated over the window either
         let mut g = h;

@@ -1,7 +1,7 @@
 //! Inverse kinematics: mirror pose → actuator set-points.
 
 use crate::chain::{self, Angles, ArmSolver, Block, Goal, Links, Shift};
-use crate::hinge::{STRUCTURED_TERMS, eval_structured};
+use crate::hinge::{STRUCTURED_TERMS, eval_structured, structured_slot};
 use crate::lanes::{Num, P2};
 use crate::linalg::{V3, add, dot, mul_mv, sub};
 use crate::load_shift::{correction_pair, correction_pair_interleaved};
@@ -231,21 +231,13 @@ impl<T: Real> PairNewton<T> {
         rm1: &[[T; 3]; 3],
         q: &[T; 4],
     ) {
+        let n = consts.map(|c| c.neutral());
+        self.goal = chain::goal_pair(arms, [&n[0], &n[1]], t, rm1, q);
+        self.length = P2([n[0].length, n[1].length]);
+        self.inv_length = P2([n[0].inv_length, n[1].inv_length]);
+        self.lengths = core::array::from_fn(|k| P2([arms[0].lengths[k], arms[1].lengths[k]]));
         let mut structured = [true; 4];
-        for (l, (arm, c)) in arms.into_iter().zip(consts).enumerate() {
-            let n = c.neutral();
-            let g = chain::goal(arm, &n, t, rm1, q);
-            self.length.0[l] = n.length;
-            self.inv_length.0[l] = n.inv_length;
-            for k in 0..6 {
-                self.lengths[k].0[l] = arm.lengths[k];
-            }
-            for k in 0..3 {
-                self.goal.disp[k].0[l] = g.disp[k];
-                for j in 0..3 {
-                    self.goal.k[k][j].0[l] = g.k[k][j];
-                }
-            }
+        for c in consts {
             // Each hinge of the pair is evaluated unless it is ideal in both
             // arms (as `chain::hinge_shifts` decides). An ideal hinge of one
             // arm is then evaluated too, so it takes part in the structure
@@ -307,15 +299,9 @@ impl<T: Real> Links<P2<T>> for PairLinks<'_, T> {
         if self.structured[k] {
             // x-hinges (θ1, θ4) have their own axis x, y-hinges y
             let (e, de) = match self.interleaved {
-                // the same numbers (PairConstants::of), laid out for the lanes:
-                // ε_z's θ^i at 4 + i/2, the lateral component's at i/2
+                // the same numbers (PairConstants::of), laid out for the lanes
                 Some(pc) => eval_structured(k & 1, theta, |c, i| {
-                    let m = if c == 2 {
-                        STRUCTURED_TERMS / 2 + i / 2
-                    } else {
-                        i / 2
-                    };
-                    pc.hinges[k][m % STRUCTURED_TERMS]
+                    pc.hinges[k][structured_slot(c == 2, i) % STRUCTURED_TERMS]
                 }),
                 None => eval_structured(k & 1, theta, |c, i| {
                     P2([c0[c % 3][i % MAX_TERMS], c1[c % 3][i % MAX_TERMS]])

@@ -212,9 +212,9 @@ impl<T: Real> Pose<T> {
 /// directly (not as R then − I) so that small rotations keep full relative
 /// precision and the neutral pose gives exact zeros.
 #[inline(always)]
-pub(crate) fn rotation_minus_identity<T: Real>(q: &[T; 4]) -> M3<T> {
+pub(crate) fn rotation_minus_identity<T: crate::lanes::Num>(q: &[T; 4]) -> M3<T> {
     let [l0, l1, l2, l3] = *q;
-    let two = T::ONE + T::ONE;
+    let two = T::cst(1.0) + T::cst(1.0);
     [
         [
             -two * (l2 * l2 + l3 * l3),

@@ -9,10 +9,11 @@
 //! in firmware — [`Prepared`] holds them, and its inverse kinematics is bit
 //! for bit [`Manipulator::inverse`]'s without that set-up.
 
+use crate::LOAD_SHIFT_TERMS;
 use crate::chain::Neutral;
+use crate::hinge::{STRUCTURED_TERMS, structured_slot};
 use crate::lanes::P2;
 use crate::{Actuators, ArmParams, Error, InverseSolution, Manipulator, Model, Pose, Real};
-use crate::{LOAD_SHIFT_TERMS, hinge::STRUCTURED_TERMS};
 
 /// The constants of one arm's inverse kinematics (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,7 +85,7 @@ impl<T: Real> ArmConstants<T> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairConstants<T = f64> {
     /// Per hinge θ1, θ2, θ4, θ5: the coefficients of its fitted shape (see
-    /// [`ArmConstants::structured`]), the lateral component's θ¹, θ³, θ⁵, θ⁷
+    /// [`ArmConstants::structured`]), the lateral component's θ¹, θ³, θ⁵
     /// then ε_z's θ⁰, θ², θ⁴, θ⁶ (m / rad^i); read only for a hinge that has
     /// that shape in both arms.
     pub hinges: [[P2<T>; STRUCTURED_TERMS]; 4],
@@ -100,7 +101,6 @@ impl<T: Real> PairConstants<T> {
         let any = a.lengths[0];
         let mut hinges = [[P2([any; 2]); STRUCTURED_TERMS]; 4];
         let mut load_shift = [P2([any; 2]); LOAD_SHIFT_TERMS];
-        let half = STRUCTURED_TERMS / 2;
         let mut l = 0;
         while l < 2 {
             let mut k = 0;
@@ -108,11 +108,15 @@ impl<T: Real> PairConstants<T> {
                 let c = &arms[l].hinges[k].coefficients;
                 // x-hinges (θ1, θ4) shift along y, y-hinges along x
                 let lateral = if k & 1 == 0 { 1 } else { 0 };
-                let mut m = 0;
-                while m < half {
-                    hinges[k][m].0[l] = c[lateral][2 * m + 1];
-                    hinges[k][half + m].0[l] = c[2][2 * m];
-                    m += 1;
+                let mut i = 0;
+                while i < STRUCTURED_TERMS {
+                    let (axial, comp) = if i % 2 == 0 {
+                        (true, 2)
+                    } else {
+                        (false, lateral)
+                    };
+                    hinges[k][structured_slot(axial, i)].0[l] = c[comp][i];
+                    i += 1;
                 }
                 k += 1;
             }

@@ -110,12 +110,20 @@ fn off_structure_hinges_take_the_general_scheme() {
     let mut m = base;
     m.arms[3].hinges[0].coefficients[2][3] = 1e-9;
     cases.push((m, raised(&m, 0)));
-    // an ignored coefficient above the degree
+    // an ignored coefficient above the degree (θ^6 of a degree-5 hinge)
     let mut m = base;
-    m.arms[2].hinges[1].coefficients[2][7] = 1e-3;
+    m.arms[2].hinges[1].degree = 5;
+    m.arms[2].hinges[1].coefficients[2][6] = 1e-3;
     let mut g = raised(&m, 1);
-    g.arms[2].hinges[1].coefficients[2][7] = 0.0;
+    g.arms[2].hinges[1].coefficients[2][6] = 0.0;
     cases.push((m, g));
+    // degree 7, beyond the structured window (ε_y's θ^7 in one arm)
+    let mut m = base;
+    for i in [2, 3] {
+        m.arms[i].hinges[3].degree = 7;
+    }
+    m.arms[2].hinges[3].coefficients[0][7] = 2e-5;
+    cases.push((m, raised(&m, 3)));
     // an ideal hinge next to a shifting one, with ignored coefficients above
     // degree 0
     let mut m = base;
