@@ -33,11 +33,9 @@ impl<T: Real> Manipulator<T> {
     /// The same as [`inverse_with_stats`](Self::inverse_with_stats) without
     /// the extra information.
     pub fn inverse(&self, model: Model, pose: &Pose<T>) -> Result<Actuators<T>, Error> {
-        // The solver inlined here rather than called: its joints and counts
-        // are then dead stores instead of a copied-out `InverseSolution`.
-        let mut out = InverseSolution::ZERO;
-        self.inverse_into(model, pose, None, &mut out)?;
-        Ok(out.actuators)
+        let mut actuators = [T::ZERO; 6];
+        self.inverse_into(model, pose, None, &mut actuators, None)?;
+        Ok(actuators)
     }
 
     /// Inverse kinematics with the joint vectors and iteration counts.
@@ -54,12 +52,18 @@ impl<T: Real> Manipulator<T> {
         pose: &Pose<T>,
     ) -> Result<InverseSolution<T>, Error> {
         let mut out = InverseSolution::ZERO;
-        self.inverse_into(model, pose, None, &mut out)?;
+        let InverseSolution {
+            actuators,
+            joints,
+            iterations,
+        } = &mut out;
+        self.inverse_into(model, pose, None, actuators, Some((joints, iterations)))?;
         Ok(out)
     }
 
-    /// [`inverse_with_stats`](Self::inverse_with_stats) into `out` (which
-    /// must be [`InverseSolution::ZERO`]), with the arms' constants and the
+    /// [`inverse_with_stats`](Self::inverse_with_stats): the set-points into
+    /// `actuators`, the joints and iteration counts into `details` if wanted
+    /// (which must then be zero), with the arms' constants and the
     /// pairs' interleaved coefficients from `prepared` (whose parameters are
     /// `self`) or, when `None`, worked out now and read from the parameters
     /// (only the D–H models need them).
@@ -69,7 +73,8 @@ impl<T: Real> Manipulator<T> {
         model: Model,
         pose: &Pose<T>,
         prepared: Option<&Prepared<T>>,
-        out: &mut InverseSolution<T>,
+        actuators: &mut Actuators<T>,
+        mut details: Option<Details<'_, T>>,
     ) -> Result<(), Error> {
         pose.check_finite()?;
         let lambda = pose.lambda()?;
@@ -84,8 +89,10 @@ impl<T: Real> Manipulator<T> {
                             arm: Some(i as u8 + 1),
                         });
                     }
-                    out.actuators[i] = r;
-                    out.joints[i][0] = r;
+                    actuators[i] = r;
+                    if let Some((joints, _)) = details.as_mut() {
+                        joints[i][0] = r;
+                    }
                 }
             }
             Model::BasicDh | Model::ImprovedDh => {
@@ -113,9 +120,11 @@ impl<T: Real> Manipulator<T> {
                     if shift {
                         check_range(arm, &a, i as u8 + 1)?;
                     }
-                    out.actuators[i] = r;
-                    out.joints[i] = [r, a[0], a[1], a[2], a[3], a[4]];
-                    out.iterations[i] = s.iterations[l];
+                    actuators[i] = r;
+                    if let Some((joints, iterations)) = details.as_mut() {
+                        joints[i] = [r, a[0], a[1], a[2], a[3], a[4]];
+                        iterations[i] = s.iterations[l];
+                    }
                 }
                 if shift {
                     // the chain's r plus what the hinges' load-dependent
@@ -136,9 +145,11 @@ impl<T: Real> Manipulator<T> {
                             if arms[l].load_shift.degree == 0 {
                                 continue;
                             }
-                            out.actuators[i] += dr.0[l];
-                            out.joints[i][0] = out.actuators[i];
-                            if !out.actuators[i].is_finite() {
+                            actuators[i] += dr.0[l];
+                            if let Some((joints, _)) = details.as_mut() {
+                                joints[i][0] = actuators[i];
+                            }
+                            if !actuators[i].is_finite() {
                                 return Err(Error::Overflow {
                                     arm: Some(i as u8 + 1),
                                 });
@@ -151,6 +162,10 @@ impl<T: Real> Manipulator<T> {
         Ok(())
     }
 }
+
+/// Where [`Manipulator::inverse_into`] puts the joint vectors and iteration
+/// counts of [`InverseSolution`].
+pub(crate) type Details<'a, T> = (&'a mut [Joints<T>; 6], &'a mut [u8; 6]);
 
 impl<T: Real> InverseSolution<T> {
     /// All zeros, the start of [`Manipulator::inverse_into`].

@@ -173,10 +173,10 @@ impl<T: Real> Prepared<T> {
 
     /// [`Manipulator::inverse`] of the parameters, bit for bit.
     pub fn inverse(&self, model: Model, pose: &Pose<T>) -> Result<Actuators<T>, Error> {
-        let mut out = InverseSolution::ZERO;
+        let mut actuators = [T::ZERO; 6];
         self.manipulator
-            .inverse_into(model, pose, Some(self), &mut out)?;
-        Ok(out.actuators)
+            .inverse_into(model, pose, Some(self), &mut actuators, None)?;
+        Ok(actuators)
     }
 
     /// [`Manipulator::inverse_with_stats`] of the parameters, bit for bit.
@@ -186,8 +186,18 @@ impl<T: Real> Prepared<T> {
         pose: &Pose<T>,
     ) -> Result<InverseSolution<T>, Error> {
         let mut out = InverseSolution::ZERO;
-        self.manipulator
-            .inverse_into(model, pose, Some(self), &mut out)?;
+        let InverseSolution {
+            actuators,
+            joints,
+            iterations,
+        } = &mut out;
+        self.manipulator.inverse_into(
+            model,
+            pose,
+            Some(self),
+            actuators,
+            Some((joints, iterations)),
+        )?;
         Ok(out)
     }
 }
