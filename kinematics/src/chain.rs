@@ -207,30 +207,19 @@ pub(crate) fn goal<T: Real>(
 }
 
 /// [`goal`] of two arms, one per lane: lane for lane the same operations.
+/// `frame` and `attach` are the arms' R_b and p, packed ([`pack_frames`]);
+/// `t`, `rm1` and `q` are the pose's, the same in both lanes.
 #[inline(always)]
 pub(crate) fn goal_pair<T: Real>(
-    arms: [&ArmParams<T>; 2],
+    frame: &[V3<P2<T>>; 3],
+    attach: V3<P2<T>>,
     n: [&Neutral<T>; 2],
-    t: V3<T>,
-    rm1: &M3<T>,
-    q: &[T; 4],
+    t: V3<P2<T>>,
+    rm1: &M3<P2<T>>,
+    q: &[P2<T>; 4],
 ) -> Goal<P2<T>> {
-    let [a, b] = arms;
-    let pack3 = |x: V3<T>, y: V3<T>| [P2([x[0], y[0]]), P2([x[1], y[1]]), P2([x[2], y[2]])];
-    let s3 = |x: V3<T>| x.map(P2::splat);
-    let frame = [
-        pack3(a.base_frame[0], b.base_frame[0]),
-        pack3(a.base_frame[1], b.base_frame[1]),
-        pack3(a.base_frame[2], b.base_frame[2]),
-    ];
-    let mut g = goal_unmounted(
-        &frame,
-        pack3(a.attach, b.attach),
-        pack3(n[0].offset, n[1].offset),
-        s3(t),
-        &rm1.map(s3),
-        &q.map(P2::splat),
-    );
+    let offset = core::array::from_fn(|k| P2([n[0].offset[k], n[1].offset[k]]));
+    let mut g = goal_unmounted(frame, attach, offset, t, rm1, q);
     for (l, n) in n.into_iter().enumerate() {
         if n.mounted {
             let k = mounted(&g.k.map(|row| row.map(|v| v.0[l])), &n.rot);
@@ -242,6 +231,19 @@ pub(crate) fn goal_pair<T: Real>(
         }
     }
     g
+}
+
+/// The base frames R_b and attachment points p of two arms, lane by lane.
+#[inline(always)]
+pub(crate) fn pack_frames<T: Real>(arms: [&ArmParams<T>; 2]) -> ([V3<P2<T>>; 3], V3<P2<T>>) {
+    let [a, b] = arms;
+    let pack3 = |x: V3<T>, y: V3<T>| [P2([x[0], y[0]]), P2([x[1], y[1]]), P2([x[2], y[2]])];
+    let frame = [
+        pack3(a.base_frame[0], b.base_frame[0]),
+        pack3(a.base_frame[1], b.base_frame[1]),
+        pack3(a.base_frame[2], b.base_frame[2]),
+    ];
+    (frame, pack3(a.attach, b.attach))
 }
 
 /// [`goal`] without the mounting rotation: `frame` = R_b (columns),
@@ -832,8 +834,17 @@ mod tests {
         ];
         let n = arms.map(|a| Neutral::of(&a));
         assert!(!n[0].mounted && n[1].mounted && n[0].offset[0] != 0.0);
+        let s3 = |x: V3<f64>| x.map(P2::splat);
         for (a, b) in [(0, 1), (1, 0), (0, 0), (1, 1)] {
-            let g = goal_pair([&arms[a], &arms[b]], [&n[a], &n[b]], t, &rm1, &q);
+            let (frame, attach) = pack_frames([&arms[a], &arms[b]]);
+            let g = goal_pair(
+                &frame,
+                attach,
+                [&n[a], &n[b]],
+                s3(t),
+                &rm1.map(s3),
+                &q.map(P2::splat),
+            );
             for (lane, i) in [(0, a), (1, b)] {
                 let s = goal(&arms[i], &n[i], t, &rm1, &q);
                 for k in 0..3 {

@@ -3,7 +3,7 @@
 use crate::chain::{self, Angles, ArmSolver, Block, Goal, Links, Shift};
 use crate::hinge::{STRUCTURED_TERMS, eval_structured, structured_slot};
 use crate::lanes::{Num, P2};
-use crate::linalg::{V3, add, dot, mul_mv, sub};
+use crate::linalg::{M3, V3, add, dot, mul_mv, sub};
 use crate::load_shift::{correction_pair, correction_pair_interleaved};
 use crate::pose::rotation_minus_identity;
 use crate::prepared::{ArmConstants, PairConstants, Prepared};
@@ -100,6 +100,7 @@ impl<T: Real> Manipulator<T> {
                 // Filled in place: building the array with `array::from_fn`
                 // costs more in copies than the whole first-order model.
                 let mut pairs = [PairNewton::<T>::EMPTY; 3];
+                let interleaved = prepared.map(|c| &c.pairs);
                 for (p, s) in pairs.iter_mut().enumerate() {
                     let (a, b) = (&self.arms[2 * p], &self.arms[2 * p + 1]);
                     let consts = match prepared {
@@ -109,10 +110,11 @@ impl<T: Real> Manipulator<T> {
                             ArmConstants::for_model(b, shift),
                         ],
                     };
-                    s.start([a, b], consts, shift, t, &rm1, &lambda.q);
+                    let pair = interleaved.map(|pc| &pc[p]);
+                    s.start([a, b], consts, pair, shift, t, &rm1, &lambda.q);
                 }
-                let interleaved = prepared.map(|c| &c.pairs);
                 solve_pairs(&self.arms, interleaved, &mut pairs)?;
+
                 for (i, arm) in self.arms.iter().enumerate() {
                     let (s, l) = (&pairs[i / 2], i % 2);
                     let a = s.angles.th.map(|v| v.0[l]);
@@ -237,20 +239,34 @@ impl<T: Real> PairNewton<T> {
 
     /// Goals of the pose (t, R − I) and the closed-form starts.
     #[inline(always)]
+    ///
+    /// `t`, `rm1` and `q` are the pose's, `pair` the pair's
+    /// interleaved constants if prepared.
+    #[allow(clippy::too_many_arguments)]
     pub fn start(
         &mut self,
         arms: [&ArmParams<T>; 2],
         consts: [ArmConstants<T>; 2],
+        pair: Option<&PairConstants<T>>,
         pivot_shift: bool,
         t: V3<T>,
-        rm1: &[[T; 3]; 3],
+        rm1: &M3<T>,
         q: &[T; 4],
     ) {
         let n = consts.map(|c| c.neutral());
-        self.goal = chain::goal_pair(arms, [&n[0], &n[1]], t, rm1, q);
+        let s3 = |x: V3<T>| x.map(P2::splat);
+        let (t, rm1, q) = (s3(t), &rm1.map(s3), &q.map(P2::splat));
+        let (frame, attach) = match pair {
+            Some(pc) => (pc.base_frame, pc.attach),
+            None => chain::pack_frames(arms),
+        };
+        self.goal = chain::goal_pair(&frame, attach, [&n[0], &n[1]], t, rm1, q);
         self.length = P2([n[0].length, n[1].length]);
         self.inv_length = P2([n[0].inv_length, n[1].inv_length]);
-        self.lengths = core::array::from_fn(|k| P2([arms[0].lengths[k], arms[1].lengths[k]]));
+        self.lengths = match pair {
+            Some(pc) => pc.lengths,
+            None => core::array::from_fn(|k| P2([arms[0].lengths[k], arms[1].lengths[k]])),
+        };
         let mut structured = [true; 4];
         for c in consts {
             // Each hinge of the pair is evaluated unless it is ideal in both

@@ -81,7 +81,7 @@ impl<T: Real> ArmConstants<T> {
 /// coefficient pair is then one aligned load (or a memory operand) instead of
 /// two loads and a shuffle.
 /// Copies of [`ArmParams`] entries only, made by the `const fn`
-/// [`PairConstants::of`].
+/// [`PairConstants::of`]; the geometry is there too, for the pair's goal.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairConstants<T = f64> {
     /// Per hinge θ1, θ2, θ4, θ5: the coefficients of its fitted shape (see
@@ -92,6 +92,12 @@ pub struct PairConstants<T = f64> {
     /// [`LoadShift::coefficients`](crate::LoadShift::coefficients) of both
     /// arms, m.
     pub load_shift: [P2<T>; LOAD_SHIFT_TERMS],
+    /// l1 … l6, m.
+    pub lengths: [P2<T>; 6],
+    /// Columns x, y, z of the base frame R_b.
+    pub base_frame: [[P2<T>; 3]; 3],
+    /// Attachment point p on the mirror, m.
+    pub attach: [P2<T>; 3],
 }
 
 impl<T: Real> PairConstants<T> {
@@ -101,6 +107,9 @@ impl<T: Real> PairConstants<T> {
         let any = a.lengths[0];
         let mut hinges = [[P2([any; 2]); STRUCTURED_TERMS]; 4];
         let mut load_shift = [P2([any; 2]); LOAD_SHIFT_TERMS];
+        let mut lengths = [P2([any; 2]); 6];
+        let mut base_frame = [[P2([any; 2]); 3]; 3];
+        let mut attach = [P2([any; 2]); 3];
         let mut l = 0;
         while l < 2 {
             let mut k = 0;
@@ -120,6 +129,21 @@ impl<T: Real> PairConstants<T> {
                 }
                 k += 1;
             }
+            let mut j = 0;
+            while j < 6 {
+                lengths[j].0[l] = arms[l].lengths[j];
+                j += 1;
+            }
+            let mut j = 0;
+            while j < 3 {
+                attach[j].0[l] = arms[l].attach[j];
+                let mut i = 0;
+                while i < 3 {
+                    base_frame[j][i].0[l] = arms[l].base_frame[j][i];
+                    i += 1;
+                }
+                j += 1;
+            }
             let mut t = 0;
             while t < LOAD_SHIFT_TERMS {
                 load_shift[t].0[l] = arms[l].load_shift.coefficients[t];
@@ -127,7 +151,13 @@ impl<T: Real> PairConstants<T> {
             }
             l += 1;
         }
-        PairConstants { hinges, load_shift }
+        PairConstants {
+            hinges,
+            load_shift,
+            lengths,
+            base_frame,
+            attach,
+        }
     }
 
     /// The three pairs of `m`.
