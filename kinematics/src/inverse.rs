@@ -114,7 +114,6 @@ impl<T: Real> Manipulator<T> {
                     s.start([a, b], consts, pair, shift, t, &rm1, &lambda.q);
                 }
                 solve_pairs(&self.arms, interleaved, &mut pairs)?;
-
                 for (i, arm) in self.arms.iter().enumerate() {
                     let (s, l) = (&pairs[i / 2], i % 2);
                     let a = s.angles.th.map(|v| v.0[l]);
@@ -237,11 +236,10 @@ impl<T: Real> PairNewton<T> {
         }
     };
 
-    /// Goals of the pose (t, R − I) and the closed-form starts.
-    #[inline(always)]
-    ///
-    /// `t`, `rm1` and `q` are the pose's, `pair` the pair's
+    /// Goals of the pose (translation `t` \[m\], `rm1` = R − I, Euler
+    /// parameters `q`) and the closed-form starts; `pair` is the pair's
     /// interleaved constants if prepared.
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub fn start(
         &mut self,
