@@ -241,7 +241,8 @@ pub fn compare(
 }
 
 /// The parameters of the standard comparison: ideal hinges, hinges with the pivot shifts
-/// fitted now, and the constants baked into `flexfit-generated`.
+/// fitted now, and the constants baked into `flexfit-generated` (not without the crate's
+/// `generated` feature, as in the generator itself).
 pub struct StandardModels {
     ideal: Manipulator,
     shifted: Manipulator,
