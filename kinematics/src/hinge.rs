@@ -106,9 +106,10 @@ impl<T: Real> HingeShift<T> {
 
     /// Bits that are zero exactly when ε has the structure of a TFCH fit
     /// about `axis` (0: x, 1: y) that [`eval_structured`] evaluates: degree
-    /// ≤ 6, ε_axis ≡ 0, the other lateral component odd in θ, ε_z even, and
-    /// the coefficients of θ^(degree+1) … θ^6 zero (so that the polynomials
-    /// can be evaluated over the whole window θ^0 … θ^6). A coefficient
+    /// ≤ 6, ε_axis ≡ 0 (its coefficients θ^0 … θ^6 zero, even above the
+    /// degree), the other lateral component odd in θ, ε_z even, and the
+    /// coefficients of θ^(degree+1) … θ^6 zero (so that the polynomials can
+    /// be evaluated over the whole window θ^0 … θ^6). A coefficient
     /// counts as zero if it is ±0 (a NaN does not): the result is the OR of
     /// the [`bits`] of the coefficients that must vanish, so the OR of two
     /// hinges' results tests both.
@@ -170,13 +171,16 @@ fn bits<T: Real>(v: T) -> u64 {
     v.to_f64().to_bits() << 1
 }
 
-/// Coefficients of θ^0 … θ^6: the window of [`HingeShift::off_structure`]
-/// (the fitter's degree 6; a degree-7 fit takes the general path).
+/// Coefficients of θ^0 … θ^6: the window of [`HingeShift::off_structure`].
+/// The fitter chooses each hinge's degree (up to the geometry's
+/// `fit.max_degree`) for the required accuracy, 6 for the reference design at
+/// 1 nm; a fit of degree 7 or more takes the general path, exact but slower.
 pub(crate) const STRUCTURED_TERMS: usize = 7;
 
-/// Highest power of u = θ² in the lateral component's P(u) (θ^5) and in
-/// ε_z's Q(u) (θ^6) of [`eval_structured`].
+/// Highest power of u = θ² in the lateral component's P(u) (θ^5) of
+/// [`eval_structured`].
 const LATERAL_TOP: usize = (STRUCTURED_TERMS - 2) / 2;
+/// Highest power of u = θ² in ε_z's Q(u) (θ^6) of [`eval_structured`].
 const AXIAL_TOP: usize = (STRUCTURED_TERMS - 1) / 2;
 
 /// Where [`eval_structured`]'s coefficient of θ^i is in a packed list of the

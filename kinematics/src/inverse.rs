@@ -169,7 +169,7 @@ impl<T: Real> Manipulator<T> {
 pub(crate) type Details<'a, T> = (&'a mut [Joints<T>; 6], &'a mut [u8; 6]);
 
 impl<T: Real> InverseSolution<T> {
-    /// All zeros, the start of [`Manipulator::inverse_into`].
+    /// All zeros: what [`Manipulator::inverse_into`] fills in.
     pub(crate) const ZERO: Self = InverseSolution {
         actuators: [T::ZERO; 6],
         joints: [[T::ZERO; 6]; 6],
@@ -270,8 +270,8 @@ impl<T: Real> PairNewton<T> {
             // Each hinge of the pair is evaluated unless it is ideal in both
             // arms (as `chain::hinge_shifts` decides). An ideal hinge of one
             // arm is then evaluated too, so it takes part in the structure
-            // test (which fails if it has ignored coefficients above degree
-            // 0: the general path masks them).
+            // test (which fails if it has ignored coefficients θ^1 … θ^6
+            // above degree 0: the general path masks them).
             if pivot_shift {
                 for k in 0..4 {
                     if c.shifting[k] {

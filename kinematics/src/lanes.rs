@@ -39,11 +39,9 @@ impl<T: Real> Num for T {
     }
 }
 
-/// One number of each of two arms, `[a, b]`, aligned for a two-wide vector
-/// register (16 bytes in f64), so that arithmetic can take it straight from
-/// memory.
+/// One number of each of two arms, `[a, b]`: what one two-wide vector
+/// register holds.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(align(16))]
 pub struct P2<T>(pub [T; 2]);
 
 impl<T: Real> P2<T> {

@@ -4,10 +4,12 @@
 //! Every call of [`Manipulator::inverse`] derives, per arm, constants that
 //! depend on the parameters only: the arm length and its reciprocal, the
 //! neutral offset and mounting rotation, and which hinges shift and have the
-//! fitted shape (zero along the hinge axis, odd lateral, even axial). For
-//! parameters that do not change — the generated crate's, or a calibrated set
-//! in firmware — [`Prepared`] holds them, and its inverse kinematics is bit
-//! for bit [`Manipulator::inverse`]'s without that set-up.
+//! fitted shape (zero along the hinge axis, odd lateral, even axial), and it
+//! gathers each arm pair's coefficients into two-wide lanes. For parameters
+//! that do not change — the generated crate's, or a calibrated set in
+//! firmware — [`Prepared`] holds both ([`ArmConstants`], [`PairConstants`]),
+//! and its inverse kinematics is bit for bit [`Manipulator::inverse`]'s
+//! without that set-up. It is about 8 kB (f64) more than the parameters.
 
 use crate::LOAD_SHIFT_TERMS;
 use crate::chain::Neutral;
@@ -79,10 +81,11 @@ impl<T: Real> ArmConstants<T> {
 /// `[arm 2p + 1, arm 2p + 2]`, in the order the inverse kinematics reads
 /// them, which solves two arms at once in two-wide vector registers: each
 /// coefficient pair is then one aligned load (or a memory operand) instead of
-/// two loads and a shuffle.
+/// two loads and a shuffle. 16-byte aligned, so that every f64 pair is.
 /// Copies of [`ArmParams`] entries only, made by the `const fn`
 /// [`PairConstants::of`]; the geometry is there too, for the pair's goal.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(16))]
 pub struct PairConstants<T = f64> {
     /// Per hinge θ1, θ2, θ4, θ5: the coefficients of its fitted shape (see
     /// [`ArmConstants::structured`]), the lateral component's θ¹, θ³, θ⁵
@@ -171,7 +174,7 @@ impl<T: Real> PairConstants<T> {
     }
 }
 
-/// A [`Manipulator`] with its [`ArmConstants`]. Build it with
+/// A [`Manipulator`] with its [`ArmConstants`] and [`PairConstants`]. Build it with
 /// [`Prepared::new`]; a `const` written by a code generator must hold exactly
 /// what `new` computes ([`Prepared::is_consistent`] checks).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -76,11 +76,31 @@ fn distinct(m: &Manipulator) -> Manipulator {
     out
 }
 
-/// Arm 4's correction of degree 2 (its pair takes the arm-by-arm path) and arm 6's none.
+/// Arm 1's correction of degree 3 and arm 4's of degree 2 (their pairs take the
+/// arm-by-arm path, the lower degree once in each lane), and arm 6's none.
 fn mixed_load(m: &Manipulator) -> Manipulator {
     let mut out = *m;
+    out.arms[0].load_shift.degree = 3;
     out.arms[3].load_shift.degree = 2;
     out.arms[5].load_shift = LoadShift::NONE;
+    out
+}
+
+/// Every zero pivot-shift coefficient written as −0 (which the structure test counts as
+/// zero).
+fn negative_zeros(m: &Manipulator) -> Manipulator {
+    let mut out = *m;
+    for arm in &mut out.arms {
+        for c in arm
+            .hinges
+            .iter_mut()
+            .flat_map(|h| h.coefficients.iter_mut().flatten())
+        {
+            if *c == 0.0 {
+                *c = -0.0;
+            }
+        }
+    }
     out
 }
 
@@ -90,7 +110,13 @@ fn prepared_inverse_is_the_manipulators_bit_for_bit() {
     let mut rng = Rng(11);
     let poses: Vec<Pose> = (0..100)
         .map(|_| workspace_pose(core::array::from_fn(|_| rng.sym())))
-        .chain([Pose::NEUTRAL, Pose::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0)])
+        .chain([
+            Pose::NEUTRAL,
+            Pose::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            Pose::new(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0),
+            Pose::new(0.0, 0.0, 0.0, 0.0, f64::INFINITY, 0.0),
+            Pose::new(0.0, 0.0, 0.0, 0.0, 0.0, 1e300),
+        ])
         .collect();
     for m in [
         base,
@@ -101,6 +127,7 @@ fn prepared_inverse_is_the_manipulators_bit_for_bit() {
         distinct(&structured(&base)),
         mixed_load(&distinct(&structured(&base))),
         mixed(&distinct(&structured(&base))),
+        negative_zeros(&distinct(&structured(&base))),
     ] {
         let p = Prepared::new(&m);
         assert!(p.is_consistent());
@@ -119,11 +146,37 @@ fn prepared_inverse_is_the_manipulators_bit_for_bit() {
                     }
                     (a, b) => assert_eq!(a.err(), b.err(), "{model:?} {pose:?}"),
                 }
-                let r = p.inverse(model, pose);
-                assert_eq!(r.ok(), m.inverse(model, pose).ok());
+                // `inverse` (set-points only) is its own instantiation of the solver
+                match (p.inverse(model, pose), m.inverse(model, pose)) {
+                    (Ok(a), Ok(b)) => assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits)),
+                    (a, b) => assert_eq!(a.err(), b.err(), "{model:?} {pose:?}"),
+                }
             }
         }
     }
+}
+
+#[test]
+fn prepared_f32_inverse_is_the_manipulators_bit_for_bit() {
+    let m = to_f32(&distinct(&structured(&reference())));
+    let p = Prepared::new(&m);
+    assert!(p.is_consistent());
+    let mut rng = Rng(5);
+    let mut solved = 0;
+    for _ in 0..50 {
+        let q = workspace_pose(core::array::from_fn(|_| rng.sym())).to_array();
+        let pose = Pose::<f32>::from_array(q.map(|v| v as f32));
+        for model in [Model::BasicDh, Model::ImprovedDh] {
+            match (p.inverse(model, &pose), m.inverse(model, &pose)) {
+                (Ok(a), Ok(b)) => {
+                    assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits));
+                    solved += 1;
+                }
+                (a, b) => assert_eq!(a.err(), b.err(), "{model:?} {pose:?}"),
+            }
+        }
+    }
+    assert_eq!(solved, 100, "every workspace pose is solved in f32");
 }
 
 #[test]
