@@ -1,7 +1,7 @@
 //! One full hinge sweep (81 angles over ±20°) at the solver's default accuracy.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use flexfit_fitter::sweep::sweep;
+use flexfit_fitter::hinge::sweep::sweep;
 use flexfit_reference::geometry::{Geometry, HingeAxis};
 use std::hint::black_box;
 

@@ -74,8 +74,8 @@ enum Command {
         #[arg(long, value_enum, default_value_t = fit::ObjectiveArg::L2)]
         objective: fit::ObjectiveArg,
         /// Parity of each component: from the hinge's symmetry, or none imposed.
-        #[arg(long, value_enum, default_value_t = crate::hinge_fit::ParityChoice::Geometry)]
-        parity: crate::hinge_fit::ParityChoice,
+        #[arg(long, value_enum, default_value_t = crate::hinge::fit::ParityChoice::Geometry)]
+        parity: crate::hinge::fit::ParityChoice,
         /// Worst-case fit error the automatic degree choice must reach, m
         /// [default: the geometry's fit.max_error].
         #[arg(long, value_name = "METRES", allow_hyphen_values = true)]

@@ -256,24 +256,24 @@ pub struct StandardModels {
 pub enum StandardModelsError {
     /// The fits do not match the geometry's hinges.
     #[error(transparent)]
-    Params(#[from] crate::params::ParamsError),
+    Params(#[from] crate::nominal::manipulator::ParamsError),
     /// The load-dependent correction could not be fitted.
     #[error(transparent)]
-    LoadShift(#[from] crate::load_shift::LoadShiftError),
+    LoadShift(#[from] crate::nominal::load_correction::LoadShiftError),
 }
 
 impl StandardModels {
     /// The models of `geometry` with its hinge `fits`; fits the load-dependent correction
-    /// (about 12 s in release, see [`crate::load_shift::fit_geometry`]).
+    /// (about 12 s in release, see [`crate::nominal::load_correction::fit_geometry`]).
     pub fn new(
         geometry: &Geometry,
-        fits: &[crate::hinge_fit::HingeFit],
+        fits: &[crate::hinge::fit::HingeFit],
     ) -> Result<Self, StandardModelsError> {
-        let shifted = crate::params::manipulator(geometry, Some(fits))?;
-        let load = crate::load_shift::fit_geometry(geometry, &shifted)?;
+        let shifted = crate::nominal::manipulator::manipulator(geometry, Some(fits))?;
+        let load = crate::nominal::load_correction::fit_geometry(geometry, &shifted)?;
         Ok(StandardModels {
-            ideal: crate::params::manipulator(geometry, None)?,
-            loaded: crate::params::with_load_shift(&shifted, &load.shift),
+            ideal: crate::nominal::manipulator::manipulator(geometry, None)?,
+            loaded: crate::nominal::manipulator::with_load_shift(&shifted, &load.shift),
             shifted,
             #[cfg(feature = "generated")]
             generated: Some(flexfit_generated::MANIPULATOR),

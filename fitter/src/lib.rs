@@ -1,14 +1,15 @@
-//! Sweeps, fits, comparison and calibration on top of the reference solver.
-pub mod calibrate;
+//! Hinge fits, the nominal model, the model comparison and the calibration, on top of
+//! the reference solver (`flexfit-reference`) and the kinematics (`flexfit-kinematics`).
+//!
+//! Folders follow the flow: [`hinge`] (sweeps and pivot-shift fits) → [`nominal`] (the
+//! model a user asked for) → [`compare`] (against the full flexure model) and
+//! [`calibration`] (identification from measurements); [`plot`] draws SVGs,
+//! [`diagnostics`] isolates what the models miss.
+pub mod calibration;
 #[cfg(feature = "generated")]
 pub mod cli;
 pub mod compare;
-pub mod elastic;
-pub mod fit;
-pub mod free_mirror;
-pub mod hinge_fit;
-pub mod load_shift;
-pub mod measure;
-pub mod params;
+pub mod diagnostics;
+pub mod hinge;
+pub mod nominal;
 pub mod plot;
-pub mod sweep;

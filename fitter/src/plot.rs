@@ -5,8 +5,8 @@
 //! The plots are for people, so they use µm, nm and degrees; the data behind them stay SI.
 
 use crate::compare::{Comparison, ModelErrors};
-use crate::hinge_fit::HingeFit;
-use crate::sweep::Sweep;
+use crate::hinge::fit::HingeFit;
+use crate::hinge::sweep::Sweep;
 use plotters::prelude::*;
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -3,11 +3,11 @@
 
 mod common;
 use common::nominal::{geometry, improved};
-use flexfit_fitter::calibrate::{
+use flexfit_fitter::calibration::setup::{MeasureError, Setup};
+use flexfit_fitter::calibration::{
     CalibrationError, Commanding, Measurement, Options, ParamId, Parameters, Problem, Selection,
     paper_trajectory, simulate,
 };
-use flexfit_fitter::measure::{MeasureError, Setup};
 use flexfit_kinematics::{Model, Pose};
 
 fn setup() -> Setup {
@@ -336,7 +336,7 @@ fn selection_keys() {
 
 #[test]
 fn student_t_quantile_matches_tables() {
-    use flexfit_fitter::calibrate::t_quantile_95;
+    use flexfit_fitter::calibration::t_quantile_95;
     // Two-sided 95 % quantiles from the standard tables.
     for (dof, want) in [
         (5, 2.571),
@@ -355,7 +355,7 @@ fn student_t_quantile_matches_tables() {
 
 #[test]
 fn observability_indices_of_known_singular_values() {
-    use flexfit_fitter::calibrate::observability;
+    use flexfit_fitter::calibration::observability;
     // σ = 8, 2, 0.5 over 4 poses: O1 = (8 · 2 · 0.5)^(1/3) / 2 = 1, O3 = 1/16, O4 = 1/32.
     let o = observability(&[8.0, 2.0, 0.5], 4);
     assert!((o.o1 - 1.0).abs() < 1e-12, "{o:?}");
@@ -385,7 +385,7 @@ fn leave_one_out_and_rank_scan_on_exact_data() {
     // dropping any of them leaves an error; the rank choice is 8.
     assert!(points[7].check_norm < 1e-9, "{}", points[7].check_norm);
     assert!(points[6].check_norm > 1e-6, "{}", points[6].check_norm);
-    assert_eq!(flexfit_fitter::calibrate::choose_rank(&points), Some(8));
+    assert_eq!(flexfit_fitter::calibration::choose_rank(&points), Some(8));
     // The identified combinations evaluate to the injected errors' values.
     let cal = &points[7].calibration;
     for c in &cal.identified {
@@ -400,7 +400,7 @@ fn leave_one_out_and_rank_scan_on_exact_data() {
 #[test]
 fn plan_poses_finds_the_best_pair_on_a_small_problem() {
     use faer::Mat;
-    use flexfit_fitter::calibrate::{PlanCriterion, plan_poses};
+    use flexfit_fitter::calibration::{PlanCriterion, plan_poses};
     // One-row "poses" in two parameters: e1, e2, (e1 + e2)/√2 · 1.2 and 0.5 e1.
     // Best pair for σ_min: {e1, e2} (σ_min = 1); {e1, 1.2 (e1+e2)/√2} has σ_min ≈ 0.71.
     let rows = [

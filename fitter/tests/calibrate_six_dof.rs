@@ -6,11 +6,11 @@
 
 mod common;
 use common::nominal::{improved, two_psd};
-use flexfit_fitter::calibrate::{
+use flexfit_fitter::calibration::setup::{MeasureError, PSD3_L, PSD3_NOISE, Setup, SetupKind};
+use flexfit_fitter::calibration::{
     Calibration, CalibrationError, Commanding, Measurement, Options, ParamId, Parameters, Problem,
     Selection, paper_trajectory, simulate,
 };
-use flexfit_fitter::measure::{MeasureError, PSD3_L, PSD3_NOISE, Setup, SetupKind};
 use flexfit_kinematics::{Model, Pose};
 
 fn six_dof() -> Setup {
@@ -318,7 +318,7 @@ fn paper_trajectory_six_dof_recovers_all_eight_and_the_z_lift() {
     let last2 = (cal2.singular_values.len() - 1, cal2.singular_values[7]);
     let w2 = cal2.weights.clone();
     let phi2 = p2.jacobian(&Parameters::default(), 0.01).unwrap();
-    let dec2 = flexfit_fitter::calibrate::Decomposition::of(&p2.weighted(&phi2, &w2)).unwrap();
+    let dec2 = flexfit_fitter::calibration::Decomposition::of(&p2.weighted(&phi2, &w2)).unwrap();
     let c = p2.combination(&dec2, last2.0, &w2, &Parameters::default());
     eprintln!("two PSDs, σ8: {c:?}");
     let mut names: Vec<&str> = c.parameters[..3].iter().map(|p| p.0.as_str()).collect();
@@ -508,7 +508,7 @@ fn cli_six_dof_file_identifies_the_z_lift_two_psd_refuses() {
 
 #[test]
 fn psd3_noise_propagates_as_derived() {
-    use flexfit_fitter::measure::Gaussian;
+    use flexfit_fitter::calibration::setup::Gaussian;
     // First order at the neutral pose (see `measure`'s module docs): PSDs 1 and 2 give
     // a, b with √(0.83² + 1.11²) µm / 40 mm = 34.7 µrad and w = y + 10 mm · c with
     // √((55 · 0.83)² + (15 · 1.11)²) / 40 = 1.215 µm; PSD 3 then c over the 25 mm lever,

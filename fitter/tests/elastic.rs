@@ -4,10 +4,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use flexfit_fitter::compare::{PoseKind, grid};
-use flexfit_fitter::elastic::{ElasticChain, Response};
-use flexfit_fitter::fit::Objective;
-use flexfit_fitter::hinge_fit::{HingeFit, ParityChoice, fit_geometry};
-use flexfit_fitter::params::manipulator;
+use flexfit_fitter::diagnostics::elastic::{ElasticChain, Response};
+use flexfit_fitter::hinge::fit::{HingeFit, ParityChoice, fit_geometry};
+use flexfit_fitter::hinge::polynomial::Objective;
+use flexfit_fitter::nominal::manipulator::manipulator;
 use flexfit_kinematics::{Manipulator, Model, Pose};
 use flexfit_reference::geometry::Geometry;
 use flexfit_reference::mechanism::Inverse;

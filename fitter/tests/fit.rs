@@ -1,11 +1,13 @@
-//! Integration tests of the constrained pivot-shift fit (`flexfit_fitter::fit`).
+//! Integration tests of the constrained pivot-shift fit (`flexfit_fitter::hinge::polynomial`).
 //!
 //! Every reference number here is computed independently of the code under
 //! test: known polynomials, Chebyshev theory, faer's QR least squares, or
 //! normal equations solved in this file.
 
 use faer::prelude::*;
-use flexfit_fitter::fit::{FitError, FitOptions, Objective, Parity, PolyFit, fit_auto, fit_degree};
+use flexfit_fitter::hinge::polynomial::{
+    FitError, FitOptions, Objective, Parity, PolyFit, fit_auto, fit_degree,
+};
 
 /// n equally spaced points from a to b inclusive.
 fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {

@@ -5,7 +5,7 @@
 //! their difference is what the shift must reproduce.
 
 use flexfit_fitter::compare::grid;
-use flexfit_fitter::free_mirror::samples;
+use flexfit_fitter::nominal::free_mirror::samples;
 use flexfit_generated::{FREE_MIRROR, Pose};
 use flexfit_reference::geometry::Geometry;
 use std::path::Path;

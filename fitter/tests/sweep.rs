@@ -1,7 +1,7 @@
 //! Hinge sweeps: grid, continuation in both directions, and the parities the mirror
 //! symmetry of the TFCH implies (ε along the arm even in θ, the lateral ε odd).
 
-use flexfit_fitter::sweep::{angles, sweep, sweep_all};
+use flexfit_fitter::hinge::sweep::{angles, sweep, sweep_all};
 use flexfit_reference::geometry::{Geometry, HingeAxis};
 
 fn reference() -> Geometry {

@@ -1,7 +1,7 @@
 //! Shared helpers of the cross-crate tests in `tests/tests`.
 
-use flexfit_fitter::fit::Objective;
-use flexfit_fitter::hinge_fit::{HingeFit, ParityChoice, fit_geometry};
+use flexfit_fitter::hinge::fit::{HingeFit, ParityChoice, fit_geometry};
+use flexfit_fitter::hinge::polynomial::Objective;
 use flexfit_reference::geometry::Geometry;
 
 /// The checked-in reference geometry.

@@ -98,9 +98,9 @@ fn generated_constants_are_the_current_fit_of_the_reference_geometry() {
     // the constants are the fit rounded to 12 significant digits: set-points agree with
     // the unrounded fit to far below a nanometre
     let g = reference_geometry();
-    let m = flexfit_fitter::params::manipulator(&g, Some(&fits(&g))).unwrap();
-    let load = flexfit_fitter::load_shift::fit_geometry(&g, &m).unwrap();
-    let m = flexfit_fitter::params::with_load_shift(&m, &load.shift);
+    let m = flexfit_fitter::nominal::manipulator::manipulator(&g, Some(&fits(&g))).unwrap();
+    let load = flexfit_fitter::nominal::load_correction::fit_geometry(&g, &m).unwrap();
+    let m = flexfit_fitter::nominal::manipulator::with_load_shift(&m, &load.shift);
     for p in workspace_poses() {
         let a = inverse(&p).unwrap();
         let b = m.inverse(Model::ImprovedDh, &p).unwrap();

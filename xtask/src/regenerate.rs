@@ -4,9 +4,9 @@
 //! (a temporary file renamed over the old one only when everything succeeded).
 
 use askama::Template;
-use flexfit_fitter::fit::Objective;
-use flexfit_fitter::hinge_fit::{HingeFit, ParityChoice, fit_geometry};
-use flexfit_fitter::params::{manipulator, shift};
+use flexfit_fitter::hinge::fit::{HingeFit, ParityChoice, fit_geometry};
+use flexfit_fitter::hinge::polynomial::Objective;
+use flexfit_fitter::nominal::manipulator::{manipulator, shift};
 use flexfit_kinematics::HingeShift;
 use flexfit_reference::geometry::{Geometry, fnv1a64};
 use std::path::Path;
@@ -181,11 +181,11 @@ pub fn render(path: &Path, shown: &str, flag: &str) -> Result<String, String> {
     // fitted against the model with the rounded pivot shifts, i.e. the crate's own
     // two independent series of reference analyses: one thread each
     let (load, free) = std::thread::scope(|s| {
-        let free = s.spawn(|| flexfit_fitter::free_mirror::fit_geometry(&geometry));
-        let load = flexfit_fitter::load_shift::fit_geometry(&geometry, &m);
-        let free = free
-            .join()
-            .unwrap_or(Err(flexfit_fitter::free_mirror::FreeMirrorError::Panicked));
+        let free = s.spawn(|| flexfit_fitter::nominal::free_mirror::fit_geometry(&geometry));
+        let load = flexfit_fitter::nominal::load_correction::fit_geometry(&geometry, &m);
+        let free = free.join().unwrap_or(Err(
+            flexfit_fitter::nominal::free_mirror::FreeMirrorError::Panicked,
+        ));
         (load, free)
     });
     let load = load.map_err(|e| format!("{}: {e}", path.display()))?;
@@ -215,7 +215,8 @@ pub fn render(path: &Path, shown: &str, flag: &str) -> Result<String, String> {
                 let f = fits
                     .iter()
                     .find(|f| {
-                        f.name == h.name && f.axis == flexfit_fitter::sweep::axis_name(h.axis)
+                        f.name == h.name
+                            && f.axis == flexfit_fitter::hinge::sweep::axis_name(h.axis)
                     })
                     .expect("every hinge was fitted");
                 const_name(f)

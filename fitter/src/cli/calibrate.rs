@@ -4,13 +4,13 @@
 use super::meas_file::{has_third_sensor, read_measurements, write_atomic};
 use super::simulate::SetupArg;
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
-use crate::calibrate::{
+use crate::calibration::setup::{Setup, SetupKind};
+use crate::calibration::{
     CalibrationError, Decomposition, ErrorStats, Kind, Options, ParamId, Parameters, Problem,
     RankPoint, Selection, ZcStats, choose_rank, observability, optimal_weights, t_quantile_95,
 };
-use crate::fit::Objective;
-use crate::hinge_fit::ParityChoice;
-use crate::measure::{Setup, SetupKind};
+use crate::hinge::fit::ParityChoice;
+use crate::hinge::polynomial::Objective;
 use flexfit_kinematics::{FreeMirror, Manipulator, Model};
 use flexfit_reference::geometry::{Geometry, fnv1a64};
 use serde_json::{Map, Value, json};
@@ -24,7 +24,7 @@ pub const DEFAULT_PARAMS: &str = "dz,dl1,dphiz2";
 /// settings of `flexfit fit`'s defaults); `path` names the file in messages.
 pub fn nominal_manipulator(g: &Geometry, path: &Path) -> Result<Manipulator, CliError> {
     let (_, fits) = super::fit::fit_geometry(g, path, Objective::L2, ParityChoice::Geometry, None)?;
-    crate::params::manipulator(g, Some(&fits))
+    crate::nominal::manipulator::manipulator(g, Some(&fits))
         .map_err(|e| CliError(format!("{}: {e}", path.display())))
 }
 
@@ -35,12 +35,12 @@ pub enum ModelArg {
     /// The improved D-H model: pivot shifts of the hinges only.
     ImprovedDh,
     /// The improved D-H model with the load-dependent set-point correction
-    /// (`flexfit_fitter::load_shift`): the generated crate's constants when the geometry
+    /// (`flexfit_fitter::nominal::load_correction`): the generated crate's constants when the geometry
     /// file is the one it was generated from (same FNV-1a hash), else fitted now (~12 s).
     #[value(name = "improved-dh+load")]
     ImprovedDhLoad,
     /// `improved-dh+load` for a free mirror: its poses shifted by where the mirror
-    /// settles when released at the held-mirror set-points (`flexfit_fitter::free_mirror`),
+    /// settles when released at the held-mirror set-points (`flexfit_fitter::nominal::free_mirror`),
     /// the model of a real mount (actuators hold the sliders, the mirror is free). The
     /// generated crate's constants when the geometry file is the one it was generated
     /// from, else fitted now (~25 s).
@@ -104,7 +104,7 @@ pub fn nominal_model(g: &Geometry, path: &Path, model: ModelArg) -> Result<Nomin
     let at = |e: &dyn std::fmt::Display| CliError(format!("{}: {e}", path.display()));
     let (manipulator, load_shift, free_mirror, mut description) = if generated {
         (
-            crate::params::with_load_shift(&improved, &flexfit_generated::LOAD_SHIFT),
+            crate::nominal::manipulator::with_load_shift(&improved, &flexfit_generated::LOAD_SHIFT),
             "generated",
             free.then_some(flexfit_generated::FREE_MIRROR),
             format!(
@@ -118,7 +118,8 @@ pub fn nominal_model(g: &Geometry, path: &Path, model: ModelArg) -> Result<Nomin
             ),
         )
     } else {
-        let fit = crate::load_shift::fit_geometry(g, &improved).map_err(|e| at(&e))?;
+        let fit =
+            crate::nominal::load_correction::fit_geometry(g, &improved).map_err(|e| at(&e))?;
         let mut description = format!(
             "improved D-H with the load-dependent set-point correction fitted now \
              (geometry hash 0x{hash:016x}, not the generated crate's 0x{:016x}; {} samples, \
@@ -128,7 +129,7 @@ pub fn nominal_model(g: &Geometry, path: &Path, model: ModelArg) -> Result<Nomin
             fit.max_residual * 1e9
         );
         let mirror = if free {
-            let m = crate::free_mirror::fit_geometry(g).map_err(|e| at(&e))?;
+            let m = crate::nominal::free_mirror::fit_geometry(g).map_err(|e| at(&e))?;
             let _ = write!(
                 description,
                 " and the free mirror's pose shift fitted now ({} poses, max residual {:.2} nm, \
@@ -142,7 +143,7 @@ pub fn nominal_model(g: &Geometry, path: &Path, model: ModelArg) -> Result<Nomin
             None
         };
         (
-            crate::params::with_load_shift(&improved, &fit.shift),
+            crate::nominal::manipulator::with_load_shift(&improved, &fit.shift),
             "fitted",
             mirror,
             description,

@@ -2,8 +2,8 @@
 
 use super::{CliError, load_geometry};
 use crate::compare::{Comparison, StandardModels, Stats, compare};
-use crate::fit::Objective;
-use crate::hinge_fit::ParityChoice;
+use crate::hinge::fit::ParityChoice;
+use crate::hinge::polynomial::Objective;
 use flexfit_reference::geometry::fnv1a64;
 use std::fmt::Write;
 use std::path::Path;

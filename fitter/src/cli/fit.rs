@@ -1,9 +1,9 @@
 //! `flexfit fit`: sweep and fit the pivot shift of every distinct hinge of a geometry.
 
 use super::{CliError, load_geometry};
-use crate::fit::{Objective, PolyFit};
-use crate::hinge_fit::{HingeFit, ParityChoice};
-use crate::sweep::Sweeps;
+use crate::hinge::fit::{HingeFit, ParityChoice};
+use crate::hinge::polynomial::{Objective, PolyFit};
+use crate::hinge::sweep::Sweeps;
 use flexfit_reference::geometry::Geometry;
 use serde::Serialize;
 use std::fmt::Write;
@@ -52,7 +52,7 @@ pub(super) fn fit_geometry(
             "--max-error must be a positive number of metres, got {max_error}"
         )));
     }
-    crate::hinge_fit::fit_geometry(
+    crate::hinge::fit::fit_geometry(
         g,
         objective,
         parity,
@@ -114,9 +114,9 @@ fn nanometres(metres: f64) -> String {
 
 fn parity_name(c: &PolyFit) -> &'static str {
     match c.parity {
-        crate::fit::Parity::Any => "any",
-        crate::fit::Parity::Odd => "odd",
-        crate::fit::Parity::Even => "even",
+        crate::hinge::polynomial::Parity::Any => "any",
+        crate::hinge::polynomial::Parity::Odd => "odd",
+        crate::hinge::polynomial::Parity::Even => "even",
     }
 }
 

@@ -1,7 +1,7 @@
 //! `flexfit hinge`: sweep the hinges of a geometry.
 
 use super::{CliError, load_geometry};
-use crate::sweep::{Sweeps, sweep_all};
+use crate::hinge::sweep::{Sweeps, sweep_all};
 use std::fmt::Write;
 use std::io::IsTerminal;
 use std::path::Path;

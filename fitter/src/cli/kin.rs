@@ -3,8 +3,8 @@
 
 use super::csv_table::{parse_number, read_table};
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
-use crate::fit::Objective;
-use crate::hinge_fit::ParityChoice;
+use crate::hinge::fit::ParityChoice;
+use crate::hinge::polynomial::Objective;
 use flexfit_kinematics::{FreeMirror, Manipulator, Model, Pose};
 use flexfit_reference::mechanism::{Forward, Inverse};
 use flexfit_reference::solve::SolverOptions;
@@ -201,13 +201,13 @@ fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> 
     } else {
         None
     };
-    let mut manipulator = crate::params::manipulator(&g, fits.as_deref())
+    let mut manipulator = crate::nominal::manipulator::manipulator(&g, fits.as_deref())
         .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
     let load = model == ModelArg::ImprovedDhLoad;
     if load {
-        let fit = crate::load_shift::fit_geometry(&g, &manipulator)
+        let fit = crate::nominal::load_correction::fit_geometry(&g, &manipulator)
             .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-        manipulator = crate::params::with_load_shift(&manipulator, &fit.shift);
+        manipulator = crate::nominal::manipulator::with_load_shift(&manipulator, &fit.shift);
     }
     Ok(Solver {
         backend: Backend::Kinematic(Box::new(manipulator), kinematic, None),

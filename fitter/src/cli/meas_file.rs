@@ -10,7 +10,7 @@
 
 use super::CliError;
 use super::csv_table::read_table;
-use crate::calibrate::Measurement;
+use crate::calibration::Measurement;
 use flexfit_kinematics::Pose;
 use std::fmt::Write as _;
 use std::path::Path;

@@ -7,11 +7,11 @@ use super::calibrate::nominal_manipulator;
 use super::meas_file::write_atomic;
 use super::simulate::{PAPER_ANGLE, PAPER_HALF, SetupArg};
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
-use crate::calibrate::{
+use crate::calibration::setup::{Setup, SetupKind};
+use crate::calibration::{
     Decomposition, Measurement, Options, Parameters, PlanCriterion, Problem, Selection,
     observability, optimal_weights, paper_trajectory, plan_poses,
 };
-use crate::measure::{Setup, SetupKind};
 use flexfit_kinematics::{Manipulator, Model, Pose};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -151,7 +151,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let paper = nominal_measurements(&nominal, &setup, &paper_poses, 0.0);
     let p0 = Parameters::default();
     let step = Options::default().step_factor;
-    let err = |e: crate::calibrate::CalibrationError| CliError(e.to_string());
+    let err = |e: crate::calibration::CalibrationError| CliError(e.to_string());
     let paper_problem = Problem::new(
         &nominal,
         Model::ImprovedDh,

@@ -5,8 +5,8 @@
 use super::calibrate::{ModelArg, locate, nominal_model};
 use super::meas_file::{format_measurements, write_atomic};
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
-use crate::calibrate::{Commanding, Noise, Parameters, paper_trajectory, simulate};
-use crate::measure::{Setup, SetupKind};
+use crate::calibration::setup::{Setup, SetupKind};
+use crate::calibration::{Commanding, Noise, Parameters, paper_trajectory, simulate};
 use flexfit_kinematics::{Model, Pose};
 use flexfit_reference::geometry::{Geometry, Location};
 use flexfit_reference::mechanism::Forward;

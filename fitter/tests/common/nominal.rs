@@ -1,11 +1,11 @@
 //! The reference geometry and its nominal improved D-H parameters, built once per test
 //! binary.
 
-use flexfit_fitter::fit::Objective;
-use flexfit_fitter::hinge_fit::{ParityChoice, fit_sweep};
-use flexfit_fitter::measure::Setup;
-use flexfit_fitter::params::manipulator;
-use flexfit_fitter::sweep::sweep_all;
+use flexfit_fitter::calibration::setup::Setup;
+use flexfit_fitter::hinge::fit::{ParityChoice, fit_sweep};
+use flexfit_fitter::hinge::polynomial::Objective;
+use flexfit_fitter::hinge::sweep::sweep_all;
+use flexfit_fitter::nominal::manipulator::manipulator;
 use flexfit_kinematics::Manipulator;
 use flexfit_reference::geometry::Geometry;
 use std::sync::OnceLock;

@@ -1,8 +1,8 @@
 //! The kinematic parameters of a geometry: what `flexfit-kinematics` evaluates and what
 //! `cargo xtask regenerate` bakes into the generated crate.
 
-use crate::hinge_fit::HingeFit;
-use crate::sweep::axis_name;
+use crate::hinge::fit::HingeFit;
+use crate::hinge::sweep::axis_name;
 use flexfit_kinematics::{ArmParams, HingeShift, LoadShift, MAX_TERMS, Manipulator};
 use flexfit_reference::geometry::Geometry;
 use nalgebra::{Matrix3, Vector3};

@@ -3,7 +3,7 @@
 //!
 //! Inside an arm every hinge carries that wrench (dominated by the torsion link's torque
 //! k₃θ₃), and at large angles the hinges answer it nonlinearly (they shorten
-//! quadratically in the twisting moment; see [`crate::elastic`], which isolates this).
+//! quadratically in the twisting moment; see [`crate::diagnostics::elastic`], which isolates this).
 //! The wrench is a function of the joint angles alone (J_armᵀ W = τ(θ)), so the
 //! resulting set-point error is too: Δr(θ1 … θ5), the same function for every arm of a
 //! geometry (the arms differ only in where they are mounted, and there is no gravity).
@@ -15,7 +15,7 @@
 //! corners are interpolated, not extrapolated). The comparison grid of `flexfit compare`
 //! is not among the samples, so the comparison stays an honest check.
 
-use crate::measure::Gaussian;
+use crate::calibration::setup::Gaussian;
 use flexfit_kinematics::{LOAD_SHIFT_TERMS, LoadShift, Manipulator, Model, Pose};
 use flexfit_reference::geometry::Geometry;
 use flexfit_reference::mechanism::{Inverse, MechanismError};

@@ -1,8 +1,8 @@
 //! Pivot-shift fits of every distinct hinge: the three components of ε(θ) of a sweep,
-//! each a constrained polynomial in θ (see [`crate::fit`]).
+//! each a constrained polynomial in θ (see [`crate::hinge::polynomial`]).
 
-use crate::fit::{FitError, FitOptions, Objective, Parity, PolyFit, fit_auto};
-use crate::sweep::Sweep;
+use crate::hinge::polynomial::{FitError, FitOptions, Objective, Parity, PolyFit, fit_auto};
+use crate::hinge::sweep::Sweep;
 use flexfit_reference::geometry::Geometry;
 use serde::{Deserialize, Serialize};
 
@@ -126,9 +126,10 @@ pub fn fit_geometry(
     parity: ParityChoice,
     max_error: f64,
     show_progress: bool,
-) -> Result<(crate::sweep::Sweeps, Vec<HingeFit>), GeometryFitError> {
+) -> Result<(crate::hinge::sweep::Sweeps, Vec<HingeFit>), GeometryFitError> {
     let spec = geometry.fit();
-    let sweeps = crate::sweep::sweep_all(geometry, None, spec.range, spec.points, show_progress)?;
+    let sweeps =
+        crate::hinge::sweep::sweep_all(geometry, None, spec.range, spec.points, show_progress)?;
     let fits = sweeps
         .hinges
         .iter()

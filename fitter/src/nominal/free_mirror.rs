@@ -15,7 +15,7 @@
 //! Calibration against the free mirror (`flexfit calibrate --model improved-dh+load+free`)
 //! predicts the measured pose as FK(r) + δp(FK(r)).
 
-use crate::load_shift::sample_poses;
+use crate::nominal::load_correction::sample_poses;
 use flexfit_kinematics::{FREE_MIRROR_TERMS, FreeMirror};
 use flexfit_reference::geometry::Geometry;
 use flexfit_reference::mechanism::{Forward, Inverse, MechanismError};

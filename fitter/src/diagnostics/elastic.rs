@@ -16,7 +16,7 @@
 //! moment. Both are host-only diagnostics (tens of reference solves per arm), not
 //! firmware models; they show what a load-dependent hinge fit must contain.
 
-use crate::params::ParamsError;
+use crate::nominal::manipulator::ParamsError;
 use flexfit_kinematics::ArmParams;
 use flexfit_reference::geometry::{Geometry, HingeAxis};
 use flexfit_reference::hinge::orientation;

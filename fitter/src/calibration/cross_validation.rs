@@ -1,0 +1,127 @@
+//! The choice of the number of singular values kept: calibrations at every rank
+//! checked on held-out poses or by leave-one-out.
+
+use super::{
+    Calibration, CalibrationError, Decomposition, ErrorStats, Options, Parameters, Problem,
+    Weights, error_stats,
+};
+use faer::Mat;
+use serde::Serialize;
+
+/// One point of the rank choice (the paper's Figure 8): the calibration keeping `kept`
+/// singular values and how well it predicts poses it was not fitted to.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RankPoint {
+    /// Singular values kept.
+    pub kept: usize,
+    /// RMS of W ε on the calibration poses after calibrating (rad; x, y rows weighted).
+    pub fit_norm: f64,
+    /// RMS of W ε on the held-out poses (leave-one-out predictions, or the check set).
+    pub check_norm: f64,
+    /// Statistics of the held-out errors (SI units).
+    pub check: ErrorStats,
+    /// The calibration at this rank.
+    #[serde(skip)]
+    pub calibration: Calibration,
+}
+
+/// The rank to use: the smallest `kept` whose held-out norm is within 1 % of the best
+/// (fewer singular values amplify less noise when the data cannot tell them apart).
+pub fn choose_rank(points: &[RankPoint]) -> Option<usize> {
+    let best = points
+        .iter()
+        .map(|p| p.check_norm)
+        .filter(|v| v.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    points
+        .iter()
+        .find(|p| p.check_norm <= 1.01 * best)
+        .map(|p| p.kept)
+}
+
+impl Problem<'_> {
+    /// Leave-one-out prediction errors at `p` keeping `kept` singular values: for each
+    /// pose, one truncated Gauss–Newton step from `p` fitted to the other poses, and the
+    /// held-out pose's residual after it, linearised (ε_i − Φ_i Δθ). With `p` the
+    /// converged estimate of all poses this is the usual linearised cross-validation.
+    /// Returns the 4N (6N) held-out residuals (per pose x, y, a, b (, z, c); m, rad).
+    pub fn leave_one_out(
+        &self,
+        p: &Parameters,
+        weights: &Weights,
+        step_factor: f64,
+        kept: usize,
+    ) -> Result<Vec<f64>, CalibrationError> {
+        let n = self.measurements.len();
+        let d = self.selection.len();
+        let m = self.rows_per_pose();
+        if m * n.saturating_sub(1) < kept.max(d) {
+            return Err(CalibrationError::TooFewRows {
+                rows: m * n.saturating_sub(1),
+                params: d,
+            });
+        }
+        let phi = self.jacobian(p, step_factor)?;
+        let eps = self.residual(p)?;
+        let phi_w = self.weighted(&phi, weights);
+        let eps_w = self.weighted_rows(&eps, weights);
+        let mut out = Vec::with_capacity(m * n);
+        for i in 0..n {
+            let keep: Vec<usize> = (0..m * n).filter(|r| r / m != i).collect();
+            let a = Mat::from_fn(keep.len(), d, |r, c| phi_w[(keep[r], c)]);
+            let b: Vec<f64> = keep.iter().map(|&r| eps_w[r]).collect();
+            let dec = Decomposition::of(&a)?;
+            let k = kept.min(dec.rank(1e-12)).max(1);
+            let delta = self.unscale(&dec.solve(&b, k), weights);
+            for r in m * i..m * i + m {
+                let pred: f64 = (0..d).map(|c| phi[(r, c)] * delta[c]).sum();
+                out.push(eps[r] - pred);
+            }
+        }
+        Ok(out)
+    }
+
+    /// RMS of W ε.
+    pub fn weighted_rms(&self, eps: &[f64], weights: &Weights) -> f64 {
+        let e = self.weighted_rows(eps, weights);
+        (e.iter().map(|v| v * v).sum::<f64>() / e.len().max(1) as f64).sqrt()
+    }
+
+    /// Calibrations keeping k = 1 … `max_kept` singular values (each iterated to
+    /// convergence from `initial` with `options`' other settings), each checked on the
+    /// poses of `check` or, without it, by [`Problem::leave_one_out`] on these poses.
+    pub fn rank_scan(
+        &self,
+        initial: &Parameters,
+        options: &Options,
+        max_kept: usize,
+        check: Option<&Problem>,
+    ) -> Result<Vec<RankPoint>, CalibrationError> {
+        let mut out = Vec::with_capacity(max_kept);
+        for k in 1..=max_kept.min(self.selection.len()) {
+            let opts = Options {
+                rank: Some(k),
+                ..options.clone()
+            };
+            let cal = self.calibrate(initial, &opts)?;
+            let fit = self.residual(&cal.estimate)?;
+            let fit_norm = self.weighted_rms(&fit, &cal.weights);
+            let held = match check {
+                Some(c) => c.residual(&cal.estimate)?,
+                None => self.leave_one_out(&cal.estimate, &cal.weights, options.step_factor, k)?,
+            };
+            let check_norm = match check {
+                Some(c) => c.weighted_rms(&held, &cal.weights),
+                None => self.weighted_rms(&held, &cal.weights),
+            };
+            out.push(RankPoint {
+                kept: k,
+                fit_norm,
+                check_norm,
+                check: error_stats(&held, self.kind()),
+                calibration: cal,
+            });
+        }
+        Ok(out)
+    }
+}

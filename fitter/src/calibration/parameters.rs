@@ -1,0 +1,242 @@
+//! The geometric errors a calibration estimates, and which of them it estimates.
+
+use super::CalibrationError;
+use super::setup::Setup;
+use flexfit_kinematics::Manipulator;
+use serde::{Deserialize, Serialize};
+
+/// Expected error of an actuator offset Δz, m (paper section 4.4).
+pub const EXPECTED_DZ: f64 = 1e-4;
+/// Expected error of a set-up length Δl, m.
+pub const EXPECTED_DL: f64 = 1e-3;
+/// Expected error of a PSD rotation Δφ, rad.
+pub const EXPECTED_DPHI: f64 = 8.5e-3;
+/// Expected error of a mounting rotation, rad.
+pub const EXPECTED_MOUNT: f64 = 1e-3;
+
+/// One identifiable parameter; arm indices are 0-based (arm `i + 1`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ParamId {
+    /// Offset of arm i's frame along its actuation direction z_i, m.
+    Dz(usize),
+    /// Error of the optical path length to PSD 1, m.
+    Dl1,
+    /// Error of the optical path length to PSD 2, m.
+    Dl2,
+    /// Error of PSD 1's rotation about the beam, rad.
+    Dphiz1,
+    /// Error of PSD 2's rotation about the beam, rad.
+    Dphiz2,
+    /// Rotation of arm i's actuator mounting about its local x, rad.
+    MountRx(usize),
+    /// Rotation of arm i's actuator mounting about its local y, rad.
+    MountRy(usize),
+}
+
+/// Kinds of parameters sharing one column weight.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+pub enum Kind {
+    /// Actuator offsets (column weight fixed at 1).
+    Dz,
+    /// Set-up lengths.
+    Length,
+    /// PSD rotations.
+    Angle,
+    /// Mounting rotations.
+    Mount,
+}
+
+impl ParamId {
+    /// The key as in ERRORS.toml, with the arm number (1-based) for arrays: `dz[2]`.
+    pub fn name(&self) -> String {
+        match self {
+            ParamId::Dz(i) => format!("dz[{}]", i + 1),
+            ParamId::Dl1 => "dl1".into(),
+            ParamId::Dl2 => "dl2".into(),
+            ParamId::Dphiz1 => "dphiz1".into(),
+            ParamId::Dphiz2 => "dphiz2".into(),
+            ParamId::MountRx(i) => format!("mount_rx[{}]", i + 1),
+            ParamId::MountRy(i) => format!("mount_ry[{}]", i + 1),
+        }
+    }
+
+    /// The expected error (paper section 4.2/4.4), SI units.
+    pub fn expected(&self) -> f64 {
+        match self.kind() {
+            Kind::Dz => EXPECTED_DZ,
+            Kind::Length => EXPECTED_DL,
+            Kind::Angle => EXPECTED_DPHI,
+            Kind::Mount => EXPECTED_MOUNT,
+        }
+    }
+
+    /// Which column weight it shares.
+    pub fn kind(&self) -> Kind {
+        match self {
+            ParamId::Dz(_) => Kind::Dz,
+            ParamId::Dl1 | ParamId::Dl2 => Kind::Length,
+            ParamId::Dphiz1 | ParamId::Dphiz2 => Kind::Angle,
+            ParamId::MountRx(_) | ParamId::MountRy(_) => Kind::Mount,
+        }
+    }
+
+    /// Its value in `p`.
+    pub fn get(&self, p: &Parameters) -> f64 {
+        match *self {
+            ParamId::Dz(i) => p.dz[i],
+            ParamId::Dl1 => p.dl1,
+            ParamId::Dl2 => p.dl2,
+            ParamId::Dphiz1 => p.dphiz1,
+            ParamId::Dphiz2 => p.dphiz2,
+            ParamId::MountRx(i) => p.mount_rx[i],
+            ParamId::MountRy(i) => p.mount_ry[i],
+        }
+    }
+
+    /// A mutable reference to its value in `p`.
+    pub fn get_mut<'a>(&self, p: &'a mut Parameters) -> &'a mut f64 {
+        match *self {
+            ParamId::Dz(i) => &mut p.dz[i],
+            ParamId::Dl1 => &mut p.dl1,
+            ParamId::Dl2 => &mut p.dl2,
+            ParamId::Dphiz1 => &mut p.dphiz1,
+            ParamId::Dphiz2 => &mut p.dphiz2,
+            ParamId::MountRx(i) => &mut p.mount_rx[i],
+            ParamId::MountRy(i) => &mut p.mount_ry[i],
+        }
+    }
+}
+
+/// The geometric errors, SI units, keys as in ERRORS.toml (all optional there).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Parameters {
+    /// Actuator frame offsets along z_i (third column of `base_frame`), m.
+    pub dz: [f64; 6],
+    /// Error of l1, m.
+    pub dl1: f64,
+    /// Error of l2, m.
+    pub dl2: f64,
+    /// Error of φz1, rad.
+    pub dphiz1: f64,
+    /// Error of φz2, rad.
+    pub dphiz2: f64,
+    /// Mounting rotations about each arm's local x, rad.
+    pub mount_rx: [f64; 6],
+    /// Mounting rotations about each arm's local y, rad.
+    pub mount_ry: [f64; 6],
+}
+
+fn rx(t: f64) -> [[f64; 3]; 3] {
+    let (s, c) = t.sin_cos();
+    [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]
+}
+
+fn ry(t: f64) -> [[f64; 3]; 3] {
+    let (s, c) = t.sin_cos();
+    [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
+}
+
+impl Parameters {
+    /// `m` with the manipulator errors applied: b_i += Δz_i z_i (z_i the nominal third
+    /// column of `base_frame`), then base_frame ← base_frame · Rx(rx_i) · Ry(ry_i).
+    pub fn apply(&self, m: &Manipulator) -> Manipulator {
+        let mut out = *m;
+        for (i, arm) in out.arms.iter_mut().enumerate() {
+            let z = arm.base_frame[2];
+            for k in 0..3 {
+                arm.base[k] += self.dz[i] * z[k];
+            }
+            if self.mount_rx[i] != 0.0 || self.mount_ry[i] != 0.0 {
+                // Columns: B[:, j] → Σ_k B[:, k] M[k][j] with M = Rx · Ry (row-major).
+                let (a, b) = (rx(self.mount_rx[i]), ry(self.mount_ry[i]));
+                let mut mm = [[0.0; 3]; 3];
+                for r in 0..3 {
+                    for c in 0..3 {
+                        mm[r][c] = (0..3).map(|k| a[r][k] * b[k][c]).sum();
+                    }
+                }
+                let old = arm.base_frame;
+                for j in 0..3 {
+                    for row in 0..3 {
+                        arm.base_frame[j][row] = (0..3).map(|k| old[k][row] * mm[k][j]).sum();
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// `setup` with the set-up errors applied.
+    pub fn apply_setup(&self, setup: &Setup) -> Setup {
+        setup.with_errors([self.dl1, self.dl2], [self.dphiz1, self.dphiz2])
+    }
+}
+
+/// Which parameters are estimated, in column order of Φ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Selection(pub Vec<ParamId>);
+
+impl Selection {
+    /// The paper's eight: Δz1 … Δz6, Δl1, Δφz2.
+    pub fn paper() -> Selection {
+        let mut v: Vec<ParamId> = (0..6).map(ParamId::Dz).collect();
+        v.extend([ParamId::Dl1, ParamId::Dphiz2]);
+        Selection(v)
+    }
+
+    /// From ERRORS.toml keys (`dz`, `dl1`, `dl2`, `dphiz1`, `dphiz2`, `mount_rx`,
+    /// `mount_ry`; an array key selects all six arms).
+    pub fn from_keys<S: AsRef<str>>(keys: &[S]) -> Result<Selection, CalibrationError> {
+        let mut v = Vec::new();
+        for k in keys {
+            match k.as_ref().trim() {
+                "dz" => v.extend((0..6).map(ParamId::Dz)),
+                "dl1" => v.push(ParamId::Dl1),
+                "dl2" => v.push(ParamId::Dl2),
+                "dphiz1" => v.push(ParamId::Dphiz1),
+                "dphiz2" => v.push(ParamId::Dphiz2),
+                "mount_rx" => v.extend((0..6).map(ParamId::MountRx)),
+                "mount_ry" => v.extend((0..6).map(ParamId::MountRy)),
+                other => {
+                    return Err(CalibrationError::UnknownParameter(other.to_string()));
+                }
+            }
+        }
+        let mut seen = std::collections::HashSet::new();
+        v.retain(|p| seen.insert(*p));
+        if v.is_empty() {
+            return Err(CalibrationError::EmptySelection);
+        }
+        Ok(Selection(v))
+    }
+
+    /// Number of parameters d.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether nothing is selected.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The selected values of `p`.
+    pub fn values(&self, p: &Parameters) -> Vec<f64> {
+        self.0.iter().map(|id| id.get(p)).collect()
+    }
+
+    /// `p` with `delta` added to the selected parameters.
+    pub fn add(&self, p: &Parameters, delta: &[f64]) -> Parameters {
+        let mut out = *p;
+        for (id, d) in self.0.iter().zip(delta) {
+            *id.get_mut(&mut out) += d;
+        }
+        out
+    }
+
+    /// A [`Parameters`] holding `values` for the selected parameters, zero elsewhere.
+    pub fn to_parameters(&self, values: &[f64]) -> Parameters {
+        self.add(&Parameters::default(), values)
+    }
+}

@@ -1,0 +1,151 @@
+//! Simulated measurements: the nominal model commands, a truth model with injected
+//! errors moves, the set-up with its own errors and noise reads.
+
+use super::setup::{Gaussian, Setup};
+use super::{CalibrationError, Parameters};
+use flexfit_kinematics::{FreeMirror, Manipulator, Model, Pose};
+
+/// One measurement: the set-points sent and what the PSDs read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// The commanded pose.
+    pub commanded: Pose,
+    /// Actuator set-points (encoder readings), m.
+    pub setpoints: [f64; 6],
+    /// PSD readings [x1, y1, x2, y2], m.
+    pub readings: [f64; 4],
+    /// PSD 3's readings [y3, z3] (m) of the six-DOF set-up, if it was used.
+    pub readings3: Option<[f64; 2]>,
+}
+
+impl Measurement {
+    /// The readings as [`Setup::all_readings`] lays them out (y3, z3 zero if absent).
+    pub fn all_readings(&self) -> [f64; 6] {
+        let r = self.readings;
+        let r3 = self.readings3.unwrap_or([0.0; 2]);
+        [r[0], r[1], r[2], r[3], r3[0], r3[1]]
+    }
+}
+
+/// Noise of a simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Noise {
+    /// Seed of the Gaussian generator.
+    pub seed: u64,
+    /// Multiplies the set-up's PSD noise; encoders are quantised when > 0.
+    pub scale: f64,
+}
+
+/// The paper trajectory (section 4.4): the four corners (±`half`, ±`half`) of the task
+/// space, at each the neutral orientation and ±`angle` about x and about y (20 poses).
+pub fn paper_trajectory(half: f64, angle: f64) -> Vec<Pose> {
+    let mut out = Vec::with_capacity(20);
+    for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
+        let (x, y) = (sx * half, sy * half);
+        for (a, b) in [
+            (0.0, 0.0),
+            (angle, 0.0),
+            (-angle, 0.0),
+            (0.0, angle),
+            (0.0, -angle),
+        ] {
+            out.push(Pose::new(x, y, 0.0, a, b, 0.0));
+        }
+    }
+    out
+}
+
+pub(crate) fn kin_err(row: usize, what: &str, e: impl std::fmt::Display) -> CalibrationError {
+    CalibrationError::Kinematics {
+        row,
+        what: what.to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// The nominal model that commands the set-points of a simulation.
+#[derive(Debug, Clone, Copy)]
+pub struct Commanding<'a> {
+    /// The nominal manipulator.
+    pub manipulator: &'a Manipulator,
+    /// Its model.
+    pub model: Model,
+    /// The free mirror's pose shift, for a model of the free mirror.
+    pub free_mirror: Option<&'a FreeMirror>,
+}
+
+/// Simulated measurements: set-points from `nominal`'s inverse (`model`) of each
+/// commanded pose (of its held pose when `nominal` has a free mirror's shift), the attained pose from `truth` at those set-points (e.g. the forward
+/// kinematics of a manipulator with injected errors), readings from `setup` with
+/// `errors`' set-up errors plus Gaussian noise. With noise on, the recorded set-points
+/// are the encoder readings: the commanded ones quantised to the encoder resolution.
+/// With a third sensor in `setup` PSD 3's readings are recorded too; its noise comes
+/// from a second generator (seed `seed` XOR a constant), so that x1 … y2 are the same as
+/// the two-PSD simulation's with the same seed.
+pub fn simulate(
+    nominal: Commanding<'_>,
+    truth: &dyn Fn(&[f64; 6]) -> Result<Pose, String>,
+    setup: &Setup,
+    errors: &Parameters,
+    poses: &[Pose],
+    noise: Option<Noise>,
+) -> Result<Vec<Measurement>, CalibrationError> {
+    let true_setup = errors.apply_setup(setup);
+    let mut rng = noise.map(|n| Gaussian::new(n.seed));
+    let mut rng3 = noise.map(|n| Gaussian::new(n.seed ^ 0x5053_4433_5053_4433));
+    let scale = noise.map_or(0.0, |n| n.scale);
+    let mut out = Vec::with_capacity(poses.len());
+    for (i, pose) in poses.iter().enumerate() {
+        let row = i + 1;
+        // with a free-mirror shift the nominal model is told the held pose whose
+        // release lands the mirror at `pose`
+        let target = match nominal.free_mirror {
+            Some(f) => f
+                .held_pose(pose)
+                .map_err(|e| kin_err(row, "free-mirror pose shift", e))?,
+            None => *pose,
+        };
+        let q = nominal
+            .manipulator
+            .inverse(nominal.model, &target)
+            .map_err(|e| kin_err(row, "nominal inverse kinematics", e))?;
+        // The actuators reach the commanded set-points; their encoders report them
+        // quantised, which is what the measurement records (a uniform error of ±res/2).
+        let mut recorded = q;
+        if scale > 0.0 && setup.encoder_resolution > 0.0 {
+            for v in &mut recorded {
+                *v = (*v / setup.encoder_resolution).round() * setup.encoder_resolution;
+            }
+        }
+        let attained = truth(&q).map_err(|e| kin_err(row, "true forward kinematics", e))?;
+        let mut readings = true_setup
+            .readings(&attained)
+            .map_err(|source| CalibrationError::Measure { row, source })?;
+        if let Some(rng) = rng.as_mut() {
+            for (k, r) in readings.iter_mut().enumerate() {
+                *r += scale * setup.noise[k / 2] * rng.normal();
+            }
+        }
+        let readings3 = match true_setup.third {
+            Some(t) => {
+                let mut r3 = true_setup
+                    .readings3(&attained)
+                    .map_err(|source| CalibrationError::Measure { row, source })?;
+                if let Some(rng) = rng3.as_mut() {
+                    for r in &mut r3 {
+                        *r += scale * t.noise * rng.normal();
+                    }
+                }
+                Some(r3)
+            }
+            None => None,
+        };
+        out.push(Measurement {
+            commanded: *pose,
+            setpoints: recorded,
+            readings,
+            readings3,
+        });
+    }
+    Ok(out)
+}

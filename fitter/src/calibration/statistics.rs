@@ -1,0 +1,98 @@
+//! Error statistics of residuals, observability indices and Student's t.
+
+use super::setup::SetupKind;
+use serde::Serialize;
+
+/// Mean, maximum and RMS of |ε| of x, y (m) and a, b (rad) over the poses.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ErrorStats {
+    /// Mean |ε| of x, y, a, b.
+    pub mean: [f64; 4],
+    /// Maximum |ε| of x, y, a, b.
+    pub max: [f64; 4],
+    /// RMS of ε of x, y, a, b.
+    pub rms: [f64; 4],
+    /// The same of z (m) and c (rad) (six-DOF set-up).
+    pub zc: Option<ZcStats>,
+}
+
+/// Mean, maximum and RMS of |ε| of z (m) and c (rad), which only the six-DOF set-up
+/// measures.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ZcStats {
+    /// Mean |ε| of z, c.
+    pub mean: [f64; 2],
+    /// Maximum |ε| of z, c.
+    pub max: [f64; 2],
+    /// RMS of ε of z, c.
+    pub rms: [f64; 2],
+}
+
+/// The statistics of a residual laid out as [`Problem::residual`] (per pose x, y, a, b
+/// and, for [`SetupKind::SixDof`], z, c).
+pub fn error_stats(eps: &[f64], kind: SetupKind) -> ErrorStats {
+    let m = kind.rows();
+    let n = (eps.len() / m).max(1) as f64;
+    let mut mean = [0.0; 6];
+    let mut max = [0.0f64; 6];
+    let mut rms = [0.0; 6];
+    for row in eps.chunks(m) {
+        for k in 0..row.len() {
+            mean[k] += row[k].abs() / n;
+            max[k] = max[k].max(row[k].abs());
+            rms[k] += row[k] * row[k] / n;
+        }
+    }
+    let rms = rms.map(f64::sqrt);
+    ErrorStats {
+        mean: [mean[0], mean[1], mean[2], mean[3]],
+        max: [max[0], max[1], max[2], max[3]],
+        rms: [rms[0], rms[1], rms[2], rms[3]],
+        zc: (m == 6).then_some(ZcStats {
+            mean: [mean[4], mean[5]],
+            max: [max[4], max[5]],
+            rms: [rms[4], rms[5]],
+        }),
+    }
+}
+
+/// Observability indices of a set of poses from the singular values σ_1 ≥ … ≥ σ_n of
+/// the (weighted) identification Jacobian and the number of poses m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Observability {
+    /// O1 (Borm–Menq): (σ_1 ⋯ σ_n)^(1/n) / √m; larger is better.
+    pub o1: f64,
+    /// O3: σ_n / σ_1, the inverse condition number; larger is better.
+    pub o3: f64,
+    /// O4 (noise amplification, Nahvi–Hollerbach): σ_n² / σ_1; larger is better.
+    pub o4: f64,
+}
+
+/// The indices of [`Observability`] of singular values `s` (descending) of `poses` poses.
+pub fn observability(s: &[f64], poses: usize) -> Observability {
+    let (max, min) = (
+        s.first().copied().unwrap_or(0.0),
+        s.last().copied().unwrap_or(0.0),
+    );
+    let o1 = if s.is_empty() || min <= 0.0 {
+        0.0
+    } else {
+        (s.iter().map(|v| v.ln()).sum::<f64>() / s.len() as f64).exp()
+            / (poses.max(1) as f64).sqrt()
+    };
+    Observability {
+        o1,
+        o3: if max > 0.0 { min / max } else { 0.0 },
+        o4: if max > 0.0 { min * min / max } else { 0.0 },
+    }
+}
+
+/// The two-sided 95 % quantile of Student's t with `dof` degrees of freedom
+/// (Cornish–Fisher expansion about the normal 1.959964; within 1e-3 for dof ≥ 3).
+pub fn t_quantile_95(dof: usize) -> f64 {
+    let z: f64 = 1.959_963_984_540_054;
+    let n = dof.max(1) as f64;
+    z + (z.powi(3) + z) / (4.0 * n)
+        + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * n * n)
+        + (3.0 * z.powi(7) + 19.0 * z.powi(5) + 17.0 * z.powi(3) - 15.0 * z) / (384.0 * n.powi(3))
+}
