@@ -259,7 +259,7 @@ pub enum StandardModelsError {
     Params(#[from] crate::nominal::manipulator::ParamsError),
     /// The load-dependent correction could not be fitted.
     #[error(transparent)]
-    LoadShift(#[from] crate::nominal::load_correction::LoadShiftError),
+    LoadCorrection(#[from] crate::nominal::load_correction::LoadCorrectionError),
 }
 
 impl StandardModels {
@@ -273,7 +273,7 @@ impl StandardModels {
         let load = crate::nominal::load_correction::fit_geometry(geometry, &shifted)?;
         Ok(StandardModels {
             ideal: crate::nominal::manipulator::manipulator(geometry, None)?,
-            loaded: crate::nominal::manipulator::with_load_shift(&shifted, &load.shift),
+            loaded: crate::nominal::manipulator::with_load_correction(&shifted, &load.shift),
             shifted,
             #[cfg(feature = "generated")]
             generated: Some(flexfit_generated::MANIPULATOR),

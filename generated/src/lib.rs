@@ -20,8 +20,8 @@
 
 pub use flexfit_kinematics::{
     Actuators, ArmConstants, ArmParams, Error, FREE_MIRROR_TERMS, ForwardSolution, FreeMirror,
-    HingeShift, InverseSolution, LOAD_SHIFT_TERMS, LoadShift, MAX_TERMS, Manipulator, Model,
-    PairConstants, Pose, Prepared,
+    HingeShift, InverseSolution, LOAD_CORRECTION_TERMS, LoadCorrection, MAX_TERMS, Manipulator,
+    Model, PairConstants, Pose, Prepared,
 };
 
 /// FNV-1a 64 hash of the geometry file this crate was generated from.
@@ -131,8 +131,8 @@ pub const HINGE_TFCH_Y: HingeShift = HingeShift {
 
 /// Load-dependent set-point correction Δr(θ1 … θ5) of every arm, m: what the hinges'
 /// deflection under the wrench balancing the joint stiffnesses adds to the set-point
-/// (monomials of θ · inverse_scale in `flexfit_kinematics::LoadShift` order).
-pub const LOAD_SHIFT: LoadShift = LoadShift {
+/// (monomials of θ · inverse_scale in `flexfit_kinematics::LoadCorrection` order).
+pub const LOAD_CORRECTION: LoadCorrection = LoadCorrection {
     coefficients: [
         -3.42318992248e-9,
         9.24935628049e-9,
@@ -1569,7 +1569,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
                 0.009749999999999995,
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
-            load_shift: LOAD_SHIFT,
+            load_correction: LOAD_CORRECTION,
         },
         ArmParams {
             base: [0.058650635094610964, -0.05158587988004845, 0.0],
@@ -1593,7 +1593,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
                 0.009749999999999995,
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
-            load_shift: LOAD_SHIFT,
+            load_correction: LOAD_CORRECTION,
         },
         ArmParams {
             base: [-0.021650635094610966, -0.0125, -0.074],
@@ -1617,7 +1617,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
                 0.009749999999999995,
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
-            load_shift: LOAD_SHIFT,
+            load_correction: LOAD_CORRECTION,
         },
         ArmParams {
             base: [0.015349364905389032, 0.07658587988004845, 0.0],
@@ -1641,7 +1641,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
                 0.009749999999999995,
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
-            load_shift: LOAD_SHIFT,
+            load_correction: LOAD_CORRECTION,
         },
         ArmParams {
             base: [0.021650635094610966, -0.0125, -0.074],
@@ -1665,7 +1665,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
                 0.009749999999999995,
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
-            load_shift: LOAD_SHIFT,
+            load_correction: LOAD_CORRECTION,
         },
         ArmParams {
             base: [-0.074, -0.025, 0.0],
@@ -1681,7 +1681,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
                 0.009749999999999995,
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
-            load_shift: LOAD_SHIFT,
+            load_correction: LOAD_CORRECTION,
         },
     ],
 };
@@ -1700,7 +1700,7 @@ pub const PREPARED: Prepared = Prepared {
             rot: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
             mounted: false,
             shifting: [true, true, true, true],
-            structured: [true, true, true, true],
+            parity: [true, true, true, true],
         },
         ArmConstants {
             length: 0.074,
@@ -1709,7 +1709,7 @@ pub const PREPARED: Prepared = Prepared {
             rot: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
             mounted: false,
             shifting: [true, true, true, true],
-            structured: [true, true, true, true],
+            parity: [true, true, true, true],
         },
         ArmConstants {
             length: 0.074,
@@ -1718,7 +1718,7 @@ pub const PREPARED: Prepared = Prepared {
             rot: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
             mounted: false,
             shifting: [true, true, true, true],
-            structured: [true, true, true, true],
+            parity: [true, true, true, true],
         },
         ArmConstants {
             length: 0.074,
@@ -1727,7 +1727,7 @@ pub const PREPARED: Prepared = Prepared {
             rot: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
             mounted: false,
             shifting: [true, true, true, true],
-            structured: [true, true, true, true],
+            parity: [true, true, true, true],
         },
         ArmConstants {
             length: 0.074,
@@ -1736,7 +1736,7 @@ pub const PREPARED: Prepared = Prepared {
             rot: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
             mounted: false,
             shifting: [true, true, true, true],
-            structured: [true, true, true, true],
+            parity: [true, true, true, true],
         },
         ArmConstants {
             length: 0.074,
@@ -1745,7 +1745,7 @@ pub const PREPARED: Prepared = Prepared {
             rot: [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
             mounted: false,
             shifting: [true, true, true, true],
-            structured: [true, true, true, true],
+            parity: [true, true, true, true],
         },
     ],
     pairs: PairConstants::all(&MANIPULATOR),

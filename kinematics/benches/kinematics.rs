@@ -3,7 +3,9 @@
 //! D–H model, on the reference design, over a fixed set of workspace poses.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use flexfit_kinematics::{ArmParams, HingeShift, LoadShift, MAX_TERMS, Manipulator, Model, Pose};
+use flexfit_kinematics::{
+    ArmParams, HingeShift, LoadCorrection, MAX_TERMS, Manipulator, Model, Pose,
+};
 use std::hint::black_box;
 
 /// The reference design of issue 3 with a cross-spring-sized pivot shift.
@@ -47,7 +49,7 @@ fn reference() -> Manipulator {
                 base_frame: [xa, y, z],
                 lengths: [9.75e-3, 12.5e-3, 14.75e-3, 14.75e-3, 12.5e-3, 9.75e-3],
                 hinges,
-                load_shift: LoadShift::NONE,
+                load_correction: LoadCorrection::NONE,
             }
         }),
     }

@@ -5,7 +5,7 @@
 //! with different N is the cost of the extra calls.
 
 use flexfit_kinematics::{
-    ArmParams, HingeShift, LoadShift, MAX_TERMS, Manipulator, Model, Pose, Prepared,
+    ArmParams, HingeShift, LoadCorrection, MAX_TERMS, Manipulator, Model, Pose, Prepared,
 };
 use std::hint::black_box;
 
@@ -50,7 +50,7 @@ fn reference() -> Manipulator {
                 base_frame: [xa, y, z],
                 lengths: [9.75e-3, 12.5e-3, 14.75e-3, 14.75e-3, 12.5e-3, 9.75e-3],
                 hinges,
-                load_shift: LoadShift::NONE,
+                load_correction: LoadCorrection::NONE,
             }
         }),
     }
@@ -112,16 +112,16 @@ fn main() {
         reference()
     };
     if loaded {
-        let mut s = LoadShift {
+        let mut s = LoadCorrection {
             degree: 4,
             inverse_scale: 5.0,
-            ..LoadShift::NONE
+            ..LoadCorrection::NONE
         };
         for (k, c) in s.coefficients.iter_mut().enumerate() {
             *c = 3e-7 * (1.7 * k as f64 + 0.3).sin();
         }
         for a in &mut m.arms {
-            a.load_shift = s;
+            a.load_correction = s;
         }
     }
     let what = what.trim_end_matches('6');

@@ -283,7 +283,7 @@ fn forward_dh<T: Real>(
     mean *= T::from_f64(1.0 / 6.0);
     // With a load-dependent correction the chain's r is the set-point minus
     // Δr(θ) at the current angles.
-    let loaded = pivot_shift && m.arms.iter().any(|a| a.load_shift.degree > 0);
+    let loaded = pivot_shift && m.arms.iter().any(|a| a.load_correction.degree > 0);
     let mut angles = [Angles::zero(); 6];
     let mut pose = Pose::NEUTRAL;
     // Start from the rigid-rod (first-order) model's pose, which differs from
@@ -330,7 +330,7 @@ fn forward_dh<T: Real>(
             // rad of the solution, so it is exact to ~1e-9 relative there);
             // the first step goes without it (its share of the step is 1e-4).
             for (i, arm) in m.arms.iter().enumerate() {
-                let s = &arm.load_shift;
+                let s = &arm.load_correction;
                 corr[i] = if it == 1 {
                     let (d, g) = s.correction_and_gradient(&angles[i].th);
                     grads[i] = g;
@@ -343,7 +343,7 @@ fn forward_dh<T: Real>(
         for i in 0..6 {
             let (arm, n) = (&m.arms[i], &neutral[i]);
             let g = chain::goal(arm, n, t, &rm1, &lam.q);
-            let r = if loaded && arm.load_shift.degree > 0 {
+            let r = if loaded && arm.load_correction.degree > 0 {
                 act[i] - corr[i]
             } else {
                 act[i]

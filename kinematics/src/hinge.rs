@@ -105,7 +105,7 @@ impl<T: Real> HingeShift<T> {
     }
 
     /// Bits that are zero exactly when ε has the structure of a TFCH fit
-    /// about `axis` (0: x, 1: y) that [`eval_structured`] evaluates: degree
+    /// about `axis` (0: x, 1: y) that [`eval_parity`] evaluates: degree
     /// ≤ 6, ε_axis ≡ 0 (its coefficients θ^0 … θ^6 zero, even above the
     /// degree), the other lateral component odd in θ, ε_z even, and the
     /// coefficients of θ^(degree+1) … θ^6 zero (so that the polynomials can
@@ -115,18 +115,18 @@ impl<T: Real> HingeShift<T> {
     /// hinges' results tests both.
     #[inline(always)]
     pub(crate) fn off_structure(&self, axis: usize) -> u64 {
-        if self.degree >= STRUCTURED_TERMS {
+        if self.degree >= PARITY_TERMS {
             return u64::MAX;
         }
         let c = &self.coefficients;
         let (own, lateral) = if axis == 0 { (0, 1) } else { (1, 0) };
         let mut off = 0u64;
-        for i in 0..STRUCTURED_TERMS {
+        for i in 0..PARITY_TERMS {
             // the lateral component has no even powers, ε_z no odd ones
             let wrong = if i % 2 == 0 { lateral } else { 2 };
             off |= bits(c[own][i]) | bits(c[wrong][i]);
         }
-        for i in self.degree + 1..STRUCTURED_TERMS {
+        for i in self.degree + 1..PARITY_TERMS {
             off |= bits(c[lateral][i]) | bits(c[2][i]);
         }
         off
@@ -175,19 +175,19 @@ fn bits<T: Real>(v: T) -> u64 {
 /// The fitter chooses each hinge's degree (up to the geometry's
 /// `fit.max_degree`) for the required accuracy, 6 for the reference design at
 /// 1 nm; a fit of degree 7 or more takes the general path, exact but slower.
-pub(crate) const STRUCTURED_TERMS: usize = 7;
+pub(crate) const PARITY_TERMS: usize = 7;
 
 /// Highest power of u = θ² in the lateral component's P(u) (θ^5) of
-/// [`eval_structured`].
-const LATERAL_TOP: usize = (STRUCTURED_TERMS - 2) / 2;
-/// Highest power of u = θ² in ε_z's Q(u) (θ^6) of [`eval_structured`].
-const AXIAL_TOP: usize = (STRUCTURED_TERMS - 1) / 2;
+/// [`eval_parity`].
+const LATERAL_TOP: usize = (PARITY_TERMS - 2) / 2;
+/// Highest power of u = θ² in ε_z's Q(u) (θ^6) of [`eval_parity`].
+const AXIAL_TOP: usize = (PARITY_TERMS - 1) / 2;
 
-/// Where [`eval_structured`]'s coefficient of θ^i is in a packed list of the
+/// Where [`eval_parity`]'s coefficient of θ^i is in a packed list of the
 /// lateral component's odd powers then ε_z's even powers
 /// ([`crate::PairConstants::hinges`]).
 #[inline(always)]
-pub(crate) const fn structured_slot(axial: bool, i: usize) -> usize {
+pub(crate) const fn parity_slot(axial: bool, i: usize) -> usize {
     if axial {
         LATERAL_TOP + 1 + i / 2
     } else {
@@ -207,7 +207,7 @@ pub(crate) const fn structured_slot(axial: bool, i: usize) -> usize {
 /// accurate (one rounding more for u, no additions of zero coefficients),
 /// but not the same bits.
 #[inline(always)]
-pub(crate) fn eval_structured<N: Num>(
+pub(crate) fn eval_parity<N: Num>(
     axis: usize,
     theta: N,
     c: impl Fn(usize, usize) -> N,
@@ -271,13 +271,13 @@ mod tests {
     }
 
     #[test]
-    fn structured_evaluation_agrees_with_horner() {
+    fn parity_evaluation_agrees_with_horner() {
         for (axis, h) in [(0, tfch_x()), (1, tfch_y())] {
             assert_eq!(h.off_structure(axis), 0);
             for k in -40..=40 {
                 let theta = 0.35 * k as f64 / 40.0;
                 let (e, de) = h.eval(theta);
-                let (s, ds) = eval_structured(axis, theta, |c, i| h.coefficients[c][i]);
+                let (s, ds) = eval_parity(axis, theta, |c, i| h.coefficients[c][i]);
                 assert_eq!(s[axis].to_bits(), 0, "ε_axis is +0");
                 assert_eq!(ds[axis].to_bits(), 0);
                 for c in 0..3 {

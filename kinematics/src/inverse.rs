@@ -1,10 +1,10 @@
 //! Inverse kinematics: mirror pose → actuator set-points.
 
 use crate::chain::{self, Angles, ArmSolver, Block, Goal, Links, Shift};
-use crate::hinge::{STRUCTURED_TERMS, eval_structured, structured_slot};
+use crate::hinge::{PARITY_TERMS, eval_parity, parity_slot};
 use crate::lanes::{Num, P2};
 use crate::linalg::{M3, V3, add, dot, mul_mv, sub};
-use crate::load_shift::{correction_pair, correction_pair_interleaved};
+use crate::load_correction::{correction_pair, correction_pair_interleaved};
 use crate::pose::rotation_minus_identity;
 use crate::prepared::{ArmConstants, PairConstants, Prepared};
 use crate::{Actuators, ArmParams, Error, Joints, Manipulator, Model, Pose, Real};
@@ -133,17 +133,19 @@ impl<T: Real> Manipulator<T> {
                     // ε ≡ 0 stays bit for bit the basic model)
                     for (p, s) in pairs.iter().enumerate() {
                         let arms = [&self.arms[2 * p], &self.arms[2 * p + 1]];
-                        if arms[0].load_shift.degree == 0 && arms[1].load_shift.degree == 0 {
+                        if arms[0].load_correction.degree == 0
+                            && arms[1].load_correction.degree == 0
+                        {
                             continue;
                         }
-                        let shifts = [&arms[0].load_shift, &arms[1].load_shift];
+                        let shifts = [&arms[0].load_correction, &arms[1].load_correction];
                         let dr = match interleaved {
                             Some(pc) => correction_pair_interleaved(shifts, &pc[p], &s.angles.th),
                             None => correction_pair(shifts, &s.angles.th),
                         };
                         for l in 0..2 {
                             let i = 2 * p + l;
-                            if arms[l].load_shift.degree == 0 {
+                            if arms[l].load_correction.degree == 0 {
                                 continue;
                             }
                             actuators[i] += dr.0[l];
@@ -206,7 +208,7 @@ pub(crate) struct PairNewton<T> {
     pub shifts: [Shift; 4],
     /// Whether both arms' hinge has the structure of
     /// [`HingeShift::off_structure`].
-    pub structured: [bool; 4],
+    pub parity: [bool; 4],
     pub iterations: [u8; 2],
     pub done: [bool; 2],
 }
@@ -230,7 +232,7 @@ impl<T: Real> PairNewton<T> {
                 c: [z; 5],
             },
             shifts: [Shift::None; 4],
-            structured: [false; 4],
+            parity: [false; 4],
             iterations: [0; 2],
             done: [false; 2],
         }
@@ -265,7 +267,7 @@ impl<T: Real> PairNewton<T> {
             Some(pc) => pc.lengths,
             None => core::array::from_fn(|k| P2([arms[0].lengths[k], arms[1].lengths[k]])),
         };
-        let mut structured = [true; 4];
+        let mut parity = [true; 4];
         for c in consts {
             // Each hinge of the pair is evaluated unless it is ideal in both
             // arms (as `chain::hinge_shifts` decides). An ideal hinge of one
@@ -277,11 +279,11 @@ impl<T: Real> PairNewton<T> {
                     if c.shifting[k] {
                         self.shifts[k] = Shift::Full;
                     }
-                    structured[k] &= c.structured[k];
+                    parity[k] &= c.parity[k];
                 }
             }
         }
-        self.structured = structured;
+        self.parity = parity;
         let (r, th) = estimate(&self.lengths, &self.goal);
         self.r = r;
         self.angles = Angles::from_angles(th);
@@ -295,7 +297,7 @@ struct PairLinks<'a, T> {
     interleaved: Option<&'a PairConstants<T>>,
     lengths: [P2<T>; 6],
     shifts: [Shift; 4],
-    structured: [bool; 4],
+    parity: [bool; 4],
 }
 
 /// Highest power of `h` evaluated.
@@ -314,7 +316,7 @@ impl<T: Real> Links<P2<T>> for PairLinks<'_, T> {
         self.lengths
     }
 
-    /// [`HingeShift::eval`] of both arms' hinge `k`, or [`eval_structured`]
+    /// [`HingeShift::eval`] of both arms' hinge `k`, or [`eval_parity`]
     /// if both have that structure; a lane of lower degree (or an ideal hinge)
     /// gets leading zero coefficients, which add exact zeros to Horner's
     /// scheme.
@@ -325,14 +327,14 @@ impl<T: Real> Links<P2<T>> for PairLinks<'_, T> {
         }
         let h = [&self.arms[0].hinges[k], &self.arms[1].hinges[k]];
         let (c0, c1) = (&h[0].coefficients, &h[1].coefficients);
-        if self.structured[k] {
+        if self.parity[k] {
             // x-hinges (θ1, θ4) have their own axis x, y-hinges y
             let (e, de) = match self.interleaved {
                 // the same numbers (PairConstants::of), laid out for the lanes
-                Some(pc) => eval_structured(k & 1, theta, |c, i| {
-                    pc.hinges[k][structured_slot(c == 2, i) % STRUCTURED_TERMS]
+                Some(pc) => eval_parity(k & 1, theta, |c, i| {
+                    pc.hinges[k][parity_slot(c == 2, i) % PARITY_TERMS]
                 }),
-                None => eval_structured(k & 1, theta, |c, i| {
+                None => eval_parity(k & 1, theta, |c, i| {
                     P2([c0[c % 3][i % MAX_TERMS], c1[c % 3][i % MAX_TERMS]])
                 }),
             };
@@ -488,7 +490,7 @@ pub(crate) fn solve_pairs<T: Real>(
                 interleaved: interleaved.map(|pc| &pc[p]),
                 lengths: s.lengths,
                 shifts: s.shifts,
-                structured: s.structured,
+                parity: s.parity,
             };
             let ch = chain::eval_links(&links, s.length, s.r, &s.angles);
             let d = chain::residual(&ch, &s.goal);

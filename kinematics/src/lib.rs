@@ -17,7 +17,7 @@
 //! * [`Model::BasicDh`]: each arm a serial chain with ideal hinges.
 //! * [`Model::ImprovedDh`]: the chain with pivot-shifting hinges, and
 //!   optionally the set-point correction for the hinges' load-dependent
-//!   deflection ([`LoadShift`]).
+//!   deflection ([`LoadCorrection`]).
 //!
 //! [`Manipulator::inverse`] maps a [`Pose`] to [`Actuators`] set-points,
 //! [`Manipulator::forward`] the other way. Every call is bounded (fixed
@@ -36,7 +36,7 @@ mod hinge;
 mod inverse;
 mod lanes;
 mod linalg;
-mod load_shift;
+mod load_correction;
 mod manipulator;
 mod model;
 mod pose;
@@ -52,7 +52,9 @@ pub use free_mirror::{
 pub use hinge::{HingeShift, MAX_TERMS};
 pub use inverse::{INVERSE_MAX_ITERATIONS, InverseSolution};
 pub use lanes::P2;
-pub use load_shift::{LOAD_SHIFT_MAX_DEGREE, LOAD_SHIFT_TERMS, LoadShift, load_shift_terms};
+pub use load_correction::{
+    LOAD_CORRECTION_MAX_DEGREE, LOAD_CORRECTION_TERMS, LoadCorrection, load_correction_terms,
+};
 pub use manipulator::{ArmParams, Manipulator};
 pub use model::Model;
 pub use pose::Pose;

@@ -1,6 +1,6 @@
 //! The parameters of the six-arm manipulator: plain data, `const`-constructible.
 
-use crate::{Error, HingeShift, LoadShift, MAX_TERMS, Real};
+use crate::{Error, HingeShift, LoadCorrection, MAX_TERMS, Real};
 
 /// Geometry of one arm, global frame, SI units.
 ///
@@ -35,8 +35,8 @@ pub struct ArmParams<T = f64> {
     pub hinges: [HingeShift<T>; 4],
     /// Load-dependent set-point correction Δr(θ1 … θ5), m, added to r by the
     /// improved D–H model (its inverse adds it, its forward subtracts it
-    /// before the chain); [`LoadShift::NONE`] for the pivot shifts alone.
-    pub load_shift: LoadShift<T>,
+    /// before the chain); [`LoadCorrection::NONE`] for the pivot shifts alone.
+    pub load_correction: LoadCorrection<T>,
 }
 
 /// The whole manipulator: six arms, in the paper's order 1 … 6.
@@ -100,12 +100,12 @@ impl<T: Real> ArmParams<T> {
                 return bad("a hinge range is empty or NaN (need range[0] ≤ range[1])");
             }
         }
-        let s = &self.load_shift;
-        if s.degree > crate::LOAD_SHIFT_MAX_DEGREE {
-            return bad("the load-shift degree is above LOAD_SHIFT_MAX_DEGREE");
+        let s = &self.load_correction;
+        if s.degree > crate::LOAD_CORRECTION_MAX_DEGREE {
+            return bad("the load-correction degree is above LOAD_CORRECTION_MAX_DEGREE");
         }
         if !s.coefficients.iter().all(|c| c.is_finite()) || !s.inverse_scale.is_finite() {
-            return bad("a load-shift coefficient or its scale is not finite");
+            return bad("a load-correction coefficient or its scale is not finite");
         }
         Ok(())
     }

@@ -12,7 +12,7 @@ pub enum Model {
     BasicDh,
     /// The D–H chain with pivot-shifting hinges `Trans(ε(θ)) · Rot(θ)` (paper
     /// section 2.7), plus each arm's load-dependent set-point correction
-    /// ([`LoadShift`](crate::LoadShift), beyond the paper) when its parameters
+    /// ([`LoadCorrection`](crate::LoadCorrection), beyond the paper) when its parameters
     /// carry one. Solutions whose hinge angles leave a hinge's fitted range
     /// are rejected.
     ImprovedDh,

@@ -11,9 +11,9 @@
 //! and its inverse kinematics is bit for bit [`Manipulator::inverse`]'s
 //! without that set-up. It is about 8 kB (f64) more than the parameters.
 
-use crate::LOAD_SHIFT_TERMS;
+use crate::LOAD_CORRECTION_TERMS;
 use crate::chain::Neutral;
-use crate::hinge::{STRUCTURED_TERMS, structured_slot};
+use crate::hinge::{PARITY_TERMS, parity_slot};
 use crate::lanes::P2;
 use crate::{Actuators, ArmParams, Error, InverseSolution, Manipulator, Model, Pose, Real};
 
@@ -34,9 +34,9 @@ pub struct ArmConstants<T = f64> {
     /// Per hinge θ1, θ2, θ4, θ5: whether its pivot shift is evaluated (it is
     /// not an ideal hinge).
     pub shifting: [bool; 4],
-    /// Per hinge: whether its pivot shift has the fitted shape, evaluated in
+    /// Per hinge: whether its pivot shift has the parity of a symmetric hinge, evaluated in
     /// θ² (anything else takes the general, exact path).
-    pub structured: [bool; 4],
+    pub parity: [bool; 4],
 }
 
 impl<T: Real> ArmConstants<T> {
@@ -58,7 +58,7 @@ impl<T: Real> ArmConstants<T> {
             rot: n.rot,
             mounted: n.mounted,
             shifting: core::array::from_fn(|k| pivot_shift && !arm.hinges[k].is_ideal()),
-            structured: core::array::from_fn(|k| {
+            parity: core::array::from_fn(|k| {
                 pivot_shift && arm.hinges[k].off_structure(k & 1) == 0
             }),
         }
@@ -87,14 +87,14 @@ impl<T: Real> ArmConstants<T> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(16))]
 pub struct PairConstants<T = f64> {
-    /// Per hinge θ1, θ2, θ4, θ5: the coefficients of its fitted shape (see
-    /// [`ArmConstants::structured`]), the lateral component's θ¹, θ³, θ⁵
+    /// Per hinge θ1, θ2, θ4, θ5: the coefficients of its parity shape (see
+    /// [`ArmConstants::parity`]), the lateral component's θ¹, θ³, θ⁵
     /// then ε_z's θ⁰, θ², θ⁴, θ⁶ (m / rad^i); read only for a hinge that has
     /// that shape in both arms.
-    pub hinges: [[P2<T>; STRUCTURED_TERMS]; 4],
-    /// [`LoadShift::coefficients`](crate::LoadShift::coefficients) of both
+    pub hinges: [[P2<T>; PARITY_TERMS]; 4],
+    /// [`LoadCorrection::coefficients`](crate::LoadCorrection::coefficients) of both
     /// arms, m.
-    pub load_shift: [P2<T>; LOAD_SHIFT_TERMS],
+    pub load_correction: [P2<T>; LOAD_CORRECTION_TERMS],
     /// l1 … l6, m.
     pub lengths: [P2<T>; 6],
     /// Columns x, y, z of the base frame R_b.
@@ -108,8 +108,8 @@ impl<T: Real> PairConstants<T> {
     pub const fn of(a: &ArmParams<T>, b: &ArmParams<T>) -> Self {
         let arms = [a, b];
         let any = a.lengths[0];
-        let mut hinges = [[P2([any; 2]); STRUCTURED_TERMS]; 4];
-        let mut load_shift = [P2([any; 2]); LOAD_SHIFT_TERMS];
+        let mut hinges = [[P2([any; 2]); PARITY_TERMS]; 4];
+        let mut load_correction = [P2([any; 2]); LOAD_CORRECTION_TERMS];
         let mut lengths = [P2([any; 2]); 6];
         let mut base_frame = [[P2([any; 2]); 3]; 3];
         let mut attach = [P2([any; 2]); 3];
@@ -121,13 +121,13 @@ impl<T: Real> PairConstants<T> {
                 // x-hinges (θ1, θ4) shift along y, y-hinges along x
                 let lateral = if k & 1 == 0 { 1 } else { 0 };
                 let mut i = 0;
-                while i < STRUCTURED_TERMS {
+                while i < PARITY_TERMS {
                     let (axial, comp) = if i % 2 == 0 {
                         (true, 2)
                     } else {
                         (false, lateral)
                     };
-                    hinges[k][structured_slot(axial, i)].0[l] = c[comp][i];
+                    hinges[k][parity_slot(axial, i)].0[l] = c[comp][i];
                     i += 1;
                 }
                 k += 1;
@@ -148,15 +148,15 @@ impl<T: Real> PairConstants<T> {
                 j += 1;
             }
             let mut t = 0;
-            while t < LOAD_SHIFT_TERMS {
-                load_shift[t].0[l] = arms[l].load_shift.coefficients[t];
+            while t < LOAD_CORRECTION_TERMS {
+                load_correction[t].0[l] = arms[l].load_correction.coefficients[t];
                 t += 1;
             }
             l += 1;
         }
         PairConstants {
             hinges,
-            load_shift,
+            load_correction,
             lengths,
             base_frame,
             attach,

@@ -1,6 +1,6 @@
 #![allow(clippy::needless_range_loop)]
 //! `Prepared` (the per-arm constants worked out once) computes what `Manipulator`
-//! computes, bit for bit, for every model, with general and fitted-shape hinges, ideal
+//! computes, bit for bit, for every model, with general and parity hinges, ideal
 //! hinges and a mounting rotation; and it notices constants that do not belong to its
 //! parameters.
 
@@ -8,12 +8,12 @@ mod common;
 
 use common::*;
 use flexfit_kinematics::{
-    HingeShift, LOAD_SHIFT_TERMS, LoadShift, Manipulator, Model, Pose, Prepared,
+    HingeShift, LOAD_CORRECTION_TERMS, LoadCorrection, Manipulator, Model, Pose, Prepared,
 };
 
-/// The test hinges with only the coefficients of the fitted shape (lateral odd, axial
-/// even), so that the structured path runs.
-fn structured(m: &Manipulator) -> Manipulator {
+/// The test hinges with only the coefficients with the parity of a symmetric hinge (lateral odd, axial
+/// even), so that the parity path runs.
+fn with_parity(m: &Manipulator) -> Manipulator {
     let mut out = *m;
     for arm in &mut out.arms {
         for (k, h) in arm.hinges.iter_mut().enumerate() {
@@ -58,20 +58,20 @@ fn distinct(m: &Manipulator) -> Manipulator {
         {
             *c *= f;
         }
-        let mut ls = LoadShift {
+        let mut ls = LoadCorrection {
             degree: 4,
             inverse_scale: 4.0 + 0.5 * i as f64,
-            ..LoadShift::NONE
+            ..LoadCorrection::NONE
         };
         for (k, c) in ls
             .coefficients
             .iter_mut()
             .enumerate()
-            .take(LOAD_SHIFT_TERMS)
+            .take(LOAD_CORRECTION_TERMS)
         {
             *c = 3e-8 * (1.3 * k as f64 + i as f64).sin();
         }
-        arm.load_shift = ls;
+        arm.load_correction = ls;
     }
     out
 }
@@ -80,9 +80,9 @@ fn distinct(m: &Manipulator) -> Manipulator {
 /// arm-by-arm path, the lower degree once in each lane), and arm 6's none.
 fn mixed_load(m: &Manipulator) -> Manipulator {
     let mut out = *m;
-    out.arms[0].load_shift.degree = 3;
-    out.arms[3].load_shift.degree = 2;
-    out.arms[5].load_shift = LoadShift::NONE;
+    out.arms[0].load_correction.degree = 3;
+    out.arms[3].load_correction.degree = 2;
+    out.arms[5].load_correction = LoadCorrection::NONE;
     out
 }
 
@@ -120,14 +120,14 @@ fn prepared_inverse_is_the_manipulators_bit_for_bit() {
         .collect();
     for m in [
         base,
-        structured(&base),
+        with_parity(&base),
         mixed(&base),
-        mixed(&structured(&base)),
+        mixed(&with_parity(&base)),
         distinct(&base),
-        distinct(&structured(&base)),
-        mixed_load(&distinct(&structured(&base))),
-        mixed(&distinct(&structured(&base))),
-        negative_zeros(&distinct(&structured(&base))),
+        distinct(&with_parity(&base)),
+        mixed_load(&distinct(&with_parity(&base))),
+        mixed(&distinct(&with_parity(&base))),
+        negative_zeros(&distinct(&with_parity(&base))),
     ] {
         let p = Prepared::new(&m);
         assert!(p.is_consistent());
@@ -158,7 +158,7 @@ fn prepared_inverse_is_the_manipulators_bit_for_bit() {
 
 #[test]
 fn prepared_f32_inverse_is_the_manipulators_bit_for_bit() {
-    let m = to_f32(&distinct(&structured(&reference())));
+    let m = to_f32(&distinct(&with_parity(&reference())));
     let p = Prepared::new(&m);
     assert!(p.is_consistent());
     let mut rng = Rng(5);
@@ -185,7 +185,7 @@ fn constants_of_other_parameters_are_not_consistent() {
     let mut p = Prepared::new(&m);
     p.manipulator.arms[3].lengths[2] += 1e-6;
     assert!(!p.is_consistent());
-    let mut p = Prepared::new(&structured(&m));
+    let mut p = Prepared::new(&with_parity(&m));
     p.manipulator.arms[0].hinges[0].coefficients[2][1] = 1e-9;
-    assert!(!p.is_consistent(), "a hinge that lost its fitted shape");
+    assert!(!p.is_consistent(), "a hinge that lost its parity");
 }

@@ -2,7 +2,7 @@
 //! are measured under the same conditions; forward of the generated crate.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use flexfit_generated::{LoadShift, MANIPULATOR, Manipulator, Model, Pose, forward, inverse};
+use flexfit_generated::{LoadCorrection, MANIPULATOR, Manipulator, Model, Pose, forward, inverse};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -10,7 +10,7 @@ fn bench(c: &mut Criterion) {
     // the generated constants without the load-dependent correction: what it costs
     let mut pivot_only: Manipulator = MANIPULATOR;
     for a in &mut pivot_only.arms {
-        a.load_shift = LoadShift::NONE;
+        a.load_correction = LoadCorrection::NONE;
     }
     let mut g = c.benchmark_group("inverse (six arms)");
     for (name, model) in [

@@ -70,8 +70,8 @@ fn prepared_constants_are_those_of_the_manipulator() {
     // written by the generator, recomputed here from the parameters
     assert_eq!(PREPARED, Prepared::new(&MANIPULATOR));
     assert!(PREPARED.is_consistent());
-    // the reference design's hinges have the fitted shape: the fast path is the one taken
-    assert!(PREPARED.arms.iter().all(|a| a.structured == [true; 4]));
+    // the reference design's hinges have the parity of a symmetric hinge: the fast path is the one taken
+    assert!(PREPARED.arms.iter().all(|a| a.parity == [true; 4]));
 }
 
 #[test]
@@ -100,7 +100,7 @@ fn generated_constants_are_the_current_fit_of_the_reference_geometry() {
     let g = reference_geometry();
     let m = flexfit_fitter::nominal::manipulator::manipulator(&g, Some(&fits(&g))).unwrap();
     let load = flexfit_fitter::nominal::load_correction::fit_geometry(&g, &m).unwrap();
-    let m = flexfit_fitter::nominal::manipulator::with_load_shift(&m, &load.shift);
+    let m = flexfit_fitter::nominal::manipulator::with_load_correction(&m, &load.shift);
     for p in workspace_poses() {
         let a = inverse(&p).unwrap();
         let b = m.inverse(Model::ImprovedDh, &p).unwrap();

@@ -152,13 +152,13 @@ fn constants_literal(c: &flexfit_kinematics::ArmConstants) -> Result<String, Str
         .join(", ");
     Ok(format!(
         "ArmConstants {{ length: {}, inv_length: {}, offset: [{}], rot: [{rows}], mounted: {}, \
-         shifting: {:?}, structured: {:?} }}",
+         shifting: {:?}, parity: {:?} }}",
         lit(c.length)?,
         lit(c.inv_length)?,
         list(&c.offset)?,
         c.mounted,
         c.shifting,
-        c.structured
+        c.parity
     ))
 }
 

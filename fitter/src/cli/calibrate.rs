@@ -71,7 +71,7 @@ pub struct Nominal {
     pub model: ModelArg,
     /// Where the load-dependent correction came from: `"generated"` (the generated
     /// crate's constants), `"fitted"` (fitted now) or `"none"`.
-    pub load_shift: &'static str,
+    pub load_correction: &'static str,
     /// The free mirror's pose shift added to the model's poses (only
     /// [`ModelArg::ImprovedDhLoadFree`]).
     pub free_mirror: Option<FreeMirror>,
@@ -91,7 +91,7 @@ pub fn nominal_model(g: &Geometry, path: &Path, model: ModelArg) -> Result<Nomin
         return Ok(Nominal {
             manipulator: improved,
             model,
-            load_shift: "none",
+            load_correction: "none",
             free_mirror: None,
             description: "improved D-H (pivot shifts, no load-dependent correction)".into(),
         });
@@ -102,9 +102,12 @@ pub fn nominal_model(g: &Geometry, path: &Path, model: ModelArg) -> Result<Nomin
     let generated = hash == flexfit_generated::GEOMETRY_HASH;
     let free = model == ModelArg::ImprovedDhLoadFree;
     let at = |e: &dyn std::fmt::Display| CliError(format!("{}: {e}", path.display()));
-    let (manipulator, load_shift, free_mirror, mut description) = if generated {
+    let (manipulator, load_correction, free_mirror, mut description) = if generated {
         (
-            crate::nominal::manipulator::with_load_shift(&improved, &flexfit_generated::LOAD_SHIFT),
+            crate::nominal::manipulator::with_load_correction(
+                &improved,
+                &flexfit_generated::LOAD_CORRECTION,
+            ),
             "generated",
             free.then_some(flexfit_generated::FREE_MIRROR),
             format!(
@@ -143,7 +146,7 @@ pub fn nominal_model(g: &Geometry, path: &Path, model: ModelArg) -> Result<Nomin
             None
         };
         (
-            crate::nominal::manipulator::with_load_shift(&improved, &fit.shift),
+            crate::nominal::manipulator::with_load_correction(&improved, &fit.shift),
             "fitted",
             mirror,
             description,
@@ -155,7 +158,7 @@ pub fn nominal_model(g: &Geometry, path: &Path, model: ModelArg) -> Result<Nomin
     Ok(Nominal {
         manipulator,
         model,
-        load_shift,
+        load_correction,
         free_mirror,
         description,
     })
@@ -614,10 +617,10 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             "poses": meas.len(),
             "model": {
                 "name": nominal_model.model.name(),
-                "load_shift": nominal_model.load_shift,
+                "load_shift": nominal_model.load_correction,
                 // generated or fitted together with the load-dependent correction
                 "free_mirror": if nominal_model.free_mirror.is_some() {
-                    nominal_model.load_shift
+                    nominal_model.load_correction
                 } else {
                     "none"
                 },

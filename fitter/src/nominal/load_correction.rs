@@ -16,7 +16,7 @@
 //! is not among the samples, so the comparison stays an honest check.
 
 use crate::calibration::setup::Gaussian;
-use flexfit_kinematics::{LOAD_SHIFT_TERMS, LoadShift, Manipulator, Model, Pose};
+use flexfit_kinematics::{LOAD_CORRECTION_TERMS, LoadCorrection, Manipulator, Model, Pose};
 use flexfit_reference::geometry::Geometry;
 use flexfit_reference::mechanism::{Inverse, MechanismError};
 use flexfit_reference::solve::SolverOptions;
@@ -43,7 +43,7 @@ pub struct Sample {
 
 /// Why the correction cannot be fitted.
 #[derive(Debug, thiserror::Error)]
-pub enum LoadShiftError {
+pub enum LoadCorrectionError {
     /// The reference analysis of a sample pose failed.
     #[error("load-dependent correction: reference analysis of sample pose {pose:?}: {source}")]
     Reference {
@@ -101,9 +101,9 @@ pub fn samples(
     geometry: &Geometry,
     improved: &Manipulator,
     poses: &[[f64; 6]],
-) -> Result<Vec<Sample>, LoadShiftError> {
+) -> Result<Vec<Sample>, LoadCorrectionError> {
     let mut inverse = Inverse::new(geometry, SolverOptions::default()).map_err(|source| {
-        LoadShiftError::Reference {
+        LoadCorrectionError::Reference {
             pose: [0.0; 6],
             source,
         }
@@ -112,10 +112,10 @@ pub fn samples(
     for p in poses {
         let reference = inverse
             .solve(p)
-            .map_err(|source| LoadShiftError::Reference { pose: *p, source })?;
+            .map_err(|source| LoadCorrectionError::Reference { pose: *p, source })?;
         let model = improved
             .inverse_with_stats(Model::ImprovedDh, &Pose::from_array(*p))
-            .map_err(|source| LoadShiftError::Kinematics { pose: *p, source })?;
+            .map_err(|source| LoadCorrectionError::Kinematics { pose: *p, source })?;
         for arm in 0..6 {
             let q = model.joints[arm];
             out.push(Sample {
@@ -128,24 +128,24 @@ pub fn samples(
 }
 
 /// Least-squares fit of the correction polynomial of `degree` (1 …
-/// [`flexfit_kinematics::LOAD_SHIFT_MAX_DEGREE`]) to `samples`, in angles scaled by
+/// [`flexfit_kinematics::LOAD_CORRECTION_MAX_DEGREE`]) to `samples`, in angles scaled by
 /// `scale` (rad; the largest |θ| of the samples, so that the monomials are O(1)).
-pub fn fit(samples: &[Sample], degree: usize) -> Result<LoadShift, LoadShiftError> {
+pub fn fit(samples: &[Sample], degree: usize) -> Result<LoadCorrection, LoadCorrectionError> {
     let scale = samples
         .iter()
         .flat_map(|s| s.angles)
         .fold(0.0f64, |a, t| a.max(t.abs()))
         .max(f64::MIN_POSITIVE);
-    let mut shape = LoadShift::<f64>::NONE;
-    shape.degree = degree.min(flexfit_kinematics::LOAD_SHIFT_MAX_DEGREE);
+    let mut shape = LoadCorrection::<f64>::NONE;
+    shape.degree = degree.min(flexfit_kinematics::LOAD_CORRECTION_MAX_DEGREE);
     shape.inverse_scale = 1.0 / scale;
     let n = shape.terms();
     if samples.len() < 2 * n {
-        return Err(LoadShiftError::Underdetermined(n));
+        return Err(LoadCorrectionError::Underdetermined(n));
     }
     let mut a = DMatrix::zeros(samples.len(), n);
     let mut b = DVector::zeros(samples.len());
-    let mut row = [0.0; LOAD_SHIFT_TERMS];
+    let mut row = [0.0; LOAD_CORRECTION_TERMS];
     for (i, s) in samples.iter().enumerate() {
         shape.monomials(&s.angles, &mut row);
         for j in 0..n {
@@ -157,11 +157,11 @@ pub fn fit(samples: &[Sample], degree: usize) -> Result<LoadShift, LoadShiftErro
     let svd = a.svd(true, true);
     let smax = svd.singular_values.max();
     if svd.singular_values.min() < 1e-10 * smax {
-        return Err(LoadShiftError::Underdetermined(n));
+        return Err(LoadCorrectionError::Underdetermined(n));
     }
     let x = svd
         .solve(&b, 0.0)
-        .map_err(|_| LoadShiftError::Underdetermined(n))?;
+        .map_err(|_| LoadCorrectionError::Underdetermined(n))?;
     let mut out = shape;
     for j in 0..n {
         out.coefficients[j] = x[j] * 1e-6;
@@ -171,13 +171,13 @@ pub fn fit(samples: &[Sample], degree: usize) -> Result<LoadShift, LoadShiftErro
 
 /// Degree of the correction polynomial used by `cargo xtask regenerate` and `flexfit
 /// compare` (degree 3 leaves 0.34 µm at the workspace corners, degree 4 0.01 µm).
-pub const LOAD_SHIFT_DEGREE: usize = 4;
+pub const LOAD_CORRECTION_DEGREE: usize = 4;
 
 /// A fitted correction with its accuracy on its own samples.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoadShiftFit {
+pub struct LoadCorrectionFit {
     /// The correction.
-    pub shift: LoadShift,
+    pub shift: LoadCorrection,
     /// Number of samples (6 per sample pose).
     pub samples: usize,
     /// Largest |Δr_sample − Δr_fit| over the samples, m.
@@ -190,14 +190,14 @@ pub struct LoadShiftFit {
 
 /// Samples `geometry`'s reference at [`sample_poses`] against `improved` (the
 /// manipulator with the pivot shifts of the same geometry, no correction) and fits the
-/// correction of [`LOAD_SHIFT_DEGREE`]: what `cargo xtask regenerate` and `flexfit
+/// correction of [`LOAD_CORRECTION_DEGREE`]: what `cargo xtask regenerate` and `flexfit
 /// compare` run. About 3 s per 100 sample poses in release.
 pub fn fit_geometry(
     geometry: &Geometry,
     improved: &Manipulator,
-) -> Result<LoadShiftFit, LoadShiftError> {
+) -> Result<LoadCorrectionFit, LoadCorrectionError> {
     let s = samples(geometry, improved, &sample_poses(geometry))?;
-    let shift = fit(&s, LOAD_SHIFT_DEGREE)?;
+    let shift = fit(&s, LOAD_CORRECTION_DEGREE)?;
     let mut max_residual: f64 = 0.0;
     let mut sum = 0.0;
     let mut max_correction: f64 = 0.0;
@@ -207,7 +207,7 @@ pub fn fit_geometry(
         max_correction = max_correction.max(x.correction.abs());
         sum += e * e;
     }
-    Ok(LoadShiftFit {
+    Ok(LoadCorrectionFit {
         shift,
         samples: s.len(),
         max_residual,

@@ -3,7 +3,7 @@
 
 use crate::hinge::fit::HingeFit;
 use crate::hinge::sweep::axis_name;
-use flexfit_kinematics::{ArmParams, HingeShift, LoadShift, MAX_TERMS, Manipulator};
+use flexfit_kinematics::{ArmParams, HingeShift, LoadCorrection, MAX_TERMS, Manipulator};
 use flexfit_reference::geometry::Geometry;
 use nalgebra::{Matrix3, Vector3};
 
@@ -93,17 +93,17 @@ pub fn manipulator(
         base_frame: columns(&a.base_rotation),
         lengths,
         hinges,
-        load_shift: LoadShift::NONE,
+        load_correction: LoadCorrection::NONE,
     });
     Ok(Manipulator { arms })
 }
 
 /// `m` with every arm's load-dependent set-point correction set to `shift` (the arms of
 /// one geometry share their internal structure, so they share the correction).
-pub fn with_load_shift(m: &Manipulator, shift: &LoadShift) -> Manipulator {
+pub fn with_load_correction(m: &Manipulator, shift: &LoadCorrection) -> Manipulator {
     let mut out = *m;
     for arm in &mut out.arms {
-        arm.load_shift = *shift;
+        arm.load_correction = *shift;
     }
     out
 }

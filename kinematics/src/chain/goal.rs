@@ -164,7 +164,7 @@ fn mounted<T: Real>(qm: &M3<T>, rot: &M3<T>) -> M3<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{HingeShift, LoadShift};
+    use crate::{HingeShift, LoadCorrection};
 
     /// An arm along `z` from `base` with the mounting frame turned by `tilt` rad about
     /// x (0: none).
@@ -181,7 +181,7 @@ mod tests {
             base_frame: frame,
             lengths,
             hinges: [HingeShift::IDEAL; 4],
-            load_shift: LoadShift::NONE,
+            load_correction: LoadCorrection::NONE,
         }
     }
 

@@ -1,7 +1,7 @@
 //! The reference design of issue 3, built independently of the geometry file.
 #![allow(dead_code)]
 
-use flexfit_kinematics::{ArmParams, HingeShift, LoadShift, MAX_TERMS, Manipulator, Pose};
+use flexfit_kinematics::{ArmParams, HingeShift, LoadCorrection, MAX_TERMS, Manipulator, Pose};
 
 /// Azimuths of arms 1 … 6, degrees.
 pub const AZIMUTH_DEG: [f64; 6] = [90.0, 30.0, 210.0, 150.0, 330.0, 270.0];
@@ -72,7 +72,7 @@ pub fn arm(i: usize, hinges: [HingeShift; 4]) -> ArmParams {
         base_frame: [x, y, z],
         lengths: LENGTHS,
         hinges,
-        load_shift: LoadShift::NONE,
+        load_correction: LoadCorrection::NONE,
     }
 }
 
@@ -290,10 +290,10 @@ pub fn to_f32(m: &Manipulator) -> Manipulator<f32> {
                 degree: h.degree,
                 range: h.range.map(|x| x as f32),
             }),
-            load_shift: LoadShift {
-                coefficients: a.load_shift.coefficients.map(|x| x as f32),
-                degree: a.load_shift.degree,
-                inverse_scale: a.load_shift.inverse_scale as f32,
+            load_correction: LoadCorrection {
+                coefficients: a.load_correction.coefficients.map(|x| x as f32),
+                degree: a.load_correction.degree,
+                inverse_scale: a.load_correction.inverse_scale as f32,
             },
         }),
     }

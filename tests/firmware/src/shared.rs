@@ -9,7 +9,7 @@
 //! TAG is `inv64`, `fwd64`, `inv32` or `fwd32`.
 
 use core::fmt::{self, Write};
-use flexfit_generated::{ArmParams, Error, HingeShift, LoadShift, Manipulator};
+use flexfit_generated::{ArmParams, Error, HingeShift, LoadCorrection, Manipulator};
 
 /// A number printed as its exact bit pattern.
 pub trait Bits: Copy {
@@ -64,10 +64,10 @@ pub fn manipulator_f32(m: &Manipulator<f64>) -> Manipulator<f32> {
                 degree: h.degree,
                 range: h.range.map(|x| x as f32),
             }),
-            load_shift: LoadShift {
-                coefficients: a.load_shift.coefficients.map(|x| x as f32),
-                degree: a.load_shift.degree,
-                inverse_scale: a.load_shift.inverse_scale as f32,
+            load_correction: LoadCorrection {
+                coefficients: a.load_correction.coefficients.map(|x| x as f32),
+                degree: a.load_correction.degree,
+                inverse_scale: a.load_correction.inverse_scale as f32,
             },
         }),
     }

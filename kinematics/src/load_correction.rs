@@ -5,23 +5,23 @@
 //! hinges answer it nonlinearly, which the pivot shifts ε(θ), fitted on hinges
 //! turned by a pure moment, do not contain. That wrench is a function of the
 //! joint angles alone, and so is the set-point error it causes: Δr(θ1 … θ5),
-//! fitted by the fitter (`flexfit_fitter::load_shift`) as a polynomial without
+//! fitted by the fitter (`flexfit_fitter::load_correction`) as a polynomial without
 //! constant term in the scaled angles θ / s.
 
 use crate::Real;
 use crate::lanes::{Num, P2};
 
 /// Highest total degree of the correction polynomial.
-pub const LOAD_SHIFT_MAX_DEGREE: usize = 4;
+pub const LOAD_CORRECTION_MAX_DEGREE: usize = 4;
 
-/// Monomials of total degree 1 … [`LOAD_SHIFT_MAX_DEGREE`] in five variables.
-pub const LOAD_SHIFT_TERMS: usize = 125;
+/// Monomials of total degree 1 … [`LOAD_CORRECTION_MAX_DEGREE`] in five variables.
+pub const LOAD_CORRECTION_TERMS: usize = 125;
 
 /// Number of monomials of total degree 1 … `degree` in five variables.
-pub const fn load_shift_terms(degree: usize) -> usize {
+pub const fn load_correction_terms(degree: usize) -> usize {
     // C(degree + 5, 5) − 1
-    let d = if degree > LOAD_SHIFT_MAX_DEGREE {
-        LOAD_SHIFT_MAX_DEGREE
+    let d = if degree > LOAD_CORRECTION_MAX_DEGREE {
+        LOAD_CORRECTION_MAX_DEGREE
     } else {
         degree
     };
@@ -29,30 +29,30 @@ pub const fn load_shift_terms(degree: usize) -> usize {
 }
 
 /// The correction Δr(θ) = Σ c_k m_k(θ1/s, …, θ5/s) of one arm, m, over the
-/// monomials m_k in the order of [`LoadShift::monomials`].
+/// monomials m_k in the order of [`LoadCorrection::monomials`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LoadShift<T = f64> {
+pub struct LoadCorrection<T = f64> {
     /// Coefficient of each monomial, m; those beyond [`terms`](Self::terms)
     /// are ignored.
-    pub coefficients: [T; LOAD_SHIFT_TERMS],
-    /// Total degree, 0 (no correction) … [`LOAD_SHIFT_MAX_DEGREE`].
+    pub coefficients: [T; LOAD_CORRECTION_TERMS],
+    /// Total degree, 0 (no correction) … [`LOAD_CORRECTION_MAX_DEGREE`].
     pub degree: usize,
     /// 1 / s, 1/rad: the angles are scaled by it before the monomials are
     /// formed (s is the largest angle of the fit's samples).
     pub inverse_scale: T,
 }
 
-impl<T: Real> LoadShift<T> {
+impl<T: Real> LoadCorrection<T> {
     /// No correction (Δr ≡ 0).
-    pub const NONE: Self = LoadShift {
-        coefficients: [T::ZERO; LOAD_SHIFT_TERMS],
+    pub const NONE: Self = LoadCorrection {
+        coefficients: [T::ZERO; LOAD_CORRECTION_TERMS],
         degree: 0,
         inverse_scale: T::ONE,
     };
 
     /// Number of monomials in use.
     pub const fn terms(&self) -> usize {
-        load_shift_terms(self.degree)
+        load_correction_terms(self.degree)
     }
 
     /// The monomials of the scaled angles x = θ · `inverse_scale` in
@@ -61,10 +61,11 @@ impl<T: Real> LoadShift<T> {
     /// x_i x_{i+1}, … (formed exactly as [`correction`](Self::correction)
     /// forms them); entries beyond
     /// [`terms`](Self::terms) are left alone.
-    pub fn monomials(&self, angles: &[T; 5], out: &mut [T; LOAD_SHIFT_TERMS]) {
+    pub fn monomials(&self, angles: &[T; 5], out: &mut [T; LOAD_CORRECTION_TERMS]) {
         let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
         let b = basis(&x);
-        for (n, (_, (p, q))) in factor_list(self.degree.min(LOAD_SHIFT_MAX_DEGREE)).enumerate() {
+        for (n, (_, (p, q))) in factor_list(self.degree.min(LOAD_CORRECTION_MAX_DEGREE)).enumerate()
+        {
             if let Some(slot) = out.get_mut(n) {
                 *slot = b[p as usize & 31] * b[q as usize & 31];
             }
@@ -78,14 +79,16 @@ impl<T: Real> LoadShift<T> {
             return T::ZERO;
         }
         let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
-        if self.degree >= LOAD_SHIFT_MAX_DEGREE {
+        if self.degree >= LOAD_CORRECTION_MAX_DEGREE {
             return quartic::<T, false>(
-                &|k| self.coefficients[k % LOAD_SHIFT_TERMS],
+                &|k| self.coefficients[k % LOAD_CORRECTION_TERMS],
                 &x,
                 &mut [T::ZERO; 5],
             );
         }
-        horner(self.degree, &x, |k| self.coefficients[k % LOAD_SHIFT_TERMS])
+        horner(self.degree, &x, |k| {
+            self.coefficients[k % LOAD_CORRECTION_TERMS]
+        })
     }
 
     /// Δr (m) and its gradient ∂Δr/∂θ1 … ∂Δr/∂θ5 (m/rad) at `angles`
@@ -95,9 +98,13 @@ impl<T: Real> LoadShift<T> {
             return (T::ZERO, [T::ZERO; 5]);
         }
         let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
-        if self.degree >= LOAD_SHIFT_MAX_DEGREE {
+        if self.degree >= LOAD_CORRECTION_MAX_DEGREE {
             let mut g = [T::ZERO; 5];
-            let v = quartic::<T, true>(&|k| self.coefficients[k % LOAD_SHIFT_TERMS], &x, &mut g);
+            let v = quartic::<T, true>(
+                &|k| self.coefficients[k % LOAD_CORRECTION_TERMS],
+                &x,
+                &mut g,
+            );
             return (v, g.map(|d| d * self.inverse_scale));
         }
         // lower degrees (not what the fitter makes): central differences,
@@ -114,18 +121,21 @@ impl<T: Real> LoadShift<T> {
 }
 
 /// Δr (m) of two arms at their joint angles θ1 … θ5 \[rad\], one per lane:
-/// lane for lane bit for bit [`LoadShift::correction`], with the degree-4
+/// lane for lane bit for bit [`LoadCorrection::correction`], with the degree-4
 /// polynomials of both arms evaluated side by side.
 // Out of line: inlined into the inverse solver, its 250 coefficient pairs
 // compete with the solver's state for registers and it spills more.
 #[inline(never)]
-pub(crate) fn correction_pair<T: Real>(shifts: [&LoadShift<T>; 2], angles: &[P2<T>; 5]) -> P2<T> {
+pub(crate) fn correction_pair<T: Real>(
+    shifts: [&LoadCorrection<T>; 2],
+    angles: &[P2<T>; 5],
+) -> P2<T> {
     let [a, b] = shifts;
-    if a.degree >= LOAD_SHIFT_MAX_DEGREE && b.degree >= LOAD_SHIFT_MAX_DEGREE {
+    if a.degree >= LOAD_CORRECTION_MAX_DEGREE && b.degree >= LOAD_CORRECTION_MAX_DEGREE {
         let s = P2([a.inverse_scale, b.inverse_scale]);
         let x: [P2<T>; 5] = core::array::from_fn(|i| angles[i] * s);
         let c = |k: usize| {
-            let k = k % LOAD_SHIFT_TERMS;
+            let k = k % LOAD_CORRECTION_TERMS;
             P2([a.coefficients[k], b.coefficients[k]])
         };
         return quartic::<_, false>(&c, &x, &mut [P2::splat(T::ZERO); 5]);
@@ -136,19 +146,19 @@ pub(crate) fn correction_pair<T: Real>(shifts: [&LoadShift<T>; 2], angles: &[P2<
 }
 
 /// [`correction_pair`] with both arms' coefficients read from `interleaved`
-/// (their copy, lane by lane, in [`crate::PairConstants::load_shift`]): the
+/// (their copy, lane by lane, in [`crate::PairConstants::load_correction`]): the
 /// same numbers, one load per coefficient pair.
 #[inline(never)]
 pub(crate) fn correction_pair_interleaved<T: Real>(
-    shifts: [&LoadShift<T>; 2],
+    shifts: [&LoadCorrection<T>; 2],
     interleaved: &crate::PairConstants<T>,
     angles: &[P2<T>; 5],
 ) -> P2<T> {
     let [a, b] = shifts;
-    if a.degree >= LOAD_SHIFT_MAX_DEGREE && b.degree >= LOAD_SHIFT_MAX_DEGREE {
+    if a.degree >= LOAD_CORRECTION_MAX_DEGREE && b.degree >= LOAD_CORRECTION_MAX_DEGREE {
         let s = P2([a.inverse_scale, b.inverse_scale]);
         let x: [P2<T>; 5] = core::array::from_fn(|i| angles[i] * s);
-        let c = |k: usize| interleaved.load_shift[k % LOAD_SHIFT_TERMS];
+        let c = |k: usize| interleaved.load_correction[k % LOAD_CORRECTION_TERMS];
         return quartic::<_, false>(&c, &x, &mut [P2::splat(T::ZERO); 5]);
     }
     correction_pair(shifts, angles)
@@ -296,7 +306,7 @@ fn children<N: Num>(x: &[N; 5]) -> [N; 20] {
 /// x_i x_j x_k = q_ij · x_k, x_i x_j x_k x_l = q_ij · q_kl. `FACTORS[k]` are
 /// the two basis indices of monomial k in coefficient order (depth first over
 /// i ≤ j ≤ k ≤ l).
-const FACTORS: [(u8, u8); LOAD_SHIFT_TERMS] = factors();
+const FACTORS: [(u8, u8); LOAD_CORRECTION_TERMS] = factors();
 
 /// Index of q_ij (i ≤ j) in the basis.
 const fn q_index(i: usize, j: usize) -> usize {
@@ -304,8 +314,8 @@ const fn q_index(i: usize, j: usize) -> usize {
     6 + i * 5 - i * (i + 1) / 2 + j
 }
 
-const fn factors() -> [(u8, u8); LOAD_SHIFT_TERMS] {
-    let mut out = [(0u8, 0u8); LOAD_SHIFT_TERMS];
+const fn factors() -> [(u8, u8); LOAD_CORRECTION_TERMS] {
+    let mut out = [(0u8, 0u8); LOAD_CORRECTION_TERMS];
     let mut n = 0;
     let mut i = 0;
     while i < 5 {
@@ -377,21 +387,21 @@ fn factor_list(degree: usize) -> impl Iterator<Item = (usize, (u8, u8))> {
 #[inline(always)]
 fn horner<N: Num>(degree: usize, x: &[N; 5], c: impl Fn(usize) -> N) -> N {
     let b = basis(x);
-    if degree >= LOAD_SHIFT_MAX_DEGREE {
+    if degree >= LOAD_CORRECTION_MAX_DEGREE {
         let term = |k: usize| {
             let (p, q) = FACTORS[k];
             c(k) * (b[p as usize & 31] * b[q as usize & 31])
         };
         let mut acc = [N::cst(0.0); 4];
         let mut k = 0;
-        while k + 4 <= LOAD_SHIFT_TERMS {
+        while k + 4 <= LOAD_CORRECTION_TERMS {
             acc[0] += term(k);
             acc[1] += term(k + 1);
             acc[2] += term(k + 2);
             acc[3] += term(k + 3);
             k += 4;
         }
-        while k < LOAD_SHIFT_TERMS {
+        while k < LOAD_CORRECTION_TERMS {
             acc[0] += term(k);
             k += 1;
         }
@@ -412,25 +422,25 @@ mod tests {
 
     #[test]
     fn term_counts() {
-        assert_eq!(load_shift_terms(1), 5);
-        assert_eq!(load_shift_terms(2), 20);
-        assert_eq!(load_shift_terms(3), 55);
-        assert_eq!(load_shift_terms(4), LOAD_SHIFT_TERMS);
+        assert_eq!(load_correction_terms(1), 5);
+        assert_eq!(load_correction_terms(2), 20);
+        assert_eq!(load_correction_terms(3), 55);
+        assert_eq!(load_correction_terms(4), LOAD_CORRECTION_TERMS);
     }
 
     #[test]
     fn monomials_are_distinct_products_of_the_right_degree() {
         // with x = (2, 3, 5, 7, 11) every monomial is a distinct integer whose prime
         // factors give its exponents
-        let s = LoadShift::<f64> {
+        let s = LoadCorrection::<f64> {
             degree: 4,
-            ..LoadShift::NONE
+            ..LoadCorrection::NONE
         };
-        let mut m = [0.0; LOAD_SHIFT_TERMS];
+        let mut m = [0.0; LOAD_CORRECTION_TERMS];
         s.monomials(&[2.0, 3.0, 5.0, 7.0, 11.0], &mut m);
-        let mut seen = [0u64; LOAD_SHIFT_TERMS];
+        let mut seen = [0u64; LOAD_CORRECTION_TERMS];
         let mut counts = [0; 4];
-        for k in 0..LOAD_SHIFT_TERMS {
+        for k in 0..LOAD_CORRECTION_TERMS {
             let mut v = m[k] as u64;
             assert_eq!(v as f64, m[k]);
             let mut degree = 0;
@@ -453,16 +463,16 @@ mod tests {
     #[test]
     fn horner_equals_the_sum_over_the_monomials() {
         for degree in 1..=4 {
-            let mut s = LoadShift::<f64> {
+            let mut s = LoadCorrection::<f64> {
                 degree,
                 inverse_scale: 4.0,
-                ..LoadShift::NONE
+                ..LoadCorrection::NONE
             };
             for (k, c) in s.coefficients.iter_mut().enumerate() {
                 *c = 1e-7 * (1.0 + k as f64).sin();
             }
             let th = [0.11, -0.07, 0.05, 0.2, -0.13];
-            let mut m = [0.0; LOAD_SHIFT_TERMS];
+            let mut m = [0.0; LOAD_CORRECTION_TERMS];
             s.monomials(&th, &mut m);
             let direct: f64 = (0..s.terms()).map(|k| s.coefficients[k] * m[k]).sum();
             let h = s.correction(&th);
@@ -490,13 +500,13 @@ mod tests {
 
     #[test]
     fn a_pair_is_lane_for_lane_the_scalar_correction() {
-        let mut a = LoadShift::<f64> {
+        let mut a = LoadCorrection::<f64> {
             degree: 4,
             inverse_scale: 4.0,
-            ..LoadShift::NONE
+            ..LoadCorrection::NONE
         };
         let mut b = a;
-        for k in 0..LOAD_SHIFT_TERMS {
+        for k in 0..LOAD_CORRECTION_TERMS {
             a.coefficients[k] = 1e-7 * (1.0 + k as f64).sin();
             b.coefficients[k] = 3e-7 * (0.5 * k as f64).cos();
         }
@@ -506,8 +516,8 @@ mod tests {
         let angles = core::array::from_fn(|i| P2([ta[i], tb[i]]));
         for (x, y) in [
             (a, b),
-            (a, LoadShift::NONE),
-            (LoadShift { degree: 2, ..b }, a),
+            (a, LoadCorrection::NONE),
+            (LoadCorrection { degree: 2, ..b }, a),
         ] {
             let p = correction_pair([&x, &y], &angles);
             assert_eq!(p.0[0].to_bits(), x.correction(&ta).to_bits());
@@ -518,11 +528,11 @@ mod tests {
     #[test]
     fn none_and_neutral_are_exactly_zero() {
         assert_eq!(
-            LoadShift::<f64>::NONE.correction(&[0.1, -0.2, 0.3, 0.0, 1.0]),
+            LoadCorrection::<f64>::NONE.correction(&[0.1, -0.2, 0.3, 0.0, 1.0]),
             0.0
         );
-        let s = LoadShift::<f64> {
-            coefficients: [1e-6; LOAD_SHIFT_TERMS],
+        let s = LoadCorrection::<f64> {
+            coefficients: [1e-6; LOAD_CORRECTION_TERMS],
             degree: 4,
             inverse_scale: 5.0,
         };

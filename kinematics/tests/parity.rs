@@ -42,7 +42,7 @@ fn manipulator(hinges: [HingeShift; 4]) -> Manipulator {
     }
 }
 
-/// The same polynomials with the degree raised past the structured window:
+/// The same polynomials with the degree raised past the parity window:
 /// the general scheme (the zero coefficients above 6 add exact zeros).
 fn general(m: &Manipulator) -> Manipulator {
     let mut g = *m;
@@ -60,7 +60,7 @@ fn poses() -> impl Iterator<Item = flexfit_kinematics::Pose> {
 }
 
 #[test]
-fn structured_hinges_agree_with_the_general_scheme() {
+fn parity_hinges_agree_with_the_general_scheme() {
     let m = manipulator([tfch_x(), tfch_y(), tfch_x(), tfch_y()]);
     let g = general(&m);
     let (mut dr, mut dq) = (0.0f64, 0.0f64);
@@ -117,7 +117,7 @@ fn off_structure_hinges_take_the_general_scheme() {
     let mut g = raised(&m, 1);
     g.arms[2].hinges[1].coefficients[2][6] = 0.0;
     cases.push((m, g));
-    // degree 7, beyond the structured window (ε_y's θ^7 in one arm)
+    // degree 7, beyond the parity window (ε_y's θ^7 in one arm)
     let mut m = base;
     for i in [2, 3] {
         m.arms[i].hinges[3].degree = 7;

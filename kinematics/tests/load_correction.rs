@@ -4,22 +4,22 @@
 #![allow(clippy::needless_range_loop)]
 mod common;
 
-use flexfit_kinematics::{LOAD_SHIFT_TERMS, LoadShift, Manipulator, Model, Pose};
+use flexfit_kinematics::{LOAD_CORRECTION_TERMS, LoadCorrection, Manipulator, Model, Pose};
 
 /// A correction of the size the fitter finds (µm over the workspace), with
 /// coefficients that are not special in any way.
 fn loaded() -> Manipulator {
     let mut m = common::reference();
-    let mut s = LoadShift {
+    let mut s = LoadCorrection {
         degree: 4,
         inverse_scale: 1.0 / 0.2,
-        ..LoadShift::NONE
+        ..LoadCorrection::NONE
     };
     for (k, c) in s.coefficients.iter_mut().enumerate() {
         *c = 3e-7 * (1.7 * k as f64 + 0.3).sin();
     }
     for a in &mut m.arms {
-        a.load_shift = s;
+        a.load_correction = s;
     }
     m
 }
@@ -49,7 +49,7 @@ fn inverse_adds_the_correction_at_the_chain_angles() {
         for i in 0..6 {
             let q = a.joints[i];
             let d = m.arms[i]
-                .load_shift
+                .load_correction
                 .correction(&[q[1], q[2], q[3], q[4], q[5]]);
             // same chain, same angles; the set-point moves by exactly Δr(θ)
             assert_eq!(b.joints[i][1..], a.joints[i][1..]);
@@ -101,13 +101,13 @@ fn the_correction_only_acts_in_the_improved_model() {
             plain.inverse(model, &p).unwrap()
         );
     }
-    assert_eq!(LOAD_SHIFT_TERMS, 125);
+    assert_eq!(LOAD_CORRECTION_TERMS, 125);
 }
 
 #[test]
 fn non_finite_coefficients_give_an_error_not_a_panic() {
     let mut m = loaded();
-    m.arms[2].load_shift.coefficients[7] = f64::NAN;
+    m.arms[2].load_correction.coefficients[7] = f64::NAN;
     let p = Pose::new(1e-3, 1e-3, 0.0, 0.01, 0.01, 0.0);
     assert!(m.forward(Model::ImprovedDh, &[1e-4; 6]).is_err());
     assert!(m.inverse(Model::ImprovedDh, &p).is_err());
