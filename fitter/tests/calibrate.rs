@@ -5,8 +5,8 @@ mod common;
 use common::nominal::{geometry, improved};
 use flexfit_fitter::calibration::setup::{MeasureError, Setup};
 use flexfit_fitter::calibration::{
-    CalibrationError, Commanding, Measurement, Options, ParamId, Parameters, Problem, Selection,
-    paper_trajectory, simulate,
+    CalibrationError, Commanding, ErrorId, GeometricErrors, Identification, Measurement, Options,
+    Selection, paper_trajectory, simulate,
 };
 use flexfit_kinematics::{Model, Pose};
 
@@ -137,21 +137,21 @@ fn spot_off_a_sensor_is_an_error_naming_psd_and_pose() {
     );
 }
 
-fn paper_errors() -> Parameters {
-    Parameters {
+fn paper_errors() -> GeometricErrors {
+    GeometricErrors {
         dz: [1e-4, -2e-4, 0.0, 5e-5, 0.0, 3e-4],
         dl1: 1e-3,
         dphiz2: 8.5e-3,
-        ..Parameters::default()
+        ..GeometricErrors::default()
     }
 }
 
-fn simulate_improved(errors: &Parameters, poses: &[Pose]) -> Vec<Measurement> {
+fn simulate_improved(errors: &GeometricErrors, poses: &[Pose]) -> Vec<Measurement> {
     try_simulate_improved(errors, poses).expect("simulate")
 }
 
 fn try_simulate_improved(
-    errors: &Parameters,
+    errors: &GeometricErrors,
     poses: &[Pose],
 ) -> Result<Vec<Measurement>, CalibrationError> {
     let nominal = improved();
@@ -192,7 +192,7 @@ fn paper_trajectory_recovers_injected_errors_without_noise() {
     // The same pattern at ±35 mrad keeps ≥ 0.3 mm margin.
     let poses = paper_trajectory(2.5e-3, 35e-3);
     let meas = simulate_improved(&errors, &poses);
-    let problem = Problem::new(
+    let problem = Identification::new(
         improved(),
         Model::ImprovedDh,
         setup(),
@@ -201,7 +201,7 @@ fn paper_trajectory_recovers_injected_errors_without_noise() {
     )
     .unwrap();
     let cal = problem
-        .calibrate(&Parameters::default(), &Options::default())
+        .calibrate(&GeometricErrors::default(), &Options::default())
         .unwrap();
     eprintln!("weights {:?}", cal.weights);
     eprintln!("condition number {:.3}", cal.condition_number);
@@ -255,8 +255,8 @@ fn smallest_singular_value_of_the_paper_selection() {
     // The paper's 8th singular value: a Δz combination that moves the mirror along z,
     // which the PSDs only see through the beam's tilt (z · tan(angle)).
     let poses = paper_trajectory(2.5e-3, 45e-3);
-    let meas = simulate_improved(&Parameters::default(), &poses);
-    let problem = Problem::new(
+    let meas = simulate_improved(&GeometricErrors::default(), &poses);
+    let problem = Identification::new(
         improved(),
         Model::ImprovedDh,
         setup(),
@@ -269,14 +269,16 @@ fn smallest_singular_value_of_the_paper_selection() {
         max_iterations: 1,
         ..Options::default()
     };
-    let cal = problem.calibrate(&Parameters::default(), &opts).unwrap();
+    let cal = problem
+        .calibrate(&GeometricErrors::default(), &opts)
+        .unwrap();
     let c = &cal.dropped[0];
     eprintln!("8th: {c:?}");
     let m = c.motion.expect("motion");
     // Mostly z translation: |z| dominates x, y; rotation small against z / arm length.
     assert!(m[2].abs() > 10.0 * m[0].abs().max(m[1].abs()), "{m:?}");
     let norms = problem
-        .error_norms(&Parameters::default(), &cal.weights, 0.01, None)
+        .error_norms(&GeometricErrors::default(), &cal.weights, 0.01, None)
         .unwrap();
     assert_eq!(norms.len(), 9);
 }
@@ -294,8 +296,8 @@ fn rank_deficiency_names_the_combination() {
     .iter()
     .map(|&(x, y)| Pose::new(x, y, 0.0, 0.0, 0.0, 0.0))
     .collect();
-    let meas = simulate_improved(&Parameters::default(), &poses);
-    let problem = Problem::new(
+    let meas = simulate_improved(&GeometricErrors::default(), &poses);
+    let problem = Identification::new(
         improved(),
         Model::ImprovedDh,
         setup(),
@@ -307,14 +309,16 @@ fn rank_deficiency_names_the_combination() {
         max_iterations: 1,
         ..Options::default()
     };
-    let cal = problem.calibrate(&Parameters::default(), &opts).unwrap();
+    let cal = problem
+        .calibrate(&GeometricErrors::default(), &opts)
+        .unwrap();
     eprintln!("{:?} {:?}", cal.singular_values, cal.dropped);
     assert!(cal.rank < 8);
     // Rank 6: Δl1 alone, and the z translation Δz1 = Δz3 = Δz5 (exactly unobservable
     // when the beam is parallel to z).
     assert_eq!(cal.rank, 6);
     let last = cal.dropped.last().expect("a dropped combination");
-    assert_eq!(last.parameters[0].0, ParamId::Dl1.name());
+    assert_eq!(last.parameters[0].0, ErrorId::Dl1.name());
     let z = &cal.dropped[0];
     let mut names: Vec<&str> = z.parameters[..3].iter().map(|p| p.0.as_str()).collect();
     names.sort();
@@ -327,11 +331,11 @@ fn selection_keys() {
     let s = Selection::from_keys(&["dz", "dl1", "dphiz2"]).unwrap();
     assert_eq!(s, Selection::paper());
     assert!(Selection::from_keys(&["dz", "bogus"]).is_err());
-    let p: Parameters =
+    let p: GeometricErrors =
         toml::from_str("dz = [1.0e-4, -2.0e-4, 0.0, 5.0e-5, 0.0, 3.0e-4]\ndphiz2 = 8.5e-3")
             .unwrap();
     assert_eq!(p.dz[5], 3e-4);
-    assert!(toml::from_str::<Parameters>("dzz = 1.0").is_err());
+    assert!(toml::from_str::<GeometricErrors>("dzz = 1.0").is_err());
 }
 
 #[test]
@@ -369,7 +373,7 @@ fn leave_one_out_and_rank_scan_on_exact_data() {
     let errors = paper_errors();
     let poses = paper_trajectory(2.5e-3, 35e-3);
     let meas = simulate_improved(&errors, &poses);
-    let problem = Problem::new(
+    let problem = Identification::new(
         improved(),
         Model::ImprovedDh,
         setup(),
@@ -378,7 +382,7 @@ fn leave_one_out_and_rank_scan_on_exact_data() {
     )
     .unwrap();
     let points = problem
-        .rank_scan(&Parameters::default(), &Options::default(), 8, None)
+        .rank_scan(&GeometricErrors::default(), &Options::default(), 8, None)
         .unwrap();
     assert_eq!(points.len(), 8);
     // Exact data: all eight singular values predict every held-out pose exactly, and

@@ -8,8 +8,8 @@ mod common;
 use common::nominal::{improved, two_psd};
 use flexfit_fitter::calibration::setup::{MeasureError, PSD3_L, PSD3_NOISE, Setup, SetupKind};
 use flexfit_fitter::calibration::{
-    Calibration, CalibrationError, Commanding, Measurement, Options, ParamId, Parameters, Problem,
-    Selection, paper_trajectory, simulate,
+    Calibration, CalibrationError, Commanding, ErrorId, GeometricErrors, Identification,
+    Measurement, Options, Selection, paper_trajectory, simulate,
 };
 use flexfit_kinematics::{Model, Pose};
 
@@ -19,22 +19,22 @@ fn six_dof() -> Setup {
 
 /// The example errors, plus a z lift (Δz1 = Δz3 = Δz5 += 150 µm) so that the
 /// combination the two PSDs cannot see carries a large share of the error.
-fn errors() -> Parameters {
-    Parameters {
+fn errors() -> GeometricErrors {
+    GeometricErrors {
         dz: [2.5e-4, -2.0e-4, 1.5e-4, 5.0e-5, 1.5e-4, 3.0e-4],
         dl1: 1.0e-3,
         dphiz2: 8.5e-3,
-        ..Parameters::default()
+        ..GeometricErrors::default()
     }
 }
 
 /// The mean z lift (Δz1 + Δz3 + Δz5) / 3 of the vertical arms.
-fn z_lift(p: &Parameters) -> f64 {
+fn z_lift(p: &GeometricErrors) -> f64 {
     (p.dz[0] + p.dz[2] + p.dz[4]) / 3.0
 }
 
 /// Noise-free measurements with the improved D-H model (with `errors`) as truth.
-fn measure(errors: &Parameters, setup: &Setup, poses: &[Pose]) -> Vec<Measurement> {
+fn measure(errors: &GeometricErrors, setup: &Setup, poses: &[Pose]) -> Vec<Measurement> {
     let nominal = improved();
     let truth_m = errors.apply(nominal);
     let truth = |q: &[f64; 6]| {
@@ -78,12 +78,15 @@ fn level_poses() -> Vec<Pose> {
 /// One linearisation at zero (the CLI's identifiability check): rank and the
 /// combinations of the dropped singular values.
 fn first_step(setup: Setup, selection: Selection, meas: &[Measurement]) -> Calibration {
-    let problem = Problem::new(improved(), Model::ImprovedDh, setup, selection, meas).unwrap();
+    let problem =
+        Identification::new(improved(), Model::ImprovedDh, setup, selection, meas).unwrap();
     let opts = Options {
         max_iterations: 1,
         ..Options::default()
     };
-    problem.calibrate(&Parameters::default(), &opts).unwrap()
+    problem
+        .calibrate(&GeometricErrors::default(), &opts)
+        .unwrap()
 }
 
 /// The three largest components of a dropped combination, sorted by name.
@@ -97,7 +100,11 @@ fn top3(cal: &Calibration, k: usize) -> Vec<String> {
 }
 
 /// max_j |θ̂_j − θ_j| / expected_j, over the largest injected |θ_j| / expected_j.
-fn worst_relative(selection: &Selection, estimate: &Parameters, truth: &Parameters) -> f64 {
+fn worst_relative(
+    selection: &Selection,
+    estimate: &GeometricErrors,
+    truth: &GeometricErrors,
+) -> f64 {
     let scale = selection
         .0
         .iter()
@@ -187,9 +194,9 @@ fn six_readings_give_back_the_whole_pose() {
 #[test]
 fn six_dof_measurements_need_psd3_readings() {
     let poses = level_poses();
-    let two = measure(&Parameters::default(), &two_psd(), &poses);
+    let two = measure(&GeometricErrors::default(), &two_psd(), &poses);
     assert!(two.iter().all(|m| m.readings3.is_none()));
-    let e = Problem::new(
+    let e = Identification::new(
         improved(),
         Model::ImprovedDh,
         six_dof(),
@@ -200,7 +207,7 @@ fn six_dof_measurements_need_psd3_readings() {
     .expect("an error");
     assert_eq!(e, CalibrationError::MissingThird { row: 1 });
     // A six-DOF file analysed as two-PSD: PSD 3 is ignored, the same as two-PSD data.
-    let six = measure(&Parameters::default(), &six_dof(), &poses);
+    let six = measure(&GeometricErrors::default(), &six_dof(), &poses);
     assert!(six.iter().all(|m| m.readings3.is_some()));
     for (a, b) in two.iter().zip(&six) {
         assert_eq!(a.readings, b.readings);
@@ -230,15 +237,15 @@ fn level_poses_the_z_lift_deficiency_disappears_with_psd3() {
     assert_eq!(cal2.rank, 6);
     assert_eq!(top3(&cal2, 0), ["dz[1]", "dz[3]", "dz[5]"]);
     assert!(cal2.dropped[0].motion.unwrap()[2].abs() > 0.9e-3);
-    assert_eq!(cal2.dropped[1].parameters[0].0, ParamId::Dl1.name());
+    assert_eq!(cal2.dropped[1].parameters[0].0, ErrorId::Dl1.name());
     assert_eq!(cal6.rank, 7);
     assert_eq!(cal6.dropped.len(), 1);
-    assert_eq!(cal6.dropped[0].parameters[0].0, ParamId::Dl1.name());
+    assert_eq!(cal6.dropped[0].parameters[0].0, ErrorId::Dl1.name());
 
     // Without Δl1 (the six Δz and Δφz2): the two PSDs still cannot identify the z lift;
     // the six-DOF set-up identifies all seven, and recovers the injected errors.
     let sel = Selection::from_keys(&["dz", "dphiz2"]).unwrap();
-    let truth7 = Parameters { dl1: 0.0, ..truth };
+    let truth7 = GeometricErrors { dl1: 0.0, ..truth };
     let two = measure(&truth7, &two_psd(), &poses);
     let six = measure(&truth7, &six_dof(), &poses);
     let cal2 = first_step(two_psd(), sel.clone(), &two);
@@ -249,9 +256,9 @@ fn level_poses_the_z_lift_deficiency_disappears_with_psd3() {
     assert_eq!(cal2.rank, 6);
     assert_eq!(top3(&cal2, 0), ["dz[1]", "dz[3]", "dz[5]"]);
     let problem =
-        Problem::new(improved(), Model::ImprovedDh, six_dof(), sel.clone(), &six).unwrap();
+        Identification::new(improved(), Model::ImprovedDh, six_dof(), sel.clone(), &six).unwrap();
     let cal6 = problem
-        .calibrate(&Parameters::default(), &Options::default())
+        .calibrate(&GeometricErrors::default(), &Options::default())
         .unwrap();
     eprintln!(
         "dz + dphiz2, level poses, six-DOF: cond {:.3}, σ {:?}",
@@ -278,13 +285,15 @@ fn paper_trajectory_six_dof_recovers_all_eight_and_the_z_lift() {
     let six = measure(&truth, &six_dof(), &poses);
     let sel = Selection::paper();
 
-    let p6 = Problem::new(improved(), Model::ImprovedDh, six_dof(), sel.clone(), &six).unwrap();
+    let p6 =
+        Identification::new(improved(), Model::ImprovedDh, six_dof(), sel.clone(), &six).unwrap();
     let cal6 = p6
-        .calibrate(&Parameters::default(), &Options::default())
+        .calibrate(&GeometricErrors::default(), &Options::default())
         .unwrap();
-    let p2 = Problem::new(improved(), Model::ImprovedDh, two_psd(), sel.clone(), &two).unwrap();
+    let p2 =
+        Identification::new(improved(), Model::ImprovedDh, two_psd(), sel.clone(), &two).unwrap();
     let cal2 = p2
-        .calibrate(&Parameters::default(), &Options::default())
+        .calibrate(&GeometricErrors::default(), &Options::default())
         .unwrap();
     eprintln!(
         "paper trajectory ±35 mrad, two PSDs: cond {:.3}, weights {:?}, σ {:?}",
@@ -317,9 +326,9 @@ fn paper_trajectory_six_dof_recovers_all_eight_and_the_z_lift() {
     // condition number drops.
     let last2 = (cal2.singular_values.len() - 1, cal2.singular_values[7]);
     let w2 = cal2.weights.clone();
-    let phi2 = p2.jacobian(&Parameters::default(), 0.01).unwrap();
+    let phi2 = p2.jacobian(&GeometricErrors::default(), 0.01).unwrap();
     let dec2 = flexfit_fitter::calibration::Decomposition::of(&p2.weighted(&phi2, &w2)).unwrap();
-    let c = p2.combination(&dec2, last2.0, &w2, &Parameters::default());
+    let c = p2.combination(&dec2, last2.0, &w2, &GeometricErrors::default());
     eprintln!("two PSDs, σ8: {c:?}");
     let mut names: Vec<&str> = c.parameters[..3].iter().map(|p| p.0.as_str()).collect();
     names.sort();

@@ -2,8 +2,8 @@
 //! checked on held-out poses or by leave-one-out.
 
 use super::{
-    Calibration, CalibrationError, Decomposition, ErrorStats, Options, Parameters, Problem,
-    Weights, error_stats,
+    Calibration, CalibrationError, Decomposition, ErrorStats, GeometricErrors, Identification,
+    Options, Weights, error_stats,
 };
 use faer::Mat;
 use serde::Serialize;
@@ -39,7 +39,7 @@ pub fn choose_rank(points: &[RankPoint]) -> Option<usize> {
         .map(|p| p.kept)
 }
 
-impl Problem<'_> {
+impl Identification<'_> {
     /// Leave-one-out prediction errors at `p` keeping `kept` singular values: for each
     /// pose, one truncated Gauss–Newton step from `p` fitted to the other poses, and the
     /// held-out pose's residual after it, linearised (ε_i − Φ_i Δθ). With `p` the
@@ -47,7 +47,7 @@ impl Problem<'_> {
     /// Returns the 4N (6N) held-out residuals (per pose x, y, a, b (, z, c); m, rad).
     pub fn leave_one_out(
         &self,
-        p: &Parameters,
+        p: &GeometricErrors,
         weights: &Weights,
         step_factor: f64,
         kept: usize,
@@ -89,13 +89,13 @@ impl Problem<'_> {
 
     /// Calibrations keeping k = 1 … `max_kept` singular values (each iterated to
     /// convergence from `initial` with `options`' other settings), each checked on the
-    /// poses of `check` or, without it, by [`Problem::leave_one_out`] on these poses.
+    /// poses of `check` or, without it, by [`Identification::leave_one_out`] on these poses.
     pub fn rank_scan(
         &self,
-        initial: &Parameters,
+        initial: &GeometricErrors,
         options: &Options,
         max_kept: usize,
-        check: Option<&Problem>,
+        check: Option<&Identification>,
     ) -> Result<Vec<RankPoint>, CalibrationError> {
         let mut out = Vec::with_capacity(max_kept);
         for k in 1..=max_kept.min(self.selection.len()) {

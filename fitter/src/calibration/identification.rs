@@ -3,7 +3,7 @@
 
 use super::setup::{Setup, SetupKind};
 use super::{
-    CalibrationError, Decomposition, ErrorStats, Measurement, Parameters, Selection, Weights,
+    CalibrationError, Decomposition, ErrorStats, GeometricErrors, Measurement, Selection, Weights,
     error_stats, kin_err, weighted,
 };
 use faer::Mat;
@@ -29,7 +29,7 @@ pub struct Combination {
 }
 
 /// A calibration problem: model, set-up, selection and measurements.
-pub struct Problem<'a> {
+pub struct Identification<'a> {
     /// The nominal parameters (errors are applied on top).
     pub nominal: &'a Manipulator,
     /// The model evaluated.
@@ -46,7 +46,7 @@ pub struct Problem<'a> {
     measured: Vec<[f64; 6]>,
 }
 
-impl<'a> Problem<'a> {
+impl<'a> Identification<'a> {
     /// Reconstructs the measured x, y, a, b (and with a third sensor in `setup`, z, c)
     /// of every measurement. With the six-DOF set-up every measurement needs PSD 3's
     /// readings; with two PSDs they are ignored.
@@ -56,7 +56,7 @@ impl<'a> Problem<'a> {
         setup: Setup,
         selection: Selection,
         measurements: &'a [Measurement],
-    ) -> Result<Problem<'a>, CalibrationError> {
+    ) -> Result<Identification<'a>, CalibrationError> {
         if selection.is_empty() {
             return Err(CalibrationError::EmptySelection);
         }
@@ -72,7 +72,7 @@ impl<'a> Problem<'a> {
                     .map_err(|source| CalibrationError::Measure { row: i + 1, source })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Problem {
+        Ok(Identification {
             nominal,
             model,
             setup,
@@ -106,10 +106,10 @@ impl<'a> Problem<'a> {
     }
 
     /// The predicted coordinates per pose with the errors `p`, laid out as
-    /// [`Problem::measured`]. The PSDs are taken as unbounded here: a measured spot was
+    /// [`Identification::measured`]. The PSDs are taken as unbounded here: a measured spot was
     /// on the sensor, and a model (or a finite-difference step) may place it a little
     /// beyond the edge.
-    pub fn predict(&self, p: &Parameters) -> Result<Vec<[f64; 6]>, CalibrationError> {
+    pub fn predict(&self, p: &GeometricErrors) -> Result<Vec<[f64; 6]>, CalibrationError> {
         let m = p.apply(self.nominal);
         let mut setup = p.apply_setup(&self.setup);
         setup.half_size = f64::INFINITY;
@@ -140,7 +140,7 @@ impl<'a> Problem<'a> {
     }
 
     /// ε = measured − predicted, 4N (per pose x, y, a, b) or 6N (x, y, a, b, z, c).
-    pub fn residual(&self, p: &Parameters) -> Result<Vec<f64>, CalibrationError> {
+    pub fn residual(&self, p: &GeometricErrors) -> Result<Vec<f64>, CalibrationError> {
         let pred = self.predict(p)?;
         let rows = self.rows_per_pose();
         Ok(self
@@ -158,7 +158,11 @@ impl<'a> Problem<'a> {
 
     /// Φ = ∂(predicted)/∂θ at `p` by central differences with steps `step_factor` ×
     /// expected error; 4N × d (6N × d), SI units.
-    pub fn jacobian(&self, p: &Parameters, step_factor: f64) -> Result<Mat<f64>, CalibrationError> {
+    pub fn jacobian(
+        &self,
+        p: &GeometricErrors,
+        step_factor: f64,
+    ) -> Result<Mat<f64>, CalibrationError> {
         let m = self.rows_per_pose();
         let n = m * self.measurements.len();
         let d = self.selection.len();
@@ -211,7 +215,7 @@ impl<'a> Problem<'a> {
         dec: &Decomposition,
         j: usize,
         w: &Weights,
-        p: &Parameters,
+        p: &GeometricErrors,
     ) -> Combination {
         let col: Vec<f64> = (0..dec.v.nrows()).map(|r| dec.v[(r, j)]).collect();
         let v = self.unscale(&col, w);
@@ -262,10 +266,10 @@ impl<'a> Problem<'a> {
     /// 8 when `check` holds held-out poses).
     pub fn error_norms(
         &self,
-        p: &Parameters,
+        p: &GeometricErrors,
         weights: &Weights,
         step_factor: f64,
-        check: Option<&Problem>,
+        check: Option<&Identification>,
     ) -> Result<Vec<f64>, CalibrationError> {
         let check = check.unwrap_or(self);
         let phi = self.jacobian(p, step_factor)?;

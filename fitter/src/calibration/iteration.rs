@@ -1,8 +1,8 @@
 //! The iterated truncated-SVD least-squares calibration and its outcome.
 
 use super::{
-    CalibrationError, Combination, Decomposition, Parameters, Problem, Selection, Weights, ZcStats,
-    optimal_weights,
+    CalibrationError, Combination, Decomposition, GeometricErrors, Identification, Selection,
+    Weights, ZcStats, optimal_weights,
 };
 use faer::Mat;
 use serde::Serialize;
@@ -17,12 +17,12 @@ pub struct Iteration {
     /// Mean and max |ε| of z (m) and c (rad) before this update (six-DOF set-up).
     pub zc: Option<ZcStats>,
     /// The update Δθ.
-    pub update: Parameters,
+    pub update: GeometricErrors,
     /// max_j |Δθ_j| / expected error_j.
     pub scaled_update: f64,
 }
 
-/// Options of [`Problem::calibrate`].
+/// Options of [`Identification::calibrate`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Options {
     /// Singular values kept; `None`: the numerical rank.
@@ -38,7 +38,7 @@ pub struct Options {
     /// Fixed weights; `None`: [`optimal_weights`] at the initial estimate.
     pub weights: Option<Weights>,
     /// Extra weight per equation (4N, per pose x, y, a, b), e.g. from
-    /// [`Problem::calibrate_robust`]; each row of W Φ D and W ε is scaled by its square
+    /// [`Identification::calibrate_robust`]; each row of W Φ D and W ε is scaled by its square
     /// root. `None`: all 1.
     pub row_weights: Option<Vec<f64>>,
 }
@@ -57,13 +57,13 @@ impl Default for Options {
     }
 }
 
-/// The outcome of [`Problem::calibrate`].
+/// The outcome of [`Identification::calibrate`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Calibration {
     /// The estimated parameters (initial + all updates).
-    pub estimate: Parameters,
+    pub estimate: GeometricErrors,
     /// Standard deviations of the selected parameters (0 for the others).
-    pub std: Parameters,
+    pub std: GeometricErrors,
     /// The weights used.
     pub weights: Weights,
     /// Singular values of W Φ D at the final linearisation point.
@@ -112,7 +112,7 @@ pub struct Identified {
 
 impl Identified {
     /// Σ c_r θ_r for the parameters `p` (e.g. the injected errors).
-    pub fn value_of(&self, selection: &Selection, p: &Parameters) -> f64 {
+    pub fn value_of(&self, selection: &Selection, p: &GeometricErrors) -> f64 {
         selection
             .0
             .iter()
@@ -143,11 +143,11 @@ pub(crate) fn scale_vec(mut v: Vec<f64>, rw: Option<&[f64]>) -> Vec<f64> {
     v
 }
 
-impl Problem<'_> {
+impl Identification<'_> {
     /// Iterated truncated-SVD least squares from `initial`.
     pub fn calibrate(
         &self,
-        initial: &Parameters,
+        initial: &GeometricErrors,
         options: &Options,
     ) -> Result<Calibration, CalibrationError> {
         let d = self.selection.len();

@@ -47,9 +47,9 @@
 
 mod cross_validation;
 mod error;
+mod errors;
 mod identification;
 mod iteration;
-mod parameters;
 mod planning;
 mod robust;
 pub mod setup;
@@ -60,9 +60,9 @@ mod weights;
 
 pub use cross_validation::*;
 pub use error::*;
+pub use errors::*;
 pub use identification::*;
 pub use iteration::*;
-pub use parameters::*;
 pub use planning::*;
 pub use robust::*;
 pub use simulation::*;

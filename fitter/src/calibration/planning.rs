@@ -1,7 +1,7 @@
 //! Choice of calibration poses maximising the identification Jacobian's smallest
 //! singular value or determinant.
 
-use super::{CalibrationError, Decomposition, Parameters, Problem, Weights};
+use super::{CalibrationError, Decomposition, GeometricErrors, Identification, Weights};
 use faer::Mat;
 use serde::Serialize;
 
@@ -170,11 +170,11 @@ pub fn plan_poses(
     })
 }
 
-impl Problem<'_> {
+impl Identification<'_> {
     /// The rows of W Φ D at `p` per pose (4 × d each, 6 × d with the six-DOF set-up).
     pub fn weighted_blocks(
         &self,
-        p: &Parameters,
+        p: &GeometricErrors,
         weights: &Weights,
         step_factor: f64,
     ) -> Result<Vec<Mat<f64>>, CalibrationError> {

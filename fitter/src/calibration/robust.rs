@@ -1,9 +1,9 @@
 //! Iteratively reweighted (Huber) calibration, which flags outlier rows.
 
-use super::{Calibration, CalibrationError, Options, Parameters, Problem};
+use super::{Calibration, CalibrationError, GeometricErrors, Identification, Options};
 use serde::Serialize;
 
-/// The outcome of [`Problem::calibrate_robust`].
+/// The outcome of [`Identification::calibrate_robust`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Robust {
     /// The calibration with the final equation weights.
@@ -18,7 +18,7 @@ pub struct Robust {
     pub iterations: usize,
 }
 
-impl Problem<'_> {
+impl Identification<'_> {
     /// Iteratively reweighted (Huber) calibration: starting from `options`' calibration,
     /// each equation gets the weight min(1, k / u) with u = |W ε| / s, s = 1.4826 ×
     /// median |W ε| (a robust σ), and the calibration is repeated with these weights
@@ -28,7 +28,7 @@ impl Problem<'_> {
     /// for Gaussian errors.
     pub fn calibrate_robust(
         &self,
-        initial: &Parameters,
+        initial: &GeometricErrors,
         options: &Options,
         k: f64,
     ) -> Result<Robust, CalibrationError> {

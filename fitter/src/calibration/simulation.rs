@@ -2,7 +2,7 @@
 //! errors moves, the set-up with its own errors and noise reads.
 
 use super::setup::{Gaussian, Setup};
-use super::{CalibrationError, Parameters};
+use super::{CalibrationError, GeometricErrors};
 use flexfit_kinematics::{FreeMirror, Manipulator, Model, Pose};
 
 /// One measurement: the set-points sent and what the PSDs read.
@@ -86,7 +86,7 @@ pub fn simulate(
     nominal: Commanding<'_>,
     truth: &dyn Fn(&[f64; 6]) -> Result<Pose, String>,
     setup: &Setup,
-    errors: &Parameters,
+    errors: &GeometricErrors,
     poses: &[Pose],
     noise: Option<Noise>,
 ) -> Result<Vec<Measurement>, CalibrationError> {

@@ -28,7 +28,7 @@ pub struct ZcStats {
     pub rms: [f64; 2],
 }
 
-/// The statistics of a residual laid out as [`Problem::residual`] (per pose x, y, a, b
+/// The statistics of a residual laid out as [`Identification::residual`] (per pose x, y, a, b
 /// and, for [`SetupKind::SixDof`], z, c).
 pub fn error_stats(eps: &[f64], kind: SetupKind) -> ErrorStats {
     let m = kind.rows();

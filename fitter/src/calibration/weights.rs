@@ -2,7 +2,7 @@
 //! condition number.
 
 use super::setup::SetupKind;
-use super::{Decomposition, EXPECTED_DZ, Kind, ParamId, Selection};
+use super::{Decomposition, EXPECTED_DZ, ErrorId, ErrorKind, Selection};
 use faer::Mat;
 use serde::Serialize;
 
@@ -12,7 +12,7 @@ pub struct Weights {
     /// Weight of the x, y rows (the a, b rows have weight 1), rad/m.
     pub translation: f64,
     /// Column weight per parameter kind (Δz is 1).
-    pub kinds: Vec<(Kind, f64)>,
+    pub kinds: Vec<(ErrorKind, f64)>,
 }
 
 impl Weights {
@@ -27,8 +27,8 @@ impl Weights {
         Weights::with(selection, |id| id.expected() / EXPECTED_DZ)
     }
 
-    fn with(selection: &Selection, f: impl Fn(ParamId) -> f64) -> Weights {
-        let mut kinds: Vec<(Kind, f64)> = Vec::new();
+    fn with(selection: &Selection, f: impl Fn(ErrorId) -> f64) -> Weights {
+        let mut kinds: Vec<(ErrorKind, f64)> = Vec::new();
         for id in &selection.0 {
             if !kinds.iter().any(|(k, _)| *k == id.kind()) {
                 kinds.push((id.kind(), f(*id)));
@@ -41,7 +41,7 @@ impl Weights {
     }
 
     /// The column weight of `id`.
-    pub fn column(&self, id: ParamId) -> f64 {
+    pub fn column(&self, id: ErrorId) -> f64 {
         self.kinds
             .iter()
             .find(|(k, _)| *k == id.kind())
@@ -107,7 +107,7 @@ pub fn optimal_weights(phi: &Mat<f64>, kind: SetupKind, selection: &Selection) -
     };
     for _sweep in 0..4 {
         for c in 0..n {
-            if c > 0 && w.kinds[c - 1].0 == Kind::Dz {
+            if c > 0 && w.kinds[c - 1].0 == ErrorKind::Dz {
                 continue;
             }
             let cond_at = |w: &Weights, e: f64| {

@@ -6,8 +6,9 @@ use super::simulate::SetupArg;
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
 use crate::calibration::setup::{Setup, SetupKind};
 use crate::calibration::{
-    CalibrationError, Decomposition, ErrorStats, Kind, Options, ParamId, Parameters, Problem,
-    RankPoint, Selection, ZcStats, choose_rank, observability, optimal_weights, t_quantile_95,
+    CalibrationError, Decomposition, ErrorId, ErrorKind, ErrorStats, GeometricErrors,
+    Identification, Options, RankPoint, Selection, ZcStats, choose_rank, observability,
+    optimal_weights, t_quantile_95,
 };
 use crate::hinge::fit::ParityChoice;
 use crate::hinge::polynomial::Objective;
@@ -208,10 +209,10 @@ pub const HUBER_K: f64 = 1.345;
 pub const OUTLIER_SIGMAS: f64 = 4.0;
 
 /// (unit label, factor from SI) of a parameter in the printed tables.
-fn unit(id: ParamId) -> (&'static str, f64) {
+fn unit(id: ErrorId) -> (&'static str, f64) {
     match id.kind() {
-        Kind::Dz | Kind::Length => ("µm", 1e6),
-        Kind::Angle | Kind::Mount => ("µrad", 1e6),
+        ErrorKind::Dz | ErrorKind::Length => ("µm", 1e6),
+        ErrorKind::Angle | ErrorKind::Mount => ("µrad", 1e6),
     }
 }
 
@@ -220,13 +221,13 @@ fn keys(selection: &Selection) -> Vec<&'static str> {
     let mut out: Vec<&'static str> = Vec::new();
     for id in &selection.0 {
         let k = match id {
-            ParamId::Dz(_) => "dz",
-            ParamId::Dl1 => "dl1",
-            ParamId::Dl2 => "dl2",
-            ParamId::Dphiz1 => "dphiz1",
-            ParamId::Dphiz2 => "dphiz2",
-            ParamId::MountRx(_) => "mount_rx",
-            ParamId::MountRy(_) => "mount_ry",
+            ErrorId::Dz(_) => "dz",
+            ErrorId::Dl1 => "dl1",
+            ErrorId::Dl2 => "dl2",
+            ErrorId::Dphiz1 => "dphiz1",
+            ErrorId::Dphiz2 => "dphiz2",
+            ErrorId::MountRx(_) => "mount_rx",
+            ErrorId::MountRy(_) => "mount_ry",
         };
         if !out.contains(&k) {
             out.push(k);
@@ -236,17 +237,17 @@ fn keys(selection: &Selection) -> Vec<&'static str> {
 }
 
 /// `{key: value}` for the selected keys, arrays for the per-arm ones (SI units).
-fn param_map(selection: &Selection, f: impl Fn(ParamId) -> Value) -> Value {
+fn param_map(selection: &Selection, f: impl Fn(ErrorId) -> Value) -> Value {
     let mut m = Map::new();
     for k in keys(selection) {
         let v = match k {
-            "dz" => Value::Array((0..6).map(|i| f(ParamId::Dz(i))).collect()),
-            "mount_rx" => Value::Array((0..6).map(|i| f(ParamId::MountRx(i))).collect()),
-            "mount_ry" => Value::Array((0..6).map(|i| f(ParamId::MountRy(i))).collect()),
-            "dl1" => f(ParamId::Dl1),
-            "dl2" => f(ParamId::Dl2),
-            "dphiz1" => f(ParamId::Dphiz1),
-            _ => f(ParamId::Dphiz2),
+            "dz" => Value::Array((0..6).map(|i| f(ErrorId::Dz(i))).collect()),
+            "mount_rx" => Value::Array((0..6).map(|i| f(ErrorId::MountRx(i))).collect()),
+            "mount_ry" => Value::Array((0..6).map(|i| f(ErrorId::MountRy(i))).collect()),
+            "dl1" => f(ErrorId::Dl1),
+            "dl2" => f(ErrorId::Dl2),
+            "dphiz1" => f(ErrorId::Dphiz1),
+            _ => f(ErrorId::Dphiz2),
         };
         m.insert(k.to_string(), v);
     }
@@ -375,7 +376,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             lines.get(row.wrapping_sub(1)).copied().unwrap_or(0)
         )
     };
-    let problem = Problem::new(&nominal, Model::ImprovedDh, setup, selection.clone(), &meas)
+    let problem = Identification::new(&nominal, Model::ImprovedDh, setup, selection.clone(), &meas)
         .map_err(|e| locate(e, &place))?
         .with_free_mirror(nominal_model.free_mirror);
     let check = match (&held, args.validate) {
@@ -388,7 +389,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
                 )
             };
             Some(
-                Problem::new(&nominal, Model::ImprovedDh, setup, selection.clone(), m)
+                Identification::new(&nominal, Model::ImprovedDh, setup, selection.clone(), m)
                     .map_err(|e| locate(e, &place))?
                     .with_free_mirror(nominal_model.free_mirror),
             )
@@ -404,7 +405,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         _ => format!("held-out pose {row}"),
     };
     let started = std::time::Instant::now();
-    let initial = Parameters::default();
+    let initial = GeometricErrors::default();
     let defaults = Options::default();
     let phi0 = problem
         .jacobian(&initial, defaults.step_factor)
@@ -550,10 +551,10 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             let mut cols = Map::new();
             for (k, w) in &cal.weights.kinds {
                 let name = match k {
-                    Kind::Dz => "dz",
-                    Kind::Length => "length",
-                    Kind::Angle => "angle",
-                    Kind::Mount => "mount",
+                    ErrorKind::Dz => "dz",
+                    ErrorKind::Length => "length",
+                    ErrorKind::Angle => "angle",
+                    ErrorKind::Mount => "mount",
                 };
                 cols.insert(name.into(), json!(w));
             }
@@ -889,7 +890,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
 pub fn write_calibrated(
     gpath: &Path,
     g: &Geometry,
-    estimate: &Parameters,
+    estimate: &GeometricErrors,
     out: &Path,
     measurements: &Path,
 ) -> Result<(), CliError> {

@@ -9,7 +9,7 @@ use super::simulate::{PAPER_ANGLE, PAPER_HALF, SetupArg};
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
 use crate::calibration::setup::{Setup, SetupKind};
 use crate::calibration::{
-    Decomposition, Measurement, Options, Parameters, PlanCriterion, Problem, Selection,
+    Decomposition, GeometricErrors, Identification, Measurement, Options, PlanCriterion, Selection,
     observability, optimal_weights, paper_trajectory, plan_poses,
 };
 use flexfit_kinematics::{Manipulator, Model, Pose};
@@ -149,10 +149,10 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let paper_poses = paper_trajectory(PAPER_HALF, PAPER_ANGLE);
     // The paper trajectory without margin (its ±45 mrad poses are 24 µm from the edge).
     let paper = nominal_measurements(&nominal, &setup, &paper_poses, 0.0);
-    let p0 = Parameters::default();
+    let p0 = GeometricErrors::default();
     let step = Options::default().step_factor;
     let err = |e: crate::calibration::CalibrationError| CliError(e.to_string());
-    let paper_problem = Problem::new(
+    let paper_problem = Identification::new(
         &nominal,
         Model::ImprovedDh,
         setup,
@@ -165,8 +165,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let weights = optimal_weights(&paper_phi, kind, &selection);
     let paper_dec =
         Decomposition::of(&paper_problem.weighted(&paper_phi, &weights)).map_err(err)?;
-    let problem =
-        Problem::new(&nominal, Model::ImprovedDh, setup, selection.clone(), &cand).map_err(err)?;
+    let problem = Identification::new(&nominal, Model::ImprovedDh, setup, selection.clone(), &cand)
+        .map_err(err)?;
     let blocks = problem.weighted_blocks(&p0, &weights, step).map_err(err)?;
     let criterion = match args.criterion {
         CriterionArg::MinSv => PlanCriterion::MinSingularValue,
@@ -177,7 +177,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let chosen: Vec<Pose> = plan.chosen.iter().map(|&i| cand[i].commanded).collect();
     // The chosen set with its own optimal weights, like the paper's.
     let chosen_meas: Vec<Measurement> = plan.chosen.iter().map(|&i| cand[i]).collect();
-    let own = Problem::new(
+    let own = Identification::new(
         &nominal,
         Model::ImprovedDh,
         setup,

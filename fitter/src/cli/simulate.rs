@@ -6,7 +6,7 @@ use super::calibrate::{ModelArg, locate, nominal_model};
 use super::meas_file::{format_measurements, write_atomic};
 use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
 use crate::calibration::setup::{Setup, SetupKind};
-use crate::calibration::{Commanding, Noise, Parameters, paper_trajectory, simulate};
+use crate::calibration::{Commanding, GeometricErrors, Noise, paper_trajectory, simulate};
 use flexfit_kinematics::{Model, Pose};
 use flexfit_reference::geometry::{Geometry, Location};
 use flexfit_reference::mechanism::Forward;
@@ -94,11 +94,11 @@ pub struct Args {
 
 /// Reads ERRORS.toml: every key optional, SI units; an unknown key, a wrong type or a
 /// non-finite value is an error naming the file, line:column and key.
-pub fn read_errors(path: &Path) -> Result<Parameters, CliError> {
+pub fn read_errors(path: &Path) -> Result<GeometricErrors, CliError> {
     let file = path.display();
     let text = std::fs::read_to_string(path)
         .map_err(|e| CliError(format!("{file}: cannot read the errors file: {e}")))?;
-    let p: Parameters = toml::from_str(&text).map_err(|e| {
+    let p: GeometricErrors = toml::from_str(&text).map_err(|e| {
         let at = e
             .span()
             .map(|s| format!(":{}", Location::of_offset(&text, s.start)))
@@ -136,7 +136,7 @@ pub fn read_errors(path: &Path) -> Result<Parameters, CliError> {
 }
 
 /// The geometry with the arm errors of `errors` added to its `[[arms]]` entries.
-pub fn geometry_with_errors(g: &Geometry, errors: &Parameters) -> Result<Geometry, CliError> {
+pub fn geometry_with_errors(g: &Geometry, errors: &GeometricErrors) -> Result<Geometry, CliError> {
     let mut spec = g.spec().clone();
     for (i, arm) in spec.arms.iter_mut().enumerate().take(6) {
         arm.dz += errors.dz[i];

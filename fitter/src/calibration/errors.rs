@@ -16,7 +16,7 @@ pub const EXPECTED_MOUNT: f64 = 1e-3;
 
 /// One identifiable parameter; arm indices are 0-based (arm `i + 1`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ParamId {
+pub enum ErrorId {
     /// Offset of arm i's frame along its actuation direction z_i, m.
     Dz(usize),
     /// Error of the optical path length to PSD 1, m.
@@ -35,7 +35,7 @@ pub enum ParamId {
 
 /// Kinds of parameters sharing one column weight.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-pub enum Kind {
+pub enum ErrorKind {
     /// Actuator offsets (column weight fixed at 1).
     Dz,
     /// Set-up lengths.
@@ -46,63 +46,63 @@ pub enum Kind {
     Mount,
 }
 
-impl ParamId {
+impl ErrorId {
     /// The key as in ERRORS.toml, with the arm number (1-based) for arrays: `dz[2]`.
     pub fn name(&self) -> String {
         match self {
-            ParamId::Dz(i) => format!("dz[{}]", i + 1),
-            ParamId::Dl1 => "dl1".into(),
-            ParamId::Dl2 => "dl2".into(),
-            ParamId::Dphiz1 => "dphiz1".into(),
-            ParamId::Dphiz2 => "dphiz2".into(),
-            ParamId::MountRx(i) => format!("mount_rx[{}]", i + 1),
-            ParamId::MountRy(i) => format!("mount_ry[{}]", i + 1),
+            ErrorId::Dz(i) => format!("dz[{}]", i + 1),
+            ErrorId::Dl1 => "dl1".into(),
+            ErrorId::Dl2 => "dl2".into(),
+            ErrorId::Dphiz1 => "dphiz1".into(),
+            ErrorId::Dphiz2 => "dphiz2".into(),
+            ErrorId::MountRx(i) => format!("mount_rx[{}]", i + 1),
+            ErrorId::MountRy(i) => format!("mount_ry[{}]", i + 1),
         }
     }
 
     /// The expected error (paper section 4.2/4.4), SI units.
     pub fn expected(&self) -> f64 {
         match self.kind() {
-            Kind::Dz => EXPECTED_DZ,
-            Kind::Length => EXPECTED_DL,
-            Kind::Angle => EXPECTED_DPHI,
-            Kind::Mount => EXPECTED_MOUNT,
+            ErrorKind::Dz => EXPECTED_DZ,
+            ErrorKind::Length => EXPECTED_DL,
+            ErrorKind::Angle => EXPECTED_DPHI,
+            ErrorKind::Mount => EXPECTED_MOUNT,
         }
     }
 
     /// Which column weight it shares.
-    pub fn kind(&self) -> Kind {
+    pub fn kind(&self) -> ErrorKind {
         match self {
-            ParamId::Dz(_) => Kind::Dz,
-            ParamId::Dl1 | ParamId::Dl2 => Kind::Length,
-            ParamId::Dphiz1 | ParamId::Dphiz2 => Kind::Angle,
-            ParamId::MountRx(_) | ParamId::MountRy(_) => Kind::Mount,
+            ErrorId::Dz(_) => ErrorKind::Dz,
+            ErrorId::Dl1 | ErrorId::Dl2 => ErrorKind::Length,
+            ErrorId::Dphiz1 | ErrorId::Dphiz2 => ErrorKind::Angle,
+            ErrorId::MountRx(_) | ErrorId::MountRy(_) => ErrorKind::Mount,
         }
     }
 
     /// Its value in `p`.
-    pub fn get(&self, p: &Parameters) -> f64 {
+    pub fn get(&self, p: &GeometricErrors) -> f64 {
         match *self {
-            ParamId::Dz(i) => p.dz[i],
-            ParamId::Dl1 => p.dl1,
-            ParamId::Dl2 => p.dl2,
-            ParamId::Dphiz1 => p.dphiz1,
-            ParamId::Dphiz2 => p.dphiz2,
-            ParamId::MountRx(i) => p.mount_rx[i],
-            ParamId::MountRy(i) => p.mount_ry[i],
+            ErrorId::Dz(i) => p.dz[i],
+            ErrorId::Dl1 => p.dl1,
+            ErrorId::Dl2 => p.dl2,
+            ErrorId::Dphiz1 => p.dphiz1,
+            ErrorId::Dphiz2 => p.dphiz2,
+            ErrorId::MountRx(i) => p.mount_rx[i],
+            ErrorId::MountRy(i) => p.mount_ry[i],
         }
     }
 
     /// A mutable reference to its value in `p`.
-    pub fn get_mut<'a>(&self, p: &'a mut Parameters) -> &'a mut f64 {
+    pub fn get_mut<'a>(&self, p: &'a mut GeometricErrors) -> &'a mut f64 {
         match *self {
-            ParamId::Dz(i) => &mut p.dz[i],
-            ParamId::Dl1 => &mut p.dl1,
-            ParamId::Dl2 => &mut p.dl2,
-            ParamId::Dphiz1 => &mut p.dphiz1,
-            ParamId::Dphiz2 => &mut p.dphiz2,
-            ParamId::MountRx(i) => &mut p.mount_rx[i],
-            ParamId::MountRy(i) => &mut p.mount_ry[i],
+            ErrorId::Dz(i) => &mut p.dz[i],
+            ErrorId::Dl1 => &mut p.dl1,
+            ErrorId::Dl2 => &mut p.dl2,
+            ErrorId::Dphiz1 => &mut p.dphiz1,
+            ErrorId::Dphiz2 => &mut p.dphiz2,
+            ErrorId::MountRx(i) => &mut p.mount_rx[i],
+            ErrorId::MountRy(i) => &mut p.mount_ry[i],
         }
     }
 }
@@ -110,7 +110,7 @@ impl ParamId {
 /// The geometric errors, SI units, keys as in ERRORS.toml (all optional there).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct Parameters {
+pub struct GeometricErrors {
     /// Actuator frame offsets along z_i (third column of `base_frame`), m.
     pub dz: [f64; 6],
     /// Error of l1, m.
@@ -137,7 +137,7 @@ fn ry(t: f64) -> [[f64; 3]; 3] {
     [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
 }
 
-impl Parameters {
+impl GeometricErrors {
     /// `m` with the manipulator errors applied: b_i += Δz_i z_i (z_i the nominal third
     /// column of `base_frame`), then base_frame ← base_frame · Rx(rx_i) · Ry(ry_i).
     pub fn apply(&self, m: &Manipulator) -> Manipulator {
@@ -175,13 +175,13 @@ impl Parameters {
 
 /// Which parameters are estimated, in column order of Φ.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Selection(pub Vec<ParamId>);
+pub struct Selection(pub Vec<ErrorId>);
 
 impl Selection {
     /// The paper's eight: Δz1 … Δz6, Δl1, Δφz2.
     pub fn paper() -> Selection {
-        let mut v: Vec<ParamId> = (0..6).map(ParamId::Dz).collect();
-        v.extend([ParamId::Dl1, ParamId::Dphiz2]);
+        let mut v: Vec<ErrorId> = (0..6).map(ErrorId::Dz).collect();
+        v.extend([ErrorId::Dl1, ErrorId::Dphiz2]);
         Selection(v)
     }
 
@@ -191,13 +191,13 @@ impl Selection {
         let mut v = Vec::new();
         for k in keys {
             match k.as_ref().trim() {
-                "dz" => v.extend((0..6).map(ParamId::Dz)),
-                "dl1" => v.push(ParamId::Dl1),
-                "dl2" => v.push(ParamId::Dl2),
-                "dphiz1" => v.push(ParamId::Dphiz1),
-                "dphiz2" => v.push(ParamId::Dphiz2),
-                "mount_rx" => v.extend((0..6).map(ParamId::MountRx)),
-                "mount_ry" => v.extend((0..6).map(ParamId::MountRy)),
+                "dz" => v.extend((0..6).map(ErrorId::Dz)),
+                "dl1" => v.push(ErrorId::Dl1),
+                "dl2" => v.push(ErrorId::Dl2),
+                "dphiz1" => v.push(ErrorId::Dphiz1),
+                "dphiz2" => v.push(ErrorId::Dphiz2),
+                "mount_rx" => v.extend((0..6).map(ErrorId::MountRx)),
+                "mount_ry" => v.extend((0..6).map(ErrorId::MountRy)),
                 other => {
                     return Err(CalibrationError::UnknownParameter(other.to_string()));
                 }
@@ -222,12 +222,12 @@ impl Selection {
     }
 
     /// The selected values of `p`.
-    pub fn values(&self, p: &Parameters) -> Vec<f64> {
+    pub fn values(&self, p: &GeometricErrors) -> Vec<f64> {
         self.0.iter().map(|id| id.get(p)).collect()
     }
 
     /// `p` with `delta` added to the selected parameters.
-    pub fn add(&self, p: &Parameters, delta: &[f64]) -> Parameters {
+    pub fn add(&self, p: &GeometricErrors, delta: &[f64]) -> GeometricErrors {
         let mut out = *p;
         for (id, d) in self.0.iter().zip(delta) {
             *id.get_mut(&mut out) += d;
@@ -235,8 +235,8 @@ impl Selection {
         out
     }
 
-    /// A [`Parameters`] holding `values` for the selected parameters, zero elsewhere.
-    pub fn to_parameters(&self, values: &[f64]) -> Parameters {
-        self.add(&Parameters::default(), values)
+    /// A [`GeometricErrors`] holding `values` for the selected parameters, zero elsewhere.
+    pub fn to_parameters(&self, values: &[f64]) -> GeometricErrors {
+        self.add(&GeometricErrors::default(), values)
     }
 }
