@@ -1,7 +1,8 @@
 //! The comparison of the kinematic models with the full flexure model (paper sections
 //! 2.3–2.7) on a fixed grid of the workspace.
 
-use flexfit_kinematics::{Manipulator, Model, Pose};
+use crate::nominal::{ModelKind, Nominal};
+use flexfit_kinematics::Pose;
 use flexfit_reference::geometry::Geometry;
 use flexfit_reference::mechanism::{Inverse, MechanismError};
 use flexfit_reference::solve::SolverOptions;
@@ -158,14 +159,12 @@ fn stats(errors: &[(usize, [f64; 6])], poses: &[[f64; 6]], stroke: &[f64; 6]) ->
     s
 }
 
-/// The kinematic models to compare, with their parameters.
+/// A kinematic model to compare, with its name in the tables.
 pub struct Candidate<'a> {
-    /// Name for the tables.
+    /// Name for the tables and the JSON (`first-order`, …, `generated`).
     pub name: &'a str,
-    /// Parameters.
-    pub manipulator: &'a Manipulator,
-    /// Model.
-    pub model: Model,
+    /// The model.
+    pub nominal: &'a Nominal,
 }
 
 /// Runs the reference inverse analysis over the grid and every candidate against it.
@@ -196,7 +195,7 @@ pub fn compare(
         let start = Instant::now();
         let results: Vec<_> = poses
             .iter()
-            .map(|p| c.manipulator.inverse(c.model, &Pose::from_array(*p)))
+            .map(|p| c.nominal.inverse(&Pose::from_array(*p)))
             .collect();
         let time_per_pose = start.elapsed().as_secs_f64() / poses.len() as f64;
         let mut by_kind = [vec![], vec![]];
@@ -240,88 +239,30 @@ pub fn compare(
     })
 }
 
-/// The parameters of the standard comparison: ideal hinges, hinges with the pivot shifts
-/// fitted now, and the constants baked into `flexfit-generated` (not without the crate's
-/// `generated` feature, as in the generator itself).
-pub struct StandardModels {
-    ideal: Manipulator,
-    shifted: Manipulator,
-    loaded: Manipulator,
-    /// `None` when the geometry is not the one the generated crate was made from.
-    generated: Option<Manipulator>,
+/// The standard rows of the comparison: first-order, basic D-H, improved D-H (pivot
+/// shifts only, as in the paper) and improved D-H with the load correction, all taken
+/// from `loaded` (a model with the load correction), then `generated` (the generated
+/// crate's constants) when given: the geometry is the one it was generated from.
+pub fn standard_models(loaded: &Nominal, generated: Option<&Nominal>) -> Vec<(String, Nominal)> {
+    let mut out: Vec<(String, Nominal)> = [
+        ModelKind::FirstOrder,
+        ModelKind::BasicDh,
+        ModelKind::ImprovedDh,
+        ModelKind::ImprovedDhLoad,
+    ]
+    .into_iter()
+    .filter_map(|k| loaded.reduced(k).map(|n| (k.name().to_string(), n)))
+    .collect();
+    if let Some(g) = generated.and_then(|g| g.reduced(ModelKind::ImprovedDhLoad)) {
+        out.push(("generated".to_string(), g));
+    }
+    out
 }
 
-/// Why the standard models of a geometry cannot be set up.
-#[derive(Debug, thiserror::Error)]
-pub enum StandardModelsError {
-    /// The fits do not match the geometry's hinges.
-    #[error(transparent)]
-    Params(#[from] crate::nominal::manipulator::ParamsError),
-    /// The load-dependent correction could not be fitted.
-    #[error(transparent)]
-    LoadCorrection(#[from] crate::nominal::load_correction::LoadCorrectionError),
-}
-
-impl StandardModels {
-    /// The models of `geometry` with its hinge `fits`; fits the load-dependent correction
-    /// (about 12 s in release, see [`crate::nominal::load_correction::fit_geometry`]).
-    pub fn new(
-        geometry: &Geometry,
-        fits: &[crate::hinge::fit::HingeFit],
-    ) -> Result<Self, StandardModelsError> {
-        let shifted = crate::nominal::manipulator::manipulator(geometry, Some(fits))?;
-        let load = crate::nominal::load_correction::fit_geometry(geometry, &shifted)?;
-        Ok(StandardModels {
-            ideal: crate::nominal::manipulator::manipulator(geometry, None)?,
-            loaded: crate::nominal::manipulator::with_load_correction(&shifted, &load.shift),
-            shifted,
-            #[cfg(feature = "generated")]
-            generated: Some(flexfit_generated::MANIPULATOR),
-            #[cfg(not(feature = "generated"))]
-            generated: None,
-        })
-    }
-
-    /// The same without the generated crate's row: for a geometry it was not generated
-    /// from, whose row would compare another design's constants.
-    pub fn without_generated(mut self) -> Self {
-        self.generated = None;
-        self
-    }
-
-    /// First-order, basic D-H, improved D-H (pivot shifts only, as in the paper), improved
-    /// D-H with the load-dependent correction, and generated (which has it, unless
-    /// [`without_generated`](Self::without_generated)), in that order.
-    pub fn candidates(&self) -> Vec<Candidate<'_>> {
-        let mut out = vec![
-            Candidate {
-                name: "first-order",
-                manipulator: &self.ideal,
-                model: Model::FirstOrder,
-            },
-            Candidate {
-                name: "basic-dh",
-                manipulator: &self.ideal,
-                model: Model::BasicDh,
-            },
-            Candidate {
-                name: "improved-dh",
-                manipulator: &self.shifted,
-                model: Model::ImprovedDh,
-            },
-            Candidate {
-                name: "improved-dh+load",
-                manipulator: &self.loaded,
-                model: Model::ImprovedDh,
-            },
-        ];
-        if let Some(generated) = &self.generated {
-            out.push(Candidate {
-                name: "generated",
-                manipulator: generated,
-                model: Model::ImprovedDh,
-            });
-        }
-        out
-    }
+/// [`Candidate`]s of named models, e.g. of [`standard_models`].
+pub fn candidates(models: &[(String, Nominal)]) -> Vec<Candidate<'_>> {
+    models
+        .iter()
+        .map(|(name, nominal)| Candidate { name, nominal })
+        .collect()
 }

@@ -6,8 +6,6 @@
 //! [`calibration`] (identification from measurements); [`plot`] draws SVGs,
 //! [`diagnostics`] isolates what the models miss.
 pub mod calibration;
-#[cfg(feature = "generated")]
-pub mod cli;
 pub mod compare;
 pub mod diagnostics;
 pub mod hinge;

@@ -2,7 +2,7 @@
 //! Expected numbers are derived by hand from the geometry, not from the code under test.
 
 mod common;
-use common::nominal::{geometry, improved};
+use common::{geometry, improved};
 use flexfit_fitter::calibration::setup::{MeasureError, Setup};
 use flexfit_fitter::calibration::{
     CalibrationError, Commanding, ErrorId, GeometricErrors, Identification, Measurement, Options,

@@ -2,10 +2,11 @@
 //! to 1 nm, no timings) and reference vs generated set-points at 20 fixed poses. After a
 //! geometry change `cargo insta review` shows how the accuracy moved.
 
-use flexfit_fitter::compare::{PoseKind, StandardModels, compare, grid};
+use flexfit_fitter::compare::{PoseKind, candidates, compare, grid, standard_models};
+use flexfit_fitter::nominal::{Constants, ModelKind};
 use flexfit_reference::mechanism::Inverse;
 use flexfit_reference::solve::SolverOptions;
-use flexfit_tests::{fits, reference_geometry};
+use flexfit_tests::{reference_geometry, reference_model};
 use std::fmt::Write;
 
 fn nm(v: f64) -> String {
@@ -15,9 +16,12 @@ fn nm(v: f64) -> String {
 #[test]
 fn comparison_table_of_the_reference_geometry() {
     let g = reference_geometry();
-    let models = StandardModels::new(&g, &fits(&g)).unwrap();
-    let candidates = models.candidates();
-    let c = compare(&g, &candidates).unwrap();
+    // the corrections fitted now, so that the snapshot follows the fit, and the
+    // generated crate's row beside them
+    let loaded = reference_model(ModelKind::ImprovedDhLoad, Constants::Fit);
+    let generated = reference_model(ModelKind::ImprovedDhLoad, Constants::Generated);
+    let models = standard_models(&loaded, Some(&generated));
+    let c = compare(&g, &candidates(&models)).unwrap();
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -62,7 +66,7 @@ fn comparison_table_of_the_reference_geometry() {
         }
     }
     insta::assert_snapshot!(out);
-    // issue 5's goal, asserted and not only snapshotted: the generated model within
+    // the goal, asserted and not only snapshotted: the generated model within
     // 0.3 µm of the full flexure model over the whole grid, and the paper's ordering
     let by = |name: &str| c.models.iter().find(|m| m.model == name).unwrap();
     assert!(

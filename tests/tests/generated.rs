@@ -1,14 +1,16 @@
-//! The generated crate: same numbers as the kinematics crate with the fitted constants,
-//! allocation-free, and no input makes it panic.
+//! The generated crate: the constants the builder fits now, evaluated bit for bit as
+//! the kinematics crate evaluates them, allocation-free, and no input makes it panic.
 
+use flexfit_fitter::nominal::{Constants, ModelKind, Nominal};
 use flexfit_generated::{
-    Actuators, MANIPULATOR, Model, PREPARED, Pose, Prepared, forward, forward_free_mirror, inverse,
-    inverse_free_mirror,
+    Actuators, FREE_MIRROR, MANIPULATOR, PREPARED, Pose, Prepared, forward, forward_free_mirror,
+    inverse, inverse_free_mirror,
 };
-use flexfit_tests::{fits, reference_geometry};
+use flexfit_tests::reference_model;
 use proptest::prelude::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
@@ -50,17 +52,52 @@ fn workspace_poses() -> Vec<Pose> {
     out
 }
 
+/// The model the builder fits now from the reference geometry, independently of the
+/// generated crate's constants.
+fn fitted_now() -> &'static Nominal {
+    static M: OnceLock<Nominal> = OnceLock::new();
+    M.get_or_init(|| reference_model(ModelKind::ImprovedDhLoadFree, Constants::Fit))
+}
+
 #[test]
-fn generated_equals_the_kinematics_crate_with_the_same_constants_bit_for_bit() {
+fn generated_constants_are_what_the_builder_fits_now_bit_for_bit() {
+    // the generator rounds every fitted constant to 12 digits and so does the builder:
+    // a model fitted now from the same file is the crate's, bit for bit
+    let m = fitted_now();
+    assert_eq!(m.manipulator, MANIPULATOR);
+    assert_eq!(m.free_mirror, Some(FREE_MIRROR));
+}
+
+#[test]
+fn generated_functions_are_the_fitted_model_bit_for_bit() {
+    // inverse, forward and their free-mirror versions of the generated crate against
+    // the kinematics crate evaluating the model fitted now
+    let m = fitted_now();
+    let held = m.reduced(ModelKind::ImprovedDhLoad).unwrap();
     for p in workspace_poses() {
         let g = inverse(&p).unwrap();
-        let k = MANIPULATOR.inverse(Model::ImprovedDh, &p).unwrap();
-        assert_eq!(g.map(f64::to_bits), k.map(f64::to_bits));
+        let k = held.inverse(&p).unwrap();
+        assert_eq!(g.map(f64::to_bits), k.map(f64::to_bits), "{p:?}");
         let pg = forward(&g).unwrap();
-        let pk = MANIPULATOR.forward(Model::ImprovedDh, &k).unwrap();
+        let pk = held.forward(&g).unwrap();
         assert_eq!(
             pg.to_array().map(f64::to_bits),
-            pk.to_array().map(f64::to_bits)
+            pk.to_array().map(f64::to_bits),
+            "{p:?}"
+        );
+        // and forward undoes inverse to round-off
+        for (a, b) in pg.to_array().iter().zip(p.to_array()) {
+            assert!((a - b).abs() < 1e-12, "{p:?}: {a} vs {b}");
+        }
+        let gf = inverse_free_mirror(&p).unwrap();
+        let kf = m.inverse(&p).unwrap();
+        assert_eq!(gf.map(f64::to_bits), kf.map(f64::to_bits), "{p:?}");
+        let pgf = forward_free_mirror(&gf).unwrap();
+        let pkf = m.forward(&gf).unwrap();
+        assert_eq!(
+            pgf.to_array().map(f64::to_bits),
+            pkf.to_array().map(f64::to_bits),
+            "{p:?}"
         );
     }
 }
@@ -91,29 +128,6 @@ fn free_mirror_forward_undoes_its_inverse() {
         moved = moved.max((0..6).fold(0.0f64, |a, k| a.max((r[k] - held[k]).abs())));
     }
     assert!(moved > 1e-8, "{moved}");
-}
-
-#[test]
-fn generated_constants_are_the_current_fit_of_the_reference_geometry() {
-    // the constants are the fit rounded to 12 significant digits: set-points agree with
-    // the unrounded fit to far below a nanometre
-    let g = reference_geometry();
-    let m = flexfit_fitter::nominal::manipulator::manipulator(&g, Some(&fits(&g))).unwrap();
-    let load = flexfit_fitter::nominal::load_correction::fit_geometry(&g, &m).unwrap();
-    let m = flexfit_fitter::nominal::manipulator::with_load_correction(&m, &load.shift);
-    for p in workspace_poses() {
-        let a = inverse(&p).unwrap();
-        let b = m.inverse(Model::ImprovedDh, &p).unwrap();
-        for k in 0..6 {
-            assert!(
-                (a[k] - b[k]).abs() < 1e-14,
-                "{p:?} arm {}: {} vs {}",
-                k + 1,
-                a[k],
-                b[k]
-            );
-        }
-    }
 }
 
 #[test]

@@ -4,7 +4,9 @@ use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod literals;
 mod regenerate;
+mod render;
 
 #[derive(Debug, Parser)]
 #[command(name = "xtask")]

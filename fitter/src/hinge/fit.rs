@@ -27,7 +27,7 @@ pub struct HingeFit {
 }
 
 /// How the parity of each component is chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ParityChoice {
     /// From the geometry: a hinge symmetric about its mid-height (crossing fraction 0.5)

@@ -177,7 +177,7 @@ pub const LOAD_CORRECTION_DEGREE: usize = 4;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoadCorrectionFit {
     /// The correction.
-    pub shift: LoadCorrection,
+    pub correction: LoadCorrection,
     /// Number of samples (6 per sample pose).
     pub samples: usize,
     /// Largest |Δr_sample − Δr_fit| over the samples, m.
@@ -208,7 +208,7 @@ pub fn fit_geometry(
         sum += e * e;
     }
     Ok(LoadCorrectionFit {
-        shift,
+        correction: shift,
         samples: s.len(),
         max_residual,
         rms_residual: (sum / s.len() as f64).sqrt(),

@@ -1,7 +1,14 @@
-//! The nominal model of a geometry: the kinematic parameters ([`manipulator`]) with the
-//! hinges' pivot shifts, the load correction ([`load_correction`]) and the free mirror's
-//! pose shift ([`free_mirror`]).
+//! The nominal model of a geometry, built one way ([`build`]): the kinematic parameters
+//! ([`manipulator`]) with the hinges' pivot shifts, the load correction
+//! ([`load_correction`]) and the free mirror's pose shift ([`free_mirror`]), fitted now
+//! or taken from the generated crate, rounded as the generator rounds ([`rounding`]).
 
 pub mod free_mirror;
 pub mod load_correction;
 pub mod manipulator;
+mod model;
+pub mod rounding;
+
+pub use model::{
+    Constants, Fits, GeneratedConstants, ModelKind, Nominal, NominalError, Source, Sources, build,
+};

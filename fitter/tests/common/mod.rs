@@ -1,50 +1,45 @@
-//! Running the `flexfit` binary from the end-to-end tests.
+//! The reference geometry and its nominal improved D-H parameters, built once per test
+//! binary by the one model-building path.
 // each test binary uses its own subset
 #![allow(dead_code)]
 
-use std::process::{Command, Output};
-
-pub mod nominal;
+use flexfit_fitter::calibration::setup::Setup;
+use flexfit_fitter::nominal::{Constants, ModelKind, build};
+use flexfit_kinematics::Manipulator;
+use flexfit_reference::geometry::{Geometry, fnv1a64};
+use std::sync::OnceLock;
 
 /// The reference geometry file.
 pub const GEOMETRY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
 
-/// Runs the binary with `args`.
-pub fn flexfit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexfit"))
-        .args(args)
-        .output()
-        .expect("the flexfit binary runs")
+/// The reference geometry and the FNV-1a 64 hash of its file.
+pub fn file() -> &'static (Geometry, u64) {
+    static G: OnceLock<(Geometry, u64)> = OnceLock::new();
+    G.get_or_init(|| {
+        let bytes = std::fs::read(GEOMETRY).expect("reference geometry");
+        let text = String::from_utf8(bytes.clone()).expect("UTF-8");
+        let g = Geometry::from_str(&text, GEOMETRY).expect("reference geometry");
+        (g, fnv1a64(&bytes))
+    })
 }
 
-/// Runs flexfit, asserts exit code 0, returns stdout.
-pub fn ok(args: &[&str]) -> String {
-    let out = flexfit(args);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "flexfit {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).expect("UTF-8 output")
+/// The reference geometry.
+pub fn geometry() -> &'static Geometry {
+    &file().0
 }
 
-/// Runs flexfit, asserts exit code 2, returns stderr.
-pub fn fails(args: &[&str]) -> String {
-    let out = flexfit(args);
-    let stderr = String::from_utf8(out.stderr).expect("UTF-8 output");
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "flexfit {args:?} should fail with exit 2; stdout {}, stderr {stderr}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-    stderr
+/// The two-PSD set-up of the reference geometry's `[measurement]`.
+pub fn two_psd() -> Setup {
+    Setup::from_spec(geometry().measurement().expect("[measurement]"))
 }
 
-/// [`fails`], and the message is one line.
-pub fn fails_one_line(args: &[&str]) -> String {
-    let stderr = fails(args);
-    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
-    stderr
+/// The improved D-H parameters of the reference geometry, fitted now.
+pub fn improved() -> &'static Manipulator {
+    static M: OnceLock<Manipulator> = OnceLock::new();
+    M.get_or_init(|| {
+        let (g, hash) = file();
+        build(g, *hash, ModelKind::ImprovedDh, Constants::Fit, None, false)
+            .expect("the improved model")
+            .manipulator
+    })
 }

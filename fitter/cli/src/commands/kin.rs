@@ -207,7 +207,7 @@ fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> 
     if load {
         let fit = crate::nominal::load_correction::fit_geometry(&g, &manipulator)
             .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-        manipulator = crate::nominal::manipulator::with_load_correction(&manipulator, &fit.shift);
+        manipulator = crate::nominal::manipulator::with_load_correction(&manipulator, &fit.correction);
     }
     Ok(Solver {
         backend: Backend::Kinematic(Box::new(manipulator), kinematic, None),

@@ -147,7 +147,7 @@ pub fn nominal_model(g: &Geometry, path: &Path, model: ModelArg) -> Result<Nomin
             None
         };
         (
-            crate::nominal::manipulator::with_load_correction(&improved, &fit.shift),
+            crate::nominal::manipulator::with_load_correction(&improved, &fit.correction),
             "fitted",
             mirror,
             description,

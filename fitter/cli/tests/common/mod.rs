@@ -1,0 +1,49 @@
+//! Running the `flexfit` binary from the end-to-end tests.
+// each test binary uses its own subset
+#![allow(dead_code)]
+
+use std::process::{Command, Output};
+
+
+/// The reference geometry file.
+pub const GEOMETRY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
+
+/// Runs the binary with `args`.
+pub fn flexfit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_flexfit"))
+        .args(args)
+        .output()
+        .expect("the flexfit binary runs")
+}
+
+/// Runs flexfit, asserts exit code 0, returns stdout.
+pub fn ok(args: &[&str]) -> String {
+    let out = flexfit(args);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "flexfit {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("UTF-8 output")
+}
+
+/// Runs flexfit, asserts exit code 2, returns stderr.
+pub fn fails(args: &[&str]) -> String {
+    let out = flexfit(args);
+    let stderr = String::from_utf8(out.stderr).expect("UTF-8 output");
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "flexfit {args:?} should fail with exit 2; stdout {}, stderr {stderr}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    stderr
+}
+
+/// [`fails`], and the message is one line.
+pub fn fails_one_line(args: &[&str]) -> String {
+    let stderr = fails(args);
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    stderr
+}
