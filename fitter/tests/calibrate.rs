@@ -5,8 +5,8 @@ mod common;
 use common::{geometry, improved};
 use flexfit_fitter::calibration::setup::{MeasureError, Setup};
 use flexfit_fitter::calibration::{
-    CalibrationError, Commanding, ErrorId, GeometricErrors, Identification, Measurement, Options,
-    Selection, paper_trajectory, simulate,
+    CalibrationError, ErrorId, GeometricErrors, Identification, Measurement, Options, Selection,
+    paper_trajectory, simulate,
 };
 use flexfit_kinematics::{Model, Pose};
 
@@ -155,24 +155,13 @@ fn try_simulate_improved(
     poses: &[Pose],
 ) -> Result<Vec<Measurement>, CalibrationError> {
     let nominal = improved();
-    let truth_m = errors.apply(nominal);
+    let truth_m = errors.apply(&nominal.manipulator);
     let truth = |q: &[f64; 6]| {
         truth_m
             .forward(Model::ImprovedDh, q)
             .map_err(|e| e.to_string())
     };
-    simulate(
-        Commanding {
-            manipulator: nominal,
-            model: Model::ImprovedDh,
-            free_mirror: None,
-        },
-        &truth,
-        &setup(),
-        errors,
-        poses,
-        None,
-    )
+    simulate(nominal, &truth, &setup(), errors, poses, None)
 }
 
 #[test]
@@ -192,14 +181,7 @@ fn paper_trajectory_recovers_injected_errors_without_noise() {
     // The same pattern at ±35 mrad keeps ≥ 0.3 mm margin.
     let poses = paper_trajectory(2.5e-3, 35e-3);
     let meas = simulate_improved(&errors, &poses);
-    let problem = Identification::new(
-        improved(),
-        Model::ImprovedDh,
-        setup(),
-        Selection::paper(),
-        &meas,
-    )
-    .unwrap();
+    let problem = Identification::new(improved(), setup(), Selection::paper(), &meas).unwrap();
     let cal = problem
         .calibrate(&GeometricErrors::default(), &Options::default())
         .unwrap();
@@ -256,14 +238,7 @@ fn smallest_singular_value_of_the_paper_selection() {
     // which the PSDs only see through the beam's tilt (z · tan(angle)).
     let poses = paper_trajectory(2.5e-3, 45e-3);
     let meas = simulate_improved(&GeometricErrors::default(), &poses);
-    let problem = Identification::new(
-        improved(),
-        Model::ImprovedDh,
-        setup(),
-        Selection::paper(),
-        &meas,
-    )
-    .unwrap();
+    let problem = Identification::new(improved(), setup(), Selection::paper(), &meas).unwrap();
     let opts = Options {
         rank: Some(7),
         max_iterations: 1,
@@ -297,14 +272,7 @@ fn rank_deficiency_names_the_combination() {
     .map(|&(x, y)| Pose::new(x, y, 0.0, 0.0, 0.0, 0.0))
     .collect();
     let meas = simulate_improved(&GeometricErrors::default(), &poses);
-    let problem = Identification::new(
-        improved(),
-        Model::ImprovedDh,
-        setup(),
-        Selection::paper(),
-        &meas,
-    )
-    .unwrap();
+    let problem = Identification::new(improved(), setup(), Selection::paper(), &meas).unwrap();
     let opts = Options {
         max_iterations: 1,
         ..Options::default()
@@ -373,14 +341,7 @@ fn leave_one_out_and_rank_scan_on_exact_data() {
     let errors = paper_errors();
     let poses = paper_trajectory(2.5e-3, 35e-3);
     let meas = simulate_improved(&errors, &poses);
-    let problem = Identification::new(
-        improved(),
-        Model::ImprovedDh,
-        setup(),
-        Selection::paper(),
-        &meas,
-    )
-    .unwrap();
+    let problem = Identification::new(improved(), setup(), Selection::paper(), &meas).unwrap();
     let points = problem
         .rank_scan(&GeometricErrors::default(), &Options::default(), 8, None)
         .unwrap();

@@ -8,8 +8,8 @@ mod common;
 use common::{improved, two_psd};
 use flexfit_fitter::calibration::setup::{MeasureError, PSD3_L, PSD3_NOISE, Setup, SetupKind};
 use flexfit_fitter::calibration::{
-    Calibration, CalibrationError, Commanding, ErrorId, GeometricErrors, Identification,
-    Measurement, Options, Selection, paper_trajectory, simulate,
+    Calibration, CalibrationError, ErrorId, GeometricErrors, Identification, Measurement, Options,
+    Selection, paper_trajectory, simulate,
 };
 use flexfit_kinematics::{Model, Pose};
 
@@ -36,25 +36,13 @@ fn z_lift(p: &GeometricErrors) -> f64 {
 /// Noise-free measurements with the improved D-H model (with `errors`) as truth.
 fn measure(errors: &GeometricErrors, setup: &Setup, poses: &[Pose]) -> Vec<Measurement> {
     let nominal = improved();
-    let truth_m = errors.apply(nominal);
+    let truth_m = errors.apply(&nominal.manipulator);
     let truth = |q: &[f64; 6]| {
         truth_m
             .forward(Model::ImprovedDh, q)
             .map_err(|e| e.to_string())
     };
-    simulate(
-        Commanding {
-            manipulator: nominal,
-            model: Model::ImprovedDh,
-            free_mirror: None,
-        },
-        &truth,
-        setup,
-        errors,
-        poses,
-        None,
-    )
-    .expect("simulate")
+    simulate(nominal, &truth, setup, errors, poses, None).expect("simulate")
 }
 
 /// Level poses: the centre and the corners of the 5 × 5 mm square, and ±10 mrad about z
@@ -78,8 +66,7 @@ fn level_poses() -> Vec<Pose> {
 /// One linearisation at zero (the CLI's identifiability check): rank and the
 /// combinations of the dropped singular values.
 fn first_step(setup: Setup, selection: Selection, meas: &[Measurement]) -> Calibration {
-    let problem =
-        Identification::new(improved(), Model::ImprovedDh, setup, selection, meas).unwrap();
+    let problem = Identification::new(improved(), setup, selection, meas).unwrap();
     let opts = Options {
         max_iterations: 1,
         ..Options::default()
@@ -196,15 +183,9 @@ fn six_dof_measurements_need_psd3_readings() {
     let poses = level_poses();
     let two = measure(&GeometricErrors::default(), &two_psd(), &poses);
     assert!(two.iter().all(|m| m.readings3.is_none()));
-    let e = Identification::new(
-        improved(),
-        Model::ImprovedDh,
-        six_dof(),
-        Selection::paper(),
-        &two,
-    )
-    .err()
-    .expect("an error");
+    let e = Identification::new(improved(), six_dof(), Selection::paper(), &two)
+        .err()
+        .expect("an error");
     assert_eq!(e, CalibrationError::MissingThird { row: 1 });
     // A six-DOF file analysed as two-PSD: PSD 3 is ignored, the same as two-PSD data.
     let six = measure(&GeometricErrors::default(), &six_dof(), &poses);
@@ -255,8 +236,7 @@ fn level_poses_the_z_lift_deficiency_disappears_with_psd3() {
     );
     assert_eq!(cal2.rank, 6);
     assert_eq!(top3(&cal2, 0), ["dz[1]", "dz[3]", "dz[5]"]);
-    let problem =
-        Identification::new(improved(), Model::ImprovedDh, six_dof(), sel.clone(), &six).unwrap();
+    let problem = Identification::new(improved(), six_dof(), sel.clone(), &six).unwrap();
     let cal6 = problem
         .calibrate(&GeometricErrors::default(), &Options::default())
         .unwrap();
@@ -285,13 +265,11 @@ fn paper_trajectory_six_dof_recovers_all_eight_and_the_z_lift() {
     let six = measure(&truth, &six_dof(), &poses);
     let sel = Selection::paper();
 
-    let p6 =
-        Identification::new(improved(), Model::ImprovedDh, six_dof(), sel.clone(), &six).unwrap();
+    let p6 = Identification::new(improved(), six_dof(), sel.clone(), &six).unwrap();
     let cal6 = p6
         .calibrate(&GeometricErrors::default(), &Options::default())
         .unwrap();
-    let p2 =
-        Identification::new(improved(), Model::ImprovedDh, two_psd(), sel.clone(), &two).unwrap();
+    let p2 = Identification::new(improved(), two_psd(), sel.clone(), &two).unwrap();
     let cal2 = p2
         .calibrate(&GeometricErrors::default(), &Options::default())
         .unwrap();
@@ -343,4 +321,44 @@ fn paper_trajectory_six_dof_recovers_all_eight_and_the_z_lift() {
     let rel6 = cal6.singular_values[7] / cal6.singular_values[0];
     let rel2 = cal2.singular_values[7] / cal2.singular_values[0];
     assert!(rel6 > 2.0 * rel2, "{rel6:e} vs {rel2:e}");
+}
+
+#[test]
+fn psd3_noise_propagates_as_derived() {
+    use flexfit_fitter::calibration::setup::Gaussian;
+    // First order at the neutral pose (see `measure`'s module docs): PSDs 1 and 2 give
+    // a, b with √(0.83² + 1.11²) µm / 40 mm = 34.7 µrad and w = y + 10 mm · c with
+    // √((55 · 0.83)² + (15 · 1.11)²) / 40 = 1.215 µm; PSD 3 then c over the 25 mm lever,
+    // √(1.11² + 1.215²) µm / 25 mm = 65.8 µrad, and z = z3 + 35 mm · b,
+    // √(1.11² + (35 mm · 34.65 µrad)²) = 1.644 µm; y = 1.4 w − 0.4 y3, 1.758 µm.
+    let s = six_dof();
+    let r0 = s.all_readings(&Pose::NEUTRAL).unwrap();
+    let sig = [0.83e-6, 0.83e-6, 1.11e-6, 1.11e-6, PSD3_NOISE, PSD3_NOISE];
+    let mut g = Gaussian::new(7);
+    let n = 4000;
+    let mut sum2 = [0.0; 6];
+    for _ in 0..n {
+        let r: [f64; 6] = std::array::from_fn(|k| r0[k] + sig[k] * g.normal());
+        let p = s.reconstruct_pose(&r).unwrap();
+        for k in 0..6 {
+            sum2[k] += p[k] * p[k] / n as f64;
+        }
+    }
+    let std = sum2.map(f64::sqrt);
+    eprintln!("std x, y, z, a, b, c: {std:?}");
+    // 4000 samples: the std's relative error is about 1.1 %; allow 5 %.
+    for (k, want) in [
+        (0, 1.215e-6),
+        (1, 1.758e-6),
+        (2, 1.644e-6),
+        (3, 34.65e-6),
+        (4, 34.65e-6),
+        (5, 65.8e-6),
+    ] {
+        assert!(
+            (std[k] / want - 1.0).abs() < 0.05,
+            "{k}: {} vs {want}",
+            std[k]
+        );
+    }
 }

@@ -33,18 +33,32 @@ pub fn generated_constants() -> GeneratedConstants {
 /// The nominal model `kind` of the reference geometry with its parts from `constants`.
 pub fn reference_model(kind: ModelKind, constants: Constants) -> Nominal {
     let (g, hash) = reference_file();
-    build(&g, hash, kind, constants, Some(&generated_constants()), false)
-        .expect("the reference model builds")
+    build(
+        &g,
+        hash,
+        kind,
+        constants,
+        Some(&generated_constants()),
+        false,
+    )
+    .expect("the reference model builds")
 }
 
 /// The pivot-shift fits of every distinct hinge of `geometry` with its `[fit]` settings,
 /// as `cargo xtask regenerate` makes them (rounded to the generator's digits).
 pub fn fits(geometry: &Geometry) -> Vec<HingeFit> {
-    build(geometry, 0, ModelKind::ImprovedDh, Constants::Fit, None, false)
-        .expect("sweeps and fits")
-        .fits
-        .hinges
-        .expect("the improved model has pivot-shift fits")
+    build(
+        geometry,
+        0,
+        ModelKind::ImprovedDh,
+        Constants::Fit,
+        None,
+        false,
+    )
+    .expect("sweeps and fits")
+    .fits
+    .hinges
+    .expect("the improved model has pivot-shift fits")
 }
 
 /// `v` to `digits` significant digits, as text.

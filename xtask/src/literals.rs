@@ -105,7 +105,11 @@ mod tests {
     #[test]
     fn widest_rows_stay_under_rustfmt_width() {
         let row = rows(&[-1.23456789012e-10; PER_ROW], "            ").unwrap();
-        assert!(row.chars().count() <= 100, "{} columns", row.chars().count());
+        assert!(
+            row.chars().count() <= 100,
+            "{} columns",
+            row.chars().count()
+        );
     }
 
     #[test]

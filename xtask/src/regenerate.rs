@@ -54,7 +54,11 @@ pub fn run(geometry: Option<&Path>, check: bool) -> Result<String, String> {
         ),
         Some(p) => {
             let shown = p.display().to_string();
-            (p.to_path_buf(), shown.clone(), format!(" --geometry {shown}"))
+            (
+                p.to_path_buf(),
+                shown.clone(),
+                format!(" --geometry {shown}"),
+            )
         }
     };
     let bytes = std::fs::read(&path)
@@ -75,7 +79,9 @@ pub fn run(geometry: Option<&Path>, check: bool) -> Result<String, String> {
             ))
         };
     }
-    let dir = target.parent().ok_or("the generated crate has no src folder")?;
+    let dir = target
+        .parent()
+        .ok_or("the generated crate has no src folder")?;
     let mut tmp = tempfile::Builder::new()
         .prefix(".lib.rs.")
         .suffix(".tmp")

@@ -4,7 +4,7 @@
 //! (`flexfit_fitter::nominal::build`, with everything fitted now, rounded to 12
 //! significant digits); this module only lays its constants out as Rust.
 
-use crate::literals::{const_name, lit, list, rows};
+use crate::literals::{const_name, list, lit, rows};
 use askama::Template;
 use flexfit_fitter::hinge::fit::HingeFit;
 use flexfit_fitter::hinge::sweep::axis_name;

@@ -16,7 +16,7 @@ fn flexfit(args: &[&str]) -> (i32, String, String) {
 
 const EXAMPLE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../reference/problems/cantilever.toml"
+    "/../../reference/problems/cantilever.toml"
 );
 
 #[test]

@@ -524,8 +524,9 @@ fn load_corrected_model_recovers_its_own_errors_with_the_generated_correction() 
             s(&errors),
             "--poses",
             s(&poses),
+            // the truth is the nominal model itself with the errors: no model error
             "--truth",
-            "improved-dh",
+            model,
             "--noise-scale",
             "0",
             "--geometry",

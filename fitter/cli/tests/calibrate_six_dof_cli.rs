@@ -43,15 +43,18 @@ fn cli_six_dof_file_identifies_the_z_lift_two_psd_refuses() {
         "errors.toml",
         "dz = [2.5e-4, -2.0e-4, 1.5e-4, 5.0e-5, 1.5e-4, 3.0e-4]\ndphiz2 = 8.5e-3\n",
     );
-    let mut poses = String::from("x,y,z,a,b,c\n");
-    for p in level_poses() {
-        let v = p.to_array();
-        poses.push_str(&format!(
-            "{:?},{:?},{:?},{:?},{:?},{:?}\n",
-            v[0], v[1], v[2], v[3], v[4], v[5]
-        ));
-    }
-    let poses = t.file("poses.csv", &poses);
+    // the level poses of the library test: the task-space corners and the centre with
+    // no tilt, two of them turned about z
+    let level = [
+        "0,0,0,0,0,0",
+        "2.5e-3,2.5e-3,0,0,0,0",
+        "-2.5e-3,2.5e-3,0,0,0,0",
+        "-2.5e-3,-2.5e-3,0,0,0,0",
+        "2.5e-3,-2.5e-3,0,0,0,0",
+        "2.5e-3,2.5e-3,0,0,0,1e-2",
+        "-2.5e-3,-2.5e-3,0,0,0,-1e-2",
+    ];
+    let poses = t.file("poses.csv", &format!("x,y,z,a,b,c\n{}\n", level.join("\n")));
     let meas = t.path("meas.csv");
     let args = |setup: &'static str, out: &str, noise: &'static str| {
         vec![
@@ -83,7 +86,7 @@ fn cli_six_dof_file_identifies_the_z_lift_two_psd_refuses() {
         lines.next(),
         Some("x,y,z,a,b,c,r1,r2,r3,r4,r5,r6,x1,y1,x2,y2,y3,z3")
     );
-    assert_eq!(lines.count(), level_poses().len());
+    assert_eq!(lines.count(), level.len());
 
     // Detected from the header: the six-DOF set-up, full rank, the injected errors.
     let out: serde_json::Value = serde_json::from_str(&ok(&[
@@ -170,44 +173,4 @@ fn cli_six_dof_file_identifies_the_z_lift_two_psd_refuses() {
     }
     assert_eq!(cols(&n6), cols(&n2));
     assert_ne!(cols(&n6), cols(&meas));
-}
-
-#[test]
-fn psd3_noise_propagates_as_derived() {
-    use flexfit_fitter::calibration::setup::Gaussian;
-    // First order at the neutral pose (see `measure`'s module docs): PSDs 1 and 2 give
-    // a, b with √(0.83² + 1.11²) µm / 40 mm = 34.7 µrad and w = y + 10 mm · c with
-    // √((55 · 0.83)² + (15 · 1.11)²) / 40 = 1.215 µm; PSD 3 then c over the 25 mm lever,
-    // √(1.11² + 1.215²) µm / 25 mm = 65.8 µrad, and z = z3 + 35 mm · b,
-    // √(1.11² + (35 mm · 34.65 µrad)²) = 1.644 µm; y = 1.4 w − 0.4 y3, 1.758 µm.
-    let s = six_dof();
-    let r0 = s.all_readings(&Pose::NEUTRAL).unwrap();
-    let sig = [0.83e-6, 0.83e-6, 1.11e-6, 1.11e-6, PSD3_NOISE, PSD3_NOISE];
-    let mut g = Gaussian::new(7);
-    let n = 4000;
-    let mut sum2 = [0.0; 6];
-    for _ in 0..n {
-        let r: [f64; 6] = std::array::from_fn(|k| r0[k] + sig[k] * g.normal());
-        let p = s.reconstruct_pose(&r).unwrap();
-        for k in 0..6 {
-            sum2[k] += p[k] * p[k] / n as f64;
-        }
-    }
-    let std = sum2.map(f64::sqrt);
-    eprintln!("std x, y, z, a, b, c: {std:?}");
-    // 4000 samples: the std's relative error is about 1.1 %; allow 5 %.
-    for (k, want) in [
-        (0, 1.215e-6),
-        (1, 1.758e-6),
-        (2, 1.644e-6),
-        (3, 34.65e-6),
-        (4, 34.65e-6),
-        (5, 65.8e-6),
-    ] {
-        assert!(
-            (std[k] / want - 1.0).abs() < 0.05,
-            "{k}: {} vs {want}",
-            std[k]
-        );
-    }
 }

@@ -208,32 +208,46 @@ fn ik_then_fk_returns_the_pose_basic_dh() {
 }
 
 #[test]
-fn generated_model_agrees_with_improved_dh_fitted_now() {
+fn generated_model_is_the_improved_model_fitted_now_bit_for_bit() {
     let pose = csv_row(&POSES[0]);
-    let run = |model: &str, geometry: bool| {
-        let mut args = vec!["ik", "--model", model, "--pose", &pose, "--json"];
-        if geometry {
-            args.extend(["--geometry", GEOMETRY]);
-        }
-        let out = json(&ok(&args));
+    let run = |args: &[&str]| {
+        let mut all = vec!["ik", "--pose", &pose, "--json"];
+        all.extend(args);
+        let out = json(&ok(&all));
         numbers(&out["results"][0]["actuators"])
     };
-    let generated = run("generated", false);
-    let now = run("improved-dh+load", true);
-    // the generated crate rounds its coefficients to 12 digits (≲ 1e-16 m of ε)
-    for (g, n) in generated.iter().zip(&now) {
-        assert!((g - n).abs() < 1e-12, "{generated:?} vs {now:?}");
-    }
-    let msg = fails(&[
-        "ik",
+    // the crate's constants (no geometry file needed), against the same model fitted
+    // now from the file it was generated from: the builder rounds as the generator does
+    let generated = run(&["--model", "generated"]);
+    let now = run(&[
         "--model",
-        "generated",
+        "improved-dh+load",
+        "--constants",
+        "fit",
         "--geometry",
         GEOMETRY,
-        "--pose",
-        "0,0,0,0,0,0",
     ]);
-    assert!(msg.contains("baked"), "{msg}");
+    assert_eq!(generated, now);
+    // `generated` is `improved-dh+load --constants generated`, for its own geometry only
+    let dir = tempfile::tempdir().unwrap();
+    let other = dir.path().join("other.toml");
+    let text = std::fs::read_to_string(GEOMETRY).unwrap();
+    std::fs::write(&other, format!("{text}\n# other bytes\n")).unwrap();
+    let other = other.to_str().unwrap();
+    let zero = ["--pose", "0,0,0,0,0,0"];
+    let msg = fails(&[&["ik", "--model", "generated", "--geometry", other][..], &zero].concat());
+    assert!(msg.contains("not the generated crate's"), "{msg}");
+    let msg = fails(
+        &[
+            &["ik", "--model", "improved-dh+load", "--constants", "generated"][..],
+            &["--geometry", other],
+            &zero,
+        ]
+        .concat(),
+    );
+    assert!(msg.contains("not the generated crate's"), "{msg}");
+    let msg = fails(&[&["ik", "--model", "generated", "--constants", "fit"][..], &zero].concat());
+    assert!(msg.contains("contradicts"), "{msg}");
 }
 
 #[test]

@@ -97,31 +97,47 @@ impl Identification<'_> {
         max_kept: usize,
         check: Option<&Identification>,
     ) -> Result<Vec<RankPoint>, CalibrationError> {
-        let mut out = Vec::with_capacity(max_kept);
-        for k in 1..=max_kept.min(self.selection.len()) {
-            let opts = Options {
-                rank: Some(k),
-                ..options.clone()
-            };
-            let cal = self.calibrate(initial, &opts)?;
-            let fit = self.residual(&cal.estimate)?;
-            let fit_norm = self.weighted_rms(&fit, &cal.weights);
-            let held = match check {
-                Some(c) => c.residual(&cal.estimate)?,
-                None => self.leave_one_out(&cal.estimate, &cal.weights, options.step_factor, k)?,
-            };
-            let check_norm = match check {
-                Some(c) => c.weighted_rms(&held, &cal.weights),
-                None => self.weighted_rms(&held, &cal.weights),
-            };
-            out.push(RankPoint {
-                kept: k,
-                fit_norm,
-                check_norm,
-                check: error_stats(&held, self.kind()),
-                calibration: cal,
-            });
-        }
-        Ok(out)
+        (1..=max_kept.min(self.selection.len()))
+            .map(|k| self.rank_point(initial, options, k, check))
+            .collect()
+    }
+
+    /// The calibration keeping `k` singular values (iterated to convergence from
+    /// `initial` with `options`' other settings), checked on the poses of `check` or,
+    /// without it, by [`Identification::leave_one_out`] on these poses.
+    pub fn rank_point(
+        &self,
+        initial: &GeometricErrors,
+        options: &Options,
+        k: usize,
+        check: Option<&Identification>,
+    ) -> Result<RankPoint, CalibrationError> {
+        let opts = Options {
+            rank: Some(k),
+            ..options.clone()
+        };
+        let cal = self.calibrate(initial, &opts)?;
+        let fit = self.residual(&cal.estimate)?;
+        let fit_norm = self.weighted_rms(&fit, &cal.weights);
+        let (held, check_norm) = match check {
+            Some(c) => {
+                let held = c.residual(&cal.estimate)?;
+                let norm = c.weighted_rms(&held, &cal.weights);
+                (held, norm)
+            }
+            None => {
+                let held =
+                    self.leave_one_out(&cal.estimate, &cal.weights, options.step_factor, k)?;
+                let norm = self.weighted_rms(&held, &cal.weights);
+                (held, norm)
+            }
+        };
+        Ok(RankPoint {
+            kept: k,
+            fit_norm,
+            check_norm,
+            check: error_stats(&held, self.kind()),
+            calibration: cal,
+        })
     }
 }

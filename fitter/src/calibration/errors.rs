@@ -3,6 +3,7 @@
 use super::CalibrationError;
 use super::setup::Setup;
 use flexfit_kinematics::Manipulator;
+use flexfit_reference::geometry::{Geometry, GeometryError};
 use serde::{Deserialize, Serialize};
 
 /// Expected error of an actuator offset Δz, m (paper section 4.4).
@@ -57,6 +58,19 @@ impl ErrorId {
             ErrorId::Dphiz2 => "dphiz2".into(),
             ErrorId::MountRx(i) => format!("mount_rx[{}]", i + 1),
             ErrorId::MountRy(i) => format!("mount_ry[{}]", i + 1),
+        }
+    }
+
+    /// Its key in ERRORS.toml (and `--params`): `dz`, `dl1`, …, `mount_ry`.
+    pub fn key(&self) -> &'static str {
+        match self {
+            ErrorId::Dz(_) => "dz",
+            ErrorId::Dl1 => "dl1",
+            ErrorId::Dl2 => "dl2",
+            ErrorId::Dphiz1 => "dphiz1",
+            ErrorId::Dphiz2 => "dphiz2",
+            ErrorId::MountRx(_) => "mount_rx",
+            ErrorId::MountRy(_) => "mount_ry",
         }
     }
 
@@ -165,6 +179,18 @@ impl GeometricErrors {
             }
         }
         out
+    }
+
+    /// `geometry` with the arm errors (`dz`, `mount_rx`, `mount_ry`) added to its
+    /// `[[arms]]` entries: the full flexure model of a manipulator with these errors.
+    pub fn apply_to_geometry(&self, geometry: &Geometry) -> Result<Geometry, GeometryError> {
+        let mut spec = geometry.spec().clone();
+        for (i, arm) in spec.arms.iter_mut().enumerate().take(6) {
+            arm.dz += self.dz[i];
+            arm.mount_rx += self.mount_rx[i];
+            arm.mount_ry += self.mount_ry[i];
+        }
+        Geometry::new(spec)
     }
 
     /// `setup` with the set-up errors applied.

@@ -6,8 +6,9 @@ use super::{
     CalibrationError, Decomposition, ErrorStats, GeometricErrors, Measurement, Selection, Weights,
     error_stats, kin_err, weighted,
 };
+use crate::nominal::Nominal;
 use faer::Mat;
-use flexfit_kinematics::{FreeMirror, Manipulator, Model, Pose};
+use flexfit_kinematics::Pose;
 use serde::Serialize;
 
 /// A parameter combination of one singular value (a column of D V).
@@ -28,21 +29,17 @@ pub struct Combination {
     pub motion: Option<[f64; 6]>,
 }
 
-/// A calibration problem: model, set-up, selection and measurements.
+/// A calibration problem: nominal model, set-up, selection and measurements.
 pub struct Identification<'a> {
-    /// The nominal parameters (errors are applied on top).
-    pub nominal: &'a Manipulator,
-    /// The model evaluated.
-    pub model: Model,
+    /// The nominal model (the errors are applied to its parameters; a free mirror's
+    /// pose shift is added to its poses).
+    pub nominal: &'a Nominal,
     /// The nominal set-up (used for reconstruction).
     pub setup: Setup,
     /// The estimated parameters.
     pub selection: Selection,
     /// The measurements.
     pub measurements: &'a [Measurement],
-    /// The free mirror's pose shift added to the model's forward kinematics (a
-    /// free-mirror truth, see [`crate::nominal::free_mirror`]); `None`: the model's pose as is.
-    pub free_mirror: Option<FreeMirror>,
     measured: Vec<[f64; 6]>,
 }
 
@@ -51,8 +48,7 @@ impl<'a> Identification<'a> {
     /// of every measurement. With the six-DOF set-up every measurement needs PSD 3's
     /// readings; with two PSDs they are ignored.
     pub fn new(
-        nominal: &'a Manipulator,
-        model: Model,
+        nominal: &'a Nominal,
         setup: Setup,
         selection: Selection,
         measurements: &'a [Measurement],
@@ -74,19 +70,11 @@ impl<'a> Identification<'a> {
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Identification {
             nominal,
-            model,
             setup,
             selection,
             measurements,
-            free_mirror: None,
             measured,
         })
-    }
-
-    /// The problem with the model's poses shifted by `free_mirror` (when `Some`).
-    pub fn with_free_mirror(mut self, free_mirror: Option<FreeMirror>) -> Self {
-        self.free_mirror = free_mirror;
-        self
     }
 
     /// Which set-up: the layout of the equations.
@@ -110,7 +98,8 @@ impl<'a> Identification<'a> {
     /// on the sensor, and a model (or a finite-difference step) may place it a little
     /// beyond the edge.
     pub fn predict(&self, p: &GeometricErrors) -> Result<Vec<[f64; 6]>, CalibrationError> {
-        let m = p.apply(self.nominal);
+        let m = p.apply(&self.nominal.manipulator);
+        let model = self.nominal.model();
         let mut setup = p.apply_setup(&self.setup);
         setup.half_size = f64::INFINITY;
         if let Some(t) = setup.third.as_mut() {
@@ -122,9 +111,9 @@ impl<'a> Identification<'a> {
             .map(|(i, meas)| {
                 let row = i + 1;
                 let mut pose = m
-                    .forward(self.model, &meas.setpoints)
+                    .forward(model, &meas.setpoints)
                     .map_err(|e| kin_err(row, "model forward kinematics", e))?;
-                if let Some(f) = &self.free_mirror {
+                if let Some(f) = &self.nominal.free_mirror {
                     pose = f
                         .free_pose(&pose)
                         .map_err(|e| kin_err(row, "free-mirror pose shift", e))?;
@@ -233,21 +222,13 @@ impl<'a> Identification<'a> {
             .collect();
         parameters.sort_by(|a, b| b.2.total_cmp(&a.2));
         let motion = (|| {
-            let q = self
-                .nominal
-                .inverse(self.model, &Pose::NEUTRAL)
-                .map_err(|_| ())?;
-            let base = p
-                .apply(self.nominal)
-                .forward(self.model, &q)
-                .map_err(|_| ())?;
+            let (nominal, model) = (&self.nominal.manipulator, self.nominal.model());
+            let q = nominal.inverse(model, &Pose::NEUTRAL).map_err(|_| ())?;
+            let base = p.apply(nominal).forward(model, &q).map_err(|_| ())?;
             let moved = self
                 .selection
                 .add(p, &v.iter().map(|c| 10.0 * c).collect::<Vec<_>>());
-            let m = moved
-                .apply(self.nominal)
-                .forward(self.model, &q)
-                .map_err(|_| ())?;
+            let m = moved.apply(nominal).forward(model, &q).map_err(|_| ())?;
             let (a, b) = (m.to_array(), base.to_array());
             Ok::<_, ()>(std::array::from_fn(|k| a[k] - b[k]))
         })()

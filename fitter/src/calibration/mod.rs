@@ -51,6 +51,7 @@ mod errors;
 mod identification;
 mod iteration;
 mod planning;
+pub mod procedure;
 mod robust;
 pub mod setup;
 mod simulation;

@@ -1,6 +1,6 @@
 //! Iteratively reweighted (Huber) calibration, which flags outlier rows.
 
-use super::{Calibration, CalibrationError, GeometricErrors, Identification, Options};
+use super::{Calibration, CalibrationError, GeometricErrors, Identification, Options, median_abs};
 use serde::Serialize;
 
 /// The outcome of [`Identification::calibrate_robust`].
@@ -42,16 +42,7 @@ impl Identification<'_> {
         let mut u;
         loop {
             let ew = self.weighted_rows(&self.residual(&cal.estimate)?, &cal.weights);
-            let mut abs: Vec<f64> = ew.iter().map(|v| v.abs()).collect();
-            abs.sort_by(f64::total_cmp);
-            let median = if abs.is_empty() {
-                0.0
-            } else if abs.len() % 2 == 1 {
-                abs[abs.len() / 2]
-            } else {
-                0.5 * (abs[abs.len() / 2 - 1] + abs[abs.len() / 2])
-            };
-            scale = (1.4826 * median).max(f64::MIN_POSITIVE);
+            scale = (1.4826 * median_abs(&ew)).max(f64::MIN_POSITIVE);
             u = ew.iter().map(|v| v.abs() / scale).collect::<Vec<_>>();
             let new: Vec<f64> = u
                 .iter()

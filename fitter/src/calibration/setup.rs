@@ -93,6 +93,20 @@ pub enum MeasureError {
         /// Half side of the active area, m.
         half_size: f64,
     },
+    /// A simulated reading with its noise lies beyond the PSD's active area (the
+    /// noise-free spot was on it).
+    #[error(
+        "with its noise the reading of PSD {psd}, ({:.6e}, {:.6e}) m, lies beyond its active area ±{half_size:.3e} m: a real sensor reports no such reading; lower --noise-scale",
+        reading[0], reading[1]
+    )]
+    NoisyOffSensor {
+        /// 1, 2 or 3.
+        psd: u8,
+        /// The noisy reading, m.
+        reading: [f64; 2],
+        /// Half side of the active area, m.
+        half_size: f64,
+    },
     /// The beam does not travel toward the PSDs (its z component, or for PSD 3 the
     /// second beam's x component, is not positive).
     #[error("the beam does not reach the PSDs at pose {pose:?} (beam direction z = {dz:.3e})")]

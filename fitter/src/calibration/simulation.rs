@@ -1,9 +1,10 @@
 //! Simulated measurements: the nominal model commands, a truth model with injected
 //! errors moves, the set-up with its own errors and noise reads.
 
-use super::setup::{Gaussian, Setup};
+use super::setup::{Gaussian, MeasureError, Setup};
 use super::{CalibrationError, GeometricErrors};
-use flexfit_kinematics::{FreeMirror, Manipulator, Model, Pose};
+use crate::nominal::Nominal;
+use flexfit_kinematics::Pose;
 
 /// One measurement: the set-points sent and what the PSDs read.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,27 +64,18 @@ pub(crate) fn kin_err(row: usize, what: &str, e: impl std::fmt::Display) -> Cali
     }
 }
 
-/// The nominal model that commands the set-points of a simulation.
-#[derive(Debug, Clone, Copy)]
-pub struct Commanding<'a> {
-    /// The nominal manipulator.
-    pub manipulator: &'a Manipulator,
-    /// Its model.
-    pub model: Model,
-    /// The free mirror's pose shift, for a model of the free mirror.
-    pub free_mirror: Option<&'a FreeMirror>,
-}
-
-/// Simulated measurements: set-points from `nominal`'s inverse (`model`) of each
-/// commanded pose (of its held pose when `nominal` has a free mirror's shift), the attained pose from `truth` at those set-points (e.g. the forward
-/// kinematics of a manipulator with injected errors), readings from `setup` with
-/// `errors`' set-up errors plus Gaussian noise. With noise on, the recorded set-points
+/// Simulated measurements: set-points from `nominal`'s inverse of each commanded pose
+/// (of its held pose when `nominal` has a free mirror), the attained pose from `truth`
+/// at those set-points (e.g. the forward kinematics of a model with injected errors),
+/// readings from `setup` with `errors`' set-up errors plus Gaussian noise. A reading
+/// off its PSD, noise-free or noisy, is an error naming the pose: a real PSD does not
+/// report it. With noise on, the recorded set-points
 /// are the encoder readings: the commanded ones quantised to the encoder resolution.
 /// With a third sensor in `setup` PSD 3's readings are recorded too; its noise comes
 /// from a second generator (seed `seed` XOR a constant), so that x1 … y2 are the same as
 /// the two-PSD simulation's with the same seed.
 pub fn simulate(
-    nominal: Commanding<'_>,
+    nominal: &Nominal,
     truth: &dyn Fn(&[f64; 6]) -> Result<Pose, String>,
     setup: &Setup,
     errors: &GeometricErrors,
@@ -97,17 +89,8 @@ pub fn simulate(
     let mut out = Vec::with_capacity(poses.len());
     for (i, pose) in poses.iter().enumerate() {
         let row = i + 1;
-        // with a free-mirror shift the nominal model is told the held pose whose
-        // release lands the mirror at `pose`
-        let target = match nominal.free_mirror {
-            Some(f) => f
-                .held_pose(pose)
-                .map_err(|e| kin_err(row, "free-mirror pose shift", e))?,
-            None => *pose,
-        };
         let q = nominal
-            .manipulator
-            .inverse(nominal.model, &target)
+            .inverse(pose)
             .map_err(|e| kin_err(row, "nominal inverse kinematics", e))?;
         // The actuators reach the commanded set-points; their encoders report them
         // quantised, which is what the measurement records (a uniform error of ±res/2).
@@ -125,6 +108,8 @@ pub fn simulate(
             for (k, r) in readings.iter_mut().enumerate() {
                 *r += scale * setup.noise[k / 2] * rng.normal();
             }
+            on_sensor(row, 1, [readings[0], readings[1]], setup.half_size)?;
+            on_sensor(row, 2, [readings[2], readings[3]], setup.half_size)?;
         }
         let readings3 = match true_setup.third {
             Some(t) => {
@@ -135,6 +120,7 @@ pub fn simulate(
                     for r in &mut r3 {
                         *r += scale * t.noise * rng.normal();
                     }
+                    on_sensor(row, 3, r3, t.half_size)?;
                 }
                 Some(r3)
             }
@@ -148,4 +134,27 @@ pub fn simulate(
         });
     }
     Ok(out)
+}
+
+/// A noisy reading `reading` (m) of PSD `psd` is on its active area (±`half_size`, m):
+/// the noise-free spot was, but the noise may carry it off, and a real sensor would not
+/// report it.
+fn on_sensor(
+    row: usize,
+    psd: u8,
+    reading: [f64; 2],
+    half_size: f64,
+) -> Result<(), CalibrationError> {
+    if reading.iter().all(|v| v.abs() <= half_size) {
+        Ok(())
+    } else {
+        Err(CalibrationError::Measure {
+            row,
+            source: MeasureError::NoisyOffSensor {
+                psd,
+                reading,
+                half_size,
+            },
+        })
+    }
 }

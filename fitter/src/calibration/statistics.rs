@@ -96,3 +96,14 @@ pub fn t_quantile_95(dof: usize) -> f64 {
         + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * n * n)
         + (3.0 * z.powi(7) + 19.0 * z.powi(5) + 17.0 * z.powi(3) - 15.0 * z) / (384.0 * n.powi(3))
 }
+
+/// The median of |v| (0 for no values).
+pub fn median_abs(v: &[f64]) -> f64 {
+    let mut a: Vec<f64> = v.iter().map(|x| x.abs()).collect();
+    a.sort_by(f64::total_cmp);
+    match a.len() {
+        0 => 0.0,
+        n if n % 2 == 1 => a[n / 2],
+        n => 0.5 * (a[n / 2 - 1] + a[n / 2]),
+    }
+}

@@ -11,4 +11,5 @@ pub mod rounding;
 
 pub use model::{
     Constants, Fits, GeneratedConstants, ModelKind, Nominal, NominalError, Source, Sources, build,
+    from_generated,
 };

@@ -269,26 +269,41 @@ pub fn build(
             (Some(_), Some(_)) => true,
         },
     };
-    let generated_hash = generated.map(|g| g.geometry_hash);
-    let full = match matching {
-        Some(g) if use_generated => Nominal {
-            kind: ModelKind::ImprovedDhLoadFree,
-            manipulator: g.manipulator,
-            free_mirror: Some(g.free_mirror),
-            sources: Sources {
-                pivot_shifts: Source::Generated,
-                load_correction: Source::Generated,
-                free_mirror: Source::Generated,
-            },
-            geometry_hash: file_hash,
-            generated_hash,
-            fits: Fits::default(),
+    match matching {
+        Some(g) if use_generated => Ok(from_generated(kind, g)),
+        _ => {
+            let full = fit(
+                geometry,
+                file_hash,
+                kind,
+                generated.map(|g| g.geometry_hash),
+                show_progress,
+            )?;
+            Ok(full
+                .reduced(kind)
+                .expect("a fitted model has every part `kind` asks for"))
+        }
+    }
+}
+
+/// The nominal model `kind` of the generated crate's constants `generated`, for its
+/// own geometry (no geometry file is needed: the constants are the model).
+pub fn from_generated(kind: ModelKind, generated: &GeneratedConstants) -> Nominal {
+    let full = Nominal {
+        kind: ModelKind::ImprovedDhLoadFree,
+        manipulator: generated.manipulator,
+        free_mirror: Some(generated.free_mirror),
+        sources: Sources {
+            pivot_shifts: Source::Generated,
+            load_correction: Source::Generated,
+            free_mirror: Source::Generated,
         },
-        _ => fit(geometry, file_hash, kind, generated_hash, show_progress)?,
+        geometry_hash: generated.geometry_hash,
+        generated_hash: Some(generated.geometry_hash),
+        fits: Fits::default(),
     };
-    Ok(full
-        .reduced(kind)
-        .expect("a generated or fitted model has every part `kind` asks for"))
+    full.reduced(kind)
+        .expect("the generated crate has every part of every kind")
 }
 
 /// Fits what `kind` needs from `geometry`, as the generator does: pivot shifts of the

@@ -4,8 +4,7 @@
 #![allow(dead_code)]
 
 use flexfit_fitter::calibration::setup::Setup;
-use flexfit_fitter::nominal::{Constants, ModelKind, build};
-use flexfit_kinematics::Manipulator;
+use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
 use flexfit_reference::geometry::{Geometry, fnv1a64};
 use std::sync::OnceLock;
 
@@ -33,13 +32,12 @@ pub fn two_psd() -> Setup {
     Setup::from_spec(geometry().measurement().expect("[measurement]"))
 }
 
-/// The improved D-H parameters of the reference geometry, fitted now.
-pub fn improved() -> &'static Manipulator {
-    static M: OnceLock<Manipulator> = OnceLock::new();
+/// The improved D-H model of the reference geometry, fitted now.
+pub fn improved() -> &'static Nominal {
+    static M: OnceLock<Nominal> = OnceLock::new();
     M.get_or_init(|| {
         let (g, hash) = file();
         build(g, *hash, ModelKind::ImprovedDh, Constants::Fit, None, false)
             .expect("the improved model")
-            .manipulator
     })
 }

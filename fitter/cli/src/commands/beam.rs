@@ -1,20 +1,43 @@
 //! `flexfit beam`: the reference solver on a standalone problem file.
 
-use super::CliError;
+use crate::error::CliError;
+use crate::model::read_bounded;
+use crate::output::{Report, emit};
 use flexfit_reference::problem::{Problem, ProblemSolution};
-use std::fmt::Write;
-use std::path::Path;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::PathBuf;
 
-/// Reads, solves and formats a problem.
-pub fn run(path: &Path, json: bool) -> Result<String, CliError> {
-    let problem = Problem::from_path(path).map_err(|e| CliError(e.to_string()))?;
-    let solution = problem.solve().map_err(|e| CliError(e.to_string()))?;
-    if json {
-        let mut s = serde_json::to_string_pretty(&solution).map_err(|e| CliError(e.to_string()))?;
-        s.push('\n');
-        Ok(s)
-    } else {
-        Ok(table(&solution))
+/// `flexfit beam PROBLEM.toml [--json]`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The problem file.
+    problem: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The solution, as the reference solver reports it (SI units).
+#[derive(Serialize)]
+#[serde(transparent)]
+struct Solution(ProblemSolution);
+
+/// Reads, solves and reports a problem.
+pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    let bytes = read_bounded(&args.problem, "problem file")?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| CliError::fail(format!("{}: not valid UTF-8", args.problem.display())))?;
+    let problem = Problem::from_str(&text, &args.problem.display().to_string())
+        .map_err(|e| CliError::fail(e.to_string()))?;
+    let solution = problem.solve().map_err(|e| CliError::fail(e.to_string()))?;
+    emit(&Solution(solution), args.json, out)
+}
+
+impl Report for Solution {
+    fn table(&self) -> String {
+        table(&self.0)
     }
 }
 

@@ -1,47 +1,88 @@
 //! `flexfit compare`: every kinematic model against the full flexure model.
 
-use super::{CliError, load_geometry};
-use crate::compare::{Comparison, StandardModels, Stats, compare};
-use crate::hinge::fit::ParityChoice;
-use crate::hinge::polynomial::Objective;
-use flexfit_reference::geometry::fnv1a64;
-use std::fmt::Write;
-use std::path::Path;
+use crate::error::CliError;
+use crate::model::{ConstantsArg, DEFAULT_GEOMETRY, GeometryFile};
+use crate::output::{Report, emit};
+use flexfit_fitter::compare::{Comparison, Stats, candidates, compare, standard_models};
+use flexfit_fitter::nominal::{Constants, ModelKind};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::PathBuf;
 
-/// Runs the comparison and formats it; with `plot` also writes one SVG per model there
+/// `flexfit compare [--geometry FILE] [--constants auto|generated|fit] [--json] [--plot DIR]`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The geometry file.
+    #[arg(long, default_value = DEFAULT_GEOMETRY)]
+    geometry: PathBuf,
+    /// Where the pivot shifts and the load correction come from.
+    #[arg(long, value_enum, default_value_t = ConstantsArg::Auto)]
+    constants: ConstantsArg,
+    /// Print JSON (SI units) instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Also write one SVG per model of its error over the xy plane,
+    /// DIR/compare_<model>.svg (DIR is created if needed).
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+}
+
+/// The comparison (SI units) with the source of the models' constants.
+#[derive(Serialize)]
+struct Compared {
+    #[serde(flatten)]
+    comparison: Comparison,
+    /// How the corrected models were built: where their parts came from.
+    constants: String,
+}
+
+impl Report for Compared {
+    fn table(&self) -> String {
+        format!(
+            "models: {}\n{}",
+            self.constants,
+            table(&self.comparison, true)
+        )
+    }
+}
+
+/// Runs the comparison and reports it; with `--plot` also writes one SVG per model
 /// (the paths are reported on stderr, so that stdout stays the table or the JSON).
-pub fn run(path: &Path, json: bool, plot: Option<&Path>) -> Result<String, CliError> {
-    let g = load_geometry(path)?;
-    let (_, fits) =
-        super::fit::fit_geometry(&g, path, Objective::L2, ParityChoice::Geometry, None)?;
-    let mut models =
-        StandardModels::new(&g, &fits).map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-    let bytes = std::fs::read(path)
-        .map_err(|e| CliError(format!("{}: cannot read: {e}", path.display())))?;
-    let hash = fnv1a64(&bytes);
-    if hash != flexfit_generated::GEOMETRY_HASH {
+pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    let g = GeometryFile::read(Some(&args.geometry))?;
+    let loaded = g.model(ModelKind::ImprovedDhLoad, args.constants.into())?;
+    // the generated crate's own row, for the geometry it was generated from
+    let generated = if g.hash == flexfit_generated::GEOMETRY_HASH {
+        Some(g.model(ModelKind::ImprovedDhLoad, Constants::Generated)?)
+    } else {
         eprintln!(
-            "{}: not the geometry flexfit-generated was made from (hash 0x{hash:016x}, the \
+            "{}: not the geometry flexfit-generated was made from (hash 0x{:016x}, the \
              crate's 0x{:016x}): no `generated` row",
-            path.display(),
+            args.geometry.display(),
+            g.hash,
             flexfit_generated::GEOMETRY_HASH
         );
-        models = models.without_generated();
-    }
-    let candidates = models.candidates();
-    let c = compare(&g, &candidates).map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-    if let Some(dir) = plot {
-        for p in crate::plot::write_compare_plots(dir, &c).map_err(|e| CliError(e.to_string()))? {
+        None
+    };
+    let models = standard_models(&loaded, generated.as_ref());
+    let c = compare(&g.geometry, &candidates(&models))
+        .map_err(|e| CliError::fail(format!("{}: {e}", args.geometry.display())))?;
+    if let Some(dir) = &args.plot {
+        for p in flexfit_fitter::plot::write_compare_plots(dir, &c)
+            .map_err(|e| CliError::fail(e.to_string()))?
+        {
             eprintln!("wrote {}", p.display());
         }
     }
-    if json {
-        let mut s = serde_json::to_string_pretty(&c).map_err(|e| CliError(e.to_string()))?;
-        s.push('\n');
-        Ok(s)
-    } else {
-        Ok(table(&c, true))
-    }
+    emit(
+        &Compared {
+            comparison: c,
+            constants: loaded.description(),
+        },
+        args.json,
+        out,
+    )
 }
 
 fn row(out: &mut String, part: &str, s: &Stats) {

@@ -1,14 +1,14 @@
 //! `flexfit fit`: sweep and fit the pivot shift of every distinct hinge of a geometry.
 
-use super::{CliError, load_geometry};
-use crate::hinge::fit::{HingeFit, ParityChoice};
-use crate::hinge::polynomial::{Objective, PolyFit};
-use crate::hinge::sweep::Sweeps;
-use flexfit_reference::geometry::Geometry;
+use crate::error::CliError;
+use crate::model::{DEFAULT_GEOMETRY, GeometryFile};
+use crate::output::{Report, emit};
+use flexfit_fitter::hinge::fit::{HingeFit, ParityChoice, fit_geometry};
+use flexfit_fitter::hinge::polynomial::{Objective, Parity, PolyFit};
 use serde::Serialize;
-use std::fmt::Write;
-use std::io::IsTerminal;
-use std::path::Path;
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
 
 /// `--objective` as the command line spells it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -28,68 +28,93 @@ impl From<ObjectiveArg> for Objective {
     }
 }
 
-/// `flexfit fit --json`: one fit per distinct hinge, SI units.
-#[derive(Serialize)]
-struct FitsJson<'a> {
-    fits: &'a [HingeFit],
+/// `--parity` as the command line spells it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ParityArg {
+    /// From the geometry: a hinge symmetric about its mid-height has an even shift along
+    /// the arm and odd shifts across it.
+    Geometry,
+    /// No parity constraint.
+    None,
 }
 
-/// Sweeps every distinct hinge of `g` over its `[fit]` range and fits the three shift
-/// components; `max_error` (m) defaults to the geometry's `fit.max_error`. `path` is only
-/// used in error messages.
-pub(super) fn fit_geometry(
-    g: &Geometry,
-    path: &Path,
-    objective: Objective,
-    parity: ParityChoice,
+impl From<ParityArg> for ParityChoice {
+    fn from(p: ParityArg) -> Self {
+        match p {
+            ParityArg::Geometry => ParityChoice::Geometry,
+            ParityArg::None => ParityChoice::None,
+        }
+    }
+}
+
+/// `flexfit fit [--geometry FILE] [--objective l2|linf] [--parity geometry|none]
+/// [--max-error M] [--json] [--plot DIR]`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The geometry file.
+    #[arg(long, default_value = DEFAULT_GEOMETRY)]
+    geometry: PathBuf,
+    /// What the fit minimises: least squares (l2) or the worst-case error (linf).
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::L2)]
+    objective: ObjectiveArg,
+    /// Parity of each component: from the hinge's symmetry, or none imposed.
+    #[arg(long, value_enum, default_value_t = ParityArg::Geometry)]
+    parity: ParityArg,
+    /// Worst-case fit error the automatic degree choice must reach, m
+    /// [default: the geometry's fit.max_error].
+    #[arg(long, value_name = "METRES", allow_hyphen_values = true)]
     max_error: Option<f64>,
-) -> Result<(Sweeps, Vec<HingeFit>), CliError> {
-    let spec = g.fit();
-    let max_error = max_error.unwrap_or(spec.max_error);
+    /// Print JSON (SI units) instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Also write one SVG per hinge, DIR/<name>_<axis>.svg (DIR is created if needed).
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+}
+
+/// `flexfit fit --json`: one fit per distinct hinge, SI units.
+#[derive(Serialize)]
+struct Fits {
+    fits: Vec<HingeFit>,
+    /// The plots written (not in the JSON, which is about the fits).
+    #[serde(skip)]
+    written: Vec<PathBuf>,
+}
+
+impl Report for Fits {
+    fn table(&self) -> String {
+        let mut out = table(&self.fits);
+        for p in &self.written {
+            let _ = writeln!(out, "wrote {}", p.display());
+        }
+        out
+    }
+}
+
+/// Runs the sweeps and fits, writes the plots if asked, and reports the fits.
+pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    let g = GeometryFile::read(Some(&args.geometry))?;
+    let max_error = args.max_error.unwrap_or(g.geometry.fit().max_error);
     // fit_auto would reject it too, but only after the sweeps and naming a hinge.
     if !(max_error.is_finite() && max_error > 0.0) {
-        return Err(CliError(format!(
+        return Err(CliError::fail(format!(
             "--max-error must be a positive number of metres, got {max_error}"
         )));
     }
-    crate::hinge::fit::fit_geometry(
-        g,
-        objective,
-        parity,
+    let (sweeps, fits) = fit_geometry(
+        &g.geometry,
+        args.objective.into(),
+        args.parity.into(),
         max_error,
         std::io::stderr().is_terminal(),
     )
-    .map_err(|e| CliError(format!("{}: {e}", path.display())))
-}
-
-/// Runs the sweeps and fits, writes the plots if asked, and formats the fits.
-pub fn run(
-    geometry: &Path,
-    objective: Objective,
-    parity: ParityChoice,
-    max_error: Option<f64>,
-    json: bool,
-    plot: Option<&Path>,
-) -> Result<String, CliError> {
-    let g = load_geometry(geometry)?;
-    let (sweeps, fits) = fit_geometry(&g, geometry, objective, parity, max_error)?;
-    let written = match plot {
-        Some(dir) => crate::plot::write_hinge_plots(dir, &sweeps.hinges, &fits)
-            .map_err(|e| CliError(e.to_string()))?,
+    .map_err(|e| CliError::fail(format!("{}: {e}", args.geometry.display())))?;
+    let written = match &args.plot {
+        Some(dir) => flexfit_fitter::plot::write_hinge_plots(dir, &sweeps.hinges, &fits)
+            .map_err(|e| CliError::fail(e.to_string()))?,
         None => Vec::new(),
     };
-    if json {
-        let mut s = serde_json::to_string_pretty(&FitsJson { fits: &fits })
-            .map_err(|e| CliError(e.to_string()))?;
-        s.push('\n');
-        Ok(s)
-    } else {
-        let mut out = table(&fits);
-        for p in written {
-            let _ = writeln!(out, "wrote {}", p.display());
-        }
-        Ok(out)
-    }
+    emit(&Fits { fits, written }, args.json, out)
 }
 
 /// `µm/rad^i`, the unit of the coefficient of θ^i when ε is in µm.
@@ -114,9 +139,9 @@ fn nanometres(metres: f64) -> String {
 
 fn parity_name(c: &PolyFit) -> &'static str {
     match c.parity {
-        crate::hinge::polynomial::Parity::Any => "any",
-        crate::hinge::polynomial::Parity::Odd => "odd",
-        crate::hinge::polynomial::Parity::Even => "even",
+        Parity::Any => "any",
+        Parity::Odd => "odd",
+        Parity::Even => "even",
     }
 }
 

@@ -1,45 +1,72 @@
 //! `flexfit hinge`: sweep the hinges of a geometry.
 
-use super::{CliError, load_geometry};
-use crate::hinge::sweep::{Sweeps, sweep_all};
-use std::fmt::Write;
-use std::io::IsTerminal;
-use std::path::Path;
+use crate::error::CliError;
+use crate::model::{DEFAULT_GEOMETRY, GeometryFile};
+use crate::output::{Report, emit};
+use flexfit_fitter::hinge::sweep::{Sweeps, sweep_all};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
 
-/// Runs the sweep and formats it.
-pub fn run(
-    geometry: &Path,
-    hinge: Option<&str>,
+/// Most angles of a sweep (`--points`, and the geometry's `[fit] points`).
+pub const MAX_POINTS: usize = 100_001;
+
+/// `flexfit hinge [--geometry FILE] [--hinge NAME] [--range-deg 20] [--points 81] [--json]`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The geometry file.
+    #[arg(long, default_value = DEFAULT_GEOMETRY)]
+    geometry: PathBuf,
+    /// Only this hinge type.
+    #[arg(long)]
+    hinge: Option<String>,
+    /// Half range of the sweep, degrees.
+    #[arg(long, default_value_t = 20.0)]
     range_deg: f64,
+    /// Number of angles (odd, so that 0 is one of them; at most 100001).
+    #[arg(long, default_value_t = 81)]
     points: usize,
+    /// Print JSON (SI units) instead of a table.
+    #[arg(long)]
     json: bool,
-) -> Result<String, CliError> {
-    let g = load_geometry(geometry)?;
+}
+
+/// The sweeps (SI units).
+#[derive(Serialize)]
+#[serde(transparent)]
+struct Swept(Sweeps);
+
+impl Report for Swept {
+    fn table(&self) -> String {
+        table(&self.0)
+    }
+}
+
+/// Runs the sweep and reports it.
+pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    let g = GeometryFile::read(Some(&args.geometry))?;
+    let range_deg = args.range_deg;
     if !(range_deg.is_finite() && range_deg > 0.0 && range_deg < 90.0) {
-        return Err(CliError(format!(
+        return Err(CliError::fail(format!(
             "--range-deg must lie in (0, 90), got {range_deg}"
         )));
     }
-    if points < 3 || points.is_multiple_of(2) || points > 100_001 {
-        return Err(CliError(format!(
-            "--points must be odd, at least 3 (so that θ = 0 is a sample) and at most 100001, got {points}"
+    let points = args.points;
+    if points < 3 || points.is_multiple_of(2) || points > MAX_POINTS {
+        return Err(CliError::fail(format!(
+            "--points must be odd, at least 3 (so that θ = 0 is a sample) and at most {MAX_POINTS}, got {points}"
         )));
     }
     let sweeps = sweep_all(
-        &g,
-        hinge,
+        &g.geometry,
+        args.hinge.as_deref(),
         range_deg.to_radians(),
         points,
         std::io::stderr().is_terminal(),
     )
-    .map_err(|e| CliError(format!("{}: {e}", geometry.display())))?;
-    if json {
-        let mut s = serde_json::to_string_pretty(&sweeps).map_err(|e| CliError(e.to_string()))?;
-        s.push('\n');
-        Ok(s)
-    } else {
-        Ok(table(&sweeps))
-    }
+    .map_err(|e| CliError::fail(format!("{}: {e}", args.geometry.display())))?;
+    emit(&Swept(sweeps), args.json, out)
 }
 
 fn table(sweeps: &Sweeps) -> String {

@@ -1,16 +1,20 @@
-//! `flexfit ik` and `flexfit fk`: inverse and forward kinematics of one input or a CSV
-//! batch, by any of the models.
+//! `flexfit ik` and `flexfit fk`: inverse and forward kinematics of one input or of a
+//! CSV batch, by any of the models. A batch is streamed: each row is read, solved and
+//! written before the next, so time is linear and memory bounded in the rows.
 
-use super::csv_table::{parse_number, read_table};
-use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
-use crate::hinge::fit::ParityChoice;
-use crate::hinge::polynomial::Objective;
-use flexfit_kinematics::{FreeMirror, Manipulator, Model, Pose};
+use crate::error::CliError;
+use crate::input::csv_table::{Table, parse_number};
+use crate::model::{ConstantsArg, GeometryFile, ModelArg, generated};
+use flexfit_fitter::nominal::{Constants, Nominal, from_generated};
+use flexfit_kinematics::Pose;
 use flexfit_reference::mechanism::{Forward, Inverse};
 use flexfit_reference::solve::SolverOptions;
 use serde::Serialize;
-use std::fmt::Write;
-use std::path::Path;
+use serde::ser::{SerializeSeq, SerializeStruct};
+use std::cell::RefCell;
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 /// Column names of a pose file, in order (m, m, m, rad, rad, rad).
 pub const POSE_COLUMNS: [&str; 6] = ["x", "y", "z", "a", "b", "c"];
@@ -18,46 +22,54 @@ pub const POSE_COLUMNS: [&str; 6] = ["x", "y", "z", "a", "b", "c"];
 /// Column names of a set-point file, in order (m).
 pub const ACTUATOR_COLUMNS: [&str; 6] = ["r1", "r2", "r3", "r4", "r5", "r6"];
 
-/// `--model` as the command line spells it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum ModelArg {
-    /// Rigid links between spherical joints (paper section 2.3).
-    FirstOrder,
-    /// Serial chains with ideal hinges.
-    BasicDh,
-    /// Serial chains with pivot-shifting hinges, fitted from the geometry's sweeps now.
-    ImprovedDh,
-    /// The improved model plus the load-dependent set-point correction, both fitted from
-    /// the geometry now (the correction samples the full flexure model: ~12 s).
-    #[value(name = "improved-dh+load")]
-    ImprovedDhLoad,
-    /// The improved model with the load-dependent correction and the constants baked into
-    /// the flexfit-generated crate (`inverse`/`forward`: the mirror held, as the flexure
-    /// model's inverse analysis).
-    Generated,
-    /// The generated crate for a free mirror (`inverse_free_mirror`/`forward_free_mirror`:
-    /// the model plus the free mirror's pose shift, as the flexure model's forward
-    /// analysis, i.e. a real mount).
-    #[value(name = "generated+free")]
-    GeneratedFree,
-    /// The full flexure model (78 beam members), solved by the reference solver; batch
-    /// rows continue from the previous row's solution.
-    Reference,
+/// `flexfit ik --model M (--pose X,Y,Z,A,B,C | --poses FILE.csv) [--constants C]
+/// [--geometry FILE] [--json]`.
+#[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["pose", "poses"])))]
+pub struct IkArgs {
+    /// Kinematic model, or `reference` for the full flexure model.
+    #[arg(long, value_enum)]
+    model: ModelArg,
+    /// Where the fitted parts of the model come from.
+    #[arg(long, value_enum, default_value_t = ConstantsArg::Auto)]
+    constants: ConstantsArg,
+    /// One pose: x, y, z (m) and a, b, c (rad), comma-separated, e.g. 1e-4,0,0,0,0,-2e-3.
+    #[arg(long, value_name = "X,Y,Z,A,B,C", allow_hyphen_values = true, value_parser = parse_pose)]
+    pose: Option<[f64; 6]>,
+    /// A CSV file of poses: header `x,y,z,a,b,c`, one pose a row, m and rad.
+    #[arg(long, value_name = "FILE.csv")]
+    poses: Option<PathBuf>,
+    /// The geometry file [default: geometry/reference.toml].
+    #[arg(long)]
+    geometry: Option<PathBuf>,
+    /// Print JSON (SI units) instead of a table.
+    #[arg(long)]
+    json: bool,
 }
 
-impl ModelArg {
-    /// The name used on the command line and in the JSON output.
-    pub fn name(self) -> &'static str {
-        match self {
-            ModelArg::FirstOrder => "first-order",
-            ModelArg::BasicDh => "basic-dh",
-            ModelArg::ImprovedDh => "improved-dh",
-            ModelArg::ImprovedDhLoad => "improved-dh+load",
-            ModelArg::Generated => "generated",
-            ModelArg::GeneratedFree => "generated+free",
-            ModelArg::Reference => "reference",
-        }
-    }
+/// `flexfit fk --model M (--actuators R1,…,R6 | --actuators-file FILE.csv) [--constants C]
+/// [--geometry FILE] [--json]`.
+#[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["actuators", "actuators_file"])))]
+pub struct FkArgs {
+    /// Kinematic model, or `reference` for the full flexure model.
+    #[arg(long, value_enum)]
+    model: ModelArg,
+    /// Where the fitted parts of the model come from.
+    #[arg(long, value_enum, default_value_t = ConstantsArg::Auto)]
+    constants: ConstantsArg,
+    /// One set of set-points r1 … r6 (m), comma-separated.
+    #[arg(long, value_name = "R1,...,R6", allow_hyphen_values = true, value_parser = parse_actuators)]
+    actuators: Option<[f64; 6]>,
+    /// A CSV file of set-points: header `r1,r2,r3,r4,r5,r6`, one set a row, m.
+    #[arg(long, value_name = "FILE.csv")]
+    actuators_file: Option<PathBuf>,
+    /// The geometry file [default: geometry/reference.toml].
+    #[arg(long)]
+    geometry: Option<PathBuf>,
+    /// Print JSON (SI units) instead of a table.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Parses exactly six comma-separated finite numbers; `names` label them in messages.
@@ -88,175 +100,128 @@ pub fn parse_actuators(s: &str) -> Result<[f64; 6], String> {
     parse_list(s, ACTUATOR_COLUMNS, "m")
 }
 
-/// Reads a CSV batch whose header is exactly `columns` (see [`read_table`]), one row
-/// of six finite numbers a line; returns each row with its 1-based line.
-pub fn read_batch(path: &Path, columns: [&str; 6]) -> Result<Vec<(u64, [f64; 6])>, CliError> {
-    Ok(read_table(path, &columns)?
-        .into_iter()
-        .map(|(line, row)| (line, std::array::from_fn(|k| row[k])))
-        .collect())
-}
-
-/// A model ready to evaluate, and what it was built from (for the table header).
-struct Solver {
-    backend: Backend,
-    source: String,
-}
-
-/// What evaluates the kinematics: a kinematic model over its parameters, or the full
-/// flexure model (whose analyses are built on first use and then warm-started).
-enum Backend {
-    /// The model over its parameters, with the free mirror's pose shift for a free mirror.
-    Kinematic(Box<Manipulator>, Model, Option<Box<FreeMirror>>),
+/// What evaluates the kinematics: a nominal model, or the full flexure model (whose
+/// analyses are built on first use and then continue from the previous row).
+enum Solver {
+    Kinematic(Box<Nominal>),
     Reference {
-        geometry: Box<flexfit_reference::geometry::Geometry>,
+        geometry: Box<GeometryFile>,
         inverse: Option<Box<Inverse>>,
         forward: Option<Box<Forward>>,
     },
 }
 
+/// Largest |hinge angle| of the full flexure model's rows, rad: the geometry's fitted
+/// range, beyond which a flexure hinge is not an elastic joint any more (the kinematic
+/// models refuse such poses themselves).
+fn check_hinge_angles(joints: &[[f64; 6]; 6], range: f64) -> Result<(), String> {
+    for (arm, q) in joints.iter().enumerate() {
+        for (k, th) in q[1..].iter().enumerate() {
+            if th.abs() > range {
+                return Err(format!(
+                    "hinge angle θ{} of arm {} is {:.1}°, beyond the geometry's fitted range \
+                     ±{:.1}° ([fit] range): no flexure bends that far elastically",
+                    k + 1,
+                    arm + 1,
+                    th.to_degrees(),
+                    range.to_degrees()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 impl Solver {
+    fn new(
+        model: ModelArg,
+        constants: ConstantsArg,
+        geometry: Option<&Path>,
+    ) -> Result<(Solver, String), CliError> {
+        // the generated crate's constants are a model of their own: no file needed
+        if let (Some(kind), None) = (model.kind(), geometry)
+            && model.constants(constants)? == Constants::Generated
+        {
+            let nominal = from_generated(kind, &generated());
+            let source = format!(
+                "the constants baked into flexfit-generated: {}",
+                nominal.description()
+            );
+            return Ok((Solver::Kinematic(Box::new(nominal)), source));
+        }
+        let g = GeometryFile::read(geometry)?;
+        match model.kind() {
+            None => {
+                let source = format!("{}, full flexure model", g.path.display());
+                Ok((
+                    Solver::Reference {
+                        geometry: Box::new(g),
+                        inverse: None,
+                        forward: None,
+                    },
+                    source,
+                ))
+            }
+            Some(kind) => {
+                let nominal = g.model(kind, model.constants(constants)?)?;
+                let source = format!("{}: {}", g.path.display(), nominal.description());
+                Ok((Solver::Kinematic(Box::new(nominal)), source))
+            }
+        }
+    }
+
     /// Set-points (m) and joints of every arm for `pose`.
     fn ik(&mut self, pose: &[f64; 6]) -> Result<([f64; 6], [[f64; 6]; 6]), String> {
-        match &mut self.backend {
-            Backend::Kinematic(m, model, free) => {
-                let mut p = Pose::from_array(*pose);
-                if let Some(f) = free {
-                    p = f.held_pose(&p).map_err(|e| e.to_string())?;
-                }
-                m.inverse_with_stats(*model, &p)
+        match self {
+            Solver::Kinematic(n) => {
+                let held = n
+                    .held_pose(&Pose::from_array(*pose))
+                    .map_err(|e| e.to_string())?;
+                n.manipulator
+                    .inverse_with_stats(n.model(), &held)
                     .map(|s| (s.actuators, s.joints))
                     .map_err(|e| e.to_string())
             }
-            Backend::Reference {
+            Solver::Reference {
                 geometry, inverse, ..
             } => {
                 if inverse.is_none() {
                     *inverse = Some(Box::new(
-                        Inverse::new(geometry, SolverOptions::default())
+                        Inverse::new(&geometry.geometry, SolverOptions::default())
                             .map_err(|e| e.to_string())?,
                     ));
                 }
-                let inv = inverse.as_mut().expect("built above");
-                inv.solve(pose)
-                    .map(|r| (r.actuators, r.joints))
-                    .map_err(|e| e.to_string())
+                let inv = inverse.as_mut().ok_or("no inverse analysis")?;
+                let r = inv.solve(pose).map_err(|e| e.to_string())?;
+                check_hinge_angles(&r.joints, geometry.geometry.fit().range)?;
+                Ok((r.actuators, r.joints))
             }
         }
     }
 
     /// The pose (m, rad) for the set-points `actuators` (m).
     fn fk(&mut self, actuators: &[f64; 6]) -> Result<[f64; 6], String> {
-        match &mut self.backend {
-            Backend::Kinematic(m, model, free) => {
-                let mut p = m.forward(*model, actuators).map_err(|e| e.to_string())?;
-                if let Some(f) = free {
-                    p = f.free_pose(&p).map_err(|e| e.to_string())?;
-                }
-                Ok(p.to_array())
-            }
-            Backend::Reference {
+        match self {
+            Solver::Kinematic(n) => n
+                .forward(actuators)
+                .map(|p| p.to_array())
+                .map_err(|e| e.to_string()),
+            Solver::Reference {
                 geometry, forward, ..
             } => {
                 if forward.is_none() {
                     *forward = Some(Box::new(
-                        Forward::new(geometry, SolverOptions::default())
+                        Forward::new(&geometry.geometry, SolverOptions::default())
                             .map_err(|e| e.to_string())?,
                     ));
                 }
-                let f = forward.as_mut().expect("built above");
+                let f = forward.as_mut().ok_or("no forward analysis")?;
                 f.solve(actuators)
                     .map(|r| r.pose)
                     .map_err(|e| e.to_string())
             }
         }
     }
-}
-
-fn solver(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> {
-    let kinematic = match model {
-        ModelArg::FirstOrder => Model::FirstOrder,
-        ModelArg::BasicDh => Model::BasicDh,
-        ModelArg::ImprovedDh | ModelArg::ImprovedDhLoad => Model::ImprovedDh,
-        ModelArg::Generated | ModelArg::GeneratedFree => return generated(model, geometry),
-        ModelArg::Reference => {
-            let path = geometry.unwrap_or(Path::new(DEFAULT_GEOMETRY));
-            return Ok(Solver {
-                backend: Backend::Reference {
-                    geometry: Box::new(load_geometry(path)?),
-                    inverse: None,
-                    forward: None,
-                },
-                source: format!("{}, full flexure model", path.display()),
-            });
-        }
-    };
-    let path = geometry.unwrap_or(Path::new(DEFAULT_GEOMETRY));
-    let g = load_geometry(path)?;
-    let fits = if kinematic.pivot_shift() {
-        // the same fit settings as `flexfit fit` with its defaults
-        let (_, fits) =
-            super::fit::fit_geometry(&g, path, Objective::L2, ParityChoice::Geometry, None)?;
-        Some(fits)
-    } else {
-        None
-    };
-    let mut manipulator = crate::nominal::manipulator::manipulator(&g, fits.as_deref())
-        .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-    let load = model == ModelArg::ImprovedDhLoad;
-    if load {
-        let fit = crate::nominal::load_correction::fit_geometry(&g, &manipulator)
-            .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
-        manipulator = crate::nominal::manipulator::with_load_correction(&manipulator, &fit.correction);
-    }
-    Ok(Solver {
-        backend: Backend::Kinematic(Box::new(manipulator), kinematic, None),
-        source: format!(
-            "{}{}",
-            path.display(),
-            match (fits.is_some(), load) {
-                (_, true) => ", pivot shifts and load-dependent correction fitted now",
-                (true, false) => ", pivot shifts fitted now",
-                (false, false) => "",
-            }
-        ),
-    })
-}
-
-/// The model baked into flexfit-generated: its parameters with the improved D–H model,
-/// which is what `flexfit_generated::inverse`/`forward` evaluate (here also the joints).
-fn generated(model: ModelArg, geometry: Option<&Path>) -> Result<Solver, CliError> {
-    // Silently ignoring the file would print numbers of a different geometry.
-    if let Some(g) = geometry {
-        return Err(CliError(format!(
-            "--model {} uses the constants baked into the flexfit-generated crate, so \
-             --geometry {} does not apply; regenerate it with `cargo xtask regenerate \
-             --geometry {}` or use --model improved-dh+load",
-            model.name(),
-            g.display(),
-            g.display()
-        )));
-    }
-    let free = model == ModelArg::GeneratedFree;
-    Ok(Solver {
-        backend: Backend::Kinematic(
-            Box::new(flexfit_generated::MANIPULATOR),
-            Model::ImprovedDh,
-            free.then(|| Box::new(flexfit_generated::FREE_MIRROR)),
-        ),
-        source: if free {
-            "the constants baked into flexfit-generated, free mirror".into()
-        } else {
-            "the constants baked into flexfit-generated".into()
-        },
-    })
-}
-
-/// JSON output of both commands, SI units.
-#[derive(Serialize)]
-struct Output<R> {
-    model: &'static str,
-    results: Vec<R>,
 }
 
 /// One row of `flexfit ik --json`: either actuators and joints, or an error.
@@ -286,54 +251,123 @@ struct FkRow {
     error: Option<String>,
 }
 
-/// The inputs of a run with their labels for the table: the single value given on the
-/// command line (row 1), or the file's rows (labelled by their line in the file, so that a
-/// failed row is easy to find).
-struct Inputs {
-    label: &'static str,
-    rows: Vec<(u64, [f64; 6])>,
+/// The inputs of a run: the single value given on the command line (row 1), or the
+/// rows of a file, read one at a time (labelled by their line, so that a failed row is
+/// easy to find).
+enum Inputs {
+    Single(Option<[f64; 6]>),
+    File(Box<Table<std::io::BufReader<std::fs::File>>>),
 }
 
-fn inputs(
-    single: Option<[f64; 6]>,
-    file: Option<&Path>,
-    columns: [&str; 6],
-) -> Result<Inputs, CliError> {
-    match (single, file) {
-        (Some(v), None) => Ok(Inputs {
-            label: "row",
-            rows: vec![(1, v)],
-        }),
-        (None, Some(path)) => Ok(Inputs {
-            label: "line",
-            rows: read_batch(path, columns)?,
-        }),
-        // clap's argument group makes exactly one of them present
-        _ => Err(CliError("give exactly one input".into())),
+impl Inputs {
+    fn open(
+        single: Option<[f64; 6]>,
+        file: Option<&Path>,
+        columns: [&str; 6],
+    ) -> Result<Inputs, CliError> {
+        match (single, file) {
+            (Some(v), None) => Ok(Inputs::Single(Some(v))),
+            (None, Some(path)) => Ok(Inputs::File(Box::new(Table::open(path, &columns)?))),
+            // clap's argument group makes exactly one of them present
+            _ => Err(CliError::fail("give exactly one input")),
+        }
+    }
+
+    fn label(&self) -> &'static str {
+        match self {
+            Inputs::Single(_) => "row",
+            Inputs::File(_) => "line",
+        }
+    }
+
+    fn next(&mut self) -> Result<Option<(u64, [f64; 6])>, CliError> {
+        match self {
+            Inputs::Single(v) => Ok(v.take().map(|v| (1, v))),
+            Inputs::File(t) => Ok(t
+                .next_row()?
+                .map(|(line, row)| (line, std::array::from_fn(|k| row[k])))),
+        }
     }
 }
 
-fn to_json<T: Serialize>(value: &T) -> Result<String, CliError> {
-    let mut s = serde_json::to_string_pretty(value).map_err(|e| CliError(e.to_string()))?;
-    s.push('\n');
-    Ok(s)
+/// The rows of a run as they are solved, serialised as a JSON array while the input
+/// is read; the first input error stops the array and is kept for the caller.
+struct Streamed<'a, R> {
+    rows: RefCell<&'a mut dyn FnMut() -> Result<Option<R>, CliError>>,
+    failure: RefCell<Option<CliError>>,
 }
 
-/// `flexfit ik`: set-points for each pose (`pose` or the rows of `poses`).
-pub fn run_ik(
-    model: ModelArg,
-    pose: Option<[f64; 6]>,
-    poses: Option<&Path>,
-    geometry: Option<&Path>,
-    json: bool,
-) -> Result<String, CliError> {
-    // Read the input first: a malformed file should not wait for the sweeps.
-    let inputs = inputs(pose, poses, POSE_COLUMNS)?;
-    let mut s = solver(model, geometry)?;
-    let results: Vec<IkRow> = inputs
-        .rows
-        .iter()
-        .map(|&(_, p)| match s.ik(&p) {
+impl<R: Serialize> Serialize for Streamed<'_, R> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut seq = s.serialize_seq(None)?;
+        loop {
+            let next = (self.rows.borrow_mut())();
+            match next {
+                Ok(Some(row)) => seq.serialize_element(&row)?,
+                Ok(None) => break,
+                Err(e) => {
+                    *self.failure.borrow_mut() = Some(e);
+                    break;
+                }
+            }
+        }
+        seq.end()
+    }
+}
+
+/// `{"model": …, "results": [rows…]}`, pretty, written while `next` yields rows.
+fn stream_json<R: Serialize>(
+    model: &str,
+    next: &mut dyn FnMut() -> Result<Option<R>, CliError>,
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
+    struct Output<'a, R> {
+        model: &'a str,
+        results: Streamed<'a, R>,
+    }
+    impl<R: Serialize> Serialize for Output<'_, R> {
+        fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            let mut st = s.serialize_struct("Output", 2)?;
+            st.serialize_field("model", self.model)?;
+            st.serialize_field("results", &self.results)?;
+            st.end()
+        }
+    }
+    let output = Output {
+        model,
+        results: Streamed {
+            rows: RefCell::new(next),
+            failure: RefCell::new(None),
+        },
+    };
+    let written = serde_json::to_writer_pretty(&mut *out, &output);
+    if let Some(e) = output.results.failure.into_inner() {
+        return Err(e);
+    }
+    written.map_err(|e| match e.io_error_kind() {
+        Some(std::io::ErrorKind::BrokenPipe) => CliError::Closed,
+        _ => CliError::fail(format!("cannot write the output: {e}")),
+    })?;
+    out.write_all(b"\n")
+        .map_err(|e| CliError::output("the output", &e))
+}
+
+fn write(out: &mut dyn Write, text: &str) -> Result<(), CliError> {
+    out.write_all(text.as_bytes())
+        .map_err(|e| CliError::output("the output", &e))
+}
+
+/// `flexfit ik`: set-points for each pose.
+pub fn run_ik(args: &IkArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    // Read the header first: a malformed file should not wait for the fits.
+    let mut inputs = Inputs::open(args.pose, args.poses.as_deref(), POSE_COLUMNS)?;
+    let label = inputs.label();
+    let (mut s, source) = Solver::new(args.model, args.constants, args.geometry.as_deref())?;
+    let mut next = || -> Result<Option<(u64, IkRow)>, CliError> {
+        let Some((line, p)) = inputs.next()? else {
+            return Ok(None);
+        };
+        let row = match s.ik(&p) {
             Ok((actuators, joints)) => IkRow {
                 pose: p,
                 actuators: Some(actuators),
@@ -346,63 +380,64 @@ pub fn run_ik(
                 joints: None,
                 error: Some(e),
             },
-        })
-        .collect();
-    if json {
-        return to_json(&Output {
-            model: model.name(),
-            results,
-        });
+        };
+        Ok(Some((line, row)))
+    };
+    if args.json {
+        return stream_json(
+            args.model.name(),
+            &mut || next().map(|r| r.map(|(_, row)| row)),
+            out,
+        );
     }
-    let mut out = String::new();
-    let _ = writeln!(out, "model {} ({})", model.name(), s.source);
-    let _ = write!(out, "{:>5}", inputs.label);
-    for h in ["x [mm]", "y [mm]", "z [mm]"] {
-        let _ = write!(out, " {h:>12}");
-    }
-    for h in ["a [mrad]", "b [mrad]", "c [mrad]"] {
-        let _ = write!(out, " {h:>12}");
+    let mut header = format!("model {} ({source})\n{label:>5}", args.model.name());
+    for h in [
+        "x [mm]", "y [mm]", "z [mm]", "a [mrad]", "b [mrad]", "c [mrad]",
+    ] {
+        let _ = write!(header, " {h:>12}");
     }
     for i in 1..=6 {
-        let _ = write!(out, " {:>13}", format!("r{i} [µm]"));
+        let _ = write!(header, " {:>13}", format!("r{i} [µm]"));
     }
-    out.push('\n');
-    for ((line, _), r) in inputs.rows.iter().zip(&results) {
-        let _ = write!(out, "{line:>5}");
+    header.push('\n');
+    write(out, &header)?;
+    let mut line_text = String::new();
+    while let Some((line, r)) = next()? {
+        line_text.clear();
+        let _ = write!(line_text, "{line:>5}");
         // mm and mrad: both are 1e3 × the SI value
         for v in &r.pose {
-            let _ = write!(out, " {:>12.6}", v * 1e3);
+            let _ = write!(line_text, " {:>12.6}", v * 1e3);
         }
         match (&r.actuators, &r.error) {
             (Some(a), _) => {
                 for v in a {
-                    let _ = write!(out, " {:>13.6}", v * 1e6);
+                    let _ = write!(line_text, " {:>13.6}", v * 1e6);
                 }
             }
-            (None, Some(e)) => {
-                let _ = write!(out, " error: {e}");
-            }
+            (None, Some(e)) => line_text.push_str(&format!(" error: {e}")),
             (None, None) => {}
         }
-        out.push('\n');
+        line_text.push('\n');
+        write(out, &line_text)?;
     }
-    Ok(out)
+    Ok(())
 }
 
-/// `flexfit fk`: the pose for each set of set-points (`actuators` or the rows of `file`).
-pub fn run_fk(
-    model: ModelArg,
-    actuators: Option<[f64; 6]>,
-    file: Option<&Path>,
-    geometry: Option<&Path>,
-    json: bool,
-) -> Result<String, CliError> {
-    let inputs = inputs(actuators, file, ACTUATOR_COLUMNS)?;
-    let mut s = solver(model, geometry)?;
-    let results: Vec<FkRow> = inputs
-        .rows
-        .iter()
-        .map(|&(_, a)| match s.fk(&a) {
+/// `flexfit fk`: the pose for each set of set-points.
+pub fn run_fk(args: &FkArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let mut inputs = Inputs::open(
+        args.actuators,
+        args.actuators_file.as_deref(),
+        ACTUATOR_COLUMNS,
+    )?;
+    let label = inputs.label();
+    let (mut s, source) = Solver::new(args.model, args.constants, args.geometry.as_deref())?;
+    let mut next = || -> Result<Option<(u64, FkRow)>, CliError> {
+        let Some((line, a)) = inputs.next()? else {
+            return Ok(None);
+        };
+        let row = match s.fk(&a) {
             Ok(p) => FkRow {
                 actuators: a,
                 pose: Some(p),
@@ -413,44 +448,56 @@ pub fn run_fk(
                 pose: None,
                 error: Some(e),
             },
-        })
-        .collect();
-    if json {
-        return to_json(&Output {
-            model: model.name(),
-            results,
-        });
+        };
+        Ok(Some((line, row)))
+    };
+    if args.json {
+        return stream_json(
+            args.model.name(),
+            &mut || next().map(|r| r.map(|(_, row)| row)),
+            out,
+        );
     }
-    let mut out = String::new();
-    let _ = writeln!(out, "model {} ({})", model.name(), s.source);
-    let _ = write!(out, "{:>5}", inputs.label);
+    let mut header = format!("model {} ({source})\n{label:>5}", args.model.name());
     for i in 1..=6 {
-        let _ = write!(out, " {:>13}", format!("r{i} [µm]"));
+        let _ = write!(header, " {:>13}", format!("r{i} [µm]"));
     }
     for h in [
         "x [mm]", "y [mm]", "z [mm]", "a [mrad]", "b [mrad]", "c [mrad]",
     ] {
-        let _ = write!(out, " {h:>12}");
+        let _ = write!(header, " {h:>12}");
     }
-    out.push('\n');
-    for ((line, _), r) in inputs.rows.iter().zip(&results) {
-        let _ = write!(out, "{line:>5}");
+    header.push('\n');
+    write(out, &header)?;
+    let mut line_text = String::new();
+    while let Some((line, r)) = next()? {
+        line_text.clear();
+        let _ = write!(line_text, "{line:>5}");
         for v in &r.actuators {
-            let _ = write!(out, " {:>13.6}", v * 1e6);
+            let _ = write!(line_text, " {:>13.6}", v * 1e6);
         }
         match (&r.pose, &r.error) {
+            // mm and mrad: both are 1e3 × the SI value
             (Some(p), _) => {
-                // mm and mrad: both are 1e3 × the SI value
                 for v in p {
-                    let _ = write!(out, " {:>12.6}", v * 1e3);
+                    let _ = write!(line_text, " {:>12.6}", v * 1e3);
                 }
             }
-            (None, Some(e)) => {
-                let _ = write!(out, " error: {e}");
-            }
+            (None, Some(e)) => line_text.push_str(&format!(" error: {e}")),
             (None, None) => {}
         }
-        out.push('\n');
+        line_text.push('\n');
+        write(out, &line_text)?;
     }
-    Ok(out)
+    Ok(())
+}
+
+/// A pose file's rows, for the commands that hold a (small) pose set: at most
+/// `max_rows`, each with its 1-based line.
+pub fn read_poses(path: &Path, max_rows: usize) -> Result<Vec<(u64, [f64; 6])>, CliError> {
+    Ok(Table::open(path, &POSE_COLUMNS)?
+        .collect(max_rows)?
+        .into_iter()
+        .map(|(line, row)| (line, std::array::from_fn(|k| row[k])))
+        .collect())
 }

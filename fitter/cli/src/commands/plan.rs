@@ -3,19 +3,23 @@
 //! determinant) of the weighted identification Jacobian; compare with the paper
 //! trajectory.
 
-use super::calibrate::nominal_manipulator;
-use super::meas_file::write_atomic;
+use super::calibrate::DEFAULT_PARAMS;
 use super::simulate::{PAPER_ANGLE, PAPER_HALF, SetupArg};
-use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
-use crate::calibration::setup::{Setup, SetupKind};
-use crate::calibration::{
-    Decomposition, GeometricErrors, Identification, Measurement, Options, PlanCriterion, Selection,
-    observability, optimal_weights, paper_trajectory, plan_poses,
+use crate::error::CliError;
+use crate::model::{ConstantsArg, GeometryFile, ModelArg};
+use crate::output::{Report, emit, write_atomic};
+use flexfit_fitter::calibration::setup::{Setup, SetupKind};
+use flexfit_fitter::calibration::{
+    CalibrationError, Decomposition, GeometricErrors, Identification, Measurement, Observability,
+    Options, PlanCriterion, Selection, observability, optimal_weights, paper_trajectory,
+    plan_poses,
 };
-use flexfit_kinematics::{Manipulator, Model, Pose};
-use serde_json::json;
+use flexfit_fitter::nominal::Nominal;
+use flexfit_kinematics::Pose;
+use serde::Serialize;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::io::Write;
+use std::path::PathBuf;
 
 /// `--criterion` as the command line spells it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -26,25 +30,86 @@ pub enum CriterionArg {
     LogDet,
 }
 
-/// The arguments of `flexfit plan-poses`.
-#[derive(Debug, Clone, Copy)]
-pub struct Args<'a> {
-    /// Number of poses to choose.
-    pub count: usize,
-    /// Comma-separated ERRORS.toml keys.
-    pub params: &'a str,
-    /// The criterion.
-    pub criterion: CriterionArg,
-    /// Margin kept between the nominal spot and each PSD's edge, m.
-    pub margin: f64,
-    /// The geometry file.
-    pub geometry: Option<&'a Path>,
-    /// Pose file to write.
-    pub out: Option<&'a Path>,
-    /// JSON output.
-    pub json: bool,
-    /// The measurement set-up.
-    pub setup: SetupArg,
+/// Most poses a plan may have: the candidate grid's size.
+pub const MAX_COUNT: usize = 675;
+
+/// `flexfit plan-poses --count N [options]`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Number of poses (at most the 675 of the candidate grid).
+    #[arg(long)]
+    count: usize,
+    /// Parameters to estimate, comma-separated ERRORS.toml keys.
+    #[arg(long, value_name = "LIST", default_value = DEFAULT_PARAMS)]
+    params: String,
+    /// What to maximise.
+    #[arg(long, value_enum, default_value_t = CriterionArg::MinSv)]
+    criterion: CriterionArg,
+    /// Margin between the nominal spot and each PSD edge, m (room for the errors).
+    #[arg(
+        long,
+        value_name = "METRES",
+        default_value_t = 1e-3,
+        allow_hyphen_values = true
+    )]
+    margin: f64,
+    /// The geometry file [default: geometry/reference.toml].
+    #[arg(long)]
+    geometry: Option<PathBuf>,
+    /// Write the poses (header `x,y,z,a,b,c`, for `flexfit simulate --poses`).
+    #[arg(long, value_name = "POSES.csv")]
+    out: Option<PathBuf>,
+    /// Print JSON (SI units) instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// The measurement set-up the poses are planned for (six-dof: the spot must also
+    /// stay on PSD 3, and z, c are measured).
+    #[arg(long, value_enum, default_value_t = SetupArg::TwoPsd)]
+    setup: SetupArg,
+    /// The nominal model whose identification Jacobian is planned for (a kinematic one).
+    #[arg(long, value_enum, default_value_t = ModelArg::ImprovedDh)]
+    model: ModelArg,
+    /// Where the fitted parts of the model come from.
+    #[arg(long, value_enum, default_value_t = ConstantsArg::Auto)]
+    constants: ConstantsArg,
+}
+
+#[derive(Serialize)]
+struct WeightsJson {
+    translation: f64,
+    columns: Vec<(String, f64)>,
+}
+
+#[derive(Serialize)]
+struct PaperJson {
+    poses: usize,
+    singular_values: Vec<f64>,
+    condition_number: f64,
+    observability: Observability,
+}
+
+/// The plan (SI units).
+#[derive(Serialize)]
+struct Planned {
+    criterion: String,
+    setup: &'static str,
+    candidates: usize,
+    grid: usize,
+    poses: Vec<[f64; 6]>,
+    singular_values: Vec<f64>,
+    condition_number: f64,
+    condition_number_own_weights: f64,
+    observability: Observability,
+    exchanges: usize,
+    weights: WeightsJson,
+    paper: PaperJson,
+    time: f64,
+    #[serde(skip)]
+    margin: f64,
+    #[serde(skip)]
+    kind: SetupKind,
+    #[serde(skip)]
+    out: Option<PathBuf>,
 }
 
 /// The candidate grid: x, y at −, 0, + the workspace half range, a, b at five levels
@@ -76,7 +141,7 @@ fn candidates(g: &flexfit_reference::geometry::Geometry) -> Vec<Pose> {
 /// Noise-free nominal measurements of the poses whose spot stays `margin` inside both
 /// PSDs (and PSD 3 for the six-DOF set-up; others are dropped).
 fn nominal_measurements(
-    m: &Manipulator,
+    m: &Nominal,
     setup: &Setup,
     poses: &[Pose],
     margin: f64,
@@ -89,8 +154,8 @@ fn nominal_measurements(
     poses
         .iter()
         .filter_map(|p| {
-            let q = m.inverse(Model::ImprovedDh, p).ok()?;
-            let attained = m.forward(Model::ImprovedDh, &q).ok()?;
+            let q = m.inverse(p).ok()?;
+            let attained = m.forward(&q).ok()?;
             strict.all_readings(&attained).ok()?;
             let readings = setup.readings(&attained).ok()?;
             let readings3 = match setup.third {
@@ -107,38 +172,50 @@ fn nominal_measurements(
         .collect()
 }
 
-/// Runs the planning; returns the table or JSON.
-pub fn run(args: &Args) -> Result<String, CliError> {
+/// Runs the planning and reports it.
+pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     if !(args.margin.is_finite() && args.margin >= 0.0) {
-        return Err(CliError(format!(
+        return Err(CliError::fail(format!(
             "--margin must be a finite number of metres ≥ 0, got {}",
             args.margin
         )));
     }
-    let gpath = args.geometry.unwrap_or(Path::new(DEFAULT_GEOMETRY));
-    let g = load_geometry(gpath)?;
-    let spec = g.measurement().ok_or_else(|| {
-        CliError(format!(
+    if args.count == 0 || args.count > MAX_COUNT {
+        return Err(CliError::fail(format!(
+            "--count {}: between 1 and the {MAX_COUNT} poses of the candidate grid",
+            args.count
+        )));
+    }
+    let g = GeometryFile::read(args.geometry.as_deref())?;
+    if let Some(o) = &args.out {
+        crate::output::check_not_an_input(o, "--out", &[&g.path])?;
+    }
+    let spec = g.geometry.measurement().ok_or_else(|| {
+        CliError::fail(format!(
             "{}: no [measurement] table: the set-up is needed",
-            gpath.display()
+            g.path.display()
         ))
     })?;
     let setup = Setup::from_spec(spec).with_kind(args.setup.kind());
     let kind = setup.kind();
     if args.margin >= setup.half_size {
-        return Err(CliError(format!(
+        return Err(CliError::fail(format!(
             "--margin {} m leaves nothing of the ±{} m PSD area",
             args.margin, setup.half_size
         )));
     }
     let keys: Vec<&str> = args.params.split(',').collect();
-    let selection = Selection::from_keys(&keys).map_err(|e| CliError(format!("--params: {e}")))?;
-    let nominal = nominal_manipulator(&g, gpath)?;
+    let selection =
+        Selection::from_keys(&keys).map_err(|e| CliError::fail(format!("--params: {e}")))?;
+    let nominal = g.model(
+        args.model.kinematic("--model")?,
+        args.model.constants(args.constants)?,
+    )?;
     let started = std::time::Instant::now();
-    let grid = candidates(&g);
+    let grid = candidates(&g.geometry);
     let cand = nominal_measurements(&nominal, &setup, &grid, args.margin);
     if cand.len() < args.count {
-        return Err(CliError(format!(
+        return Err(CliError::fail(format!(
             "only {} of the {} candidate poses keep the spot {} mm inside both PSDs; ask for \
              fewer poses or a smaller --margin",
             cand.len(),
@@ -151,45 +228,31 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let paper = nominal_measurements(&nominal, &setup, &paper_poses, 0.0);
     let p0 = GeometricErrors::default();
     let step = Options::default().step_factor;
-    let err = |e: crate::calibration::CalibrationError| CliError(e.to_string());
-    let paper_problem = Identification::new(
-        &nominal,
-        Model::ImprovedDh,
-        setup,
-        selection.clone(),
-        &paper,
-    )
-    .map_err(err)?;
+    let err = |e: CalibrationError| CliError::fail(e.to_string());
+    let paper_problem =
+        Identification::new(&nominal, setup, selection.clone(), &paper).map_err(err)?;
     let paper_phi = paper_problem.jacobian(&p0, step).map_err(err)?;
     // One set of weights for both, those that are best for the paper trajectory.
     let weights = optimal_weights(&paper_phi, kind, &selection);
     let paper_dec =
         Decomposition::of(&paper_problem.weighted(&paper_phi, &weights)).map_err(err)?;
-    let problem = Identification::new(&nominal, Model::ImprovedDh, setup, selection.clone(), &cand)
-        .map_err(err)?;
+    let problem = Identification::new(&nominal, setup, selection.clone(), &cand).map_err(err)?;
     let blocks = problem.weighted_blocks(&p0, &weights, step).map_err(err)?;
     let criterion = match args.criterion {
         CriterionArg::MinSv => PlanCriterion::MinSingularValue,
         CriterionArg::LogDet => PlanCriterion::LogDet,
     };
     let plan = plan_poses(&blocks, args.count, criterion)
-        .map_err(|e| CliError(format!("--count {}: {e}", args.count)))?;
+        .map_err(|e| CliError::fail(format!("--count {}: {e}", args.count)))?;
     let chosen: Vec<Pose> = plan.chosen.iter().map(|&i| cand[i].commanded).collect();
     // The chosen set with its own optimal weights, like the paper's.
     let chosen_meas: Vec<Measurement> = plan.chosen.iter().map(|&i| cand[i]).collect();
-    let own = Identification::new(
-        &nominal,
-        Model::ImprovedDh,
-        setup,
-        selection.clone(),
-        &chosen_meas,
-    )
-    .map_err(err)?;
+    let own = Identification::new(&nominal, setup, selection.clone(), &chosen_meas).map_err(err)?;
     let own_phi = own.jacobian(&p0, step).map_err(err)?;
     let own_w = optimal_weights(&own_phi, kind, &selection);
     let own_dec = Decomposition::of(&own.weighted(&own_phi, &own_w)).map_err(err)?;
     let elapsed = started.elapsed().as_secs_f64();
-    if let Some(out) = args.out {
+    if let Some(path) = &args.out {
         let mut s = String::from("x,y,z,a,b,c\n");
         for p in &chosen {
             let v = p.to_array();
@@ -202,109 +265,119 @@ pub fn run(args: &Args) -> Result<String, CliError> {
                     .join(",")
             );
         }
-        write_atomic(out, s.as_bytes())?;
+        write_atomic(path, s.as_bytes(), "--out", &[&g.path])?;
     }
-    let paper_cond = paper_dec.condition_number();
-    if args.json {
-        let value = json!({
-            "criterion": format!("{:?}", criterion),
-            "setup": kind.name(),
-            "candidates": cand.len(),
-            "grid": grid.len(),
-            "poses": chosen.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
-            "singular_values": plan.singular_values,
-            "condition_number": plan.condition_number,
-            "condition_number_own_weights": own_dec.condition_number(),
-            "observability": observability(&plan.singular_values, chosen.len()),
-            "exchanges": plan.exchanges,
-            "weights": {"translation": weights.translation, "columns": weights.kinds.iter().map(|(k, w)| (format!("{k:?}"), *w)).collect::<Vec<_>>()},
-            "paper": {
-                "poses": paper.len(),
-                "singular_values": paper_dec.s,
-                "condition_number": paper_cond,
-                "observability": observability(&paper_dec.s, paper.len()),
-            },
-            "time": elapsed,
-        });
-        let mut s = serde_json::to_string_pretty(&value).map_err(|e| CliError(e.to_string()))?;
-        s.push('\n');
-        return Ok(s);
-    }
-    let mut o = String::new();
-    let _ = writeln!(
-        o,
-        "{} of {} grid poses keep the spot {:.3} mm inside {} ({} set-up); chose {} by {:?} (greedy, then {} exchanges)",
-        cand.len(),
-        grid.len(),
-        args.margin * 1e3,
-        if kind == SetupKind::SixDof {
-            "all three PSDs"
-        } else {
-            "both PSDs"
+    let planned = Planned {
+        criterion: format!("{criterion:?}"),
+        setup: kind.name(),
+        candidates: cand.len(),
+        grid: grid.len(),
+        poses: chosen.iter().map(|p| p.to_array()).collect(),
+        observability: observability(&plan.singular_values, chosen.len()),
+        singular_values: plan.singular_values,
+        condition_number: plan.condition_number,
+        condition_number_own_weights: own_dec.condition_number(),
+        exchanges: plan.exchanges,
+        weights: WeightsJson {
+            translation: weights.translation,
+            columns: weights
+                .kinds
+                .iter()
+                .map(|(k, w)| (format!("{k:?}"), *w))
+                .collect(),
         },
-        kind.name(),
-        chosen.len(),
-        criterion,
-        plan.exchanges
-    );
-    let _ = writeln!(
-        o,
-        "weights (optimal for the paper trajectory, used for both): x, y rows {:.4} rad/m; {}",
-        weights.translation,
-        weights
-            .kinds
-            .iter()
-            .map(|(k, w)| format!("{k:?} {w:.4}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    let _ = writeln!(
-        o,
-        "  {:>4} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}",
-        "pose", "x [mm]", "y [mm]", "z [mm]", "a [mrad]", "b [mrad]", "c [mrad]"
-    );
-    for (i, p) in chosen.iter().enumerate() {
-        let _ = write!(o, "  {:>4}", i + 1);
-        for v in p.to_array() {
-            let _ = write!(o, " {:>10.4}", v * 1e3);
+        paper: PaperJson {
+            poses: paper.len(),
+            condition_number: paper_dec.condition_number(),
+            observability: observability(&paper_dec.s, paper.len()),
+            singular_values: paper_dec.s,
+        },
+        time: elapsed,
+        margin: args.margin,
+        kind,
+        out: args.out.clone(),
+    };
+    emit(&planned, args.json, out)
+}
+
+impl Report for Planned {
+    fn table(&self) -> String {
+        let kind = self.kind;
+        let mut o = String::new();
+        let _ = writeln!(
+            o,
+            "{} of {} grid poses keep the spot {:.3} mm inside {} ({} set-up); chose {} by {} (greedy, then {} exchanges)",
+            self.candidates,
+            self.grid,
+            self.margin * 1e3,
+            if kind == SetupKind::SixDof {
+                "all three PSDs"
+            } else {
+                "both PSDs"
+            },
+            kind.name(),
+            self.poses.len(),
+            self.criterion,
+            self.exchanges
+        );
+        let _ = writeln!(
+            o,
+            "weights (optimal for the paper trajectory, used for both): x, y rows {:.4} rad/m; {}",
+            self.weights.translation,
+            self.weights
+                .columns
+                .iter()
+                .map(|(k, w)| format!("{k} {w:.4}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        let _ = writeln!(
+            o,
+            "  {:>4} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}",
+            "pose", "x [mm]", "y [mm]", "z [mm]", "a [mrad]", "b [mrad]", "c [mrad]"
+        );
+        for (i, p) in self.poses.iter().enumerate() {
+            let _ = write!(o, "  {:>4}", i + 1);
+            for v in p {
+                let _ = write!(o, " {:>10.4}", v * 1e3);
+            }
+            o.push('\n');
         }
-        o.push('\n');
+        let (po, co) = (&self.paper.observability, &self.observability);
+        let _ = writeln!(
+            o,
+            "\n  {:<28} {:>6} {:>12} {:>12} {:>12} {:>12}",
+            "", "poses", "cond", "σ_min", "O1", "O4"
+        );
+        let _ = writeln!(
+            o,
+            "  {:<28} {:>6} {:>12.3} {:>12.5e} {:>12.5e} {:>12.5e}",
+            "plan",
+            self.poses.len(),
+            self.condition_number,
+            self.singular_values.last().copied().unwrap_or(0.0),
+            co.o1,
+            co.o4
+        );
+        let _ = writeln!(
+            o,
+            "  {:<28} {:>6} {:>12.3} {:>12.5e} {:>12.5e} {:>12.5e}",
+            "paper trajectory (±45 mrad)",
+            self.paper.poses,
+            self.paper.condition_number,
+            self.paper.singular_values.last().copied().unwrap_or(0.0),
+            po.o1,
+            po.o4
+        );
+        let _ = writeln!(
+            o,
+            "plan with its own optimal weights: condition number {:.3}",
+            self.condition_number_own_weights
+        );
+        if let Some(out) = &self.out {
+            let _ = writeln!(o, "wrote the poses to {}", out.display());
+        }
+        let _ = writeln!(o, "time: {:.3} s", self.time);
+        o
     }
-    let po = observability(&paper_dec.s, paper.len());
-    let co = observability(&plan.singular_values, chosen.len());
-    let _ = writeln!(
-        o,
-        "\n  {:<28} {:>6} {:>12} {:>12} {:>12} {:>12}",
-        "", "poses", "cond", "σ_min", "O1", "O4"
-    );
-    let _ = writeln!(
-        o,
-        "  {:<28} {:>6} {:>12.3} {:>12.5e} {:>12.5e} {:>12.5e}",
-        "plan",
-        chosen.len(),
-        plan.condition_number,
-        plan.singular_values.last().copied().unwrap_or(0.0),
-        co.o1,
-        co.o4
-    );
-    let _ = writeln!(
-        o,
-        "  {:<28} {:>6} {:>12.3} {:>12.5e} {:>12.5e} {:>12.5e}",
-        "paper trajectory (±45 mrad)",
-        paper.len(),
-        paper_cond,
-        paper_dec.s.last().copied().unwrap_or(0.0),
-        po.o1,
-        po.o4
-    );
-    let _ = writeln!(
-        o,
-        "plan with its own optimal weights: condition number {:.3}",
-        own_dec.condition_number()
-    );
-    if let Some(out) = args.out {
-        let _ = writeln!(o, "wrote the poses to {}", out.display());
-    }
-    let _ = writeln!(o, "time: {elapsed:.3} s");
-    Ok(o)
 }

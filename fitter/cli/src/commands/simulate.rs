@@ -1,18 +1,21 @@
 //! `flexfit simulate`: simulated calibration measurements — set-points from the nominal
-//! improved D-H inverse, the attained pose from a truth model with injected errors, PSD
+//! model's inverse, the attained pose from a truth model with injected errors, PSD
 //! readings from the set-up model with its injected errors and noise.
 
-use super::calibrate::{ModelArg, locate, nominal_model};
-use super::meas_file::{format_measurements, write_atomic};
-use super::{CliError, DEFAULT_GEOMETRY, load_geometry};
-use crate::calibration::setup::{Setup, SetupKind};
-use crate::calibration::{Commanding, GeometricErrors, Noise, paper_trajectory, simulate};
-use flexfit_kinematics::{Model, Pose};
-use flexfit_reference::geometry::{Geometry, Location};
+use super::kin::read_poses;
+use crate::error::CliError;
+use crate::input::errors_file::read_errors;
+use crate::input::meas_file::{MAX_MEASUREMENTS, format_measurements};
+use crate::model::{ConstantsArg, GeometryFile, ModelArg};
+use crate::output::{check_not_an_input, write_atomic};
+use flexfit_fitter::calibration::setup::{Setup, SetupKind};
+use flexfit_fitter::calibration::{CalibrationError, Noise, paper_trajectory, simulate};
+use flexfit_kinematics::Pose;
 use flexfit_reference::mechanism::Forward;
 use flexfit_reference::solve::SolverOptions;
 use std::cell::RefCell;
 use std::fmt::Write as _;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Half side of the paper trajectory's square task space, m (5 × 5 mm).
@@ -20,33 +23,13 @@ pub const PAPER_HALF: f64 = 2.5e-3;
 /// The paper trajectory's rotations about x and about y, rad.
 pub const PAPER_ANGLE: f64 = 45e-3;
 
-/// `--truth`: which model stands for the real manipulator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum TruthArg {
-    /// The full flexure model (78 members) of the geometry with the errors injected into
-    /// its `[[arms]]` (dz, mount_rx, mount_ry); the forward analysis gives the pose.
-    Reference,
-    /// The improved D-H model with the errors applied to its parameters.
-    ImprovedDh,
-}
-
-impl TruthArg {
-    /// The name on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            TruthArg::Reference => "reference",
-            TruthArg::ImprovedDh => "improved-dh",
-        }
-    }
-}
-
 /// `--setup`: which measurement set-up.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum SetupArg {
     /// The paper's laser, beam splitter and PSDs 1 and 2 (x, y, a, b).
     TwoPsd,
     /// PSDs 1 and 2 plus a second laser on the mirror along its +x onto PSD 3 (all six
-    /// pose coordinates; see `measure`'s module docs).
+    /// pose coordinates).
     SixDof,
 }
 
@@ -68,164 +51,162 @@ pub enum TrajectoryArg {
     Paper,
 }
 
-/// The arguments of `flexfit simulate`.
-#[derive(Debug, Clone)]
+/// `flexfit simulate --errors ERRORS.toml --out MEAS.csv [options]`.
+#[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("pose_set").args(["poses", "trajectory"])))]
 pub struct Args {
-    /// ERRORS.toml.
-    pub errors: PathBuf,
-    /// A pose file (header `x,y,z,a,b,c`, m and rad); `None`: the paper trajectory.
-    pub poses: Option<PathBuf>,
-    /// Random seed of the noise.
-    pub seed: u64,
-    /// Multiplies the set-up's noise; 0: noise-free readings and unquantised encoders.
-    pub noise_scale: f64,
-    /// The truth model.
-    pub truth: TruthArg,
-    /// The geometry file.
-    pub geometry: Option<PathBuf>,
-    /// MEAS.csv to write.
-    pub out: PathBuf,
-    /// The measurement set-up.
-    pub setup: SetupArg,
-    /// The nominal model whose inverse commands the set-points (and, with `--truth
-    /// improved-dh`, the truth before the errors).
-    pub model: ModelArg,
+    /// ERRORS.toml: any of dz (6, m), dl1, dl2 (m), dphiz1, dphiz2 (rad), mount_rx,
+    /// mount_ry (6 each, rad); all optional.
+    #[arg(long, value_name = "ERRORS.toml")]
+    errors: PathBuf,
+    /// Commanded poses: header `x,y,z,a,b,c`, m and rad, at most 100000 rows [default:
+    /// --trajectory paper].
+    #[arg(long, value_name = "FILE.csv")]
+    poses: Option<PathBuf>,
+    /// A built-in pose set.
+    #[arg(long, value_enum)]
+    trajectory: Option<TrajectoryArg>,
+    /// Seed of the noise generator.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Multiplies the PSD noise of the geometry's [measurement]; 0 gives noise-free
+    /// readings and unquantised encoders.
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    noise_scale: f64,
+    /// The model standing for the real manipulator, with the errors applied: the full
+    /// flexure model (its forward analysis, the errors injected into its [[arms]]), or a
+    /// kinematic model (the errors applied to its parameters).
+    #[arg(long, value_enum, default_value_t = ModelArg::Reference)]
+    truth: ModelArg,
+    /// The geometry file [default: geometry/reference.toml].
+    #[arg(long)]
+    geometry: Option<PathBuf>,
+    /// The measurement file to write (atomically; never one of the inputs).
+    #[arg(long, value_name = "MEAS.csv")]
+    out: PathBuf,
+    /// The measurement set-up: the paper's two PSDs (x, y, a, b), or six-dof: a
+    /// second laser on the mirror along its +x onto PSD 3 (l3 = 25 mm, 1.11 µm per
+    /// axis), which adds the columns y3, z3 and makes z and c measurable.
+    #[arg(long, value_enum, default_value_t = SetupArg::TwoPsd)]
+    setup: SetupArg,
+    /// The nominal model whose inverse commands the set-points.
+    #[arg(long, value_enum, default_value_t = ModelArg::ImprovedDh)]
+    model: ModelArg,
+    /// Where the fitted parts of the models come from.
+    #[arg(long, value_enum, default_value_t = ConstantsArg::Auto)]
+    constants: ConstantsArg,
 }
 
-/// Reads ERRORS.toml: every key optional, SI units; an unknown key, a wrong type or a
-/// non-finite value is an error naming the file, line:column and key.
-pub fn read_errors(path: &Path) -> Result<GeometricErrors, CliError> {
-    let file = path.display();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError(format!("{file}: cannot read the errors file: {e}")))?;
-    let p: GeometricErrors = toml::from_str(&text).map_err(|e| {
-        let at = e
-            .span()
-            .map(|s| format!(":{}", Location::of_offset(&text, s.start)))
-            .unwrap_or_default();
-        CliError(format!(
-            "{file}{at}: {} (keys: dz, dl1, dl2, dphiz1, dphiz2, mount_rx, mount_ry; SI units)",
-            e.message().trim()
-        ))
-    })?;
-    let scalars = [
-        ("dl1", p.dl1),
-        ("dl2", p.dl2),
-        ("dphiz1", p.dphiz1),
-        ("dphiz2", p.dphiz2),
-    ];
-    for (key, v) in scalars {
-        if !v.is_finite() {
-            return Err(CliError(format!("{file}: {key} = {v} is not finite")));
+/// The pose set and how to name a pose of it in messages.
+struct PoseSet {
+    poses: Vec<Pose>,
+    /// Their lines in the pose file, or `None` for the paper trajectory.
+    lines: Option<Vec<u64>>,
+    source: String,
+}
+
+impl PoseSet {
+    fn read(path: Option<&Path>) -> Result<PoseSet, CliError> {
+        Ok(match path {
+            Some(path) => {
+                let rows = read_poses(path, MAX_MEASUREMENTS)?;
+                PoseSet {
+                    poses: rows.iter().map(|(_, p)| Pose::from_array(*p)).collect(),
+                    lines: Some(rows.iter().map(|(l, _)| *l).collect()),
+                    source: path.display().to_string(),
+                }
+            }
+            None => PoseSet {
+                poses: paper_trajectory(PAPER_HALF, PAPER_ANGLE),
+                lines: None,
+                source: "the paper trajectory".to_string(),
+            },
+        })
+    }
+
+    /// Where pose `row` (1-based) is: its file and line, or the trajectory's pose.
+    fn place(&self, row: usize) -> String {
+        match &self.lines {
+            Some(l) => format!(
+                "{}: line {}",
+                self.source,
+                l.get(row.wrapping_sub(1)).copied().unwrap_or(0)
+            ),
+            None => {
+                let p = self.poses[row - 1].to_array();
+                format!(
+                    "{}: pose {row} (x = {:.2} mm, y = {:.2} mm, a = {:.1} mrad, b = {:.1} mrad)",
+                    self.source,
+                    p[0] * 1e3,
+                    p[1] * 1e3,
+                    p[3] * 1e3,
+                    p[4] * 1e3
+                )
+            }
         }
     }
-    for (key, a) in [
-        ("dz", p.dz),
-        ("mount_rx", p.mount_rx),
-        ("mount_ry", p.mount_ry),
-    ] {
-        if let Some(i) = a.iter().position(|v| !v.is_finite()) {
-            return Err(CliError(format!(
-                "{file}: {key}[{}] = {} is not finite",
-                i + 1,
-                a[i]
-            )));
+}
+
+/// A calibration error with its pose row replaced by `place(row)` (file and line).
+pub fn locate(e: CalibrationError, place: &dyn Fn(usize) -> String) -> CliError {
+    match e {
+        CalibrationError::Kinematics { row, what, message } => {
+            CliError::fail(format!("{}: {what}: {message}", place(row)))
         }
+        CalibrationError::Measure { row, source } => {
+            CliError::fail(format!("{}: {source}", place(row)))
+        }
+        other => CliError::fail(other.to_string()),
     }
-    Ok(p)
 }
 
-/// The geometry with the arm errors of `errors` added to its `[[arms]]` entries.
-pub fn geometry_with_errors(g: &Geometry, errors: &GeometricErrors) -> Result<Geometry, CliError> {
-    let mut spec = g.spec().clone();
-    for (i, arm) in spec.arms.iter_mut().enumerate().take(6) {
-        arm.dz += errors.dz[i];
-        arm.mount_rx += errors.mount_rx[i];
-        arm.mount_ry += errors.mount_ry[i];
-    }
-    Geometry::new(spec).map_err(|e| CliError(format!("the geometry with the injected errors: {e}")))
-}
-
-/// Runs the simulation and writes MEAS.csv; returns a summary.
-pub fn run(args: &Args) -> Result<String, CliError> {
+/// Runs the simulation and writes MEAS.csv; reports a summary.
+pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     if !(args.noise_scale.is_finite() && args.noise_scale >= 0.0) {
-        return Err(CliError(format!(
+        return Err(CliError::fail(format!(
             "--noise-scale must be a finite number ≥ 0, got {}",
             args.noise_scale
         )));
     }
+    let g = GeometryFile::read(args.geometry.as_deref())?;
+    // before any work: the output must not destroy an input
+    let mut inputs: Vec<&Path> = vec![&args.errors, &g.path];
+    inputs.extend(args.poses.as_deref());
+    check_not_an_input(&args.out, "--out", &inputs)?;
     let errors = read_errors(&args.errors)?;
-    let (poses, lines): (Vec<Pose>, Option<Vec<u64>>) = match &args.poses {
-        Some(path) => {
-            let rows = super::kin::read_batch(path, super::kin::POSE_COLUMNS)?;
-            (
-                rows.iter().map(|(_, p)| Pose::from_array(*p)).collect(),
-                Some(rows.iter().map(|(l, _)| *l).collect()),
-            )
-        }
-        None => (paper_trajectory(PAPER_HALF, PAPER_ANGLE), None),
-    };
-    let gpath = args
-        .geometry
-        .as_deref()
-        .unwrap_or(Path::new(DEFAULT_GEOMETRY));
-    let g = load_geometry(gpath)?;
-    let spec = g.measurement().ok_or_else(|| {
-        CliError(format!(
+    let poses = PoseSet::read(args.poses.as_deref())?;
+    let spec = g.geometry.measurement().ok_or_else(|| {
+        CliError::fail(format!(
             "{}: no [measurement] table: the set-up (laser, l1, l2, PSDs, noise) is needed",
-            gpath.display()
+            g.path.display()
         ))
     })?;
     let setup = Setup::from_spec(spec).with_kind(args.setup.kind());
-    let nominal_model = nominal_model(&g, gpath, args.model)?;
-    let nominal = nominal_model.manipulator;
+    let kind = args.model.kinematic("--model")?;
+    let constants = args.model.constants(args.constants)?;
+    let nominal = g.model(kind, constants)?;
     let noise = (args.noise_scale > 0.0).then_some(Noise {
         seed: args.seed,
         scale: args.noise_scale,
     });
-    let source = match &args.poses {
-        Some(p) => p.display().to_string(),
-        None => "the paper trajectory".to_string(),
-    };
-    let place = |row: usize| match &lines {
-        Some(l) => format!("{source}: line {}", l.get(row - 1).copied().unwrap_or(0)),
-        None => {
-            let p = poses[row - 1].to_array();
-            format!(
-                "{source}: pose {row} (x = {:.2} mm, y = {:.2} mm, a = {:.1} mrad, b = {:.1} mrad)",
-                p[0] * 1e3,
-                p[1] * 1e3,
-                p[3] * 1e3,
-                p[4] * 1e3
-            )
-        }
-    };
+    let place = |row: usize| poses.place(row);
     let started = std::time::Instant::now();
-    let measurements = match args.truth {
-        TruthArg::ImprovedDh => {
-            let truth_m = errors.apply(&nominal);
-            let truth = |q: &[f64; 6]| {
-                truth_m
-                    .forward(Model::ImprovedDh, q)
-                    .map_err(|e| e.to_string())
+    let measurements = match args.truth.kind() {
+        Some(truth_kind) => {
+            let mut truth = match nominal.reduced(truth_kind) {
+                Some(t) => t,
+                None => g.model(truth_kind, args.truth.constants(args.constants)?)?,
             };
-            simulate(
-                Commanding {
-                    manipulator: &nominal,
-                    model: Model::ImprovedDh,
-                    free_mirror: nominal_model.free_mirror.as_ref(),
-                },
-                &truth,
-                &setup,
-                &errors,
-                &poses,
-                noise,
-            )
+            truth.manipulator = errors.apply(&truth.manipulator);
+            let truth = |q: &[f64; 6]| truth.forward(q).map_err(|e| e.to_string());
+            simulate(&nominal, &truth, &setup, &errors, &poses.poses, noise)
         }
-        TruthArg::Reference => {
-            let tg = geometry_with_errors(&g, &errors)?;
+        None => {
+            let tg = errors.apply_to_geometry(&g.geometry).map_err(|e| {
+                CliError::fail(format!("the geometry with the injected errors: {e}"))
+            })?;
             let forward = Forward::new(&tg, SolverOptions::default())
-                .map_err(|e| CliError(format!("the reference model: {e}")))?;
+                .map_err(|e| CliError::fail(format!("the reference model: {e}")))?;
             let forward = RefCell::new(forward);
             let truth = |q: &[f64; 6]| {
                 forward
@@ -234,45 +215,40 @@ pub fn run(args: &Args) -> Result<String, CliError> {
                     .map(|r| Pose::from_array(r.pose))
                     .map_err(|e| e.to_string())
             };
-            simulate(
-                Commanding {
-                    manipulator: &nominal,
-                    model: Model::ImprovedDh,
-                    free_mirror: nominal_model.free_mirror.as_ref(),
-                },
-                &truth,
-                &setup,
-                &errors,
-                &poses,
-                noise,
-            )
+            simulate(&nominal, &truth, &setup, &errors, &poses.poses, noise)
         }
     }
     .map_err(|e| locate(e, &place))?;
-    write_atomic(&args.out, format_measurements(&measurements).as_bytes())?;
-    let mut out = String::new();
+    write_atomic(
+        &args.out,
+        format_measurements(&measurements).as_bytes(),
+        "--out",
+        &inputs,
+    )?;
+    let mut o = String::new();
     let _ = writeln!(
-        out,
-        "wrote {} measurements of {source} to {}",
+        o,
+        "wrote {} measurements of {} to {}",
         measurements.len(),
+        poses.source,
         args.out.display()
     );
     let _ = writeln!(
-        out,
-        "truth: {} model of {} with the errors of {}; set-points from the nominal {} inverse",
-        match args.truth {
-            TruthArg::Reference => "the full flexure (reference)",
-            TruthArg::ImprovedDh => "the nominal (--model)",
+        o,
+        "truth: the {} model of {} with the errors of {}; set-points from the nominal {} inverse",
+        match args.truth.kind() {
+            None => "full flexure (reference)".to_string(),
+            Some(k) => k.name().to_string(),
         },
-        gpath.display(),
+        g.path.display(),
         args.errors.display(),
         args.model.name()
     );
-    let _ = writeln!(out, "model: {}", nominal_model.description);
+    let _ = writeln!(o, "model: {}", nominal.description());
     match noise {
         Some(n) => {
             let _ = writeln!(
-                out,
+                o,
                 "noise: scale {} (PSD 1 {:.3} µm, PSD 2 {:.3} µm per axis, encoders quantised to {:.3} µm), seed {}",
                 n.scale,
                 n.scale * setup.noise[0] * 1e6,
@@ -282,27 +258,28 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             );
             if let Some(t) = setup.third {
                 let _ = writeln!(
-                    out,
+                    o,
                     "       PSD 3 {:.3} µm per axis (separate generator)",
                     n.scale * t.noise * 1e6
                 );
             }
         }
         None => {
-            let _ = writeln!(out, "noise: none (exact readings, unquantised encoders)");
+            let _ = writeln!(o, "noise: none (exact readings, unquantised encoders)");
         }
     }
     let _ = match setup.third {
         Some(t) => writeln!(
-            out,
+            o,
             "set-up: six-dof: PSDs 1 and 2, and a second laser at ({}, {}, {}) mm on the mirror along its +x onto PSD 3 at l3 = {} mm (columns y3, z3)",
             t.laser_offset[0] * 1e3,
             t.laser_offset[1] * 1e3,
             t.laser_offset[2] * 1e3,
             t.l * 1e3
         ),
-        None => writeln!(out, "set-up: two-psd (PSDs 1 and 2)"),
+        None => writeln!(o, "set-up: two-psd (PSDs 1 and 2)"),
     };
-    let _ = writeln!(out, "time: {:.3} s", started.elapsed().as_secs_f64());
-    Ok(out)
+    let _ = writeln!(o, "time: {:.3} s", started.elapsed().as_secs_f64());
+    out.write_all(o.as_bytes())
+        .map_err(|e| CliError::output("the output", &e))
 }

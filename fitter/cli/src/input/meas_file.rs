@@ -1,16 +1,16 @@
 //! The measurement file MEAS.csv of `flexfit simulate` and `flexfit calibrate`, its
-//! reading with errors naming file, line and column, and atomic writing.
+//! reading with errors naming file, line and column, and its text.
 //!
 //! One header line and one row per pose, SI units: the commanded pose `x,y,z` (m) and
 //! `a,b,c` (rad), the six encoder readings `r1` … `r6` (m), and the PSD readings
 //! `x1,y1,x2,y2` (m). A file of the six-DOF set-up (`flexfit simulate --setup six-dof`)
 //! has two more columns, PSD 3's readings `y3,z3` (m; the spot's offset on PSD 3 along
-//! the global y and z, see `measure`'s module docs):
+//! the global y and z, see `flexfit_fitter::calibration::setup`):
 //! `x,y,z,a,b,c,r1,…,r6,x1,y1,x2,y2,y3,z3`.
 
-use super::CliError;
-use super::csv_table::read_table;
-use crate::calibration::Measurement;
+use super::csv_table::{MAX_LINE_BYTES, Table};
+use crate::error::CliError;
+use flexfit_fitter::calibration::Measurement;
 use flexfit_kinematics::Pose;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -26,20 +26,39 @@ pub const MEAS_COLUMNS_SIX_DOF: [&str; 18] = [
     "z3",
 ];
 
+/// Most measurements a file may hold: a calibration keeps them all in memory and
+/// evaluates each a few hundred times (Jacobian columns, rank scan), so this is far
+/// beyond any set-up's pose set.
+pub const MAX_MEASUREMENTS: usize = 100_000;
+
 /// Whether the header (first non-empty line) of the file at `path` names the six-DOF
 /// columns ([`MEAS_COLUMNS_SIX_DOF`]); `false` for any other header (including an
-/// unreadable file: reading it then gives the error).
+/// unreadable file: reading it then gives the error). Reads at most one line of
+/// [`MAX_LINE_BYTES`].
 pub fn has_third_sensor(path: &Path) -> bool {
-    let Ok(bytes) = std::fs::read(path) else {
+    use std::io::{BufRead, Read};
+    let Ok(f) = std::fs::File::open(path) else {
         return false;
     };
-    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
-    let text = String::from_utf8_lossy(bytes);
-    let Some(line) = text.lines().find(|l| !l.trim().is_empty()) else {
-        return false;
-    };
-    let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-    fields == MEAS_COLUMNS_SIX_DOF
+    let mut reader = std::io::BufReader::new(f).take(16 * MAX_LINE_BYTES as u64);
+    let mut line = Vec::new();
+    loop {
+        line.clear();
+        match (&mut reader)
+            .take(MAX_LINE_BYTES as u64)
+            .read_until(b'\n', &mut line)
+        {
+            Ok(0) | Err(_) => return false,
+            Ok(_) => {}
+        }
+        let text = String::from_utf8_lossy(&line);
+        let text = text.trim_start_matches('\u{feff}');
+        if text.trim().is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = text.trim_end().split(',').map(str::trim).collect();
+        return fields == MEAS_COLUMNS_SIX_DOF;
+    }
 }
 
 /// Reads a measurement file, with PSD 3's columns when its header has them
@@ -55,13 +74,13 @@ pub fn read_measurements(
     } else {
         &MEAS_COLUMNS
     };
-    let rows = read_table(path, columns)?;
+    let rows = Table::open(path, columns)?.collect(MAX_MEASUREMENTS)?;
     let mut out = Vec::with_capacity(rows.len());
     let mut lines = Vec::with_capacity(rows.len());
     for (line, r) in rows {
         for (k, v) in r[12..].iter().enumerate() {
             if v.abs() > half_size {
-                return Err(CliError(format!(
+                return Err(CliError::fail(format!(
                     "{}: line {line}, column `{}`: the reading {v:e} m is outside PSD {}'s \
                      active area (±{half_size:e} m): the spot was off the sensor; drop the \
                      row or measure the pose again",
@@ -117,27 +136,4 @@ pub fn format_measurements(measurements: &[Measurement]) -> String {
         s.push('\n');
     }
     s
-}
-
-/// Writes `contents` to `path` through a temporary file in the same directory renamed
-/// over it, so that a failure never leaves a half-written file.
-pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), CliError> {
-    let file = path.display();
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| CliError(format!("{file}: not a file name")))?
-        .to_string_lossy()
-        .into_owned();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = std::fs::write(&tmp, contents)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| CliError(format!("{file}: cannot write: {e}")));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }

@@ -4,9 +4,8 @@
 
 use std::process::{Command, Output};
 
-
 /// The reference geometry file.
-pub const GEOMETRY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
+pub const GEOMETRY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../geometry/reference.toml");
 
 /// Runs the binary with `args`.
 pub fn flexfit(args: &[&str]) -> Output {
