@@ -20,10 +20,10 @@ use crate::params::ParamsError;
 use flexfit_kinematics::ArmParams;
 use flexfit_reference::geometry::{Geometry, HingeAxis};
 use flexfit_reference::hinge::orientation;
-use flexfit_reference::model::{BodyId, Model, ModelError};
 use flexfit_reference::rotation;
 use flexfit_reference::section::Section;
 use flexfit_reference::solve::{SolveError, Solver, SolverOptions};
+use flexfit_reference::structure::{BodyId, Structure, StructureError};
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 
 /// How an element answers the wrench it carries.
@@ -46,7 +46,7 @@ pub enum ElasticError {
     UnknownHinge(String),
     /// An element model could not be built.
     #[error("building an element model: {0}")]
-    Build(#[from] ModelError),
+    Build(#[from] StructureError),
     /// An element solve failed.
     #[error("solving an element model: {0}")]
     Solve(#[from] SolveError),
@@ -69,7 +69,7 @@ struct Element {
 }
 
 impl Element {
-    fn new(mut model: Model, axis: usize) -> Result<Self, ElasticError> {
+    fn new(mut model: Structure, axis: usize) -> Result<Self, ElasticError> {
         model.add_constraint(BodyId(0), [true; 6]);
         let mut dofs = [false; 6];
         dofs[3 + axis] = true;
@@ -88,7 +88,7 @@ impl Element {
         theta: f64,
         w: &Vector6<f64>,
     ) -> Result<(Vector3<f64>, nalgebra::UnitQuaternion<f64>, f64), ElasticError> {
-        let mut a = self.solver.model().zero_actions();
+        let mut a = self.solver.structure().zero_actions();
         a.prescribed[1][3 + self.axis] = theta;
         a.loads[0] = (
             Vector3::new(w[0], w[1], w[2]),

@@ -2,9 +2,9 @@
 //! better than 1e-8 of the member length, see tests/elastica.rs and tests/spatial.rs).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use flexfit_reference::model::Model;
 use flexfit_reference::section::Section;
 use flexfit_reference::solve::{Solver, SolverOptions};
+use flexfit_reference::structure::Structure;
 use nalgebra::Vector3;
 use std::hint::black_box;
 
@@ -12,8 +12,8 @@ const E: f64 = 2.0e11;
 const G: f64 = 2.0e11 / 2.6;
 const L: f64 = 0.02;
 
-fn cantilever(width: f64, thickness: f64) -> Model {
-    let mut m = Model::new();
+fn cantilever(width: f64, thickness: f64) -> Structure {
+    let mut m = Structure::new();
     let root = m.add_body(Vector3::zeros(), "root");
     let tip = m.add_body(Vector3::new(L, 0.0, 0.0), "tip");
     m.add_member(
@@ -36,24 +36,24 @@ fn cantilever(width: f64, thickness: f64) -> Model {
 
 fn bench(c: &mut Criterion) {
     // planar elastica, PL²/EI = 10
-    let model = cantilever(0.005, 0.0001);
+    let structure = cantilever(0.005, 0.0001);
     let ei = E * 0.005 * 0.0001f64.powi(3) / 12.0;
-    let mut actions = model.zero_actions();
+    let mut actions = structure.zero_actions();
     actions.loads[0].0 = Vector3::new(0.0, 0.0, -10.0 * ei / (L * L));
     c.bench_function("cantilever PL²/EI = 10 from rest", |b| {
         b.iter(|| {
-            let mut s = Solver::new(model.clone(), SolverOptions::default()).unwrap();
+            let mut s = Solver::new(structure.clone(), SolverOptions::default()).unwrap();
             black_box(s.solve(&actions).unwrap());
         })
     });
     // 3D, anisotropic section, dead end moment on all three axes (rotations past 60°)
-    let model = cantilever(0.002, 0.001);
+    let structure = cantilever(0.002, 0.001);
     let eiy = E * 0.002 * 0.001f64.powi(3) / 12.0;
-    let mut actions = model.zero_actions();
+    let mut actions = structure.zero_actions();
     actions.loads[0].1 = Vector3::new(0.6, -1.2, 0.9) * (eiy / L);
     c.bench_function("3D dead end moment from rest", |b| {
         b.iter(|| {
-            let mut s = Solver::new(model.clone(), SolverOptions::default()).unwrap();
+            let mut s = Solver::new(structure.clone(), SolverOptions::default()).unwrap();
             black_box(s.solve(&actions).unwrap());
         })
     });

@@ -3,11 +3,11 @@
 //! other five DOF free and unloaded (a pure moment, as inside an arm).
 
 use crate::geometry::{Geometry, HingeAxis};
-use crate::model::{BodyId, Model};
 use crate::rod::{Station, stations_lanes};
 use crate::rotation;
 use crate::section::Section;
 use crate::solve::{SolveError, Solver, SolverOptions};
+use crate::structure::{BodyId, Structure};
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
@@ -96,11 +96,11 @@ impl HingeModel {
             .hinge_material(name)
             .ok_or_else(|| HingeError::UnknownHinge(name.to_string()))?;
         let rot = orientation(axis);
-        let mut model = Model::new();
-        let base = model.add_body(Vector3::zeros(), format!("{name} base clamp"));
-        let moving = model.add_body(rot * spec.pivot(), format!("{name} moving clamp"));
+        let mut structure = Structure::new();
+        let base = structure.add_body(Vector3::zeros(), format!("{name} base clamp"));
+        let moving = structure.add_body(rot * spec.pivot(), format!("{name} moving clamp"));
         for leaf in spec.leaves() {
-            model
+            structure
                 .add_member(
                     base,
                     rot * leaf.start,
@@ -118,11 +118,11 @@ impl HingeModel {
                     message: e.to_string(),
                 })?;
         }
-        model.add_constraint(base, [true; 6]);
+        structure.add_constraint(base, [true; 6]);
         let mut dofs = [false; 6];
         dofs[3 + axis_index(axis)] = true;
-        model.add_constraint(moving, dofs);
-        let solver = Solver::new(model, options).map_err(|source| HingeError::Solve {
+        structure.add_constraint(moving, dofs);
+        let solver = Solver::new(structure, options).map_err(|source| HingeError::Solve {
             name: name.to_string(),
             source,
         })?;
@@ -147,15 +147,15 @@ impl HingeModel {
 
     /// Back to the undeformed hinge.
     pub fn reset(&mut self) {
-        let model = self.solver.model().clone();
+        let structure = self.solver.structure().clone();
         let options = *self.solver.options();
-        self.solver = Solver::new(model, options).expect("the model was accepted before");
+        self.solver = Solver::new(structure, options).expect("the structure was accepted before");
     }
 
     /// Solves the hinge at rotation `theta` (rad), continuing from the last solution.
     pub fn solve_at(&mut self, theta: f64) -> Result<HingeSample, HingeError> {
         let k = axis_index(self.axis);
-        let mut actions = self.solver.model().zero_actions();
+        let mut actions = self.solver.structure().zero_actions();
         actions.prescribed[1][3 + k] = theta;
         self.solver
             .solve(&actions)
@@ -169,12 +169,12 @@ impl HingeModel {
     fn sample(&self, theta: f64) -> HingeSample {
         let state = self.solver.state();
         let pose = state.bodies[self.moving.0];
-        let origin = self.solver.model().bodies[self.moving.0].origin;
+        let origin = self.solver.structure().bodies[self.moving.0].origin;
         let eps = pose.position - origin;
         let psi = rotation::log(&pose.rotation);
         let k = axis_index(self.axis);
         let others: Vec<usize> = (0..3).filter(|&i| i != k).collect();
-        let members: Vec<usize> = (0..self.solver.model().members.len()).collect();
+        let members: Vec<usize> = (0..self.solver.structure().members.len()).collect();
         let stress = peak_stress(&self.solver, &members);
         HingeSample {
             theta,
@@ -196,11 +196,11 @@ pub fn peak_stress(solver: &Solver, members: &[usize]) -> f64 {
     for chunk in members.chunks(LANES) {
         // a short chunk repeats its last member in the spare lanes
         let pick = |l: usize| chunk[l.min(chunk.len() - 1)];
-        let rods = std::array::from_fn(|l| &solver.model().members[pick(l)].rod);
+        let rods = std::array::from_fn(|l| &solver.structure().members[pick(l)].rod);
         let w = std::array::from_fn(|l| state.member_forces[pick(l)]);
         let stations: [Vec<Station>; LANES] = stations_lanes(rods, 32, &w);
         for (&m, stations) in chunk.iter().zip(stations) {
-            let member = &solver.model().members[m];
+            let member = &solver.structure().members[m];
             let (hy, hz) = member.half_extent;
             for s in stations {
                 let sigma = s.force_local.x.abs() / member.section.area

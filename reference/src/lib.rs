@@ -10,14 +10,14 @@
 pub mod geometry;
 pub mod hinge;
 pub mod mechanism;
-pub mod model;
 pub mod pose;
 pub mod problem;
 pub mod rod;
 pub mod rotation;
 pub mod section;
 pub mod solve;
+pub mod structure;
 
-pub use model::{Actions, BodyId, Model};
 pub use section::{Material, Section, Stiffness};
 pub use solve::{Report, SolveError, Solver, SolverOptions, State};
+pub use structure::{Actions, BodyId, Structure};

@@ -1,4 +1,4 @@
-//! The full flexure model of the manipulator (paper section 2.2): six arms, each an
+//! The full flexure structure of the manipulator (paper section 2.2): six arms, each an
 //! actuator slider, four TFCHs of three leaves and the torsion link joined by rigid
 //! spacers, all clamped to one rigid mirror: 6 × 13 = 78 flexible members.
 //!
@@ -13,12 +13,12 @@
 
 use crate::geometry::{Geometry, HingeAxis};
 use crate::hinge::peak_stress;
-use crate::model::Actions;
-use crate::model::{BodyId, Model, ModelError};
 use crate::pose::{PoseError, from_xyzabc, to_xyzabc};
 use crate::rotation;
 use crate::section::Section;
 use crate::solve::{Report, SolveError, Solver, SolverOptions, State};
+use crate::structure::Actions;
+use crate::structure::{BodyId, Structure, StructureError};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
@@ -42,7 +42,7 @@ pub enum MechanismError {
         /// Arm 1..=6.
         arm: usize,
         /// Cause.
-        source: ModelError,
+        source: StructureError,
     },
     /// The statics could not be solved (unreachable pose, solver failure).
     #[error("{what}: {source}")]
@@ -67,7 +67,7 @@ struct ArmBodies {
 }
 
 fn add_arm(
-    model: &mut Model,
+    structure: &mut Structure,
     g: &Geometry,
     i: usize,
     mirror: BodyId,
@@ -80,21 +80,21 @@ fn add_arm(
     let tl = g.torsion_placement();
     let link = g.torsion_link();
     let link_material = g.torsion_link_material();
-    let slider = model.add_body(b, format!("arm {} actuator slider", i + 1));
+    let slider = structure.add_body(b, format!("arm {} actuator slider", i + 1));
     let pivot = |k: usize| to_global(&Vector3::new(0.0, 0.0, hinges[k].pivot_z));
-    let b1 = model.add_body(
+    let b1 = structure.add_body(
         pivot(0),
         format!("arm {} body between TFCH1 and TFCH2", i + 1),
     );
-    let b2 = model.add_body(
+    let b2 = structure.add_body(
         pivot(1),
         format!("arm {} body between TFCH2 and the torsion link", i + 1),
     );
-    let b3 = model.add_body(
+    let b3 = structure.add_body(
         to_global(&Vector3::new(0.0, 0.0, tl.end_z)),
         format!("arm {} body between the torsion link and TFCH3", i + 1),
     );
-    let b4 = model.add_body(
+    let b4 = structure.add_body(
         pivot(2),
         format!("arm {} body between TFCH3 and TFCH4", i + 1),
     );
@@ -113,7 +113,7 @@ fn add_arm(
             .expect("validated geometry names its hinges");
         let rot = r * h.rotation();
         for (n, leaf) in spec.leaves().iter().enumerate() {
-            let id = model
+            let id = structure
                 .add_member(
                     ends[k].0,
                     to_global(&h.to_arm(&leaf.start)),
@@ -143,7 +143,7 @@ fn add_arm(
         j: link.j,
     };
     // local y of the link along the arm's x (iy is about the arm's x), local z along its y
-    model
+    structure
         .add_member(
             b2,
             to_global(&Vector3::new(0.0, 0.0, tl.start_z)),
@@ -176,7 +176,7 @@ fn joints(solver: &Solver, arm: &ArmBodies, dz: f64) -> [f64; 6] {
     let travel = arm
         .slide
         .column(2)
-        .dot(&(state.bodies[slider].position - solver.model().bodies[slider].origin));
+        .dot(&(state.bodies[slider].position - solver.structure().bodies[slider].origin));
     let mut q = [travel - dz, 0.0, 0.0, 0.0, 0.0, 0.0];
     for k in 0..5 {
         let (a, b) = (arm.chain[k].0, arm.chain[k + 1].0);
@@ -241,24 +241,25 @@ pub struct Inverse {
 }
 
 impl Inverse {
-    /// Builds the six arm models of `geometry` at the neutral pose.
+    /// Builds the six arm structures of `geometry` at the neutral pose.
     pub fn new(geometry: &Geometry, options: SolverOptions) -> Result<Self, MechanismError> {
         let mut arms = Vec::with_capacity(6);
         for i in 0..6 {
-            let mut model = Model::new();
-            let mirror = model.add_body(Vector3::zeros(), "mirror");
-            let bodies = add_arm(&mut model, geometry, i, mirror)?;
+            let mut structure = Structure::new();
+            let mirror = structure.add_body(Vector3::zeros(), "mirror");
+            let bodies = add_arm(&mut structure, geometry, i, mirror)?;
             // the slider slides along its axis only
-            model.add_constraint_along(
+            structure.add_constraint_along(
                 bodies.chain[0],
                 [true, true, false, true, true, true],
                 bodies.slide,
             );
-            model.add_constraint(mirror, [true; 6]);
-            let solver = Solver::new(model, options).map_err(|source| MechanismError::Solve {
-                what: format!("arm {}", i + 1),
-                source,
-            })?;
+            structure.add_constraint(mirror, [true; 6]);
+            let solver =
+                Solver::new(structure, options).map_err(|source| MechanismError::Solve {
+                    what: format!("arm {}", i + 1),
+                    source,
+                })?;
             arms.push(ArmSolver {
                 neutral: solver.state().clone(),
                 solver,
@@ -280,7 +281,7 @@ impl Inverse {
                 .par_iter_mut()
                 .enumerate()
                 .map(|(i, arm)| {
-                    let mut actions = arm.solver.model().zero_actions();
+                    let mut actions = arm.solver.structure().zero_actions();
                     actions.prescribed[1] = target;
                     let report = solve_or_restart(&mut arm.solver, &arm.neutral, &actions)
                         .map_err(|source| MechanismError::Solve {
@@ -337,18 +338,18 @@ pub struct Forward {
 }
 
 impl Forward {
-    /// Builds the full model of `geometry` (78 members) at the neutral pose.
+    /// Builds the full structure of `geometry` (78 members) at the neutral pose.
     pub fn new(geometry: &Geometry, options: SolverOptions) -> Result<Self, MechanismError> {
-        let mut model = Model::new();
-        let mirror = model.add_body(Vector3::zeros(), "mirror");
+        let mut structure = Structure::new();
+        let mirror = structure.add_body(Vector3::zeros(), "mirror");
         let mut arms = vec![];
         for i in 0..6 {
-            let bodies = add_arm(&mut model, geometry, i, mirror)?;
-            model.add_constraint_along(bodies.chain[0], [true; 6], bodies.slide);
+            let bodies = add_arm(&mut structure, geometry, i, mirror)?;
+            structure.add_constraint_along(bodies.chain[0], [true; 6], bodies.slide);
             arms.push(bodies);
         }
-        let solver = Solver::new(model, options).map_err(|source| MechanismError::Solve {
-            what: "forward model".into(),
+        let solver = Solver::new(structure, options).map_err(|source| MechanismError::Solve {
+            what: "forward structure".into(),
             source,
         })?;
         let dz = std::array::from_fn(|i| geometry.arms()[i].dz);
@@ -362,8 +363,8 @@ impl Forward {
         })
     }
 
-    fn actions(&self, actuators: &[f64; 6]) -> Result<crate::model::Actions, MechanismError> {
-        let mut actions = self.solver.model().zero_actions();
+    fn actions(&self, actuators: &[f64; 6]) -> Result<crate::structure::Actions, MechanismError> {
+        let mut actions = self.solver.structure().zero_actions();
         for (i, r) in actuators.iter().enumerate() {
             if !r.is_finite() {
                 return Err(MechanismError::Setpoint {

@@ -4,10 +4,10 @@
 //! Members meeting at the same point (within [`POINT_TOLERANCE`]) share a node; every
 //! other table refers to nodes by their coordinates.
 
-use crate::model::{Actions, BodyId, Model};
 use crate::rotation;
 use crate::section::{Material, Section};
 use crate::solve::{Report, SolveError, Solver, SolverOptions};
+use crate::structure::{Actions, BodyId, Structure};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -140,7 +140,7 @@ struct RawSolver {
 #[derive(Debug, Clone)]
 pub struct Problem {
     /// The structure with its constraints and loads.
-    pub model: Model,
+    pub structure: Structure,
     /// The actions to apply (from zero).
     pub actions: Actions,
     /// Solver settings.
@@ -512,13 +512,13 @@ impl Problem {
                 }
             }
         }
-        let mut model = Model::new();
+        let mut structure = Structure::new();
         let mut body_of_owner: BTreeMap<usize, BodyId> = BTreeMap::new();
         let mut nodes = vec![];
         for (n, p) in points.iter().enumerate() {
             let root = owner[n];
             let body = *body_of_owner.entry(root).or_insert_with(|| {
-                model.add_body(
+                structure.add_body(
                     points[root],
                     format!(
                         "node at ({}, {}, {})",
@@ -543,7 +543,7 @@ impl Problem {
                     ),
                 ));
             };
-            model
+            structure
                 .add_member(
                     nodes[*a].body,
                     points[*a],
@@ -602,7 +602,7 @@ impl Problem {
                 return Err(ctx.err(span, format!("support[{i}].fix"), "fixes no DOF"));
             }
             let body = nodes[n].body;
-            if !same_point(&points[n], &model.bodies[body.0].origin) {
+            if !same_point(&points[n], &structure.bodies[body.0].origin) {
                 return Err(ctx.err(
                     span,
                     format!("support[{i}].at"),
@@ -610,7 +610,7 @@ impl Problem {
                 ));
             }
             hold(body, &dofs, format!("support[{i}]"), span)?;
-            model.add_constraint(body, dofs);
+            structure.add_constraint(body, dofs);
             prescribed.push([0.0; 6]);
         }
         for (i, s) in raw.prescribed.iter().enumerate() {
@@ -673,11 +673,11 @@ impl Problem {
                 ));
             }
             let body = nodes[n].body;
-            if !same_point(&points[n], &model.bodies[body.0].origin) {
+            if !same_point(&points[n], &structure.bodies[body.0].origin) {
                 return Err(ctx.err(span, format!("prescribed[{i}].at"), "prescribed motions of a rigid body must be at its first node (its reference point)"));
             }
             hold(body, &dofs, format!("prescribed[{i}]"), span)?;
-            model.add_constraint(body, dofs);
+            structure.add_constraint(body, dofs);
             prescribed.push(values);
         }
         let mut loads = vec![];
@@ -701,7 +701,7 @@ impl Problem {
                 }
             }
             let body = nodes[n].body;
-            model.add_load(body, points[n] - model.bodies[body.0].origin);
+            structure.add_load(body, points[n] - structure.bodies[body.0].origin);
             loads.push((Vector3::from(ll.force), Vector3::from(ll.moment)));
         }
         let mut options = SolverOptions::default();
@@ -740,7 +740,7 @@ impl Problem {
             }
         }
         Ok(Problem {
-            model,
+            structure,
             actions: Actions { loads, prescribed },
             options,
             nodes,
@@ -756,7 +756,7 @@ impl Problem {
             key: String::new(),
             message: e.to_string(),
         };
-        let mut solver = Solver::new(self.model.clone(), self.options).map_err(wrap)?;
+        let mut solver = Solver::new(self.structure.clone(), self.options).map_err(wrap)?;
         let report: Report = solver.solve(&self.actions).map_err(wrap)?;
         let state = solver.state();
         let nodes = self
@@ -764,7 +764,7 @@ impl Problem {
             .iter()
             .map(|n| {
                 let pose = state.bodies[n.body.0];
-                let offset = n.point - self.model.bodies[n.body.0].origin;
+                let offset = n.point - self.structure.bodies[n.body.0].origin;
                 let position = pose.position + pose.rotation * offset;
                 NodeResult {
                     position: position.into(),
@@ -777,7 +777,7 @@ impl Problem {
             .reactions()
             .into_iter()
             .map(|(b, g)| ReactionResult {
-                at: self.model.bodies[b.0].origin.into(),
+                at: self.structure.bodies[b.0].origin.into(),
                 force: [g[0], g[1], g[2]],
                 moment: [g[3], g[4], g[5]],
             })

@@ -1,4 +1,4 @@
-//! Newton–Raphson on the full tangent of a [`Model`], with load stepping, automatic step
+//! Newton–Raphson on the full tangent of a [`Structure`], with load stepping, automatic step
 //! cutting and automatic refinement of the member discretisation.
 //!
 //! Unknowns: per free body its position and a spatial rotation increment (R ← exp(δφ) R),
@@ -11,9 +11,9 @@
 //! reused too (modified Newton) across iterations, load steps and solves while the steps
 //! it gives contract the residual fast enough; otherwise it is recomputed.
 
-use crate::model::{Actions, BodyId, Model};
 use crate::rod::{Shot, shoot_lanes};
 use crate::rotation;
+use crate::structure::{Actions, BodyId, Structure};
 use faer::Mat;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
@@ -36,7 +36,7 @@ pub struct SolverOptions {
     /// Target discretisation error per member (estimated end position error / length plus
     /// rotation error in rad); members without a fixed segment count are refined until met.
     pub discretisation_tolerance: f64,
-    /// Segments a member starts with when the model leaves the choice to the solver.
+    /// Segments a member starts with when the structure leaves the choice to the solver.
     pub initial_segments: usize,
     /// Upper bound of automatic refinement.
     pub max_segments: usize,
@@ -123,11 +123,11 @@ pub enum SolveError {
         /// Last residual.
         residual: f64,
     },
-    /// The model is malformed.
-    #[error("invalid model: {0}")]
-    InvalidModel(String),
-    /// The actions do not match the model.
-    #[error("actions do not match the model: {0}")]
+    /// The structure is malformed.
+    #[error("invalid structure: {0}")]
+    InvalidStructure(String),
+    /// The actions do not match the structure.
+    #[error("actions do not match the structure: {0}")]
     BadActions(String),
 }
 
@@ -168,9 +168,9 @@ struct Layout {
     size: usize,
 }
 
-/// Solves one model repeatedly, continuing from the last solution.
+/// Solves one structure repeatedly, continuing from the last solution.
 pub struct Solver {
-    model: Model,
+    structure: Structure,
     options: SolverOptions,
     layout: Layout,
     frames: Vec<UnitQuaternion<f64>>,
@@ -204,16 +204,16 @@ const FD_STEP: f64 = 1e-7;
 /// Members shot side by side (see [`shoot_lanes`]).
 const LANES: usize = 4;
 
-/// Models with at least this many members shoot and differentiate them in parallel;
+/// Structures with at least this many members shoot and differentiate them in parallel;
 /// smaller ones (an arm of the inverse analysis, itself solved in parallel with the
 /// others) do not gain from it.
 const PARALLEL_MEMBERS: usize = 32;
 
 impl Solver {
-    /// Prepares `model`; the initial state is the undeformed structure under zero actions.
-    pub fn new(model: Model, options: SolverOptions) -> Result<Self, SolveError> {
-        let layout = layout(&model)?;
-        let frames = model
+    /// Prepares `structure`; the initial state is the undeformed structure under zero actions.
+    pub fn new(structure: Structure, options: SolverOptions) -> Result<Self, SolveError> {
+        let layout = layout(&structure)?;
+        let frames = structure
             .members
             .iter()
             .map(|m| {
@@ -221,7 +221,7 @@ impl Solver {
             })
             .collect();
         let state = State {
-            bodies: model
+            bodies: structure
                 .bodies
                 .iter()
                 .map(|b| BodyPose {
@@ -229,17 +229,17 @@ impl Solver {
                     rotation: UnitQuaternion::identity(),
                 })
                 .collect(),
-            member_forces: vec![[0.0; 6]; model.members.len()],
-            segments: model
+            member_forces: vec![[0.0; 6]; structure.members.len()],
+            segments: structure
                 .members
                 .iter()
                 .map(|m| m.segments.unwrap_or(options.initial_segments).max(1))
                 .collect(),
             multipliers: vec![0.0; layout.multipliers.len()],
-            actions: model.zero_actions(),
+            actions: structure.zero_actions(),
         };
         Ok(Solver {
-            model,
+            structure,
             options,
             layout,
             frames,
@@ -249,9 +249,9 @@ impl Solver {
         })
     }
 
-    /// The model.
-    pub fn model(&self) -> &Model {
-        &self.model
+    /// The structure being solved.
+    pub fn structure(&self) -> &Structure {
+        &self.structure
     }
 
     /// The options.
@@ -333,7 +333,7 @@ impl Solver {
                             // still a huge step at a tiny load increment: nothing resists
                             Failure::Huge(body, _) | Failure::Singular(body) => {
                                 SolveError::Singular {
-                                    body: self.model.bodies[body].name.clone(),
+                                    body: self.structure.bodies[body].name.clone(),
                                 }
                             }
                             Failure::Diverged(residual) => SolveError::NotConverged {
@@ -356,7 +356,7 @@ impl Solver {
             let mut worst: f64 = 0.0;
             for (i, shot) in shots.iter().enumerate() {
                 worst = worst.max(shot.error);
-                if self.model.members[i].segments.is_none()
+                if self.structure.members[i].segments.is_none()
                     && shot.error > self.options.discretisation_tolerance
                     && self.state.segments[i] < self.options.max_segments
                 {
@@ -379,7 +379,7 @@ impl Solver {
                 }
                 Err(Failure::Singular(body)) => {
                     return Err(SolveError::Singular {
-                        body: self.model.bodies[body].name.clone(),
+                        body: self.structure.bodies[body].name.clone(),
                     });
                 }
                 Err(Failure::Diverged(residual) | Failure::Huge(_, residual)) => {
@@ -401,7 +401,7 @@ impl Solver {
         let bound = 1e4 * self.options.discretisation_tolerance;
         let mut refined = false;
         for (i, shot) in shots.iter().enumerate() {
-            if self.model.members[i].segments.is_none()
+            if self.structure.members[i].segments.is_none()
                 && shot.error > bound
                 && state.segments[i] < self.options.max_segments
             {
@@ -413,15 +413,15 @@ impl Solver {
     }
 
     fn check_actions(&self, a: &Actions) -> Result<(), SolveError> {
-        if a.loads.len() != self.model.loads.len()
-            || a.prescribed.len() != self.model.constraints.len()
+        if a.loads.len() != self.structure.loads.len()
+            || a.prescribed.len() != self.structure.constraints.len()
         {
             return Err(SolveError::BadActions(format!(
-                "{} loads and {} prescribed entries given, the model has {} and {}",
+                "{} loads and {} prescribed entries given, the structure has {} and {}",
                 a.loads.len(),
                 a.prescribed.len(),
-                self.model.loads.len(),
-                self.model.constraints.len()
+                self.structure.loads.len(),
+                self.structure.constraints.len()
             )));
         }
         let finite = a
@@ -441,7 +441,7 @@ impl Solver {
     pub fn shots(&self, state: &State) -> Vec<Shot> {
         // runs of up to LANES consecutive members with the same segment count, shot side
         // by side (a short run repeats its last member in the spare lanes)
-        let count = self.model.members.len();
+        let count = self.structure.members.len();
         let mut runs = Vec::with_capacity(count.div_ceil(LANES));
         let mut i = 0;
         while i < count {
@@ -454,7 +454,7 @@ impl Solver {
         }
         let run = |&(i, j): &(usize, usize)| {
             let pick = |l: usize| (i + l).min(j - 1);
-            let rods = std::array::from_fn(|l| &self.model.members[pick(l)].rod);
+            let rods = std::array::from_fn(|l| &self.structure.members[pick(l)].rod);
             let w = std::array::from_fn(|l| state.member_forces[pick(l)]);
             let shots: [Shot; LANES] = shoot_lanes(rods, state.segments[i], &w);
             shots[..j - i].to_vec()
@@ -470,7 +470,7 @@ impl Solver {
     fn apply_prescribed(&self, state: &mut State) {
         for (b, bl) in self.layout.bodies.iter().enumerate() {
             // translation components along the body's axes: held ones take their values
-            let origin = self.model.bodies[b].origin;
+            let origin = self.structure.bodies[b].origin;
             let mut local = bl.axes.transpose() * (state.bodies[b].position - origin);
             for k in 0..3 {
                 if let Some(c) = bl.held_by[k] {
@@ -668,7 +668,7 @@ impl Solver {
     }
 
     fn member_scales(&self, m: usize) -> (f64, f64) {
-        let member = &self.model.members[m];
+        let member = &self.structure.members[m];
         let l = member.rod.length;
         (member.stiffness.min_bending() / (l * l), l)
     }
@@ -676,8 +676,8 @@ impl Solver {
     /// The scaled residual of all equations.
     fn residual(&self, state: &State, shots: &[Shot]) -> Vec<f64> {
         let mut r = vec![0.0; self.layout.size];
-        let mut generalised = vec![[0.0f64; 6]; self.model.bodies.len()];
-        for (m, member) in self.model.members.iter().enumerate() {
+        let mut generalised = vec![[0.0f64; 6]; self.structure.bodies.len()];
+        for (m, member) in self.structure.members.iter().enumerate() {
             let a = member.start.body.0;
             let b = member.end.body.0;
             let out = self.member_terms(
@@ -725,8 +725,8 @@ impl Solver {
     pub fn reactions(&self) -> Vec<(BodyId, [f64; 6])> {
         let state = &self.state;
         let shots = self.shots(state);
-        let mut generalised = vec![[0.0f64; 6]; self.model.bodies.len()];
-        for (m, member) in self.model.members.iter().enumerate() {
+        let mut generalised = vec![[0.0f64; 6]; self.structure.bodies.len()];
+        for (m, member) in self.structure.members.iter().enumerate() {
             let a = member.start.body.0;
             let b = member.end.body.0;
             let out = self.member_terms(
@@ -757,7 +757,7 @@ impl Solver {
     }
 
     fn add_loads(&self, state: &State, generalised: &mut [[f64; 6]]) {
-        for (l, load) in self.model.loads.iter().enumerate() {
+        for (l, load) in self.structure.loads.iter().enumerate() {
             let (f, mo) = state.actions.loads[l];
             let b = load.body.0;
             let arm = state.bodies[b].rotation * load.offset;
@@ -802,7 +802,7 @@ impl Solver {
         w: &[f64; 6],
         shot: &Shot,
     ) -> [f64; 18] {
-        let member = &self.model.members[m];
+        let member = &self.structure.members[m];
         let qe = self.frames[m];
         let qs = pa.rotation * qe;
         let s: Matrix3<f64> = *qs.to_rotation_matrix().matrix();
@@ -824,19 +824,19 @@ impl Solver {
     /// Triplets of the scaled tangent.
     fn tangent(&self, state: &State, shots: &[Shot]) -> Vec<Triplet<usize, usize, f64>> {
         let blocks: Vec<Vec<Triplet<usize, usize, f64>>> =
-            if self.model.members.len() >= PARALLEL_MEMBERS {
-                (0..self.model.members.len())
+            if self.structure.members.len() >= PARALLEL_MEMBERS {
+                (0..self.structure.members.len())
                     .into_par_iter()
                     .map(|m| self.member_block(m, state, &shots[m]))
                     .collect()
             } else {
-                (0..self.model.members.len())
+                (0..self.structure.members.len())
                     .map(|m| self.member_block(m, state, &shots[m]))
                     .collect()
             };
         let mut triplets: Vec<Triplet<usize, usize, f64>> = blocks.into_iter().flatten().collect();
         // dead loads at an offset: ∂(R a × f)/∂δφ = hat(f) hat(R a)
-        for (l, load) in self.model.loads.iter().enumerate() {
+        for (l, load) in self.structure.loads.iter().enumerate() {
             let b = load.body.0;
             let bl = &self.layout.bodies[b];
             if let RotationDofs::Free(r) | RotationDofs::Partial(r) = bl.rotation {
@@ -878,7 +878,7 @@ impl Solver {
         state: &State,
         shot: &Shot,
     ) -> Vec<Triplet<usize, usize, f64>> {
-        let member = &self.model.members[m];
+        let member = &self.structure.members[m];
         let a = member.start.body.0;
         let b = member.end.body.0;
         let la = &self.layout.bodies[a];
@@ -1029,23 +1029,23 @@ fn extrapolate(state: &mut State, previous: &State, ratio: f64) {
     }
 }
 
-fn layout(model: &Model) -> Result<Layout, SolveError> {
-    let nb = model.bodies.len();
+fn layout(structure: &Structure) -> Result<Layout, SolveError> {
+    let nb = structure.bodies.len();
     let mut held: Vec<[Option<usize>; 6]> = vec![[None; 6]; nb];
-    for (c, constraint) in model.constraints.iter().enumerate() {
+    for (c, constraint) in structure.constraints.iter().enumerate() {
         let b = constraint.body.0;
         if b >= nb {
-            return Err(SolveError::InvalidModel(format!(
+            return Err(SolveError::InvalidStructure(format!(
                 "constraint {c} names body {b}, which does not exist"
             )));
         }
         for k in 0..6 {
             if constraint.dofs[k] {
                 if held[b][k].is_some() {
-                    return Err(SolveError::InvalidModel(format!(
+                    return Err(SolveError::InvalidStructure(format!(
                         "DOF {} of body '{}' is held by two constraints",
                         ["ux", "uy", "uz", "rx", "ry", "rz"][k],
-                        model.bodies[b].name
+                        structure.bodies[b].name
                     )));
                 }
                 held[b][k] = Some(c);
@@ -1055,12 +1055,12 @@ fn layout(model: &Model) -> Result<Layout, SolveError> {
     // scales from the attached members
     let mut force_scale = vec![f64::INFINITY; nb];
     let mut length_scale = vec![0.0f64; nb];
-    for member in &model.members {
+    for member in &structure.members {
         let l = member.rod.length;
         let f = member.stiffness.min_bending() / (l * l);
         for body in [member.start.body.0, member.end.body.0] {
             if body >= nb {
-                return Err(SolveError::InvalidModel(format!(
+                return Err(SolveError::InvalidStructure(format!(
                     "a member names body {body}, which does not exist"
                 )));
             }
@@ -1068,9 +1068,9 @@ fn layout(model: &Model) -> Result<Layout, SolveError> {
             length_scale[body] = length_scale[body].max(l);
         }
     }
-    for load in &model.loads {
+    for load in &structure.loads {
         if load.body.0 >= nb {
-            return Err(SolveError::InvalidModel(format!(
+            return Err(SolveError::InvalidStructure(format!(
                 "a load names body {}, which does not exist",
                 load.body.0
             )));
@@ -1082,7 +1082,7 @@ fn layout(model: &Model) -> Result<Layout, SolveError> {
         let fully_held = held[b].iter().all(|h| h.is_some());
         if !force_scale[b].is_finite() && !fully_held {
             return Err(SolveError::Singular {
-                body: model.bodies[b].name.clone(),
+                body: structure.bodies[b].name.clone(),
             });
         }
         let mut translation = [None; 3];
@@ -1109,7 +1109,7 @@ fn layout(model: &Model) -> Result<Layout, SolveError> {
         // the translation axes of the constraint that holds a translation, if any
         let axes = (0..3)
             .find_map(|k| held[b][k])
-            .map(|c| model.constraints[c].axes)
+            .map(|c| structure.constraints[c].axes)
             .unwrap_or_else(Matrix3::identity);
         bodies.push(BodyLayout {
             translation,
@@ -1128,8 +1128,8 @@ fn layout(model: &Model) -> Result<Layout, SolveError> {
             },
         });
     }
-    let mut members = Vec::with_capacity(model.members.len());
-    for _ in &model.members {
+    let mut members = Vec::with_capacity(structure.members.len());
+    for _ in &structure.members {
         members.push(next);
         next += 6;
     }

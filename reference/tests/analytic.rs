@@ -1,9 +1,9 @@
 //! Validation of the solver against closed-form solutions of the extensible Kirchhoff rod
 //! (exact, not approximate, for these load cases) and linear theory in the small-load limit.
 
-use flexfit_reference::model::Model;
 use flexfit_reference::section::Section;
 use flexfit_reference::solve::{Solver, SolverOptions};
+use flexfit_reference::structure::Structure;
 use nalgebra::{UnitQuaternion, Vector3};
 use std::f64::consts::PI;
 
@@ -14,8 +14,8 @@ const W: f64 = 0.005;
 const T: f64 = 0.0001;
 
 /// A cantilever along +x, clamped at the origin, weak axis about local y (bending in x–z).
-fn cantilever() -> (Model, flexfit_reference::BodyId) {
-    let mut m = Model::new();
+fn cantilever() -> (Structure, flexfit_reference::BodyId) {
+    let mut m = Structure::new();
     let root = m.add_body(Vector3::zeros(), "root");
     let tip = m.add_body(Vector3::new(L, 0.0, 0.0), "tip");
     m.add_member(
@@ -118,7 +118,7 @@ fn small_loads_agree_with_linear_euler_bernoulli_theory() {
 fn prescribed_rotation_of_the_tip_body_bends_the_leaf_into_an_arc() {
     let ei = ei_weak();
     for partial in [false, true] {
-        let mut m = Model::new();
+        let mut m = Structure::new();
         let root = m.add_body(Vector3::zeros(), "root");
         let tip = m.add_body(Vector3::new(L, 0.0, 0.0), "tip");
         m.add_member(
@@ -168,7 +168,7 @@ fn prescribed_rotation_of_the_tip_body_bends_the_leaf_into_an_arc() {
 
 #[test]
 fn an_unrestrained_structure_is_reported_not_solved() {
-    let mut m = Model::new();
+    let mut m = Structure::new();
     let a = m.add_body(Vector3::zeros(), "a");
     let b = m.add_body(Vector3::new(L, 0.0, 0.0), "b");
     m.add_member(

@@ -5,9 +5,9 @@
 
 mod oracle;
 
-use flexfit_reference::model::Model;
 use flexfit_reference::section::{Section, rectangle_torsion_constant};
 use flexfit_reference::solve::{Solver, SolverOptions};
+use flexfit_reference::structure::Structure;
 use nalgebra::{Matrix3, Vector3};
 
 const E: f64 = 2.0e11;
@@ -45,7 +45,7 @@ fn solve_cantilever(
     force: Vector3<f64>,
     moment: Vector3<f64>,
 ) -> (Vector3<f64>, Matrix3<f64>) {
-    let mut m = Model::new();
+    let mut m = Structure::new();
     let root = m.add_body(Vector3::zeros(), "root");
     let tip = m.add_body(Vector3::new(L, 0.0, 0.0), "tip");
     m.add_member(
@@ -173,7 +173,7 @@ fn rigid_body_carried_by_two_members_is_two_antisymmetric_half_cantilevers() {
     let g = 0.01;
     for k in [0.5, 2.0, 6.4] {
         let p = k * leaf.eiy() / (L * L);
-        let mut m = Model::new();
+        let mut m = Structure::new();
         let a = m.add_body(Vector3::zeros(), "clamp a");
         let body = m.add_body(Vector3::new(L + 0.5 * g, 0.0, 0.0), "rigid body");
         let b = m.add_body(Vector3::new(2.0 * L + g, 0.0, 0.0), "clamp b");

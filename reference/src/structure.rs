@@ -8,19 +8,19 @@ use crate::rod::Rod;
 use crate::section::{Section, Stiffness};
 use nalgebra::{Matrix3, Vector3};
 
-/// Index of a body in a [`Model`].
+/// Index of a body in a [`Structure`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct BodyId(pub usize);
 
-/// Index of a member in a [`Model`].
+/// Index of a member in a [`Structure`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct MemberId(pub usize);
 
-/// Index of a constraint in a [`Model`].
+/// Index of a constraint in a [`Structure`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ConstraintId(pub usize);
 
-/// Index of a load in a [`Model`].
+/// Index of a load in a [`Structure`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct LoadId(pub usize);
 
@@ -91,7 +91,7 @@ pub struct Load {
     pub offset: Vector3<f64>,
 }
 
-/// The loads and prescribed values of one solve, matched by index to the model's
+/// The loads and prescribed values of one solve, matched by index to the structure's
 /// loads and constraints. The solver moves linearly from one `Actions` to the next.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Actions {
@@ -104,7 +104,7 @@ pub struct Actions {
 
 /// A structure to solve.
 #[derive(Debug, Clone, Default)]
-pub struct Model {
+pub struct Structure {
     /// Bodies and nodes.
     pub bodies: Vec<Body>,
     /// Flexible members.
@@ -115,9 +115,9 @@ pub struct Model {
     pub loads: Vec<Load>,
 }
 
-/// A model that cannot be built.
+/// A structure that cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ModelError {
+pub enum StructureError {
     /// Zero or non-finite length.
     #[error("member from {from:?} to {to:?} has zero or non-finite length")]
     ZeroLength {
@@ -142,10 +142,10 @@ pub enum ModelError {
     },
 }
 
-impl Model {
-    /// An empty model.
+impl Structure {
+    /// An empty structure.
     pub fn new() -> Self {
-        Model::default()
+        Structure::default()
     }
 
     /// Adds a body (or node) with reference point `origin` (m).
@@ -172,11 +172,11 @@ impl Model {
         shear_modulus: f64,
         half_extent: (f64, f64),
         segments: Option<usize>,
-    ) -> Result<MemberId, ModelError> {
+    ) -> Result<MemberId, StructureError> {
         let axis = to - from;
         let length = axis.norm();
         if !(length.is_finite() && length > 1e-12) {
-            return Err(ModelError::ZeroLength {
+            return Err(StructureError::ZeroLength {
                 from: from.into(),
                 to: to.into(),
             });
@@ -190,13 +190,13 @@ impl Model {
             ("shear modulus G", shear_modulus),
         ] {
             if !(value.is_finite() && value > 0.0) {
-                return Err(ModelError::NotPositive { what, value });
+                return Err(StructureError::NotPositive { what, value });
             }
         }
         let x = axis / length;
         let zp = z - x * x.dot(&z);
         if !(zp.norm().is_finite() && zp.norm() > 1e-9 * z.norm()) {
-            return Err(ModelError::BadOrientation { z: z.into() });
+            return Err(StructureError::BadOrientation { z: z.into() });
         }
         let zz = zp.normalize();
         let y = zz.cross(&x);
