@@ -55,15 +55,14 @@ pub struct Station {
     pub moment_local: Vector3<f64>,
 }
 
-type State = [f64; 7];
-
 /// The states of `L` independent rods integrated side by side (component-major).
 type Lanes<const L: usize> = [[f64; L]; 7];
 
-/// Shoots `L` rods at once with the same segment count: the integrations are independent
-/// chains of dependent operations, so running them side by side fills the pipeline (and
-/// the vector units). Lane `l` performs exactly the arithmetic of [`Rod::shoot`] for
-/// `rods[l]` and `w[l]` = (n, m₀), so the result is bit-for-bit the same.
+/// Shoots `L` rods at once over `segments` GBS macro steps each, for the start force n (N)
+/// and start moment m₀ (N m) of `w[l]` = (n, m₀), both in the start frame. The
+/// integrations are independent chains of dependent operations, so running them side by
+/// side fills the pipeline (and the vector units); no lane reads another's numbers, so
+/// lane `l`'s result does not depend on what the other lanes hold.
 pub fn shoot_lanes<const L: usize>(
     rods: [&Rod; L],
     segments: usize,
@@ -95,8 +94,8 @@ pub fn shoot_lanes<const L: usize>(
     })
 }
 
-/// [`Rod::stations`] of `L` rods at once with the same segment count, lane by lane with
-/// exactly its arithmetic (see [`shoot_lanes`]).
+/// The deformed shapes of `L` rods at `segments + 1` equally spaced stations each, lane
+/// by lane with exactly the arithmetic of [`shoot_lanes`] (the last station is its shot).
 pub fn stations_lanes<const L: usize>(
     rods: [&Rod; L],
     segments: usize,
@@ -156,12 +155,13 @@ impl<const L: usize> LaneParams<L> {
         }
     }
 
-    /// [`Rod::rhs`] lane by lane.
+    /// The rod equations r' = (1 + N/EA) R e₁, q' = ½ q ⊗ (0, κ) per lane.
     #[inline(always)]
     fn rhs(&self, y: &Lanes<L>) -> Lanes<L> {
         let mut out = [[0.0; L]; 7];
         for l in 0..L {
             let (qw, qx, qy, qz) = (y[3][l], y[4][l], y[5][l], y[6][l]);
+            // normalising here keeps R orthogonal whatever the drift of |q|
             let inv = 1.0 / (qw * qw + qx * qx + qy * qy + qz * qz);
             let (w, x, yy, z) = (qw, qx, qy, qz);
             let r00 = 1.0 - 2.0 * (yy * yy + z * z) * inv;
@@ -194,7 +194,8 @@ impl<const L: usize> LaneParams<L> {
         out
     }
 
-    /// [`Rod::gbs_step`] lane by lane: advances `y` in place, returns the error estimates.
+    /// One extrapolated macro step of length `big_h` per lane: advances `y` in place and
+    /// returns the error estimates (position error / length + rotation error, rad).
     fn gbs_step(&self, y: &mut Lanes<L>) -> [f64; L] {
         let y0 = *y;
         let f0 = self.rhs(&y0);
@@ -226,6 +227,8 @@ impl<const L: usize> LaneParams<L> {
                 }
             }
         }
+        // Neville–Aitken extrapolation in h², in place: after pass k, table[j] (j ≥ k)
+        // holds T_{j,k}
         let mut previous_diagonal = table[SEQUENCE.len() - 1];
         for k in 1..SEQUENCE.len() {
             for j in (k..SEQUENCE.len()).rev() {
@@ -267,149 +270,5 @@ impl Rod {
             inv_eiy: 1.0 / stiffness.eiy,
             inv_eiz: 1.0 / stiffness.eiz,
         }
-    }
-
-    /// Integrates the rod over `segments` GBS macro steps for the start force `n` (N) and
-    /// start moment `m0` (N m), both in the start frame.
-    pub fn shoot(&self, segments: usize, n: &Vector3<f64>, m0: &Vector3<f64>) -> Shot {
-        let segments = segments.max(1);
-        let h = self.length / segments as f64;
-        let mut y: State = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
-        let mut error: f64 = 0.0;
-        for _ in 0..segments {
-            let (next, err) = self.gbs_step(&y, h, n, m0);
-            y = next;
-            error = error.max(err);
-        }
-        let position = Vector3::new(y[0], y[1], y[2]);
-        let rotation = UnitQuaternion::new_normalize(Quaternion::new(y[3], y[4], y[5], y[6]));
-        Shot {
-            position,
-            rotation,
-            moment_end: m0 - position.cross(n),
-            error,
-        }
-    }
-
-    /// The deformed rod at `segments + 1` equally spaced stations.
-    pub fn stations(&self, segments: usize, n: &Vector3<f64>, m0: &Vector3<f64>) -> Vec<Station> {
-        let segments = segments.max(1);
-        let h = self.length / segments as f64;
-        let mut y: State = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
-        let mut out = Vec::with_capacity(segments + 1);
-        for i in 0..=segments {
-            let position = Vector3::new(y[0], y[1], y[2]);
-            let q = UnitQuaternion::new_normalize(Quaternion::new(y[3], y[4], y[5], y[6]));
-            let m = m0 - position.cross(n);
-            out.push(Station {
-                s: i as f64 * h,
-                position,
-                force_local: q.inverse_transform_vector(n),
-                moment_local: q.inverse_transform_vector(&m),
-            });
-            if i < segments {
-                y = self.gbs_step(&y, h, n, m0).0;
-            }
-        }
-        out
-    }
-
-    #[inline]
-    fn rhs(&self, y: &State, n: &Vector3<f64>, m0: &Vector3<f64>) -> State {
-        let (qw, qx, qy, qz) = (y[3], y[4], y[5], y[6]);
-        // normalising here keeps R orthogonal whatever the drift of |q|
-        let inv = 1.0 / (qw * qw + qx * qx + qy * qy + qz * qz);
-        let (w, x, yy, z) = (qw, qx, qy, qz);
-        // rotation matrix of q/|q| (columns are the material axes in the start frame)
-        let r00 = 1.0 - 2.0 * (yy * yy + z * z) * inv;
-        let r01 = 2.0 * (x * yy - w * z) * inv;
-        let r02 = 2.0 * (x * z + w * yy) * inv;
-        let r10 = 2.0 * (x * yy + w * z) * inv;
-        let r11 = 1.0 - 2.0 * (x * x + z * z) * inv;
-        let r12 = 2.0 * (yy * z - w * x) * inv;
-        let r20 = 2.0 * (x * z - w * yy) * inv;
-        let r21 = 2.0 * (yy * z + w * x) * inv;
-        let r22 = 1.0 - 2.0 * (x * x + yy * yy) * inv;
-        // m = m0 − r × n
-        let (px, py, pz) = (y[0], y[1], y[2]);
-        let mx = m0.x - (py * n.z - pz * n.y);
-        let my = m0.y - (pz * n.x - px * n.z);
-        let mz = m0.z - (px * n.y - py * n.x);
-        // local moment and curvature
-        let kx = (r00 * mx + r10 * my + r20 * mz) * self.inv_gj;
-        let ky = (r01 * mx + r11 * my + r21 * mz) * self.inv_eiy;
-        let kz = (r02 * mx + r12 * my + r22 * mz) * self.inv_eiz;
-        let axial = r00 * n.x + r10 * n.y + r20 * n.z;
-        let stretch = 1.0 + axial * self.inv_ea;
-        // q' = ½ q ⊗ (0, κ)
-        [
-            r00 * stretch,
-            r10 * stretch,
-            r20 * stretch,
-            0.5 * (-qx * kx - qy * ky - qz * kz),
-            0.5 * (qw * kx + qy * kz - qz * ky),
-            0.5 * (qw * ky + qz * kx - qx * kz),
-            0.5 * (qw * kz + qx * ky - qy * kx),
-        ]
-    }
-
-    /// One extrapolated macro step of length `big_h`; returns the state and the error estimate.
-    fn gbs_step(
-        &self,
-        y0: &State,
-        big_h: f64,
-        n: &Vector3<f64>,
-        m0: &Vector3<f64>,
-    ) -> (State, f64) {
-        let f0 = self.rhs(y0, n, m0);
-        let mut table: [State; SEQUENCE.len()] = [[0.0; 7]; SEQUENCE.len()];
-        for (j, &steps) in SEQUENCE.iter().enumerate() {
-            let h = big_h / steps as f64;
-            let mut z0 = *y0;
-            let mut z1 = [0.0; 7];
-            for k in 0..7 {
-                z1[k] = z0[k] + h * f0[k];
-            }
-            for _ in 1..steps {
-                let f = self.rhs(&z1, n, m0);
-                let mut z2 = [0.0; 7];
-                for k in 0..7 {
-                    z2[k] = z0[k] + 2.0 * h * f[k];
-                }
-                z0 = z1;
-                z1 = z2;
-            }
-            let f = self.rhs(&z1, n, m0);
-            let mut t = [0.0; 7];
-            for k in 0..7 {
-                t[k] = 0.5 * (z0[k] + z1[k] + h * f[k]);
-            }
-            table[j] = t;
-        }
-        // Neville–Aitken extrapolation in h², in place: after pass k, table[j] (j ≥ k)
-        // holds T_{j,k}
-        let mut previous_diagonal = table[SEQUENCE.len() - 1];
-        for k in 1..SEQUENCE.len() {
-            for j in (k..SEQUENCE.len()).rev() {
-                let ratio = SEQUENCE[j] as f64 / SEQUENCE[j - k] as f64;
-                let denom = ratio * ratio - 1.0;
-                for c in 0..7 {
-                    table[j][c] += (table[j][c] - table[j - 1][c]) / denom;
-                }
-            }
-            if k == SEQUENCE.len() - 2 {
-                previous_diagonal = table[SEQUENCE.len() - 1];
-            }
-        }
-        let best = table[SEQUENCE.len() - 1];
-        let mut err_pos: f64 = 0.0;
-        let mut err_rot: f64 = 0.0;
-        for c in 0..3 {
-            err_pos = err_pos.max((best[c] - previous_diagonal[c]).abs());
-        }
-        for c in 3..7 {
-            err_rot = err_rot.max((best[c] - previous_diagonal[c]).abs());
-        }
-        (best, err_pos / self.length + 2.0 * err_rot)
     }
 }
