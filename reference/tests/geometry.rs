@@ -4,7 +4,8 @@
 use std::path::PathBuf;
 
 use flexfit_reference::geometry::{
-    ArmElementKind, Geometry, GeometryError, HingeAxis, LeafRole, MaterialSpec, fnv1a64,
+    ArmElementKind, Geometry, GeometryError, GeometryFile, HingeAxis, LeafRole, MaterialSpec,
+    fnv1a64,
 };
 use nalgebra::{Matrix3, Vector3};
 
@@ -342,7 +343,6 @@ fn round_trip_is_lossless() {
         Geometry::from_str(&text, "round-trip.toml").unwrap_or_else(|e| panic!("{e}\n{text}"));
     assert_eq!(back, g);
     assert_eq!(back.to_toml_string(), text, "writing is deterministic");
-    assert_eq!(back.content_hash(), g.content_hash());
 
     // A calibrated copy with awkward values, optional keys and overrides.
     let mut spec = g.spec().clone();
@@ -374,7 +374,7 @@ fn round_trip_is_lossless() {
         back.spec().arms[1].mount_rx.to_bits(),
         (-0.1f64 - 0.2).to_bits()
     );
-    assert_ne!(calibrated.content_hash(), g.content_hash());
+    assert_ne!(calibrated.to_toml_string(), g.to_toml_string());
     assert_eq!(
         calibrated.hinge_material("tfch").unwrap().youngs_modulus,
         193e9
@@ -390,16 +390,29 @@ fn round_trip_is_lossless() {
 }
 
 #[test]
-fn content_hash_is_fnv1a() {
+fn fnv1a64_matches_the_published_test_vectors() {
     assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
     assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
     assert_eq!(fnv1a64(b"foobar"), 0x8594_4171_f739_67e8);
-    let g = reference();
-    assert_eq!(g.content_hash(), fnv1a64(g.to_toml_string().as_bytes()));
-    // Comments do not change the canonical hash.
+}
+
+#[test]
+fn a_geometry_file_carries_the_hash_of_its_bytes() {
+    let file = GeometryFile::read(reference_path()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(file.path, reference_path());
+    assert_eq!(file.hash, fnv1a64(reference_text().as_bytes()));
+    assert_eq!(file.geometry, reference());
+    // A comment is part of the file: it changes the hash, not the geometry.
+    let dir = std::env::temp_dir().join(format!("flexfit-geometry-hash-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let commented = dir.join("commented.toml");
     let text = format!("# another comment\n{}", reference_text());
-    let g2 = Geometry::from_str(&text, "c.toml").unwrap();
-    assert_eq!(g2.content_hash(), g.content_hash());
+    std::fs::write(&commented, &text).unwrap();
+    let other = GeometryFile::read(&commented).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(other.hash, fnv1a64(text.as_bytes()));
+    assert_ne!(other.hash, file.hash);
+    assert_eq!(other.geometry, file.geometry);
 }
 
 #[test]

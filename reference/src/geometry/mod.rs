@@ -1,0 +1,300 @@
+//! The geometry file: one TOML document describing a whole six-arm flexure
+//! manipulator, its serde schema, validation, and the quantities derived from it.
+//!
+//! Every later step (hinge sweeps, fits, code generation, the reference model,
+//! calibration) reads the same file, so this module is the single place where
+//! the file is parsed and checked. Downstream code receives a [`Geometry`],
+//! which can only be obtained through validation, and never re-checks it.
+//!
+//! # Units
+//! SI throughout: metres, radians, pascals. The single exception is
+//! [`HingeSpec::crossing_angle_deg`], whose key ends in `_deg` because a
+//! crossing angle is far easier to read in degrees.
+//!
+//! # Frames and conventions
+//! * **Global frame**: mirror centre at the origin, mirror normal (and laser)
+//!   along +z in the neutral pose.
+//! * **Arm frame** of arm *i*: `R_i = [x_i y_i z_i]` (columns), `z_i` the
+//!   actuation direction pointing toward the mirror, `y_i = z_i × x_i`. Arm-local
+//!   z = 0 is the actuator output (the base point `b_i`); the attachment point
+//!   `p_i` on the mirror is at arm-local z = [`Geometry::arm_length`].
+//! * **Chain** (issue 4): `T_i(q) = [R_i', b_i'] · Tz(r + l1) · X(θ1) · Tz(l2) ·
+//!   Y(θ2) · Tz(l3) · Rz(θ3) · Tz(l4) · X(θ4) · Tz(l5) · Y(θ5) · Tz(l6) ·
+//!   [R_iᵀ, −R_iᵀ p_i]`, where `[R_i', b_i']` is the *actuator mounting* frame
+//!   ([`ArmPlacement::base_rotation`], [`ArmPlacement::base`]) and the last
+//!   factor uses the *nominal* frame ([`ArmPlacement::rotation`],
+//!   [`ArmPlacement::attachment`]): mounting errors move the actuator, not the
+//!   attachment on the mirror. With zero offsets `T_i(0)` is the identity.
+//! * **Mounting offsets** (calibration parameters, issue 6):
+//!   `b_i' = b_i + dz·z_i` (nominal `z_i`) and
+//!   `R_i' = R_i · Rx(mount_rx) · Ry(mount_ry)`, i.e. intrinsic rotations of the
+//!   actuator frame about its own origin `b_i'`, first about the local x, then
+//!   about the (once rotated) local y.
+//! * **Hinge frame** of a TFCH: origin at the centre of the base clamp (the
+//!   clamp nearer the actuator), z along the arm (clamp-to-clamp height), x the
+//!   rotation axis (the leaf-width direction, normal to the plane of the X),
+//!   y = z × x. An x-hinge's frame is the arm frame translated to the base clamp;
+//!   a y-hinge's frame is additionally rotated by **Rz(+90°)** about the arm's z,
+//!   so hinge x → arm y, hinge y → arm −x, hinge z → arm z. A pivot shift
+//!   `ε_hinge` measured in the hinge frame is therefore `Rz(+90°)·ε_hinge` in the
+//!   arm frame ([`ArmHinge::rotation`]); a positive hinge rotation is a positive
+//!   rotation about the arm's x (x-hinge) or y (y-hinge).
+//! * **Indices** in key paths are 0-based (`arms[3]` is the fourth `[[arms]]`
+//!   entry, the paper's arm 4); messages also give the 1-based arm number.
+
+mod error;
+mod file;
+mod hash;
+mod keypath;
+mod placement;
+mod spec;
+mod validate;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+pub use crate::input::MAX_FILE_BYTES;
+pub use error::{GeometryError, Location};
+pub use file::GeometryFile;
+pub use hash::fnv1a64;
+pub use placement::{ArmHinge, ArmPlacement, TorsionPlacement};
+pub use spec::{
+    ArmElementKind, ArmElementSpec, ArmLayoutSpec, ArmSpec, FitSpec, GeometrySpec, HingeAxis,
+    HingeSpec, Leaf, LeafRole, MaterialSpec, MeasurementSpec, TorsionLinkSpec, WorkspaceSpec,
+};
+
+use keypath::{Seg, display_path, field_named_in, path_at, span_of, syntax_error};
+
+/// Number of arms of the manipulator (a six-DOF parallel mechanism has six).
+pub const ARM_COUNT: usize = 6;
+
+/// Tolerance on the orthonormality of an arm frame as written in the file
+/// (dimensionless): |x|, |z| within this of 1 and |x·z| below it.
+pub const FRAME_TOLERANCE: f64 = 1e-9;
+
+/// Largest polynomial degree a `[fit] max_degree` may ask for. The kinematics
+/// crate stores the coefficients in fixed-capacity arrays, so the cap is finite.
+pub const MAX_FIT_DEGREE_CAP: usize = 24;
+
+/// A validated manipulator geometry.
+///
+/// Obtainable only through validation ([`Geometry::new`], [`Geometry::from_str`],
+/// [`Geometry::from_path`]), so every value in it satisfies the checks listed
+/// on [`Geometry::new`]. Derived quantities are computed once, here.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Geometry {
+    spec: GeometrySpec,
+    hinges: [ArmHinge; 4],
+    torsion: TorsionPlacement,
+    arm_length: f64,
+    chain: [f64; 6],
+    arms: [ArmPlacement; ARM_COUNT],
+}
+
+/// Name used in messages for geometries validated from memory.
+const IN_MEMORY: &str = "<in-memory geometry>";
+
+impl Geometry {
+    /// Reads and validates the geometry file at `path`. Messages name the
+    /// file as given.
+    ///
+    /// # Errors
+    /// As [`GeometryFile::read`], which also gives the hash of the file's bytes.
+    pub fn from_path(path: &Path) -> Result<Geometry, GeometryError> {
+        GeometryFile::read(path).map(|f| f.geometry)
+    }
+
+    /// Parses and validates geometry TOML `text`; `name` (usually the file
+    /// name) prefixes every error message.
+    ///
+    /// # Errors
+    /// [`GeometryError::Syntax`] for malformed TOML, [`GeometryError::Schema`]
+    /// for an unknown, missing or mistyped key, [`GeometryError::Invalid`]
+    /// for a value failing the checks of [`Geometry::new`]; each with the key
+    /// path and line:column.
+    pub fn from_str(text: &str, name: &str) -> Result<Geometry, GeometryError> {
+        // Parse once without serde to get the spanned document: it turns
+        // toml's byte spans into key paths and validation key paths into
+        // line:column.
+        let doc = match toml::de::DeTable::parse(text) {
+            Ok(doc) => doc,
+            Err(e) => return Err(syntax_error(text, name, &e)),
+        };
+        let spec: GeometrySpec = toml::from_str(text).map_err(|e| {
+            let mut path = e
+                .span()
+                .map(|s| path_at(doc.get_ref(), s.start))
+                .unwrap_or_default();
+            // serde reports a missing or unknown key on the enclosing table;
+            // name the key itself.
+            if let Some(field) = field_named_in(e.message())
+                && path.last() != Some(&Seg::Key(field.clone()))
+            {
+                path.push(Seg::Key(field));
+            }
+            GeometryError::Schema {
+                file: name.to_owned(),
+                path: display_path(&path),
+                location: e.span().map(|s| Location::of_offset(text, s.start)),
+                message: e.message().trim().to_owned(),
+            }
+        })?;
+        Geometry::validate(spec).map_err(|issue| GeometryError::Invalid {
+            file: name.to_owned(),
+            location: span_of(doc.get_ref(), &issue.path)
+                .map(|s| Location::of_offset(text, s.start)),
+            path: display_path(&issue.path),
+            message: issue.message,
+        })
+    }
+
+    /// Validates a spec built or edited in memory (e.g. a calibrated copy).
+    ///
+    /// Checks: every length, width, thickness, section property and modulus
+    /// finite and > 0; ν in (−1, 0.5); crossing angle in (0°, 180°); crossing
+    /// fraction in (0, 1); gap > 0 and ≥ the leaf thickness; thickness below
+    /// both leaf widths and at most a tenth of the leaf length (slender
+    /// leaves); every hinge type used and every used type defined; the arm
+    /// topology; exactly six arms; each frame orthonormal to
+    /// [`FRAME_TOLERANCE`] and, if `y` is given, right-handed; an explicit
+    /// base within 10 % of the arm length of p_i − L·z_i (catches unit slips);
+    /// offsets finite; workspace half-ranges > 0; fit range in (0, π/2),
+    /// points odd and ≥ 3, max_error > 0, max_degree in
+    /// 1..=[`MAX_FIT_DEGREE_CAP`] and < points; measurement l1 > 0, l2 > l1,
+    /// PSD half-size > 0, noises and encoder resolution ≥ 0, all finite.
+    ///
+    /// # Errors
+    /// [`GeometryError::Invalid`] naming the first offending key (no
+    /// location: there is no file).
+    pub fn new(spec: GeometrySpec) -> Result<Geometry, GeometryError> {
+        Geometry::validate(spec).map_err(|issue| GeometryError::Invalid {
+            file: IN_MEMORY.to_owned(),
+            path: display_path(&issue.path),
+            location: None,
+            message: issue.message,
+        })
+    }
+
+    /// The file contents this geometry was validated from (or built with).
+    pub fn spec(&self) -> &GeometrySpec {
+        &self.spec
+    }
+
+    /// Gives the spec back, e.g. to edit it and validate it again.
+    pub fn into_spec(self) -> GeometrySpec {
+        self.spec
+    }
+
+    /// The default material (`[material]`).
+    pub fn material(&self) -> &MaterialSpec {
+        &self.spec.material
+    }
+
+    /// All hinge types by name, in name order.
+    pub fn hinge_types(&self) -> &BTreeMap<String, HingeSpec> {
+        &self.spec.hinge
+    }
+
+    /// The hinge type `name`, if defined.
+    pub fn hinge(&self, name: &str) -> Option<&HingeSpec> {
+        self.spec.hinge.get(name)
+    }
+
+    /// The material of hinge type `name`'s leaves: its override or
+    /// `[material]`. `None` if no such hinge type.
+    pub fn hinge_material(&self, name: &str) -> Option<&MaterialSpec> {
+        self.hinge(name)
+            .map(|h| h.material.as_ref().unwrap_or(&self.spec.material))
+    }
+
+    /// The torsion link (`[torsion_link]`).
+    pub fn torsion_link(&self) -> &TorsionLinkSpec {
+        &self.spec.torsion_link
+    }
+
+    /// The torsion link's material: its override or `[material]`.
+    pub fn torsion_link_material(&self) -> &MaterialSpec {
+        self.spec
+            .torsion_link
+            .material
+            .as_ref()
+            .unwrap_or(&self.spec.material)
+    }
+
+    /// The four TFCHs of an arm in chain order (TFCH1…TFCH4: x, y, x, y).
+    pub fn arm_hinges(&self) -> &[ArmHinge; 4] {
+        &self.hinges
+    }
+
+    /// The distinct (hinge type, axis) pairs of the arm, in first-use order:
+    /// what the fitter must sweep and fit. The reference design gives
+    /// `[("tfch", X), ("tfch", Y)]`.
+    pub fn distinct_hinges(&self) -> Vec<(&str, HingeAxis)> {
+        let mut out: Vec<(&str, HingeAxis)> = Vec::new();
+        for h in &self.hinges {
+            let key = (h.name.as_str(), h.axis);
+            if !out.contains(&key) {
+                out.push(key);
+            }
+        }
+        out
+    }
+
+    /// Where the torsion link and its joint sit along the arm.
+    pub fn torsion_placement(&self) -> TorsionPlacement {
+        self.torsion
+    }
+
+    /// Arm length L from the actuator output to the attachment point along
+    /// the arm's z, m (the sum of the sequence; 0.074 for the reference).
+    pub fn arm_length(&self) -> f64 {
+        self.arm_length
+    }
+
+    /// Pivot-to-pivot chain lengths `[l1, …, l6]` of issue 4's chain, m:
+    /// l1 actuator output → pivot 1, l2 pivot 1 → pivot 2, l3 pivot 2 →
+    /// torsion joint, l4 torsion joint → pivot 3, l5 pivot 3 → pivot 4,
+    /// l6 pivot 4 → attachment point. They sum to [`Geometry::arm_length`].
+    pub fn chain_lengths(&self) -> [f64; 6] {
+        self.chain
+    }
+
+    /// The six arm placements, in arm order 1…6 (index 0…5).
+    pub fn arms(&self) -> &[ArmPlacement; ARM_COUNT] {
+        &self.arms
+    }
+
+    /// The workspace (`[workspace]`).
+    pub fn workspace(&self) -> &WorkspaceSpec {
+        &self.spec.workspace
+    }
+
+    /// The fit settings (`[fit]`).
+    pub fn fit(&self) -> &FitSpec {
+        &self.spec.fit
+    }
+
+    /// The measurement set-up (`[measurement]`), if the file has one.
+    pub fn measurement(&self) -> Option<&MeasurementSpec> {
+        self.spec.measurement.as_ref()
+    }
+
+    /// The geometry as a TOML document that [`Geometry::from_str`] reads back
+    /// to an equal `Geometry`: f64 values are written in shortest round-trip
+    /// form, so nothing is lost. Comments and layout of the original file
+    /// are not kept (the `[arm] sequence` becomes `[[arm.sequence]]` tables).
+    ///
+    /// # Panics
+    /// Never for a validated geometry: its spec holds only types toml can
+    /// always write.
+    pub fn to_toml_string(&self) -> String {
+        let body = toml::to_string(&self.spec)
+            // Cannot fail: the spec has only structs, finite floats, strings,
+            // string-keyed maps and arrays without `None` elements.
+            .expect("a validated geometry always serialises");
+        format!(
+            "# flexfit geometry file (SI units: m, rad, Pa; crossing_angle_deg in degrees).\n\
+             # Written by flexfit; see geometry/reference.toml for the commented layout.\n\n{body}"
+        )
+    }
+}

@@ -1,0 +1,295 @@
+//! The value checks of a geometry: every failure names the key path it is about, which
+//! [`super::keypath`] turns into a line and column of the file.
+
+use super::keypath::Seg;
+use super::placement::{check_arm, check_layout, empty_placement};
+use super::spec::{
+    FitSpec, GeometrySpec, HingeSpec, MaterialSpec, MeasurementSpec, TorsionLinkSpec, WorkspaceSpec,
+};
+use super::{ARM_COUNT, Geometry, MAX_FIT_DEGREE_CAP};
+
+impl Geometry {
+    /// Checks `spec` and derives the placements: the checks listed on
+    /// [`Geometry::new`], stopping at the first failure.
+    pub(super) fn validate(spec: GeometrySpec) -> Result<Geometry, Issue> {
+        check_material(&spec.material, &["material"])?;
+        for (name, h) in &spec.hinge {
+            check_hinge(name, h)?;
+        }
+        check_torsion(&spec.torsion_link)?;
+        let (hinges, torsion, arm_length, chain) = check_layout(&spec)?;
+        if spec.arms.len() != ARM_COUNT {
+            return Err(issue(
+                &[Seg::key("arms")],
+                format!(
+                    "expected exactly {ARM_COUNT} [[arms]] entries, found {}",
+                    spec.arms.len()
+                ),
+            ));
+        }
+        let mut arms = [empty_placement(); ARM_COUNT];
+        for (i, (a, out)) in spec.arms.iter().zip(arms.iter_mut()).enumerate() {
+            *out = check_arm(i, a, arm_length)?;
+        }
+        check_workspace(&spec.workspace)?;
+        check_fit(&spec.fit)?;
+        if let Some(m) = &spec.measurement {
+            check_measurement(m)?;
+        }
+        Ok(Geometry {
+            spec,
+            hinges,
+            torsion,
+            arm_length,
+            chain,
+            arms,
+        })
+    }
+}
+
+/// A validation failure: where (key path) and what.
+pub(super) struct Issue {
+    pub(super) path: Vec<Seg>,
+    pub(super) message: String,
+}
+
+pub(super) fn issue(path: &[Seg], message: String) -> Issue {
+    Issue {
+        path: path.to_vec(),
+        message,
+    }
+}
+
+pub(super) fn sub(path: &[Seg], key: &str) -> Vec<Seg> {
+    let mut p = path.to_vec();
+    p.push(Seg::key(key));
+    p
+}
+
+pub(super) fn keys(path: &[&str]) -> Vec<Seg> {
+    path.iter().map(|k| Seg::key(k)).collect()
+}
+
+/// `v` must be finite and > 0.
+pub(super) fn positive(path: &[Seg], v: f64, what: &str) -> Result<(), Issue> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(issue(
+            path,
+            format!("{what} must be finite and > 0, got {v:?}"),
+        ))
+    }
+}
+
+/// `v` must be finite and ≥ 0.
+pub(super) fn non_negative(path: &[Seg], v: f64, what: &str) -> Result<(), Issue> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(issue(
+            path,
+            format!("{what} must be finite and >= 0, got {v:?}"),
+        ))
+    }
+}
+
+pub(super) fn finite(path: &[Seg], v: f64, what: &str) -> Result<(), Issue> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(issue(path, format!("{what} must be finite, got {v:?}")))
+    }
+}
+
+pub(super) fn finite3(path: &[Seg], v: &[f64; 3], what: &str) -> Result<(), Issue> {
+    if v.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(issue(
+            path,
+            format!("{what} must have finite components, got {v:?}"),
+        ))
+    }
+}
+
+pub(super) fn check_material(m: &MaterialSpec, at: &[&str]) -> Result<(), Issue> {
+    let at = keys(at);
+    positive(
+        &sub(&at, "youngs_modulus"),
+        m.youngs_modulus,
+        "Young's modulus (Pa)",
+    )?;
+    let nu = m.poisson_ratio;
+    if !(nu > -1.0 && nu < 0.5) {
+        return Err(issue(
+            &sub(&at, "poisson_ratio"),
+            format!("Poisson's ratio must lie in (-1, 0.5), got {nu:?}"),
+        ));
+    }
+    Ok(())
+}
+
+pub(super) fn check_hinge(name: &str, h: &HingeSpec) -> Result<(), Issue> {
+    let at = [Seg::key("hinge"), Seg::key(name)];
+    for (key, v) in [
+        ("height", h.height),
+        ("thickness", h.thickness),
+        ("centre_width", h.centre_width),
+        ("outer_width", h.outer_width),
+    ] {
+        positive(&sub(&at, key), v, "length (m)")?;
+    }
+    let angle = h.crossing_angle_deg;
+    if !(angle > 0.0 && angle < 180.0) {
+        return Err(issue(
+            &sub(&at, "crossing_angle_deg"),
+            format!("crossing angle must lie in (0, 180) degrees, got {angle:?}"),
+        ));
+    }
+    let f = h.crossing_fraction;
+    if !(f > 0.0 && f < 1.0) {
+        return Err(issue(
+            &sub(&at, "crossing_fraction"),
+            format!(
+                "crossing fraction must lie in (0, 1) (the crossing point must lie between the clamps), got {f:?}"
+            ),
+        ));
+    }
+    if !(h.gap.is_finite() && h.gap > 0.0) {
+        return Err(issue(
+            &sub(&at, "gap"),
+            format!(
+                "gap must be finite and > 0, got {:?}: the centre leaf and the outer leaves would intersect where the diagonals cross",
+                h.gap
+            ),
+        ));
+    }
+    if h.gap < h.thickness {
+        return Err(issue(
+            &sub(&at, "gap"),
+            format!(
+                "gap {:?} m is smaller than the leaf thickness {:?} m: neighbouring leaves would touch under the small out-of-plane deflections the model ignores, and such a slot cannot be cut",
+                h.gap, h.thickness
+            ),
+        ));
+    }
+    let min_width = h.centre_width.min(h.outer_width);
+    if h.thickness >= min_width {
+        return Err(issue(
+            &sub(&at, "thickness"),
+            format!(
+                "leaf thickness {:?} m must be smaller than the leaf widths (narrowest {:?} m), else it is not a leaf",
+                h.thickness, min_width
+            ),
+        ));
+    }
+    let length = h.leaf_length();
+    if !(length.is_finite() && h.thickness <= 0.1 * length) {
+        return Err(issue(
+            &sub(&at, "thickness"),
+            format!(
+                "leaf thickness {:?} m exceeds a tenth of the leaf length {:?} m: the slender-beam model does not apply",
+                h.thickness, length
+            ),
+        ));
+    }
+    if let Some(m) = &h.material {
+        check_material(m, &["hinge", name, "material"])?;
+    }
+    Ok(())
+}
+
+pub(super) fn check_torsion(t: &TorsionLinkSpec) -> Result<(), Issue> {
+    let at = keys(&["torsion_link"]);
+    positive(&sub(&at, "length"), t.length, "length (m)")?;
+    positive(&sub(&at, "area"), t.area, "section area (m^2)")?;
+    positive(&sub(&at, "iy"), t.iy, "second moment of area (m^4)")?;
+    positive(&sub(&at, "iz"), t.iz, "second moment of area (m^4)")?;
+    positive(&sub(&at, "j"), t.j, "torsion constant (m^4)")?;
+    if let Some(m) = &t.material {
+        check_material(m, &["torsion_link", "material"])?;
+    }
+    Ok(())
+}
+
+pub(super) fn check_workspace(w: &WorkspaceSpec) -> Result<(), Issue> {
+    let at = keys(&["workspace"]);
+    for (key, v, unit) in [
+        ("x", w.x, "m"),
+        ("y", w.y, "m"),
+        ("z", w.z, "m"),
+        ("a", w.a, "rad"),
+        ("b", w.b, "rad"),
+        ("c", w.c, "rad"),
+    ] {
+        positive(&sub(&at, key), v, &format!("workspace half-range ({unit})"))?;
+    }
+    Ok(())
+}
+
+pub(super) fn check_fit(f: &FitSpec) -> Result<(), Issue> {
+    let at = keys(&["fit"]);
+    let r = f.range;
+    if !(r > 0.0 && r < std::f64::consts::FRAC_PI_2) {
+        return Err(issue(
+            &sub(&at, "range"),
+            format!("fit range must lie in (0, pi/2) rad, got {r:?}"),
+        ));
+    }
+    if f.points < 3 || f.points.is_multiple_of(2) {
+        return Err(issue(
+            &sub(&at, "points"),
+            format!(
+                "points must be odd and >= 3 (theta = 0 must be a sample of the symmetric grid), got {}",
+                f.points
+            ),
+        ));
+    }
+    positive(&sub(&at, "max_error"), f.max_error, "max_error (m)")?;
+    if f.max_degree == 0 || f.max_degree > MAX_FIT_DEGREE_CAP || f.max_degree >= f.points {
+        return Err(issue(
+            &sub(&at, "max_degree"),
+            format!(
+                "max_degree must lie in 1..={MAX_FIT_DEGREE_CAP} and be below points ({}), got {}",
+                f.points, f.max_degree
+            ),
+        ));
+    }
+    Ok(())
+}
+
+pub(super) fn check_measurement(m: &MeasurementSpec) -> Result<(), Issue> {
+    let at = keys(&["measurement"]);
+    finite3(
+        &sub(&at, "laser_offset"),
+        &m.laser_offset,
+        "laser offset (m)",
+    )?;
+    positive(&sub(&at, "l1"), m.l1, "path length l1 (m)")?;
+    positive(&sub(&at, "l2"), m.l2, "path length l2 (m)")?;
+    if m.l2 <= m.l1 {
+        return Err(issue(
+            &sub(&at, "l2"),
+            format!(
+                "l2 must exceed l1 (the angles follow from the spot difference over l2 - l1), got l1 = {:?}, l2 = {:?}",
+                m.l1, m.l2
+            ),
+        ));
+    }
+    finite(&sub(&at, "phi_z1"), m.phi_z1, "phi_z1 (rad)")?;
+    finite(&sub(&at, "phi_z2"), m.phi_z2, "phi_z2 (rad)")?;
+    positive(
+        &sub(&at, "psd_half_size"),
+        m.psd_half_size,
+        "PSD half-size (m)",
+    )?;
+    non_negative(&sub(&at, "noise_psd1"), m.noise_psd1, "noise (m)")?;
+    non_negative(&sub(&at, "noise_psd2"), m.noise_psd2, "noise (m)")?;
+    non_negative(
+        &sub(&at, "encoder_resolution"),
+        m.encoder_resolution,
+        "encoder resolution (m)",
+    )?;
+    Ok(())
+}
