@@ -1,0 +1,86 @@
+//! What every table reader shares: error messages that name the file, line:column and
+//! key, node matching by position, and DOF names.
+
+use nalgebra::Vector3;
+
+use super::{POINT_TOLERANCE, ProblemError};
+
+/// The text being read and its name, for messages.
+pub(super) struct Ctx<'a> {
+    pub(super) text: &'a str,
+    pub(super) file: &'a str,
+}
+
+impl Ctx<'_> {
+    /// An error at byte `span` of the text (if known) about `key` (empty for none).
+    pub(super) fn err(
+        &self,
+        span: Option<std::ops::Range<usize>>,
+        key: String,
+        message: impl Into<String>,
+    ) -> ProblemError {
+        let location = span
+            .map(|s| {
+                let (l, c) = line_col(self.text, s.start);
+                format!(":{l}:{c}")
+            })
+            .unwrap_or_default();
+        ProblemError {
+            file: self.file.to_string(),
+            location,
+            key: if key.is_empty() {
+                key
+            } else {
+                format!("{key}: ")
+            },
+            message: message.into(),
+        }
+    }
+}
+
+/// 1-based line and column (in characters) of byte `offset` of `text`.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before
+        .rsplit('\n')
+        .next()
+        .map(|l| l.chars().count())
+        .unwrap_or(0)
+        + 1;
+    (line, col)
+}
+
+pub(super) fn finite3(v: &[f64; 3]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Whether two points are one node (within [`POINT_TOLERANCE`]).
+pub(super) fn same_point(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
+    (a - b).norm() <= POINT_TOLERANCE
+}
+
+/// The index of the node at `p`, if any.
+pub(super) fn find(p: &[f64; 3], points: &[Vector3<f64>]) -> Option<usize> {
+    points
+        .iter()
+        .position(|q| same_point(q, &Vector3::from(*p)))
+}
+
+pub(super) const DOF_NAMES: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
+
+pub(super) fn parse_dofs(names: &[String]) -> Result<[bool; 6], String> {
+    let mut dofs = [false; 6];
+    for name in names {
+        match DOF_NAMES.iter().position(|d| d == name) {
+            Some(k) => dofs[k] = true,
+            None if name == "all" => dofs = [true; 6],
+            None => {
+                return Err(format!(
+                    "unknown DOF '{name}' (use ux, uy, uz, rx, ry, rz or \"all\")"
+                ));
+            }
+        }
+    }
+    Ok(dofs)
+}

@@ -1,0 +1,166 @@
+//! The `[[material]]` and `[[section]]` tables.
+
+use std::collections::BTreeMap;
+
+use toml::Spanned;
+
+use super::ProblemError;
+use super::context::Ctx;
+use super::raw::{RawMaterial, RawSection};
+use crate::section::{Material, Section};
+
+/// A section with its material and outer fibre.
+pub(super) struct Sec {
+    pub(super) section: Section,
+    pub(super) material: Material,
+    /// Half-extents along local y and z, m.
+    pub(super) half_extent: (f64, f64),
+}
+
+/// The materials by name.
+pub(super) fn materials(
+    ctx: &Ctx<'_>,
+    raw: &[Spanned<RawMaterial>],
+) -> Result<BTreeMap<String, Material>, ProblemError> {
+    let mut materials: BTreeMap<String, Material> = BTreeMap::new();
+    for (i, m) in raw.iter().enumerate() {
+        let span = Some(m.span());
+        let m = m.get_ref();
+        let key = |k: &str| format!("material[{i}].{k}");
+        if !(m.e.is_finite() && m.e > 0.0) {
+            return Err(ctx.err(
+                span,
+                key("E"),
+                format!("Young's modulus must be positive and finite, got {}", m.e),
+            ));
+        }
+        let g = match (m.nu, m.g) {
+            (Some(nu), None) => {
+                if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
+                    return Err(ctx.err(
+                        span,
+                        key("nu"),
+                        format!("Poisson's ratio must lie in (-1, 0.5), got {nu}"),
+                    ));
+                }
+                Material::from_poisson(m.e, nu).shear_modulus
+            }
+            (None, Some(g)) => {
+                if !(g.is_finite() && g > 0.0) {
+                    return Err(ctx.err(
+                        span,
+                        key("G"),
+                        format!("shear modulus must be positive and finite, got {g}"),
+                    ));
+                }
+                g
+            }
+            (Some(_), Some(_)) => {
+                return Err(ctx.err(span, key("G"), "give either nu or G, not both"));
+            }
+            (None, None) => {
+                return Err(ctx.err(
+                    span,
+                    key("nu"),
+                    "missing: give nu (Poisson's ratio) or G (shear modulus)",
+                ));
+            }
+        };
+        if materials
+            .insert(
+                m.name.clone(),
+                Material {
+                    youngs_modulus: m.e,
+                    shear_modulus: g,
+                },
+            )
+            .is_some()
+        {
+            return Err(ctx.err(
+                span,
+                key("name"),
+                format!("material '{}' is defined twice", m.name),
+            ));
+        }
+    }
+    Ok(materials)
+}
+
+/// The sections by name, each with its material.
+pub(super) fn sections(
+    ctx: &Ctx<'_>,
+    raw: &[Spanned<RawSection>],
+    materials: &BTreeMap<String, Material>,
+) -> Result<BTreeMap<String, Sec>, ProblemError> {
+    let mut sections: BTreeMap<String, Sec> = BTreeMap::new();
+    for (i, s) in raw.iter().enumerate() {
+        let span = Some(s.span());
+        let s = s.get_ref();
+        let key = |k: &str| format!("section[{i}].{k}");
+        let Some(material) = materials.get(s.material.get_ref()) else {
+            let known: Vec<&str> = materials.keys().map(|k| k.as_str()).collect();
+            return Err(ctx.err(
+                Some(s.material.span()),
+                key("material"),
+                format!(
+                    "no material named '{}' (defined: {})",
+                    s.material.get_ref(),
+                    known.join(", ")
+                ),
+            ));
+        };
+        let check = |name: &str, v: f64| -> Result<f64, ProblemError> {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(ctx.err(
+                    span.clone(),
+                    key(name),
+                    format!("must be positive and finite, got {v}"),
+                ))
+            }
+        };
+        let (section, half_extent) = match (s.width, s.thickness, s.a, s.iy, s.iz, s.j) {
+            (Some(w), Some(t), None, None, None, None) => {
+                let w = check("width", w)?;
+                let t = check("thickness", t)?;
+                (Section::rectangle(w, t), (0.5 * w, 0.5 * t))
+            }
+            (None, None, Some(a), Some(iy), Some(iz), Some(j)) => {
+                let a = check("A", a)?;
+                let iy = check("Iy", iy)?;
+                let iz = check("Iz", iz)?;
+                let j = check("J", j)?;
+                // outer fibre of an explicit section: that of the equivalent rectangle
+                let t = (12.0 * iy / a).sqrt();
+                let w = (12.0 * iz / a).sqrt();
+                (Section { area: a, iy, iz, j }, (0.5 * w, 0.5 * t))
+            }
+            _ => {
+                return Err(ctx.err(
+                    span,
+                    key("width"),
+                    "give either width and thickness (a rectangle) or all of A, Iy, Iz and J",
+                ));
+            }
+        };
+        if sections
+            .insert(
+                s.name.clone(),
+                Sec {
+                    section,
+                    material: *material,
+                    half_extent,
+                },
+            )
+            .is_some()
+        {
+            return Err(ctx.err(
+                span,
+                key("name"),
+                format!("section '{}' is defined twice", s.name),
+            ));
+        }
+    }
+    Ok(sections)
+}
