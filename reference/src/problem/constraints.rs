@@ -161,6 +161,9 @@ pub(super) fn prescribed(
     Ok(prescribed)
 }
 
+/// Per load: force (N) and moment (N m), global components.
+type Loads = Vec<(Vector3<f64>, Vector3<f64>)>;
+
 /// Adds the dead loads; returns their force (N) and moment (N m).
 pub(super) fn loads(
     ctx: &Ctx<'_>,
@@ -168,7 +171,7 @@ pub(super) fn loads(
     points: &[Vector3<f64>],
     nodes: &[NodeRef],
     structure: &mut Structure,
-) -> Result<Vec<(Vector3<f64>, Vector3<f64>)>, ProblemError> {
+) -> Result<Loads, ProblemError> {
     let mut loads = vec![];
     for (i, l) in raw.iter().enumerate() {
         let span = Some(l.span());
