@@ -1,0 +1,82 @@
+//! Tests of the geometry file: the checked-in reference design, the derived
+//! quantities, every class of invalid input, and the lossless round trip.
+
+mod invalid;
+mod valid;
+
+use std::path::PathBuf;
+
+use flexfit_reference::geometry::{
+    ArmElementKind, Geometry, GeometryError, GeometryFile, HingeAxis, LeafRole, MaterialSpec,
+    fnv1a64,
+};
+use nalgebra::{Matrix3, Vector3};
+
+pub(crate) fn reference_path() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../geometry/reference.toml")
+}
+
+pub(crate) fn reference_text() -> String {
+    std::fs::read_to_string(reference_path()).expect("geometry/reference.toml is checked in")
+}
+
+pub(crate) fn reference() -> Geometry {
+    Geometry::from_path(&reference_path()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The text the invalid-input tests edit: a frozen copy of the reference
+/// design, so retuning `geometry/reference.toml` does not break them.
+pub(crate) fn fixture_text() -> String {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/geometry/base.toml");
+    std::fs::read_to_string(path).expect("fixture tests/data/geometry/base.toml")
+}
+
+pub(crate) fn fixture() -> Geometry {
+    Geometry::from_str(&fixture_text(), "base.toml").unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// `text` with the first occurrence of `from` replaced by `to` (which must exist).
+pub(crate) fn edit(text: &str, from: &str, to: &str) -> String {
+    assert!(
+        text.contains(from),
+        "fixture edit: `{from}` not in the file"
+    );
+    text.replacen(from, to, 1)
+}
+
+/// 1-based line of the first occurrence of `needle` in `text`.
+pub(crate) fn line_of(text: &str, needle: &str) -> usize {
+    let at = text.find(needle).expect("needle present");
+    text[..at].matches('\n').count() + 1
+}
+
+/// Loads `text` and returns the error, which must exist.
+pub(crate) fn error_of(text: &str) -> GeometryError {
+    match Geometry::from_str(text, "test.toml") {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e,
+    }
+}
+
+/// The error for `text` names the file, `path`, and (when `line` is given)
+/// the line as `test.toml:LINE:COL`.
+pub(crate) fn assert_error(text: &str, path: &str, line: Option<usize>) -> String {
+    let e = error_of(text);
+    let msg = e.to_string();
+    assert!(msg.starts_with("test.toml"), "no file name in: {msg}");
+    assert!(msg.contains(path), "key path `{path}` missing from: {msg}");
+    assert_eq!(e.path(), Some(path), "path() of: {msg}");
+    if let Some(line) = line {
+        let loc = e
+            .location()
+            .unwrap_or_else(|| panic!("no location in: {msg}"));
+        assert_eq!(loc.line, line, "line in: {msg}");
+        assert!(
+            msg.contains(&format!("test.toml:{}:{}", loc.line, loc.column)),
+            "line:col missing from: {msg}"
+        );
+    }
+    msg
+}
+
+pub(crate) const MM: f64 = 1e-3;
