@@ -72,6 +72,30 @@ pub const ARM_COUNT: usize = 6;
 /// (dimensionless): |x|, |z| within this of 1 and |x·z| below it.
 pub const FRAME_TOLERANCE: f64 = 1e-9;
 
+/// Most sweep samples a `[fit] points` may ask for (odd, like every accepted value):
+/// the same bound as `flexfit hinge --points`. Each sample is a solve of the hinge and
+/// the fit's least-squares matrix grows with the count, so a larger value is a typo
+/// (it would run for days or exhaust memory), not a finer fit.
+pub const MAX_FIT_POINTS: usize = 100_001;
+
+/// Most elements an `[arm] sequence` may have. The topology has five joints; 64 leaves
+/// room for any number of spacers anyone would draw between them.
+pub const MAX_ARM_ELEMENTS: usize = 64;
+
+/// Largest length, width, height, thickness, coordinate or offset a geometry file may
+/// give, m. The manipulators this crate models are centimetres across; a value beyond
+/// 10 m is a mistake, and far beyond it sums along an arm lose the other parts to
+/// rounding (1e300 + 0.01 − 1e300 = 0).
+pub const MAX_LENGTH: f64 = 10.0;
+
+/// Smallest length, width, height or thickness a geometry file may give, m (1 µm). A
+/// thinner leaf is not a machined flexure, and the solver's tangent cannot resolve the
+/// stiffness ratios of a much thinner one.
+pub const MIN_LENGTH: f64 = 1e-6;
+
+/// Largest Young's modulus a geometry file may give, Pa (10 TPa; diamond has 1.2 TPa).
+pub const MAX_YOUNGS_MODULUS: f64 = 1e13;
+
 /// Largest polynomial degree a `[fit] max_degree` may ask for. The kinematics
 /// crate stores the coefficients in fixed-capacity arrays, so the cap is finite.
 pub const MAX_FIT_DEGREE_CAP: usize = 24;
@@ -151,7 +175,12 @@ impl Geometry {
     /// Validates a spec built or edited in memory (e.g. a calibrated copy).
     ///
     /// Checks: every length, width, thickness, section property and modulus
-    /// finite and > 0; ν in (−1, 0.5); crossing angle in (0°, 180°); crossing
+    /// finite and > 0; lengths, widths, heights and thicknesses in
+    /// [[`MIN_LENGTH`], [`MAX_LENGTH`]] m, areas and second moments within the
+    /// squares and fourth powers of those bounds, every coordinate, offset and
+    /// measurement length at most [`MAX_LENGTH`] m in magnitude, Young's modulus
+    /// at most [`MAX_YOUNGS_MODULUS`]; at most [`MAX_ARM_ELEMENTS`] elements in
+    /// the arm; ν in (−1, 0.5); crossing angle in (0°, 180°); crossing
     /// fraction in (0, 1); gap > 0 and ≥ the leaf thickness; thickness below
     /// both leaf widths and at most a tenth of the leaf length (slender
     /// leaves); every hinge type used and every used type defined; the arm
@@ -159,7 +188,7 @@ impl Geometry {
     /// [`FRAME_TOLERANCE`] and, if `y` is given, right-handed; an explicit
     /// base within 10 % of the arm length of p_i − L·z_i (catches unit slips);
     /// offsets finite; workspace half-ranges > 0; fit range in (0, π/2),
-    /// points odd and ≥ 3, max_error > 0, max_degree in
+    /// points odd and in 3..=[`MAX_FIT_POINTS`], max_error > 0, max_degree in
     /// 1..=[`MAX_FIT_DEGREE_CAP`] and < points; measurement l1 > 0, l2 > l1,
     /// PSD half-size > 0, noises and encoder resolution ≥ 0, all finite.
     ///

@@ -5,9 +5,10 @@
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::FRAME_TOLERANCE;
+use super::MAX_ARM_ELEMENTS;
 use super::keypath::Seg;
 use super::spec::{ArmElementKind, ArmElementSpec, ArmSpec, GeometrySpec, HingeAxis};
-use super::validate::{Issue, finite, finite3, issue, keys, positive, sub};
+use super::validate::{Issue, coordinate, coordinate3, finite, finite3, issue, keys, length, sub};
 
 /// One of the four TFCHs of an arm, placed along the arm's local z.
 #[derive(Debug, Clone, PartialEq)]
@@ -137,6 +138,15 @@ pub(super) fn check_layout(spec: &GeometrySpec) -> Result<Layout, Issue> {
         )
     };
 
+    if spec.arm.sequence.len() > MAX_ARM_ELEMENTS {
+        return Err(issue(
+            &seq_path,
+            format!(
+                "the arm has {} elements; at most {MAX_ARM_ELEMENTS} are accepted (MAX_ARM_ELEMENTS)",
+                spec.arm.sequence.len()
+            ),
+        ));
+    }
     let mut z = 0.0_f64;
     let mut hinges: Vec<ArmHinge> = Vec::with_capacity(4);
     let mut torsion = None;
@@ -167,7 +177,7 @@ pub(super) fn check_layout(spec: &GeometrySpec) -> Result<Layout, Issue> {
                         "a spacer needs `length` (m)".to_owned(),
                     ));
                 };
-                positive(&sub(&at, "length"), len, "spacer length (m)")?;
+                length(&sub(&at, "length"), len, "spacer length (m)")?;
                 z += len;
             }
             ArmElementKind::TorsionLink => {
@@ -285,7 +295,7 @@ pub(super) fn empty_placement() -> ArmPlacement {
 pub(super) fn check_arm(i: usize, a: &ArmSpec, arm_length: f64) -> Result<ArmPlacement, Issue> {
     let at = [Seg::key("arms"), Seg::Index(i)];
     let arm_no = i + 1;
-    finite3(
+    coordinate3(
         &sub(&at, "attachment"),
         &a.attachment,
         "attachment point p_i (m)",
@@ -356,7 +366,7 @@ pub(super) fn check_arm(i: usize, a: &ArmSpec, arm_length: f64) -> Result<ArmPla
     let base_nominal = match &a.base {
         None => straight_base,
         Some(b) => {
-            finite3(&sub(&at, "base"), b, "base point b_i (m)")?;
+            coordinate3(&sub(&at, "base"), b, "base point b_i (m)")?;
             let b = Vector3::from(*b);
             let off = (b - straight_base).norm();
             if off > 0.1 * arm_length {
@@ -370,7 +380,7 @@ pub(super) fn check_arm(i: usize, a: &ArmSpec, arm_length: f64) -> Result<ArmPla
             b
         }
     };
-    finite(&sub(&at, "dz"), a.dz, "dz (m)")?;
+    coordinate(&sub(&at, "dz"), a.dz, "dz (m)")?;
     finite(&sub(&at, "mount_rx"), a.mount_rx, "mount_rx (rad)")?;
     finite(&sub(&at, "mount_ry"), a.mount_ry, "mount_ry (rad)")?;
     let base_rotation = rotation

@@ -6,7 +6,10 @@ use super::placement::{check_arm, check_layout, empty_placement};
 use super::spec::{
     FitSpec, GeometrySpec, HingeSpec, MaterialSpec, MeasurementSpec, TorsionLinkSpec, WorkspaceSpec,
 };
-use super::{ARM_COUNT, Geometry, MAX_FIT_DEGREE_CAP};
+use super::{
+    ARM_COUNT, Geometry, MAX_FIT_DEGREE_CAP, MAX_FIT_POINTS, MAX_LENGTH, MAX_YOUNGS_MODULUS,
+    MIN_LENGTH,
+};
 
 impl Geometry {
     /// Checks `spec` and derives the placements: the checks listed on
@@ -94,6 +97,73 @@ pub(super) fn non_negative(path: &[Seg], v: f64, what: &str) -> Result<(), Issue
     }
 }
 
+/// `v` must be finite and in [[`MIN_LENGTH`], [`MAX_LENGTH`]] raised to `power` (1 for a
+/// length, 2 for an area, 4 for a second moment); `unit` names its unit.
+pub(super) fn size(path: &[Seg], v: f64, what: &str, power: i32, unit: &str) -> Result<(), Issue> {
+    positive(path, v, what)?;
+    let (low, high) = (MIN_LENGTH.powi(power), MAX_LENGTH.powi(power));
+    if v > high {
+        let bound = if power == 1 {
+            "MAX_LENGTH".to_owned()
+        } else {
+            format!("MAX_LENGTH^{power}")
+        };
+        return Err(issue(
+            path,
+            format!(
+                "{what} must be at most {high:e} {unit} ({bound}; the parts of a flexure manipulator are far smaller, and a larger value swamps the others in sums along the arm), got {v:?}"
+            ),
+        ));
+    }
+    if v < low {
+        let bound = if power == 1 {
+            "MIN_LENGTH".to_owned()
+        } else {
+            format!("MIN_LENGTH^{power}")
+        };
+        return Err(issue(
+            path,
+            format!(
+                "{what} must be at least {low:e} {unit} ({bound}; a thinner or smaller part is not a machined flexure, and the solver cannot resolve its stiffness against the others), got {v:?}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A length of `size` with the unit m.
+pub(super) fn length(path: &[Seg], v: f64, what: &str) -> Result<(), Issue> {
+    size(path, v, what, 1, "m")
+}
+
+/// `v` must be finite with |v| ≤ [`MAX_LENGTH`] (a coordinate or offset, m).
+pub(super) fn coordinate(path: &[Seg], v: f64, what: &str) -> Result<(), Issue> {
+    finite(path, v, what)?;
+    if v.abs() > MAX_LENGTH {
+        return Err(issue(
+            path,
+            format!(
+                "{what} must be at most {MAX_LENGTH} m in magnitude (MAX_LENGTH; a flexure manipulator is far smaller), got {v:?}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Every component of `v` a [`coordinate`].
+pub(super) fn coordinate3(path: &[Seg], v: &[f64; 3], what: &str) -> Result<(), Issue> {
+    finite3(path, v, what)?;
+    if let Some(c) = v.iter().find(|c| c.abs() > MAX_LENGTH) {
+        return Err(issue(
+            path,
+            format!(
+                "{what} must have components of at most {MAX_LENGTH} m in magnitude (MAX_LENGTH; a flexure manipulator is far smaller), got {c:?} in {v:?}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 pub(super) fn finite(path: &[Seg], v: f64, what: &str) -> Result<(), Issue> {
     if v.is_finite() {
         Ok(())
@@ -120,6 +190,15 @@ pub(super) fn check_material(m: &MaterialSpec, at: &[&str]) -> Result<(), Issue>
         m.youngs_modulus,
         "Young's modulus (Pa)",
     )?;
+    if m.youngs_modulus > MAX_YOUNGS_MODULUS {
+        return Err(issue(
+            &sub(&at, "youngs_modulus"),
+            format!(
+                "Young's modulus must be at most {MAX_YOUNGS_MODULUS:e} Pa (MAX_YOUNGS_MODULUS; diamond has 1.2e12 Pa), got {:?}",
+                m.youngs_modulus
+            ),
+        ));
+    }
     let nu = m.poisson_ratio;
     if !(nu > -1.0 && nu < 0.5) {
         return Err(issue(
@@ -138,7 +217,7 @@ pub(super) fn check_hinge(name: &str, h: &HingeSpec) -> Result<(), Issue> {
         ("centre_width", h.centre_width),
         ("outer_width", h.outer_width),
     ] {
-        positive(&sub(&at, key), v, "length (m)")?;
+        length(&sub(&at, key), v, "length (m)")?;
     }
     let angle = h.crossing_angle_deg;
     if !(angle > 0.0 && angle < 180.0) {
@@ -174,6 +253,7 @@ pub(super) fn check_hinge(name: &str, h: &HingeSpec) -> Result<(), Issue> {
             ),
         ));
     }
+    length(&sub(&at, "gap"), h.gap, "gap (m)")?;
     let min_width = h.centre_width.min(h.outer_width);
     if h.thickness >= min_width {
         return Err(issue(
@@ -202,11 +282,23 @@ pub(super) fn check_hinge(name: &str, h: &HingeSpec) -> Result<(), Issue> {
 
 pub(super) fn check_torsion(t: &TorsionLinkSpec) -> Result<(), Issue> {
     let at = keys(&["torsion_link"]);
-    positive(&sub(&at, "length"), t.length, "length (m)")?;
-    positive(&sub(&at, "area"), t.area, "section area (m^2)")?;
-    positive(&sub(&at, "iy"), t.iy, "second moment of area (m^4)")?;
-    positive(&sub(&at, "iz"), t.iz, "second moment of area (m^4)")?;
-    positive(&sub(&at, "j"), t.j, "torsion constant (m^4)")?;
+    length(&sub(&at, "length"), t.length, "length (m)")?;
+    size(&sub(&at, "area"), t.area, "section area (m^2)", 2, "m^2")?;
+    size(
+        &sub(&at, "iy"),
+        t.iy,
+        "second moment of area (m^4)",
+        4,
+        "m^4",
+    )?;
+    size(
+        &sub(&at, "iz"),
+        t.iz,
+        "second moment of area (m^4)",
+        4,
+        "m^4",
+    )?;
+    size(&sub(&at, "j"), t.j, "torsion constant (m^4)", 4, "m^4")?;
     if let Some(m) = &t.material {
         check_material(m, &["torsion_link", "material"])?;
     }
@@ -223,7 +315,11 @@ pub(super) fn check_workspace(w: &WorkspaceSpec) -> Result<(), Issue> {
         ("b", w.b, "rad"),
         ("c", w.c, "rad"),
     ] {
-        positive(&sub(&at, key), v, &format!("workspace half-range ({unit})"))?;
+        let what = format!("workspace half-range ({unit})");
+        positive(&sub(&at, key), v, &what)?;
+        if unit == "m" {
+            coordinate(&sub(&at, key), v, &what)?;
+        }
     }
     Ok(())
 }
@@ -235,6 +331,15 @@ pub(super) fn check_fit(f: &FitSpec) -> Result<(), Issue> {
         return Err(issue(
             &sub(&at, "range"),
             format!("fit range must lie in (0, pi/2) rad, got {r:?}"),
+        ));
+    }
+    if f.points > MAX_FIT_POINTS {
+        return Err(issue(
+            &sub(&at, "points"),
+            format!(
+                "points must be at most {MAX_FIT_POINTS} (MAX_FIT_POINTS, the bound of `flexfit hinge --points`: each point is a solve of the hinge), got {}",
+                f.points
+            ),
         ));
     }
     if f.points < 3 || f.points.is_multiple_of(2) {
@@ -261,13 +366,15 @@ pub(super) fn check_fit(f: &FitSpec) -> Result<(), Issue> {
 
 pub(super) fn check_measurement(m: &MeasurementSpec) -> Result<(), Issue> {
     let at = keys(&["measurement"]);
-    finite3(
+    coordinate3(
         &sub(&at, "laser_offset"),
         &m.laser_offset,
         "laser offset (m)",
     )?;
     positive(&sub(&at, "l1"), m.l1, "path length l1 (m)")?;
+    coordinate(&sub(&at, "l1"), m.l1, "path length l1 (m)")?;
     positive(&sub(&at, "l2"), m.l2, "path length l2 (m)")?;
+    coordinate(&sub(&at, "l2"), m.l2, "path length l2 (m)")?;
     if m.l2 <= m.l1 {
         return Err(issue(
             &sub(&at, "l2"),
@@ -284,12 +391,22 @@ pub(super) fn check_measurement(m: &MeasurementSpec) -> Result<(), Issue> {
         m.psd_half_size,
         "PSD half-size (m)",
     )?;
-    non_negative(&sub(&at, "noise_psd1"), m.noise_psd1, "noise (m)")?;
-    non_negative(&sub(&at, "noise_psd2"), m.noise_psd2, "noise (m)")?;
-    non_negative(
-        &sub(&at, "encoder_resolution"),
-        m.encoder_resolution,
-        "encoder resolution (m)",
+    coordinate(
+        &sub(&at, "psd_half_size"),
+        m.psd_half_size,
+        "PSD half-size (m)",
     )?;
+    for (key, v, what) in [
+        ("noise_psd1", m.noise_psd1, "noise (m)"),
+        ("noise_psd2", m.noise_psd2, "noise (m)"),
+        (
+            "encoder_resolution",
+            m.encoder_resolution,
+            "encoder resolution (m)",
+        ),
+    ] {
+        non_negative(&sub(&at, key), v, what)?;
+        coordinate(&sub(&at, key), v, what)?;
+    }
     Ok(())
 }

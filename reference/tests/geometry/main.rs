@@ -1,6 +1,7 @@
 //! Tests of the geometry file: the checked-in reference design, the derived
 //! quantities, every class of invalid input, and the lossless round trip.
 
+mod bounds;
 mod invalid;
 mod valid;
 
