@@ -7,7 +7,7 @@ use toml::Spanned;
 
 use super::context::{Ctx, DOF_NAMES, find, finite3, parse_dofs, same_point};
 use super::raw::{RawFix, RawLoad, RawPrescribed, RawSupport};
-use super::{NodeRef, ProblemError};
+use super::{MAX_COORDINATE, NodeRef, ProblemError};
 use crate::structure::{BodyId, Structure};
 
 /// Which table entry holds each (body, DOF), so that a DOF held twice is named.
@@ -113,6 +113,15 @@ pub(super) fn prescribed(
                     span,
                     format!("prescribed[{i}].displacement"),
                     "must be finite",
+                ));
+            }
+            if let Some(c) = d.iter().find(|c| c.abs() > MAX_COORDINATE) {
+                return Err(ctx.err(
+                    span,
+                    format!("prescribed[{i}].displacement"),
+                    format!(
+                        "must be at most {MAX_COORDINATE:e} m in magnitude (MAX_COORDINATE), got {c:?}"
+                    ),
                 ));
             }
             for k in 0..3 {

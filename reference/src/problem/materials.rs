@@ -4,9 +4,9 @@ use std::collections::BTreeMap;
 
 use toml::Spanned;
 
-use super::ProblemError;
 use super::context::Ctx;
 use super::raw::{RawMaterial, RawSection};
+use super::{MAX_COORDINATE, ProblemError};
 use crate::section::{Material, Section};
 
 /// A section with its material and outer fibre.
@@ -120,10 +120,21 @@ pub(super) fn sections(
                 ))
             }
         };
+        let dimension = |name: &str, v: f64| -> Result<f64, ProblemError> {
+            let v = check(name, v)?;
+            if v > MAX_COORDINATE {
+                return Err(ctx.err(
+                    span.clone(),
+                    key(name),
+                    format!("must be at most {MAX_COORDINATE:e} m (MAX_COORDINATE), got {v}"),
+                ));
+            }
+            Ok(v)
+        };
         let (section, half_extent) = match (s.width, s.thickness, s.a, s.iy, s.iz, s.j) {
             (Some(w), Some(t), None, None, None, None) => {
-                let w = check("width", w)?;
-                let t = check("thickness", t)?;
+                let w = dimension("width", w)?;
+                let t = dimension("thickness", t)?;
                 (Section::rectangle(w, t), (0.5 * w, 0.5 * t))
             }
             (None, None, Some(a), Some(iy), Some(iz), Some(j)) => {

@@ -11,6 +11,7 @@ mod nodes;
 mod raw;
 mod solver;
 
+use crate::input::{ReadError, read_bounded, utf8};
 use crate::rotation;
 use crate::solve::{Report, SolveError, Solver, SolverOptions};
 use crate::structure::{Actions, BodyId, Structure};
@@ -19,8 +20,34 @@ use nalgebra::Vector3;
 use raw::RawProblem;
 use serde::Serialize;
 
+pub use crate::input::MAX_FILE_BYTES;
+
 /// Points closer than this are the same node, m.
 pub const POINT_TOLERANCE: f64 = 1e-12;
+
+/// Largest magnitude of a coordinate, prescribed displacement or section dimension in a
+/// problem file, m. Beyond it the rounding of a coordinate (1.1e-13 m at 1 km) nears
+/// [`POINT_TOLERANCE`], so nodes would no longer be matched reliably and short members
+/// would lose their length to rounding.
+pub const MAX_COORDINATE: f64 = 1e3;
+
+/// Most integration segments a `[[member]] elements` may fix: the same as the automatic
+/// refinement's own maximum ([`SolverOptions::max_segments`], 512 by default). The
+/// order-12 integrator meets the default discretisation tolerance with a few segments
+/// on any member it can solve; a billion would only run without end.
+pub const MAX_ELEMENTS: usize = 512;
+
+/// Most entries of any one table (`[[material]]`, `[[section]]`, `[[member]]`,
+/// `[[rigid_body]]`, `[[support]]`, `[[prescribed]]`, `[[load]]`) and most nodes of one
+/// rigid body. The full six-arm mechanism has 78 members; nodes are matched pairwise,
+/// so far larger structures belong in code, not in a hand-written file.
+pub const MAX_TABLE_ENTRIES: usize = 10_000;
+
+/// Most load steps `[solver] steps` may ask for.
+pub const MAX_LOAD_STEPS: usize = 100_000;
+
+/// Most Newton iterations per load step `[solver] max_iterations` may allow.
+pub const MAX_ITERATIONS: usize = 1_000;
 
 /// A problem that cannot be read or solved; `Display` is one line naming the file, the
 /// table and key, and the line and column where they are known.
@@ -110,13 +137,28 @@ pub struct ProblemSolution {
 
 impl Problem {
     /// Reads and validates a problem file.
+    ///
+    /// At most [`MAX_FILE_BYTES`] are read: a longer file (or a device such as
+    /// `/dev/zero`) is an error naming the file and the limit.
     pub fn from_path(path: &std::path::Path) -> Result<Problem, ProblemError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ProblemError {
+        let whole = |message: String| ProblemError {
             file: file.clone(),
             location: String::new(),
             key: String::new(),
-            message: format!("cannot read the file: {e}"),
+            message,
+        };
+        let bytes = read_bounded(path).map_err(|e| match e {
+            ReadError::Io(e) => whole(format!("cannot read the file: {e}")),
+            ReadError::TooLarge => whole(format!(
+                "the file is longer than {MAX_FILE_BYTES} bytes, the most a problem file may have (MAX_FILE_BYTES); is it the problem file?"
+            )),
+        })?;
+        let text = utf8(bytes).map_err(|(line, column)| ProblemError {
+            file: file.clone(),
+            location: format!(":{line}:{column}"),
+            key: String::new(),
+            message: "cannot read the file: not UTF-8 text".to_owned(),
         })?;
         Problem::from_str(&text, &file)
     }
@@ -127,6 +169,7 @@ impl Problem {
         let raw: RawProblem = toml::from_str(text)
             .map_err(|e| ctx.err(e.span(), String::new(), e.message().trim().to_string()))?;
 
+        check_table_sizes(&ctx, &raw)?;
         let materials = materials::materials(&ctx, &raw.material)?;
         let sections = materials::sections(&ctx, &raw.section, &materials)?;
         let member_nodes = nodes::member_nodes(&ctx, &raw.member)?;
@@ -216,4 +259,70 @@ impl Problem {
             },
         })
     }
+}
+
+/// Every table within [`MAX_TABLE_ENTRIES`] entries, and every rigid body within as many
+/// nodes, before nodes are matched (pairwise) and bodies built.
+fn check_table_sizes(ctx: &Ctx<'_>, raw: &RawProblem) -> Result<(), ProblemError> {
+    let tables = [
+        (
+            "material",
+            raw.material.len(),
+            raw.material.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
+        ),
+        (
+            "section",
+            raw.section.len(),
+            raw.section.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
+        ),
+        (
+            "member",
+            raw.member.len(),
+            raw.member.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
+        ),
+        (
+            "rigid_body",
+            raw.rigid_body.len(),
+            raw.rigid_body.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
+        ),
+        (
+            "support",
+            raw.support.len(),
+            raw.support.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
+        ),
+        (
+            "prescribed",
+            raw.prescribed.len(),
+            raw.prescribed.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
+        ),
+        (
+            "load",
+            raw.load.len(),
+            raw.load.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
+        ),
+    ];
+    for (name, len, first_extra) in tables {
+        if len > MAX_TABLE_ENTRIES {
+            return Err(ctx.err(
+                first_extra,
+                format!("{name}[{MAX_TABLE_ENTRIES}]"),
+                format!(
+                    "the file has {len} [[{name}]] entries; at most {MAX_TABLE_ENTRIES} are accepted (MAX_TABLE_ENTRIES)"
+                ),
+            ));
+        }
+    }
+    for (i, rb) in raw.rigid_body.iter().enumerate() {
+        let n = rb.get_ref().nodes.len();
+        if n > MAX_TABLE_ENTRIES {
+            return Err(ctx.err(
+                Some(rb.span()),
+                format!("rigid_body[{i}].nodes"),
+                format!(
+                    "the rigid body ties {n} nodes; at most {MAX_TABLE_ENTRIES} are accepted (MAX_TABLE_ENTRIES)"
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

@@ -8,7 +8,7 @@ use toml::Spanned;
 use super::context::{Ctx, find, finite3, same_point};
 use super::materials::Sec;
 use super::raw::{RawMember, RawRigidBody};
-use super::{NodeRef, ProblemError};
+use super::{MAX_COORDINATE, MAX_ELEMENTS, NodeRef, POINT_TOLERANCE, ProblemError};
 use crate::structure::{BodyId, Structure};
 
 /// The member ends in order of appearance, merged by position, and each member's
@@ -37,16 +37,29 @@ pub(super) fn member_nodes(
         let span = Some(m.span());
         let mm = m.get_ref();
         for (k, v) in [("from", &mm.from), ("to", &mm.to), ("z", &mm.z)] {
+            let (at, v) = (Some(v.span()), v.get_ref());
             if !finite3(v) {
                 return Err(ctx.err(
-                    span,
+                    at,
                     format!("member[{i}].{k}"),
                     format!("coordinates must be finite, got {v:?}"),
                 ));
             }
         }
-        let a = node_of(Vector3::from(mm.from), &mut points);
-        let b = node_of(Vector3::from(mm.to), &mut points);
+        for (k, v) in [("from", &mm.from), ("to", &mm.to)] {
+            let (at, v) = (Some(v.span()), v.get_ref());
+            if let Some(c) = v.iter().find(|c| c.abs() > MAX_COORDINATE) {
+                return Err(ctx.err(
+                    at,
+                    format!("member[{i}].{k}"),
+                    format!(
+                        "coordinates must be at most {MAX_COORDINATE:e} m in magnitude (MAX_COORDINATE: beyond it their rounding nears the node tolerance of {POINT_TOLERANCE:e} m and member lengths are lost to it), got {c:?} in {v:?}"
+                    ),
+                ));
+            }
+        }
+        let a = node_of(Vector3::from(*mm.from.get_ref()), &mut points);
+        let b = node_of(Vector3::from(*mm.to.get_ref()), &mut points);
         if a == b {
             return Err(ctx.err(
                 span,
@@ -54,8 +67,17 @@ pub(super) fn member_nodes(
                 "the member has zero length (from and to are the same point)",
             ));
         }
-        if mm.elements == Some(0) {
-            return Err(ctx.err(span, format!("member[{i}].elements"), "must be at least 1"));
+        if let Some(n) = &mm.elements
+            && !(1..=MAX_ELEMENTS).contains(n.get_ref())
+        {
+            let n = *n.get_ref();
+            return Err(ctx.err(
+                mm.elements.as_ref().map(|e| e.span()),
+                format!("member[{i}].elements"),
+                format!(
+                    "must be in 1..={MAX_ELEMENTS} (MAX_ELEMENTS, the automatic refinement's own maximum of segments), got {n}"
+                ),
+            ));
         }
         member_nodes.push((a, b));
     }
@@ -158,12 +180,12 @@ pub(super) fn members(
                 points[*a],
                 nodes[*b].body,
                 points[*b],
-                Vector3::from(mm.z),
+                Vector3::from(*mm.z.get_ref()),
                 sec.section,
                 sec.material.youngs_modulus,
                 sec.material.shear_modulus,
                 sec.half_extent,
-                mm.elements,
+                mm.elements.as_ref().map(|e| *e.get_ref()),
             )
             .map_err(|e| ctx.err(span, format!("member[{i}]"), e.to_string()))?;
     }

@@ -55,11 +55,11 @@ pub(super) struct RawSection {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawMember {
-    pub(super) from: [f64; 3],
-    pub(super) to: [f64; 3],
+    pub(super) from: Spanned<[f64; 3]>,
+    pub(super) to: Spanned<[f64; 3]>,
     pub(super) section: Spanned<String>,
-    pub(super) z: [f64; 3],
-    pub(super) elements: Option<usize>,
+    pub(super) z: Spanned<[f64; 3]>,
+    pub(super) elements: Option<Spanned<usize>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -2,9 +2,9 @@
 
 use toml::Spanned;
 
-use super::ProblemError;
 use super::context::Ctx;
 use super::raw::RawSolver;
+use super::{MAX_ITERATIONS, MAX_LOAD_STEPS, ProblemError};
 use crate::solve::SolverOptions;
 
 /// The solver settings: the defaults with the table's values.
@@ -17,11 +17,11 @@ pub(super) fn options(
         let span = Some(s.span());
         let s = s.get_ref();
         if let Some(steps) = s.steps {
-            if steps == 0 || steps > 100_000 {
+            if steps == 0 || steps > MAX_LOAD_STEPS {
                 return Err(ctx.err(
                     span,
                     "solver.steps".into(),
-                    format!("must be in 1..=100000, got {steps}"),
+                    format!("must be in 1..={MAX_LOAD_STEPS} (MAX_LOAD_STEPS), got {steps}"),
                 ));
             }
             options.initial_steps = steps;
@@ -37,11 +37,11 @@ pub(super) fn options(
             options.tolerance = t;
         }
         if let Some(m) = s.max_iterations {
-            if m == 0 || m > 1000 {
+            if m == 0 || m > MAX_ITERATIONS {
                 return Err(ctx.err(
                     span,
                     "solver.max_iterations".into(),
-                    format!("must be in 1..=1000, got {m}"),
+                    format!("must be in 1..={MAX_ITERATIONS} (MAX_ITERATIONS), got {m}"),
                 ));
             }
             options.max_iterations = m;
