@@ -6,7 +6,16 @@
 
 use crate::rod::Rod;
 use crate::section::{Section, Stiffness};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3, Vector6};
+
+/// Shortest member accepted, m: a shorter one is taken as two coincident points.
+pub const MIN_MEMBER_LENGTH: f64 = 1e-12;
+
+/// Relative precision a member's length must be known to from its end coordinates. The
+/// solver converges positions to 1e-12 of the member length, so a length already
+/// uncertain by more than 1e-6 of itself (coordinates a million times larger than the
+/// member, to within rounding) is not a structure worth solving.
+pub const LENGTH_PRECISION: f64 = 1e-6;
 
 /// Index of a body in a [`Structure`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -126,6 +135,22 @@ pub enum StructureError {
         /// End point, m.
         to: [f64; 3],
     },
+    /// The coordinates are so large that the member's length is lost to their rounding.
+    #[error(
+        "member from {from:?} to {to:?}: its length {length:e} m is not resolved by coordinates of magnitude {magnitude:e} m, whose rounding is {rounding:e} m; the coordinates are too large relative to the member length (place the structure nearer the origin)"
+    )]
+    LengthLostToRounding {
+        /// Start point, m.
+        from: [f64; 3],
+        /// End point, m.
+        to: [f64; 3],
+        /// The length computed from them, m (0 when it is lost entirely).
+        length: f64,
+        /// The largest coordinate magnitude, m.
+        magnitude: f64,
+        /// The rounding of a coordinate of that magnitude, m.
+        rounding: f64,
+    },
     /// Section orientation parallel to the member.
     #[error("the section's local z direction {z:?} is parallel to the member axis or not finite")]
     BadOrientation {
@@ -175,7 +200,26 @@ impl Structure {
     ) -> Result<MemberId, StructureError> {
         let axis = to - from;
         let length = axis.norm();
-        if !(length.is_finite() && length > 1e-12) {
+        let magnitude = from.amax().max(to.amax());
+        let rounding = magnitude * f64::EPSILON;
+        // a length known to worse than LENGTH_PRECISION of itself, or coordinates whose
+        // rounding exceeds the shortest member (so a zero length may be rounding's), are
+        // the coordinates' fault, not the member's
+        let lost = if length > MIN_MEMBER_LENGTH {
+            rounding > LENGTH_PRECISION * length
+        } else {
+            rounding >= MIN_MEMBER_LENGTH
+        };
+        if magnitude.is_finite() && lost {
+            return Err(StructureError::LengthLostToRounding {
+                from: from.into(),
+                to: to.into(),
+                length,
+                magnitude,
+                rounding,
+            });
+        }
+        if !(length.is_finite() && length > MIN_MEMBER_LENGTH) {
             return Err(StructureError::ZeroLength {
                 from: from.into(),
                 to: to.into(),
@@ -257,5 +301,192 @@ impl Structure {
             loads: vec![(Vector3::zeros(), Vector3::zeros()); self.loads.len()],
             prescribed: vec![[0.0; 6]; self.constraints.len()],
         }
+    }
+}
+
+/// A rigid motion of part of a structure that no support or prescribed DOF resists.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeMotion {
+    /// The body that moves most in it.
+    pub body: BodyId,
+    /// Translation of that body's reference point, unit-free direction (global).
+    pub translation: [f64; 3],
+    /// Rotation, unit-free direction (global axes).
+    pub rotation: [f64; 3],
+    /// A body whose reference point stays put in the motion (the pivot of a rotation),
+    /// if the motion has one.
+    pub pivot: Option<BodyId>,
+}
+
+impl Structure {
+    /// The free motion in words, e.g. "rotate about (0, 1, 0) through the reference
+    /// point of body 'root'" or "translate along (1, 0, 0)".
+    pub fn describe(&self, motion: &FreeMotion) -> String {
+        let show = |v: [f64; 3]| {
+            let v = v.map(|c| (c * 1e3).round() / 1e3 + 0.0);
+            format!("({}, {}, {})", v[0], v[1], v[2])
+        };
+        let t = Vector3::from(motion.translation).norm();
+        let r = Vector3::from(motion.rotation).norm();
+        match motion.pivot {
+            Some(p) if r >= 1e-3 => format!(
+                "rotate about {} through the reference point of body '{}'",
+                show(motion.rotation),
+                self.bodies[p.0].name
+            ),
+            _ if r < 1e-3 => format!("translate along {}", show(motion.translation)),
+            _ if t < 1e-3 => format!("rotate about {}", show(motion.rotation)),
+            _ => format!(
+                "translate along {} while rotating about {}",
+                show(motion.translation),
+                show(motion.rotation)
+            ),
+        }
+    }
+
+    /// A rigid motion that the constraints leave free, if any: bodies joined by members
+    /// move as one (a member is stiff in all six DOF), so each group of joined bodies
+    /// needs constraints that hold all six of its rigid motions. Judged on the initial
+    /// configuration, from the structure alone: no numbers of a solve enter it.
+    pub fn free_motion(&self) -> Option<FreeMotion> {
+        let nb = self.bodies.len();
+        // groups of bodies joined by members (union–find)
+        let mut group: Vec<usize> = (0..nb).collect();
+        fn root(group: &mut [usize], mut b: usize) -> usize {
+            while group[b] != b {
+                group[b] = group[group[b]];
+                b = group[b];
+            }
+            b
+        }
+        for m in &self.members {
+            let (a, b) = (m.start.body.0, m.end.body.0);
+            if a < nb && b < nb {
+                let (ra, rb) = (root(&mut group, a), root(&mut group, b));
+                group[ra] = rb;
+            }
+        }
+        let roots: Vec<usize> = (0..nb).map(|b| root(&mut group, b)).collect();
+        let mut seen = vec![false; nb];
+        for first in 0..nb {
+            let r = roots[first];
+            if seen[r] {
+                continue;
+            }
+            seen[r] = true;
+            let members: Vec<usize> = (0..nb).filter(|&b| roots[b] == r).collect();
+            // rotations are scaled by the group's size, so both halves of a motion are
+            // lengths and the rank test is independent of units
+            let centre = members
+                .iter()
+                .fold(Vector3::zeros(), |c, &b| c + self.bodies[b].origin)
+                / members.len() as f64;
+            let size = members
+                .iter()
+                .map(|&b| (self.bodies[b].origin - centre).norm())
+                .chain(
+                    self.members
+                        .iter()
+                        .filter(|m| roots[m.start.body.0] == r)
+                        .map(|m| m.rod.length),
+                )
+                .fold(0.0f64, f64::max)
+                .max(f64::MIN_POSITIVE);
+            let mut normal = Matrix6::<f64>::zeros();
+            for c in &self.constraints {
+                let b = c.body.0;
+                if b >= nb || roots[b] != r {
+                    continue;
+                }
+                let arm = (self.bodies[b].origin - centre) / size;
+                for k in 0..6 {
+                    if !c.dofs[k] {
+                        continue;
+                    }
+                    let row = if k < 3 {
+                        let a = c.axes.column(k).into_owned();
+                        let w = arm.cross(&a);
+                        Vector6::new(a.x, a.y, a.z, w.x, w.y, w.z)
+                    } else {
+                        let mut e = Vector6::zeros();
+                        e[k] = 1.0;
+                        e
+                    };
+                    normal += row * row.transpose();
+                }
+            }
+            let eigen = SymmetricEigen::new(normal);
+            let (i, smallest) = eigen.eigenvalues.iter().copied().enumerate().fold(
+                (0, f64::INFINITY),
+                |best, (i, v)| if v < best.1 { (i, v) } else { best },
+            );
+            // a held set spans all six motions with eigenvalues of order one (unit rows);
+            // a missing one leaves an eigenvalue at round-off
+            if smallest > 1e-9 {
+                continue;
+            }
+            let v = eigen.eigenvectors.column(i).into_owned();
+            let t = Vector3::new(v[0], v[1], v[2]);
+            let w = Vector3::new(v[3], v[4], v[5]);
+            let motion = |b: usize| t + w.cross(&((self.bodies[b].origin - centre) / size));
+            let body = members
+                .iter()
+                .copied()
+                .max_by(|&a, &b| motion(a).norm().total_cmp(&motion(b).norm()))
+                .unwrap_or(first);
+            let translation = motion(body);
+            let scale = translation.norm().max(w.norm());
+            let pivot = members
+                .iter()
+                .copied()
+                .min_by(|&a, &b| motion(a).norm().total_cmp(&motion(b).norm()))
+                .filter(|&b| motion(b).norm() <= 1e-9 * scale);
+            return Some(FreeMotion {
+                body: BodyId(body),
+                translation: (translation / scale).into(),
+                rotation: (w / scale).into(),
+                pivot: pivot.map(BodyId),
+            });
+        }
+        None
+    }
+
+    /// The largest ratio of a member's stiffnesses, max(EA·L², EIy, EIz, GJ) /
+    /// min(EIy, EIz, GJ), and the member with it: how far apart the responses are that
+    /// the solver's tangent must resolve at once (`None` without members).
+    pub fn stiffness_ratio(&self) -> Option<(MemberId, f64)> {
+        self.members
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                let k = &m.stiffness;
+                let l = m.rod.length;
+                let high = (k.ea * l * l).max(k.eiy).max(k.eiz).max(k.gj);
+                let low = k.eiy.min(k.eiz).min(k.gj);
+                (MemberId(i), high / low)
+            })
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// The size of the structure, m: the largest distance of a body's reference point or
+    /// a member end from the first body's, or the longest member.
+    pub fn extent(&self) -> f64 {
+        let Some(first) = self.bodies.first() else {
+            return 0.0;
+        };
+        let points = self
+            .bodies
+            .iter()
+            .map(|b| b.origin)
+            .chain(self.members.iter().flat_map(|m| {
+                [
+                    self.bodies[m.start.body.0].origin + m.start.offset,
+                    self.bodies[m.end.body.0].origin + m.end.offset,
+                ]
+            }));
+        points
+            .map(|p| (p - first.origin).norm())
+            .chain(self.members.iter().map(|m| m.rod.length))
+            .fold(0.0f64, f64::max)
     }
 }

@@ -1,15 +1,70 @@
 //! Why a solve failed: the public error and the Newton iteration's own failures.
 
+#[cfg(doc)]
+use super::{MAX_STIFFNESS_RATIO, MAX_TARGET_RATIO};
+
 /// Why a solve failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolveError {
-    /// The tangent is singular: the structure can move without resistance.
+    /// The supports and prescribed DOF leave a rigid motion free (judged from the
+    /// structure alone, see [`Structure::free_motion`](crate::structure::Structure::free_motion)).
     #[error(
-        "the structure is not restrained (singular stiffness): body '{body}' can move freely; add supports"
+        "the structure is not restrained (singular stiffness): body '{body}' can {motion} without resistance; add supports or prescribed DOF that hold it"
     )]
     Singular {
         /// The body with the largest free motion.
         body: String,
+        /// The free motion, e.g. "rotate about (0, 1, 0)".
+        motion: String,
+    },
+    /// The supports restrain the structure but its tangent is singular because one
+    /// member's stiffnesses are further apart than the finite-difference tangent resolves
+    /// in f64 (more than [`MAX_STIFFNESS_RATIO`]).
+    #[error(
+        "the stiffness is singular although the supports restrain the structure: member {member} (from '{from}' to '{to}') has stiffnesses {ratio:.1e} times apart (max(EA L^2, EIy, EIz, GJ) / min(EIy, EIz, GJ)), more than the {limit:.0e} the solver's tangent resolves in f64; give it a less slender section (a thicker leaf) or a shorter length"
+    )]
+    IllConditioned {
+        /// Index of the member.
+        member: usize,
+        /// Name of its start body.
+        from: String,
+        /// Name of its end body.
+        to: String,
+        /// Its stiffness ratio (dimensionless).
+        ratio: f64,
+        /// [`MAX_STIFFNESS_RATIO`].
+        limit: f64,
+    },
+    /// The iteration produced NaN or infinity.
+    #[error(
+        "the solver cannot follow the load: the iteration produced non-finite numbers (NaN or infinity) at load factor {load_factor:.6}; the loads or prescribed motions are far beyond what the structure can follow"
+    )]
+    NonFinite {
+        /// Fraction of the way from the previous actions to the new ones that was reached.
+        load_factor: f64,
+    },
+    /// The structure is restrained and well conditioned, yet its tangent became singular
+    /// on the way to the target.
+    #[error(
+        "the solver cannot follow the load: the structure is restrained, but its stiffness became singular at load factor {load_factor:.6} (body '{body}' moves without resistance there); the target lies beyond a limit point (buckling, snap-through) or outside what the structure can reach"
+    )]
+    LostPath {
+        /// Fraction of the way from the previous actions to the new ones that was reached.
+        load_factor: f64,
+        /// The body with the largest motion in the singular direction.
+        body: String,
+    },
+    /// A load or prescribed value far outside anything the solver can follow.
+    #[error(
+        "{what} = {value:e} is far outside anything the solver can follow (at most {limit:.1e}: MAX_TARGET_RATIO times the structure's size or its members' axial stiffness)"
+    )]
+    TargetOutOfRange {
+        /// Which value, naming the body.
+        what: String,
+        /// The value (m, N or N m).
+        value: f64,
+        /// The bound it exceeds, same unit; see [`MAX_TARGET_RATIO`].
+        limit: f64,
     },
     /// Newton still failed after cutting the step `cuts` times.
     #[error(

@@ -97,6 +97,7 @@ pub(super) fn layout(structure: &Structure) -> Result<Layout, SolveError> {
         if !force_scale[b].is_finite() && !fully_held {
             return Err(SolveError::Singular {
                 body: structure.bodies[b].name.clone(),
+                motion: "move (it has no members and not all six DOF are held)".to_owned(),
             });
         }
         let mut translation = [None; 3];

@@ -11,6 +11,7 @@
 //! reused too (modified Newton) across iterations, load steps and solves while the steps
 //! it gives contract the residual fast enough; otherwise it is recomputed.
 
+mod diagnose;
 mod error;
 mod layout;
 mod newton;
@@ -52,6 +53,20 @@ const LANES: usize = 4;
 /// smaller ones (an arm of the inverse analysis, itself solved in parallel with the
 /// others) do not gain from it.
 const PARALLEL_MEMBERS: usize = 32;
+
+/// Largest ratio of a member's stiffnesses, max(EA·L², EIy, EIz, GJ) / min(EIy, EIz, GJ),
+/// that the finite-difference tangent resolves in f64 (dimensionless). The reference
+/// leaves (100 µm) have about 2e5, 1 µm leaves about 2e9; 0.1 µm leaves (2e11) make the
+/// tangent singular. A solve of a restrained structure whose tangent turns out singular
+/// is reported as [`SolveError::IllConditioned`] when a member exceeds this.
+pub const MAX_STIFFNESS_RATIO: f64 = 1e10;
+
+/// How far beyond the structure's scale a target may lie (dimensionless): a held
+/// translation at most this times [`Structure::extent`], a load's force components at
+/// most this times the largest member axial stiffness EA, its moment components at most
+/// this times EA times the extent. Beyond these the numbers overflow or no solve could
+/// follow; [`Solver::solve`] refuses them at once with [`SolveError::TargetOutOfRange`].
+pub const MAX_TARGET_RATIO: f64 = 1e6;
 
 impl Solver {
     /// Prepares `structure`; the initial state is the undeformed structure under zero actions.

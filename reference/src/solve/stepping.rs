@@ -63,19 +63,7 @@ impl Solver {
                     step *= 0.5;
                     previous = None;
                     if step < min_step {
-                        return Err(match failure {
-                            // still a huge step at a tiny load increment: nothing resists
-                            Failure::Huge(body, _) | Failure::Singular(body) => {
-                                SolveError::Singular {
-                                    body: self.structure.bodies[body].name.clone(),
-                                }
-                            }
-                            Failure::Diverged(residual) => SolveError::NotConverged {
-                                load_factor: lambda,
-                                cuts: report.cuts,
-                                residual,
-                            },
-                        });
+                        return Err(self.diagnose(failure, lambda, report.cuts));
                     }
                 }
             }
@@ -111,17 +99,11 @@ impl Solver {
                     self.state = trial;
                     last_shots = Some(done.shots);
                 }
-                Err(Failure::Singular(body)) => {
-                    return Err(SolveError::Singular {
-                        body: self.structure.bodies[body].name.clone(),
-                    });
+                Err(failure @ Failure::Singular(_)) => {
+                    return Err(self.diagnose(failure, 1.0, report.cuts));
                 }
                 Err(Failure::Diverged(residual) | Failure::Huge(_, residual)) => {
-                    return Err(SolveError::NotConverged {
-                        load_factor: 1.0,
-                        cuts: report.cuts,
-                        residual,
-                    });
+                    return Err(self.diagnose(Failure::Diverged(residual), 1.0, report.cuts));
                 }
             }
         }
@@ -168,7 +150,7 @@ impl Solver {
                 "a load or prescribed value is not finite".into(),
             ));
         }
-        Ok(())
+        self.check_target_range(a)
     }
 }
 
