@@ -36,6 +36,35 @@ pub enum MechanismError {
         /// The value, m.
         value: f64,
     },
+    /// A pose coordinate beyond what the mechanism could reach: a translation beyond
+    /// the arm length or an angle beyond ±π.
+    #[error(
+        "pose {coordinate} = {value:e} {unit} is far outside anything the mechanism can reach (|{coordinate}| must be at most {limit} {unit}: {why})"
+    )]
+    PoseOutOfRange {
+        /// x, y, z, a, b or c.
+        coordinate: &'static str,
+        /// The value, m or rad.
+        value: f64,
+        /// The bound, m or rad.
+        limit: f64,
+        /// m or rad.
+        unit: &'static str,
+        /// Where the bound comes from.
+        why: &'static str,
+    },
+    /// A set-point beyond the arm length.
+    #[error(
+        "actuator set-point {arm} = {value:e} m is far outside anything the mechanism can reach (at most the arm length, {limit} m, in magnitude)"
+    )]
+    SetpointOutOfRange {
+        /// Arm 1..=6.
+        arm: usize,
+        /// The value, m.
+        value: f64,
+        /// The arm length, m.
+        limit: f64,
+    },
     /// A member could not be built (a geometry that cannot assemble).
     #[error("arm {arm}: {source}")]
     Build {
@@ -238,6 +267,41 @@ fn solve_or_restart(
 /// The inverse analysis: six independent arm problems with the mirror prescribed.
 pub struct Inverse {
     arms: Vec<ArmSolver>,
+    /// The arm length, m: the bound of a pose's translation.
+    reach: f64,
+}
+
+/// Refuses a pose whose translation exceeds `reach` (m) or whose angles exceed ±π:
+/// flexure hinges cannot move the mirror by a whole arm length, and beyond ±π the angles
+/// are not those of the parameterisation (sin(a/2) repeats).
+fn check_pose(pose: &[f64; 6], reach: f64) -> Result<(), MechanismError> {
+    const NAMES: [&str; 6] = ["x", "y", "z", "a", "b", "c"];
+    for (k, &value) in pose.iter().enumerate() {
+        let (limit, unit, why) = if k < 3 {
+            (
+                reach,
+                "m",
+                "the arm length; flexure hinges cannot move the mirror that far",
+            )
+        } else {
+            (
+                std::f64::consts::PI,
+                "rad",
+                "pi; beyond it the angle is not one of the parameterisation's",
+            )
+        };
+        // NaN and infinity are the pose error's (not a rotation or not finite)
+        if value.is_finite() && value.abs() > limit {
+            return Err(MechanismError::PoseOutOfRange {
+                coordinate: NAMES[k],
+                value,
+                limit,
+                unit,
+                why,
+            });
+        }
+    }
+    Ok(())
 }
 
 impl Inverse {
@@ -267,13 +331,23 @@ impl Inverse {
                 dz: geometry.arms()[i].dz,
             });
         }
-        Ok(Inverse { arms })
+        Ok(Inverse {
+            arms,
+            reach: geometry.arm_length(),
+        })
     }
 
     /// Set-points for the mirror pose (x, y, z, a, b, c) (m, rad), continuing from the last
     /// solved pose.
+    ///
+    /// # Errors
+    /// At once, without solving: [`MechanismError::Pose`] for a non-finite pose or one that
+    /// is not a rotation, [`MechanismError::PoseOutOfRange`] for a translation beyond the
+    /// arm length ([`Geometry::arm_length`]) or an angle beyond ±π. Otherwise
+    /// [`MechanismError::Solve`] when an arm cannot be solved.
     pub fn solve(&mut self, pose: &[f64; 6]) -> Result<InverseResult, MechanismError> {
         let (t, q) = from_xyzabc(pose)?;
+        check_pose(pose, self.reach)?;
         let psi = rotation::log(&q);
         let target = [t.x, t.y, t.z, psi.x, psi.y, psi.z];
         let results: Vec<Result<ArmOutcome, MechanismError>> =
@@ -335,6 +409,8 @@ pub struct Forward {
     arms: Vec<ArmBodies>,
     mirror: BodyId,
     dz: [f64; 6],
+    /// The arm length, m: the bound of a set-point.
+    reach: f64,
 }
 
 impl Forward {
@@ -360,6 +436,7 @@ impl Forward {
             arms,
             mirror,
             dz,
+            reach: geometry.arm_length(),
         })
     }
 
@@ -372,12 +449,24 @@ impl Forward {
                     value: *r,
                 });
             }
+            if r.abs() > self.reach {
+                return Err(MechanismError::SetpointOutOfRange {
+                    arm: i + 1,
+                    value: *r,
+                    limit: self.reach,
+                });
+            }
             actions.prescribed[i][2] = r + self.dz[i];
         }
         Ok(actions)
     }
 
     /// The mirror pose for the set-points `actuators` (m), continuing from the last solution.
+    ///
+    /// # Errors
+    /// At once, without solving: [`MechanismError::Setpoint`] for a non-finite set-point,
+    /// [`MechanismError::SetpointOutOfRange`] for one beyond the arm length. Otherwise
+    /// [`MechanismError::Solve`] when the mechanism cannot be solved.
     pub fn solve(&mut self, actuators: &[f64; 6]) -> Result<ForwardResult, MechanismError> {
         let actions = self.actions(actuators)?;
         let report =
