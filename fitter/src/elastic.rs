@@ -23,7 +23,7 @@ use flexfit_reference::hinge::orientation;
 use flexfit_reference::rotation;
 use flexfit_reference::section::Section;
 use flexfit_reference::solve::{SolveError, Solver, SolverOptions};
-use flexfit_reference::structure::{BodyId, Structure, StructureError};
+use flexfit_reference::structure::{BodyId, Structure as Model, StructureError as ModelError};
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 
 /// How an element answers the wrench it carries.
@@ -46,7 +46,7 @@ pub enum ElasticError {
     UnknownHinge(String),
     /// An element model could not be built.
     #[error("building an element model: {0}")]
-    Build(#[from] StructureError),
+    Build(#[from] ModelError),
     /// An element solve failed.
     #[error("solving an element model: {0}")]
     Solve(#[from] SolveError),
@@ -69,7 +69,7 @@ struct Element {
 }
 
 impl Element {
-    fn new(mut model: Structure, axis: usize) -> Result<Self, ElasticError> {
+    fn new(mut model: Model, axis: usize) -> Result<Self, ElasticError> {
         model.add_constraint(BodyId(0), [true; 6]);
         let mut dofs = [false; 6];
         dofs[3 + axis] = true;

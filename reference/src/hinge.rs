@@ -30,7 +30,8 @@ pub struct HingeSample {
     pub stress: f64,
 }
 
-/// A hinge model ready to be swept; solves continue from the previous angle.
+/// A hinge as a structure with its solver, ready to be swept; solves continue from the
+/// previous angle.
 pub struct HingeModel {
     solver: Solver,
     axis: HingeAxis,
@@ -41,7 +42,7 @@ pub struct HingeModel {
     pub name: String,
 }
 
-/// Why a hinge model cannot be built.
+/// Why a hinge cannot be built or solved.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum HingeError {
     /// The geometry has no such hinge type.
