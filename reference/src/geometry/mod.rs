@@ -4,7 +4,10 @@
 //! Every later step (hinge sweeps, fits, code generation, the reference model,
 //! calibration) reads the same file, so this module is the single place where
 //! the file is parsed and checked. Downstream code receives a [`Geometry`],
-//! which can only be obtained through validation, and never re-checks it.
+//! which can only be obtained through validation, and never re-checks it; code
+//! that must also record which file it came from (the generated crate's
+//! `GEOMETRY_HASH`) reads it with [`GeometryFile::read`], which hashes the same
+//! bytes it validates.
 //!
 //! # Units
 //! SI throughout: metres, radians, pascals. The single exception is
@@ -18,14 +21,14 @@
 //!   actuation direction pointing toward the mirror, `y_i = z_i × x_i`. Arm-local
 //!   z = 0 is the actuator output (the base point `b_i`); the attachment point
 //!   `p_i` on the mirror is at arm-local z = [`Geometry::arm_length`].
-//! * **Chain** (issue 4): `T_i(q) = [R_i', b_i'] · Tz(r + l1) · X(θ1) · Tz(l2) ·
+//! * **Chain** of an arm: `T_i(q) = [R_i', b_i'] · Tz(r + l1) · X(θ1) · Tz(l2) ·
 //!   Y(θ2) · Tz(l3) · Rz(θ3) · Tz(l4) · X(θ4) · Tz(l5) · Y(θ5) · Tz(l6) ·
 //!   [R_iᵀ, −R_iᵀ p_i]`, where `[R_i', b_i']` is the *actuator mounting* frame
 //!   ([`ArmPlacement::base_rotation`], [`ArmPlacement::base`]) and the last
 //!   factor uses the *nominal* frame ([`ArmPlacement::rotation`],
 //!   [`ArmPlacement::attachment`]): mounting errors move the actuator, not the
 //!   attachment on the mirror. With zero offsets `T_i(0)` is the identity.
-//! * **Mounting offsets** (calibration parameters, issue 6):
+//! * **Mounting offsets** (calibration parameters):
 //!   `b_i' = b_i + dz·z_i` (nominal `z_i`) and
 //!   `R_i' = R_i · Rx(mount_rx) · Ry(mount_ry)`, i.e. intrinsic rotations of the
 //!   actuator frame about its own origin `b_i'`, first about the local x, then
@@ -280,7 +283,7 @@ impl Geometry {
         self.arm_length
     }
 
-    /// Pivot-to-pivot chain lengths `[l1, …, l6]` of issue 4's chain, m:
+    /// Pivot-to-pivot chain lengths `[l1, …, l6]` of the arm's kinematic chain, m:
     /// l1 actuator output → pivot 1, l2 pivot 1 → pivot 2, l3 pivot 2 →
     /// torsion joint, l4 torsion joint → pivot 3, l5 pivot 3 → pivot 4,
     /// l6 pivot 4 → attachment point. They sum to [`Geometry::arm_length`].

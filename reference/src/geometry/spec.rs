@@ -363,7 +363,7 @@ pub struct FitSpec {
     pub max_degree: usize,
 }
 
-/// `[measurement]`: the two-PSD set-up of issue 6 (paper section 3).
+/// `[measurement]`: the two-PSD set-up used for calibration (paper section 3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeasurementSpec {
