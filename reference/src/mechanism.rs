@@ -1,4 +1,4 @@
-//! The full flexure model of the manipulator (paper section 2.2): six arms, each an
+//! The full flexure structure of the manipulator (paper section 2.2): six arms, each an
 //! actuator slider, four TFCHs of three leaves and the torsion link joined by rigid
 //! spacers, all clamped to one rigid mirror: 6 × 13 = 78 flexible members.
 //!
@@ -13,12 +13,12 @@
 
 use crate::geometry::{Geometry, HingeAxis};
 use crate::hinge::peak_stress;
-use crate::model::Actions;
-use crate::model::{BodyId, Model, ModelError};
 use crate::pose::{PoseError, from_xyzabc, to_xyzabc};
 use crate::rotation;
 use crate::section::Section;
 use crate::solve::{Report, SolveError, Solver, SolverOptions, State};
+use crate::structure::Actions;
+use crate::structure::{BodyId, Structure, StructureError};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
@@ -36,13 +36,42 @@ pub enum MechanismError {
         /// The value, m.
         value: f64,
     },
+    /// A pose coordinate beyond what the mechanism could reach: a translation beyond
+    /// the arm length or an angle beyond ±π.
+    #[error(
+        "pose {coordinate} = {value:e} {unit} is far outside anything the mechanism can reach (|{coordinate}| must be at most {limit} {unit}: {why})"
+    )]
+    PoseOutOfRange {
+        /// x, y, z, a, b or c.
+        coordinate: &'static str,
+        /// The value, m or rad.
+        value: f64,
+        /// The bound, m or rad.
+        limit: f64,
+        /// m or rad.
+        unit: &'static str,
+        /// Where the bound comes from.
+        why: &'static str,
+    },
+    /// A set-point beyond the arm length.
+    #[error(
+        "actuator set-point {arm} = {value:e} m is far outside anything the mechanism can reach (at most the arm length, {limit} m, in magnitude)"
+    )]
+    SetpointOutOfRange {
+        /// Arm 1..=6.
+        arm: usize,
+        /// The value, m.
+        value: f64,
+        /// The arm length, m.
+        limit: f64,
+    },
     /// A member could not be built (a geometry that cannot assemble).
     #[error("arm {arm}: {source}")]
     Build {
         /// Arm 1..=6.
         arm: usize,
         /// Cause.
-        source: ModelError,
+        source: StructureError,
     },
     /// The statics could not be solved (unreachable pose, solver failure).
     #[error("{what}: {source}")]
@@ -67,7 +96,7 @@ struct ArmBodies {
 }
 
 fn add_arm(
-    model: &mut Model,
+    structure: &mut Structure,
     g: &Geometry,
     i: usize,
     mirror: BodyId,
@@ -80,21 +109,21 @@ fn add_arm(
     let tl = g.torsion_placement();
     let link = g.torsion_link();
     let link_material = g.torsion_link_material();
-    let slider = model.add_body(b, format!("arm {} actuator slider", i + 1));
+    let slider = structure.add_body(b, format!("arm {} actuator slider", i + 1));
     let pivot = |k: usize| to_global(&Vector3::new(0.0, 0.0, hinges[k].pivot_z));
-    let b1 = model.add_body(
+    let b1 = structure.add_body(
         pivot(0),
         format!("arm {} body between TFCH1 and TFCH2", i + 1),
     );
-    let b2 = model.add_body(
+    let b2 = structure.add_body(
         pivot(1),
         format!("arm {} body between TFCH2 and the torsion link", i + 1),
     );
-    let b3 = model.add_body(
+    let b3 = structure.add_body(
         to_global(&Vector3::new(0.0, 0.0, tl.end_z)),
         format!("arm {} body between the torsion link and TFCH3", i + 1),
     );
-    let b4 = model.add_body(
+    let b4 = structure.add_body(
         pivot(2),
         format!("arm {} body between TFCH3 and TFCH4", i + 1),
     );
@@ -113,7 +142,7 @@ fn add_arm(
             .expect("validated geometry names its hinges");
         let rot = r * h.rotation();
         for (n, leaf) in spec.leaves().iter().enumerate() {
-            let id = model
+            let id = structure
                 .add_member(
                     ends[k].0,
                     to_global(&h.to_arm(&leaf.start)),
@@ -143,7 +172,7 @@ fn add_arm(
         j: link.j,
     };
     // local y of the link along the arm's x (iy is about the arm's x), local z along its y
-    model
+    structure
         .add_member(
             b2,
             to_global(&Vector3::new(0.0, 0.0, tl.start_z)),
@@ -176,7 +205,7 @@ fn joints(solver: &Solver, arm: &ArmBodies, dz: f64) -> [f64; 6] {
     let travel = arm
         .slide
         .column(2)
-        .dot(&(state.bodies[slider].position - solver.model().bodies[slider].origin));
+        .dot(&(state.bodies[slider].position - solver.structure().bodies[slider].origin));
     let mut q = [travel - dz, 0.0, 0.0, 0.0, 0.0, 0.0];
     for k in 0..5 {
         let (a, b) = (arm.chain[k].0, arm.chain[k + 1].0);
@@ -238,27 +267,63 @@ fn solve_or_restart(
 /// The inverse analysis: six independent arm problems with the mirror prescribed.
 pub struct Inverse {
     arms: Vec<ArmSolver>,
+    /// The arm length, m: the bound of a pose's translation.
+    reach: f64,
+}
+
+/// Refuses a pose whose translation exceeds `reach` (m) or whose angles exceed ±π:
+/// flexure hinges cannot move the mirror by a whole arm length, and beyond ±π the angles
+/// are not those of the parameterisation (sin(a/2) repeats).
+fn check_pose(pose: &[f64; 6], reach: f64) -> Result<(), MechanismError> {
+    const NAMES: [&str; 6] = ["x", "y", "z", "a", "b", "c"];
+    for (k, &value) in pose.iter().enumerate() {
+        let (limit, unit, why) = if k < 3 {
+            (
+                reach,
+                "m",
+                "the arm length; flexure hinges cannot move the mirror that far",
+            )
+        } else {
+            (
+                std::f64::consts::PI,
+                "rad",
+                "pi; beyond it the angle is not one of the parameterisation's",
+            )
+        };
+        // NaN and infinity are the pose error's (not a rotation or not finite)
+        if value.is_finite() && value.abs() > limit {
+            return Err(MechanismError::PoseOutOfRange {
+                coordinate: NAMES[k],
+                value,
+                limit,
+                unit,
+                why,
+            });
+        }
+    }
+    Ok(())
 }
 
 impl Inverse {
-    /// Builds the six arm models of `geometry` at the neutral pose.
+    /// Builds the six arm structures of `geometry` at the neutral pose.
     pub fn new(geometry: &Geometry, options: SolverOptions) -> Result<Self, MechanismError> {
         let mut arms = Vec::with_capacity(6);
         for i in 0..6 {
-            let mut model = Model::new();
-            let mirror = model.add_body(Vector3::zeros(), "mirror");
-            let bodies = add_arm(&mut model, geometry, i, mirror)?;
+            let mut structure = Structure::new();
+            let mirror = structure.add_body(Vector3::zeros(), "mirror");
+            let bodies = add_arm(&mut structure, geometry, i, mirror)?;
             // the slider slides along its axis only
-            model.add_constraint_along(
+            structure.add_constraint_along(
                 bodies.chain[0],
                 [true, true, false, true, true, true],
                 bodies.slide,
             );
-            model.add_constraint(mirror, [true; 6]);
-            let solver = Solver::new(model, options).map_err(|source| MechanismError::Solve {
-                what: format!("arm {}", i + 1),
-                source,
-            })?;
+            structure.add_constraint(mirror, [true; 6]);
+            let solver =
+                Solver::new(structure, options).map_err(|source| MechanismError::Solve {
+                    what: format!("arm {}", i + 1),
+                    source,
+                })?;
             arms.push(ArmSolver {
                 neutral: solver.state().clone(),
                 solver,
@@ -266,13 +331,23 @@ impl Inverse {
                 dz: geometry.arms()[i].dz,
             });
         }
-        Ok(Inverse { arms })
+        Ok(Inverse {
+            arms,
+            reach: geometry.arm_length(),
+        })
     }
 
     /// Set-points for the mirror pose (x, y, z, a, b, c) (m, rad), continuing from the last
     /// solved pose.
+    ///
+    /// # Errors
+    /// At once, without solving: [`MechanismError::Pose`] for a non-finite pose or one that
+    /// is not a rotation, [`MechanismError::PoseOutOfRange`] for a translation beyond the
+    /// arm length ([`Geometry::arm_length`]) or an angle beyond ±π. Otherwise
+    /// [`MechanismError::Solve`] when an arm cannot be solved.
     pub fn solve(&mut self, pose: &[f64; 6]) -> Result<InverseResult, MechanismError> {
         let (t, q) = from_xyzabc(pose)?;
+        check_pose(pose, self.reach)?;
         let psi = rotation::log(&q);
         let target = [t.x, t.y, t.z, psi.x, psi.y, psi.z];
         let results: Vec<Result<ArmOutcome, MechanismError>> =
@@ -280,7 +355,7 @@ impl Inverse {
                 .par_iter_mut()
                 .enumerate()
                 .map(|(i, arm)| {
-                    let mut actions = arm.solver.model().zero_actions();
+                    let mut actions = arm.solver.structure().zero_actions();
                     actions.prescribed[1] = target;
                     let report = solve_or_restart(&mut arm.solver, &arm.neutral, &actions)
                         .map_err(|source| MechanismError::Solve {
@@ -334,21 +409,23 @@ pub struct Forward {
     arms: Vec<ArmBodies>,
     mirror: BodyId,
     dz: [f64; 6],
+    /// The arm length, m: the bound of a set-point.
+    reach: f64,
 }
 
 impl Forward {
-    /// Builds the full model of `geometry` (78 members) at the neutral pose.
+    /// Builds the full structure of `geometry` (78 members) at the neutral pose.
     pub fn new(geometry: &Geometry, options: SolverOptions) -> Result<Self, MechanismError> {
-        let mut model = Model::new();
-        let mirror = model.add_body(Vector3::zeros(), "mirror");
+        let mut structure = Structure::new();
+        let mirror = structure.add_body(Vector3::zeros(), "mirror");
         let mut arms = vec![];
         for i in 0..6 {
-            let bodies = add_arm(&mut model, geometry, i, mirror)?;
-            model.add_constraint_along(bodies.chain[0], [true; 6], bodies.slide);
+            let bodies = add_arm(&mut structure, geometry, i, mirror)?;
+            structure.add_constraint_along(bodies.chain[0], [true; 6], bodies.slide);
             arms.push(bodies);
         }
-        let solver = Solver::new(model, options).map_err(|source| MechanismError::Solve {
-            what: "forward model".into(),
+        let solver = Solver::new(structure, options).map_err(|source| MechanismError::Solve {
+            what: "forward structure".into(),
             source,
         })?;
         let dz = std::array::from_fn(|i| geometry.arms()[i].dz);
@@ -359,16 +436,24 @@ impl Forward {
             arms,
             mirror,
             dz,
+            reach: geometry.arm_length(),
         })
     }
 
-    fn actions(&self, actuators: &[f64; 6]) -> Result<crate::model::Actions, MechanismError> {
-        let mut actions = self.solver.model().zero_actions();
+    fn actions(&self, actuators: &[f64; 6]) -> Result<crate::structure::Actions, MechanismError> {
+        let mut actions = self.solver.structure().zero_actions();
         for (i, r) in actuators.iter().enumerate() {
             if !r.is_finite() {
                 return Err(MechanismError::Setpoint {
                     arm: i + 1,
                     value: *r,
+                });
+            }
+            if r.abs() > self.reach {
+                return Err(MechanismError::SetpointOutOfRange {
+                    arm: i + 1,
+                    value: *r,
+                    limit: self.reach,
                 });
             }
             actions.prescribed[i][2] = r + self.dz[i];
@@ -377,6 +462,11 @@ impl Forward {
     }
 
     /// The mirror pose for the set-points `actuators` (m), continuing from the last solution.
+    ///
+    /// # Errors
+    /// At once, without solving: [`MechanismError::Setpoint`] for a non-finite set-point,
+    /// [`MechanismError::SetpointOutOfRange`] for one beyond the arm length. Otherwise
+    /// [`MechanismError::Solve`] when the mechanism cannot be solved.
     pub fn solve(&mut self, actuators: &[f64; 6]) -> Result<ForwardResult, MechanismError> {
         let actions = self.actions(actuators)?;
         let report =

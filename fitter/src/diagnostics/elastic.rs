@@ -20,10 +20,10 @@ use crate::nominal::manipulator::ParamsError;
 use flexfit_kinematics::ArmParams;
 use flexfit_reference::geometry::{Geometry, HingeAxis};
 use flexfit_reference::hinge::orientation;
-use flexfit_reference::model::{BodyId, Model, ModelError};
 use flexfit_reference::rotation;
 use flexfit_reference::section::Section;
 use flexfit_reference::solve::{SolveError, Solver, SolverOptions};
+use flexfit_reference::structure::{BodyId, Structure as Model, StructureError as ModelError};
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 
 /// How an element answers the wrench it carries.
@@ -88,7 +88,7 @@ impl Element {
         theta: f64,
         w: &Vector6<f64>,
     ) -> Result<(Vector3<f64>, nalgebra::UnitQuaternion<f64>, f64), ElasticError> {
-        let mut a = self.solver.model().zero_actions();
+        let mut a = self.solver.structure().zero_actions();
         a.prescribed[1][3 + self.axis] = theta;
         a.loads[0] = (
             Vector3::new(w[0], w[1], w[2]),
