@@ -23,7 +23,7 @@ use flexfit_reference::hinge::orientation;
 use flexfit_reference::rotation;
 use flexfit_reference::section::Section;
 use flexfit_reference::solve::{SolveError, Solver, SolverOptions};
-use flexfit_reference::structure::{BodyId, Structure as Model, StructureError as ModelError};
+use flexfit_reference::structure::{BodyId, Structure, StructureError};
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 
 /// How an element answers the wrench it carries.
@@ -46,7 +46,7 @@ pub enum ElasticError {
     UnknownHinge(String),
     /// An element model could not be built.
     #[error("building an element model: {0}")]
-    Build(#[from] ModelError),
+    Build(#[from] StructureError),
     /// An element solve failed.
     #[error("solving an element model: {0}")]
     Solve(#[from] SolveError),
@@ -69,7 +69,7 @@ struct Element {
 }
 
 impl Element {
-    fn new(mut model: Model, axis: usize) -> Result<Self, ElasticError> {
+    fn new(mut model: Structure, axis: usize) -> Result<Self, ElasticError> {
         model.add_constraint(BodyId(0), [true; 6]);
         let mut dofs = [false; 6];
         dofs[3 + axis] = true;
@@ -144,7 +144,7 @@ impl Element {
     }
 }
 
-fn hinge_model(g: &Geometry, name: &str, axis: HingeAxis) -> Result<Model, ElasticError> {
+fn hinge_model(g: &Geometry, name: &str, axis: HingeAxis) -> Result<Structure, ElasticError> {
     let spec = g
         .hinge(name)
         .ok_or_else(|| ElasticError::UnknownHinge(name.to_string()))?;
@@ -152,7 +152,7 @@ fn hinge_model(g: &Geometry, name: &str, axis: HingeAxis) -> Result<Model, Elast
         .hinge_material(name)
         .ok_or_else(|| ElasticError::UnknownHinge(name.to_string()))?;
     let rot = orientation(axis);
-    let mut m = Model::new();
+    let mut m = Structure::new();
     let base = m.add_body(Vector3::zeros(), "base clamp");
     let moving = m.add_body(rot * spec.pivot(), "moving clamp (at the pivot)");
     for leaf in spec.leaves() {
@@ -172,11 +172,11 @@ fn hinge_model(g: &Geometry, name: &str, axis: HingeAxis) -> Result<Model, Elast
     Ok(m)
 }
 
-fn torsion_model(g: &Geometry) -> Result<Model, ElasticError> {
+fn torsion_model(g: &Geometry) -> Result<Structure, ElasticError> {
     let link = g.torsion_link();
     let mat = g.torsion_link_material();
     let half = 0.5 * link.length;
-    let mut m = Model::new();
+    let mut m = Structure::new();
     let base = m.add_body(Vector3::new(0.0, 0.0, -half), "link start");
     // the joint Rz(θ3) sits at the middle of the link
     let tip = m.add_body(Vector3::zeros(), "link end (reference point at the middle)");
