@@ -11,7 +11,7 @@ pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
 
 /// Why [`read_bounded`] returned no bytes.
 #[derive(Debug)]
-pub(crate) enum ReadError {
+pub enum ReadError {
     /// Opening or reading failed.
     Io(std::io::Error),
     /// The file has more than [`MAX_FILE_BYTES`] bytes.
@@ -19,7 +19,7 @@ pub(crate) enum ReadError {
 }
 
 /// The bytes of the file at `path`, reading at most [`MAX_FILE_BYTES`] + 1 of them.
-pub(crate) fn read_bounded(path: &Path) -> Result<Vec<u8>, ReadError> {
+pub fn read_bounded(path: &Path) -> Result<Vec<u8>, ReadError> {
     let file = std::fs::File::open(path).map_err(ReadError::Io)?;
     let mut bytes = Vec::new();
     // one byte past the limit tells a file of exactly the limit from a longer one

@@ -11,7 +11,7 @@
 
 pub mod geometry;
 pub mod hinge;
-mod input;
+pub mod input;
 pub mod mechanism;
 pub mod pose;
 pub mod problem;

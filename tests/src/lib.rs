@@ -3,17 +3,15 @@
 
 use flexfit_fitter::hinge::fit::HingeFit;
 use flexfit_fitter::nominal::{Constants, GeneratedConstants, ModelKind, Nominal, build};
-use flexfit_reference::geometry::{Geometry, fnv1a64};
+use flexfit_reference::geometry::{Geometry, GeometryFile};
 
 /// The checked-in reference geometry file.
 pub const GEOMETRY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
 
 /// The reference geometry and the FNV-1a 64 hash of its file's bytes.
 pub fn reference_file() -> (Geometry, u64) {
-    let bytes = std::fs::read(GEOMETRY).expect("the reference geometry file reads");
-    let text = String::from_utf8(bytes.clone()).expect("UTF-8");
-    let g = Geometry::from_str(&text, GEOMETRY).expect("the reference geometry loads");
-    (g, fnv1a64(&bytes))
+    let f = GeometryFile::read(GEOMETRY).expect("the reference geometry loads");
+    (f.geometry, f.hash)
 }
 
 /// The checked-in reference geometry.

@@ -8,7 +8,7 @@
 //! at worst an ignored `.lib.rs.*.tmp`).
 
 use crate::render::render;
-use flexfit_reference::geometry::{Geometry, fnv1a64};
+use flexfit_reference::geometry::GeometryFile;
 use std::io::Write as _;
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -61,12 +61,8 @@ pub fn run(geometry: Option<&Path>, check: bool) -> Result<String, String> {
             )
         }
     };
-    let bytes = std::fs::read(&path)
-        .map_err(|e| format!("{}: cannot read the geometry file: {e}", path.display()))?;
-    let text = String::from_utf8(bytes.clone())
-        .map_err(|_| format!("{}: the geometry file is not UTF-8", path.display()))?;
-    let g = Geometry::from_str(&text, &path.display().to_string()).map_err(|e| e.to_string())?;
-    let code = rustfmt(&render(&g, fnv1a64(&bytes), &shown, &flag)?)?;
+    let g = GeometryFile::read(&path).map_err(|e| e.to_string())?;
+    let code = rustfmt(&render(&g.geometry, g.hash, &shown, &flag)?)?;
     let target = root.join("generated/src/lib.rs");
     if check {
         let old = std::fs::read(&target).unwrap_or_default();

@@ -3,15 +3,13 @@
 
 use crate::error::CliError;
 use flexfit_fitter::nominal::{Constants, GeneratedConstants, ModelKind, Nominal, build};
-use flexfit_reference::geometry::{Geometry, fnv1a64};
-use std::io::{IsTerminal, Read};
-use std::path::{Path, PathBuf};
+use flexfit_reference::geometry::{GeometryFile, MAX_FILE_BYTES};
+use flexfit_reference::input::ReadError;
+use std::io::IsTerminal;
+use std::path::Path;
 
 /// The geometry used when `--geometry` is not given.
 pub const DEFAULT_GEOMETRY: &str = "geometry/reference.toml";
-
-/// Largest geometry or problem file read, bytes (a geometry file is a few kB).
-pub const MAX_INPUT_FILE_BYTES: u64 = 16 << 20;
 
 /// `--model`: one value set for every command that takes one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -121,75 +119,52 @@ impl From<ConstantsArg> for Constants {
     }
 }
 
-/// A geometry file: where it is, its validated contents and the FNV-1a 64 hash of its
-/// bytes.
-pub struct GeometryFile {
-    /// The path given.
-    pub path: PathBuf,
-    /// The validated geometry.
-    pub geometry: Geometry,
-    /// FNV-1a 64 of the file's bytes.
-    pub hash: u64,
-}
-
-/// Reads at most [`MAX_INPUT_FILE_BYTES`] of `path` (`what` names it in messages).
+/// Reads at most [`MAX_FILE_BYTES`] of `path` (`what` names it in messages).
 pub fn read_bounded(path: &Path, what: &str) -> Result<Vec<u8>, CliError> {
     let file = path.display();
-    let f = std::fs::File::open(path)
-        .map_err(|e| CliError::fail(format!("{file}: cannot read the {what}: {e}")))?;
-    if f.metadata().is_ok_and(|m| m.is_dir()) {
+    if path.is_dir() {
         return Err(CliError::fail(format!(
             "{file}: is a directory, expected the {what}"
         )));
     }
-    let mut bytes = Vec::new();
-    f.take(MAX_INPUT_FILE_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| CliError::fail(format!("{file}: cannot read the {what}: {e}")))?;
-    if bytes.len() as u64 > MAX_INPUT_FILE_BYTES {
-        return Err(CliError::fail(format!(
+    flexfit_reference::input::read_bounded(path).map_err(|e| match e {
+        ReadError::Io(e) => CliError::fail(format!("{file}: cannot read the {what}: {e}")),
+        ReadError::TooLarge => CliError::fail(format!(
             "{file}: larger than {} MiB; that is not a {what}",
-            MAX_INPUT_FILE_BYTES >> 20
-        )));
-    }
-    Ok(bytes)
+            MAX_FILE_BYTES >> 20
+        )),
+    })
 }
 
-impl GeometryFile {
-    /// Reads and validates the geometry file at `path` (default
-    /// [`DEFAULT_GEOMETRY`]).
-    pub fn read(path: Option<&Path>) -> Result<GeometryFile, CliError> {
-        let path = path.unwrap_or(Path::new(DEFAULT_GEOMETRY));
-        let bytes = read_bounded(path, "geometry file")?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            CliError::fail(format!(
-                "{}: not valid UTF-8 (byte {})",
-                path.display(),
-                e.utf8_error().valid_up_to()
-            ))
-        })?;
-        let geometry = Geometry::from_str(&text, &path.display().to_string())
-            .map_err(|e| CliError::fail(e.to_string()))?;
-        Ok(GeometryFile {
-            path: path.to_path_buf(),
-            geometry,
-            hash: fnv1a64(text.as_bytes()),
-        })
+/// Reads and validates the geometry file at `path` (default [`DEFAULT_GEOMETRY`]) with
+/// the hash of its bytes.
+pub fn read_geometry(path: Option<&Path>) -> Result<GeometryFile, CliError> {
+    let path = path.unwrap_or(Path::new(DEFAULT_GEOMETRY));
+    if path.is_dir() {
+        return Err(CliError::fail(format!(
+            "{}: is a directory, expected the geometry file",
+            path.display()
+        )));
     }
+    GeometryFile::read(path).map_err(|e| CliError::fail(e.to_string()))
+}
 
-    /// The nominal model `kind` of this geometry with its fitted parts from
-    /// `constants`.
-    pub fn model(&self, kind: ModelKind, constants: Constants) -> Result<Nominal, CliError> {
-        build(
-            &self.geometry,
-            self.hash,
-            kind,
-            constants,
-            Some(&generated()),
-            std::io::stderr().is_terminal(),
-        )
-        .map_err(|e| CliError::fail(format!("{}: {e}", self.path.display())))
-    }
+/// The nominal model `kind` of the geometry file `g` with its fitted parts from
+/// `constants`.
+pub fn build_model(
+    g: &GeometryFile,
+    kind: ModelKind,
+    constants: Constants,
+) -> Result<Nominal, CliError> {
+    build(
+        &g.geometry,
+        g.hash,
+        kind,
+        constants,
+        Some(&generated()),
+        std::io::stderr().is_terminal(),
+    )
+    .map_err(|e| CliError::fail(format!("{}: {e}", g.path.display())))
 }
 
 /// The constants baked into the generated crate this binary is built with.

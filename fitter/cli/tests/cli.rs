@@ -235,18 +235,36 @@ fn generated_model_is_the_improved_model_fitted_now_bit_for_bit() {
     std::fs::write(&other, format!("{text}\n# other bytes\n")).unwrap();
     let other = other.to_str().unwrap();
     let zero = ["--pose", "0,0,0,0,0,0"];
-    let msg = fails(&[&["ik", "--model", "generated", "--geometry", other][..], &zero].concat());
+    let msg = fails(
+        &[
+            &["ik", "--model", "generated", "--geometry", other][..],
+            &zero,
+        ]
+        .concat(),
+    );
     assert!(msg.contains("not the generated crate's"), "{msg}");
     let msg = fails(
         &[
-            &["ik", "--model", "improved-dh+load", "--constants", "generated"][..],
+            &[
+                "ik",
+                "--model",
+                "improved-dh+load",
+                "--constants",
+                "generated",
+            ][..],
             &["--geometry", other],
             &zero,
         ]
         .concat(),
     );
     assert!(msg.contains("not the generated crate's"), "{msg}");
-    let msg = fails(&[&["ik", "--model", "generated", "--constants", "fit"][..], &zero].concat());
+    let msg = fails(
+        &[
+            &["ik", "--model", "generated", "--constants", "fit"][..],
+            &zero,
+        ]
+        .concat(),
+    );
     assert!(msg.contains("contradicts"), "{msg}");
 }
 

@@ -5,7 +5,7 @@
 
 use flexfit_fitter::calibration::setup::Setup;
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
-use flexfit_reference::geometry::{Geometry, fnv1a64};
+use flexfit_reference::geometry::{Geometry, GeometryFile};
 use std::sync::OnceLock;
 
 /// The reference geometry file.
@@ -15,10 +15,8 @@ pub const GEOMETRY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/ref
 pub fn file() -> &'static (Geometry, u64) {
     static G: OnceLock<(Geometry, u64)> = OnceLock::new();
     G.get_or_init(|| {
-        let bytes = std::fs::read(GEOMETRY).expect("reference geometry");
-        let text = String::from_utf8(bytes.clone()).expect("UTF-8");
-        let g = Geometry::from_str(&text, GEOMETRY).expect("reference geometry");
-        (g, fnv1a64(&bytes))
+        let f = GeometryFile::read(GEOMETRY).expect("reference geometry");
+        (f.geometry, f.hash)
     })
 }
 

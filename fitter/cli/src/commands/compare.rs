@@ -1,7 +1,7 @@
 //! `flexfit compare`: every kinematic model against the full flexure model.
 
 use crate::error::CliError;
-use crate::model::{ConstantsArg, DEFAULT_GEOMETRY, GeometryFile};
+use crate::model::{ConstantsArg, DEFAULT_GEOMETRY, build_model, read_geometry};
 use crate::output::{Report, emit};
 use flexfit_fitter::compare::{Comparison, Stats, candidates, compare, standard_models};
 use flexfit_fitter::nominal::{Constants, ModelKind};
@@ -50,11 +50,15 @@ impl Report for Compared {
 /// Runs the comparison and reports it; with `--plot` also writes one SVG per model
 /// (the paths are reported on stderr, so that stdout stays the table or the JSON).
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
-    let g = GeometryFile::read(Some(&args.geometry))?;
-    let loaded = g.model(ModelKind::ImprovedDhLoad, args.constants.into())?;
+    let g = read_geometry(Some(&args.geometry))?;
+    let loaded = build_model(&g, ModelKind::ImprovedDhLoad, args.constants.into())?;
     // the generated crate's own row, for the geometry it was generated from
     let generated = if g.hash == flexfit_generated::GEOMETRY_HASH {
-        Some(g.model(ModelKind::ImprovedDhLoad, Constants::Generated)?)
+        Some(build_model(
+            &g,
+            ModelKind::ImprovedDhLoad,
+            Constants::Generated,
+        )?)
     } else {
         eprintln!(
             "{}: not the geometry flexfit-generated was made from (hash 0x{:016x}, the \

@@ -1,7 +1,7 @@
 //! `flexfit fit`: sweep and fit the pivot shift of every distinct hinge of a geometry.
 
 use crate::error::CliError;
-use crate::model::{DEFAULT_GEOMETRY, GeometryFile};
+use crate::model::{DEFAULT_GEOMETRY, read_geometry};
 use crate::output::{Report, emit};
 use flexfit_fitter::hinge::fit::{HingeFit, ParityChoice, fit_geometry};
 use flexfit_fitter::hinge::polynomial::{Objective, Parity, PolyFit};
@@ -93,7 +93,7 @@ impl Report for Fits {
 
 /// Runs the sweeps and fits, writes the plots if asked, and reports the fits.
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
-    let g = GeometryFile::read(Some(&args.geometry))?;
+    let g = read_geometry(Some(&args.geometry))?;
     let max_error = args.max_error.unwrap_or(g.geometry.fit().max_error);
     // fit_auto would reject it too, but only after the sweeps and naming a hinge.
     if !(max_error.is_finite() && max_error > 0.0) {

@@ -1,7 +1,7 @@
 //! `flexfit hinge`: sweep the hinges of a geometry.
 
 use crate::error::CliError;
-use crate::model::{DEFAULT_GEOMETRY, GeometryFile};
+use crate::model::{DEFAULT_GEOMETRY, read_geometry};
 use crate::output::{Report, emit};
 use flexfit_fitter::hinge::sweep::{Sweeps, sweep_all};
 use serde::Serialize;
@@ -45,7 +45,7 @@ impl Report for Swept {
 
 /// Runs the sweep and reports it.
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
-    let g = GeometryFile::read(Some(&args.geometry))?;
+    let g = read_geometry(Some(&args.geometry))?;
     let range_deg = args.range_deg;
     if !(range_deg.is_finite() && range_deg > 0.0 && range_deg < 90.0) {
         return Err(CliError::fail(format!(

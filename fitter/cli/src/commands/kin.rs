@@ -4,9 +4,10 @@
 
 use crate::error::CliError;
 use crate::input::csv_table::{Table, parse_number};
-use crate::model::{ConstantsArg, GeometryFile, ModelArg, generated};
+use crate::model::{ConstantsArg, ModelArg, build_model, generated, read_geometry};
 use flexfit_fitter::nominal::{Constants, Nominal, from_generated};
 use flexfit_kinematics::Pose;
+use flexfit_reference::geometry::GeometryFile;
 use flexfit_reference::mechanism::{Forward, Inverse};
 use flexfit_reference::solve::SolverOptions;
 use serde::Serialize;
@@ -149,7 +150,7 @@ impl Solver {
             );
             return Ok((Solver::Kinematic(Box::new(nominal)), source));
         }
-        let g = GeometryFile::read(geometry)?;
+        let g = read_geometry(geometry)?;
         match model.kind() {
             None => {
                 let source = format!("{}, full flexure model", g.path.display());
@@ -163,7 +164,7 @@ impl Solver {
                 ))
             }
             Some(kind) => {
-                let nominal = g.model(kind, model.constants(constants)?)?;
+                let nominal = build_model(&g, kind, model.constants(constants)?)?;
                 let source = format!("{}: {}", g.path.display(), nominal.description());
                 Ok((Solver::Kinematic(Box::new(nominal)), source))
             }

@@ -6,7 +6,7 @@
 use super::calibrate::DEFAULT_PARAMS;
 use super::simulate::{PAPER_ANGLE, PAPER_HALF, SetupArg};
 use crate::error::CliError;
-use crate::model::{ConstantsArg, GeometryFile, ModelArg};
+use crate::model::{ConstantsArg, ModelArg, build_model, read_geometry};
 use crate::output::{Report, emit, write_atomic};
 use flexfit_fitter::calibration::setup::{Setup, SetupKind};
 use flexfit_fitter::calibration::{
@@ -186,7 +186,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
             args.count
         )));
     }
-    let g = GeometryFile::read(args.geometry.as_deref())?;
+    let g = read_geometry(args.geometry.as_deref())?;
     if let Some(o) = &args.out {
         crate::output::check_not_an_input(o, "--out", &[&g.path])?;
     }
@@ -207,7 +207,8 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let keys: Vec<&str> = args.params.split(',').collect();
     let selection =
         Selection::from_keys(&keys).map_err(|e| CliError::fail(format!("--params: {e}")))?;
-    let nominal = g.model(
+    let nominal = build_model(
+        &g,
         args.model.kinematic("--model")?,
         args.model.constants(args.constants)?,
     )?;

@@ -6,7 +6,7 @@ use super::kin::read_poses;
 use crate::error::CliError;
 use crate::input::errors_file::read_errors;
 use crate::input::meas_file::{MAX_MEASUREMENTS, format_measurements};
-use crate::model::{ConstantsArg, GeometryFile, ModelArg};
+use crate::model::{ConstantsArg, ModelArg, build_model, read_geometry};
 use crate::output::{check_not_an_input, write_atomic};
 use flexfit_fitter::calibration::setup::{Setup, SetupKind};
 use flexfit_fitter::calibration::{CalibrationError, Noise, paper_trajectory, simulate};
@@ -168,7 +168,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
             args.noise_scale
         )));
     }
-    let g = GeometryFile::read(args.geometry.as_deref())?;
+    let g = read_geometry(args.geometry.as_deref())?;
     // before any work: the output must not destroy an input
     let mut inputs: Vec<&Path> = vec![&args.errors, &g.path];
     inputs.extend(args.poses.as_deref());
@@ -184,7 +184,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let setup = Setup::from_spec(spec).with_kind(args.setup.kind());
     let kind = args.model.kinematic("--model")?;
     let constants = args.model.constants(args.constants)?;
-    let nominal = g.model(kind, constants)?;
+    let nominal = build_model(&g, kind, constants)?;
     let noise = (args.noise_scale > 0.0).then_some(Noise {
         seed: args.seed,
         scale: args.noise_scale,
@@ -195,7 +195,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         Some(truth_kind) => {
             let mut truth = match nominal.reduced(truth_kind) {
                 Some(t) => t,
-                None => g.model(truth_kind, args.truth.constants(args.constants)?)?,
+                None => build_model(&g, truth_kind, args.truth.constants(args.constants)?)?,
             };
             truth.manipulator = errors.apply(&truth.manipulator);
             let truth = |q: &[f64; 6]| truth.forward(q).map_err(|e| e.to_string());

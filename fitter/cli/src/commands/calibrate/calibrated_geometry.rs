@@ -2,10 +2,11 @@
 //! and layout kept.
 
 use crate::error::CliError;
-use crate::model::{GeometryFile, read_bounded};
+use crate::model::read_bounded;
 use crate::output::write_atomic;
 use flexfit_fitter::calibration::GeometricErrors;
 use flexfit_reference::geometry::Geometry;
+use flexfit_reference::geometry::GeometryFile;
 use std::path::Path;
 
 /// Writes the geometry file of `g` with the estimate applied: `dz`, `mount_rx`,

@@ -7,7 +7,7 @@ mod report;
 use super::simulate::{SetupArg, locate};
 use crate::error::CliError;
 use crate::input::meas_file::{has_third_sensor, read_measurements};
-use crate::model::{ConstantsArg, GeometryFile, ModelArg};
+use crate::model::{ConstantsArg, ModelArg, build_model, read_geometry};
 use crate::output::{check_not_an_input, emit};
 use calibrated_geometry::write_calibrated;
 use flexfit_fitter::calibration::procedure::{Poses, ProcedureError, Request, run as procedure};
@@ -92,7 +92,7 @@ impl MeasFile {
 
 /// Runs the calibration and reports it.
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
-    let g = GeometryFile::read(args.geometry.as_deref())?;
+    let g = read_geometry(args.geometry.as_deref())?;
     if let Some(o) = &args.out {
         let mut inputs: Vec<&Path> = vec![&args.measurements, &g.path];
         inputs.extend(args.validate.as_deref());
@@ -158,7 +158,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         )));
     }
     let model_kind = args.model.kinematic("--model")?;
-    let nominal = g.model(model_kind, args.model.constants(args.constants)?)?;
+    let nominal = build_model(&g, model_kind, args.model.constants(args.constants)?)?;
     let problem = Identification::new(&nominal, setup, selection.clone(), &meas.measurements)
         .map_err(|e| locate(e, &|row| meas.place(row)))?;
     let check = match &held {
