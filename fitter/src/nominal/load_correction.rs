@@ -50,7 +50,7 @@ pub enum LoadCorrectionError {
         /// The pose, m and rad.
         pose: [f64; 6],
         /// The cause.
-        source: MechanismError,
+        source: Box<MechanismError>,
     },
     /// The improved model failed at a sample pose.
     #[error("load-dependent correction: improved D-H model at sample pose {pose:?}: {source}")]
@@ -105,14 +105,17 @@ pub fn samples(
     let mut inverse = Inverse::new(geometry, SolverOptions::default()).map_err(|source| {
         LoadCorrectionError::Reference {
             pose: [0.0; 6],
-            source,
+            source: Box::new(source),
         }
     })?;
     let mut out = Vec::with_capacity(6 * poses.len());
     for p in poses {
         let reference = inverse
             .solve(p)
-            .map_err(|source| LoadCorrectionError::Reference { pose: *p, source })?;
+            .map_err(|source| LoadCorrectionError::Reference {
+                pose: *p,
+                source: Box::new(source),
+            })?;
         let model = improved
             .inverse_with_stats(Model::ImprovedDh, &Pose::from_array(*p))
             .map_err(|source| LoadCorrectionError::Kinematics { pose: *p, source })?;
