@@ -47,7 +47,7 @@
 
 mod cross_validation;
 mod error;
-mod errors;
+mod geometric_errors;
 mod identification;
 mod iteration;
 mod planning;
@@ -61,7 +61,7 @@ mod weights;
 
 pub use cross_validation::*;
 pub use error::*;
-pub use errors::*;
+pub use geometric_errors::*;
 pub use identification::*;
 pub use iteration::*;
 pub use planning::*;
