@@ -1,6 +1,7 @@
 //! Reading an input file with a bound on its size, so that a wrong path (a device, a
 //! log, a disk image) gives an error instead of exhausting memory.
 
+use std::fmt;
 use std::io::Read;
 use std::path::Path;
 
@@ -32,15 +33,44 @@ pub fn read_bounded(path: &Path) -> Result<Vec<u8>, ReadError> {
     Ok(bytes)
 }
 
-/// `bytes` as text, or where the first byte that is not UTF-8 is: its 1-based line and
-/// column (in characters of the valid text before it).
-pub(crate) fn utf8(bytes: Vec<u8>) -> Result<String, (usize, usize)> {
+/// `bytes` as text, or where the first byte that is not UTF-8 is.
+pub(crate) fn utf8(bytes: Vec<u8>) -> Result<String, Location> {
     String::from_utf8(bytes).map_err(|e| {
         let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
         // the prefix up to valid_up_to is UTF-8 by definition
         let before = std::str::from_utf8(valid).unwrap_or_default();
-        let line = before.matches('\n').count() + 1;
-        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-        (line, column)
+        Location::of_offset(before, before.len())
     })
+}
+
+/// A 1-based line and column (in characters) in a text file: the one way every reader
+/// of the project names a place in its input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Location {
+    /// Line, 1-based.
+    pub line: usize,
+    /// Column in characters, 1-based.
+    pub column: usize,
+}
+
+impl Location {
+    /// The location of byte `offset` in `text` (clamped to the text's end).
+    pub fn of_offset(text: &str, offset: usize) -> Location {
+        let mut offset = offset.min(text.len());
+        while !text.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let before = &text[..offset];
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        Location {
+            line: before.matches('\n').count() + 1,
+            column: before[line_start..].chars().count() + 1,
+        }
+    }
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}", self.line, self.column)
+    }
 }

@@ -40,11 +40,11 @@ impl GeometryFile {
             },
         })?;
         let hash = fnv1a64(&bytes);
-        let text = utf8(bytes).map_err(|(line, column)| GeometryError::Io {
+        let text = utf8(bytes).map_err(|at| GeometryError::Io {
             file: file.clone(),
             source: std::io::Error::new(
                 std::io::ErrorKind::InvalidData,
-                format!("not UTF-8 text: the first invalid byte is at {line}:{column}"),
+                format!("not UTF-8 text: the first invalid byte is at {at}"),
             ),
         })?;
         Ok(GeometryFile {

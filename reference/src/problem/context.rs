@@ -1,6 +1,7 @@
 //! What every table reader shares: error messages that name the file, line:column and
 //! key, node matching by position, and DOF names.
 
+use crate::input::Location;
 use nalgebra::Vector3;
 
 use super::{POINT_TOLERANCE, ProblemError};
@@ -20,10 +21,7 @@ impl Ctx<'_> {
         message: impl Into<String>,
     ) -> ProblemError {
         let location = span
-            .map(|s| {
-                let (l, c) = line_col(self.text, s.start);
-                format!(":{l}:{c}")
-            })
+            .map(|s| format!(":{}", Location::of_offset(self.text, s.start)))
             .unwrap_or_default();
         ProblemError {
             file: self.file.to_string(),
@@ -36,19 +34,6 @@ impl Ctx<'_> {
             message: message.into(),
         }
     }
-}
-
-/// 1-based line and column (in characters) of byte `offset` of `text`.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before
-        .rsplit('\n')
-        .next()
-        .map(|l| l.chars().count())
-        .unwrap_or(0)
-        + 1;
-    (line, col)
 }
 
 pub(super) fn finite3(v: &[f64; 3]) -> bool {

@@ -154,9 +154,9 @@ impl Problem {
                 "the file is longer than {MAX_FILE_BYTES} bytes, the most a problem file may have (MAX_FILE_BYTES); is it the problem file?"
             )),
         })?;
-        let text = utf8(bytes).map_err(|(line, column)| ProblemError {
+        let text = utf8(bytes).map_err(|at| ProblemError {
             file: file.clone(),
-            location: format!(":{line}:{column}"),
+            location: format!(":{at}"),
             key: String::new(),
             message: "cannot read the file: not UTF-8 text".to_owned(),
         })?;
