@@ -5,7 +5,7 @@
 //! firmware: `no_std`, no allocation, no panics. Regenerate after changing the geometry
 //! or calibrating it; CI runs `cargo xtask regenerate --check`.
 //!
-//! - geometry file hash (FNV-1a 64 of its bytes): `0x987000f0f0587518`
+//! - geometry file hash (FNV-1a 64 of its bytes): `0x4693b71122d2057c`
 //! - fit: objective least squares (L2), ε(0) = 0, parity from the hinge's symmetry, 81 angles over ±20.000°, required max error 1.000 nm
 //! - hinge `tfch` about x: degrees (εx, εy, εz) = (0, 5, 6), max fit error 0.209 nm, RMS 0.077 nm
 //! - hinge `tfch` about y: degrees (εx, εy, εz) = (5, 0, 6), max fit error 0.209 nm, RMS 0.077 nm
@@ -26,7 +26,7 @@ pub use flexfit_kinematics::{
 };
 
 /// FNV-1a 64 hash of the geometry file this crate was generated from.
-pub const GEOMETRY_HASH: u64 = 0x987000f0f0587518;
+pub const GEOMETRY_HASH: u64 = 0x4693b71122d2057c;
 
 /// Half range of θ over which the pivot-shift fits are valid, rad.
 pub const FIT_RANGE: f64 = 0.3490658503988659;
