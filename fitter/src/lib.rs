@@ -11,3 +11,4 @@ pub mod diagnostics;
 pub mod hinge;
 pub mod nominal;
 pub mod plot;
+pub mod random;

@@ -309,8 +309,12 @@ fn selection_keys() {
 #[test]
 fn student_t_quantile_matches_tables() {
     use flexfit_fitter::calibration::t_quantile_95;
-    // Two-sided 95 % quantiles from the standard tables.
+    // Two-sided 95 % quantiles from the standard tables (to the tables' 3 decimals),
+    // down to one degree of freedom.
     for (dof, want) in [
+        (1, 12.706),
+        (2, 4.303),
+        (3, 3.182),
         (5, 2.571),
         (10, 2.228),
         (30, 2.042),
@@ -318,10 +322,7 @@ fn student_t_quantile_matches_tables() {
         (1000, 1.962),
     ] {
         let got = t_quantile_95(dof);
-        assert!(
-            (got - want).abs() < 2e-3 * want,
-            "dof {dof}: {got} vs {want}"
-        );
+        assert!((got - want).abs() <= 5e-4, "dof {dof}: {got} vs {want}");
     }
 }
 

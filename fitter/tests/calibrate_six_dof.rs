@@ -325,7 +325,7 @@ fn paper_trajectory_six_dof_recovers_all_eight_and_the_z_lift() {
 
 #[test]
 fn psd3_noise_propagates_as_derived() {
-    use flexfit_fitter::calibration::setup::Gaussian;
+    use rand::RngExt;
     // First order at the neutral pose (see `measure`'s module docs): PSDs 1 and 2 give
     // a, b with √(0.83² + 1.11²) µm / 40 mm = 34.7 µrad and w = y + 10 mm · c with
     // √((55 · 0.83)² + (15 · 1.11)²) / 40 = 1.215 µm; PSD 3 then c over the 25 mm lever,
@@ -334,11 +334,13 @@ fn psd3_noise_propagates_as_derived() {
     let s = six_dof();
     let r0 = s.all_readings(&Pose::NEUTRAL).unwrap();
     let sig = [0.83e-6, 0.83e-6, 1.11e-6, 1.11e-6, PSD3_NOISE, PSD3_NOISE];
-    let mut g = Gaussian::new(7);
+    let mut g = flexfit_fitter::random::seeded(7);
     let n = 4000;
     let mut sum2 = [0.0; 6];
     for _ in 0..n {
-        let r: [f64; 6] = std::array::from_fn(|k| r0[k] + sig[k] * g.normal());
+        let r: [f64; 6] = std::array::from_fn(|k| {
+            r0[k] + sig[k] * g.sample::<f64, _>(rand_distr::StandardNormal)
+        });
         let p = s.reconstruct_pose(&r).unwrap();
         for k in 0..6 {
             sum2[k] += p[k] * p[k] / n as f64;

@@ -249,7 +249,10 @@ fn l2_matches_independent_least_squares_when_constraint_inactive() {
     let d = value_diff(&fit.coefficients, &reference, &theta);
     assert!(d < 1e-13 * scale, "fit differs from faer by {d:e} m");
     for (got, want) in fit.coefficients.iter().zip(&reference) {
-        assert!((got - want).abs() <= 1e-9 * want.abs().max(1e-12));
+        assert!(
+            (got - want).abs() <= 1e-9 * want.abs().max(1e-12),
+            "{got:e} vs {want:e}"
+        );
     }
 
     // Odd data on a symmetric grid: the unconstrained LS already has c0 = 0,
@@ -522,29 +525,6 @@ fn results_and_options_round_trip_through_json() {
     assert!(o.zero_at_origin);
 }
 
-/// Rough timing of one fit_auto on a typical sweep; run with
-/// `cargo test -p flexfit-fitter --test fit -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn timing_fit_auto() {
-    let theta = linspace(-0.35, 0.35, 161);
-    let y: Vec<f64> = theta
-        .iter()
-        .map(|&t| 9.5e-3 * (1.0 - t.cos()) / 4.24 + 2e-5 * (t - t.sin()) + 1e-6 * t.sin())
-        .collect();
-    for objective in [Objective::L2, Objective::Linf] {
-        let o = opts(objective, Parity::Any, true);
-        let reps = 50;
-        let start = std::time::Instant::now();
-        let mut degree = 0;
-        for _ in 0..reps {
-            degree = fit_auto(&theta, &y, &o).unwrap().degree;
-        }
-        let per = start.elapsed() / reps;
-        println!("{objective:?}: fit_auto -> degree {degree}, {per:?} per call");
-    }
-}
-
 #[test]
 fn asymmetric_range_is_mapped_onto_chebyshev_interval() {
     // One-sided sweep [0, 0.35] and one that excludes θ = 0: the degree-7
@@ -576,17 +556,12 @@ fn asymmetric_range_is_mapped_onto_chebyshev_interval() {
 
 /// Robustness sweep: 300 random smooth (half of them noisy) data sets, both
 /// objectives, all parities, with and without ε(0) = 0, degrees 1…12. Every
-/// fit must reach clarabel's `Solved`. ~15 s; run with `-- --ignored`.
+/// fit must reach clarabel's `Solved`.
 #[test]
-#[ignore]
 fn robustness_many_random_fits() {
-    let mut seed: u64 = 12345;
-    let mut rnd = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
-    };
+    use rand::RngExt;
+    let mut rng = flexfit_fitter::random::seeded(12345);
+    let mut rnd = move || -> f64 { rng.random_range(-1.0..1.0) };
     let mut failures = Vec::new();
     let mut worst_vs_faer: f64 = 0.0;
     for case in 0..300 {

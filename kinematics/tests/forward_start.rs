@@ -12,7 +12,7 @@ use flexfit_kinematics::{Model, Pose};
 #[test]
 fn forward_needs_at_most_four_chain_iterations_over_the_workspace() {
     let m = reference();
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     for n in 0..1064u32 {
         let u: [f64; 6] = if n < 64 {
             core::array::from_fn(|k| if (n >> k) & 1 == 1 { 1.0 } else { -1.0 })
@@ -61,7 +61,7 @@ fn zero_high_order_terms_change_nothing() {
             h.degree = 6;
         }
     }
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     for _ in 0..200 {
         let p = workspace_pose(core::array::from_fn(|_| rng.sym()));
         let a = m.inverse(Model::ImprovedDh, &p).unwrap();

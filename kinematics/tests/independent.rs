@@ -57,7 +57,7 @@ fn first_order_z_translation_by_hand() {
 #[test]
 fn first_order_general_pose_by_hand() {
     let m = reference();
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     for _ in 0..200 {
         let p = workspace_pose(core::array::from_fn(|_| rng.sym()));
         let r = pose_4x4(&p);
@@ -84,7 +84,7 @@ fn first_order_general_pose_by_hand() {
 #[test]
 fn chain_transform_matches_4x4_product() {
     let m = reference();
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     for _ in 0..200 {
         let q: [f64; 6] = core::array::from_fn(|k| {
             if k == 0 {

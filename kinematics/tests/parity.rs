@@ -55,7 +55,7 @@ fn general(m: &Manipulator) -> Manipulator {
 }
 
 fn poses() -> impl Iterator<Item = flexfit_kinematics::Pose> {
-    let mut rng = Rng(0x5eed_1234_abcd_0001);
+    let mut rng = Rng::new(0x5eed_1234_abcd_0001);
     (0..200).map(move |_| workspace_pose(core::array::from_fn(|_| rng.sym())))
 }
 

@@ -8,7 +8,7 @@ use flexfit_kinematics::{Error, Pose};
 
 #[test]
 fn rotation_matches_eq_6_7() {
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     for _ in 0..500 {
         let p = Pose::new(
             0.0,
@@ -40,7 +40,7 @@ fn rotation_matches_eq_6_7() {
 
 #[test]
 fn rotation_round_trips() {
-    let mut rng = Rng(9);
+    let mut rng = Rng::new(9);
     for _ in 0..2000 {
         let p = Pose::new(
             rng.sym(),

@@ -107,7 +107,7 @@ fn negative_zeros(m: &Manipulator) -> Manipulator {
 #[test]
 fn prepared_inverse_is_the_manipulators_bit_for_bit() {
     let base = reference();
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     let poses: Vec<Pose> = (0..100)
         .map(|_| workspace_pose(core::array::from_fn(|_| rng.sym())))
         .chain([
@@ -161,7 +161,7 @@ fn prepared_f32_inverse_is_the_manipulators_bit_for_bit() {
     let m = to_f32(&distinct(&with_parity(&reference())));
     let p = Prepared::new(&m);
     assert!(p.is_consistent());
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     let mut solved = 0;
     for _ in 0..50 {
         let q = workspace_pose(core::array::from_fn(|_| rng.sym())).to_array();

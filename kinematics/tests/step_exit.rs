@@ -32,7 +32,7 @@ fn chain_error(m: &Manipulator, model: Model, p: &Pose, joints: &[[f64; 6]; 6]) 
 #[test]
 fn early_exit_meets_the_residual_tolerance() {
     let m = reference();
-    let mut rng = Rng(4);
+    let mut rng = Rng::new(4);
     // 7.4e-15 m and 1e-13 rad, plus the round-off of the global transform.
     let (pos_tol, rot_tol) = (1e-14, 2e-13);
     for n in 0..3064u32 {

@@ -103,15 +103,14 @@ fn an_endless_or_huge_file_is_refused_after_the_limit() {
         .to_string();
     assert!(message.starts_with("/dev/zero: "), "{message}");
     assert!(message.contains(&MAX_FILE_BYTES.to_string()), "{message}");
-    let dir = std::env::temp_dir().join(format!("flexfit-problem-big-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let big = dir.join("big.toml");
     std::fs::File::create(&big)
         .unwrap()
         .set_len(10_000_000_000)
         .unwrap();
     let message = Problem::from_path(&big).unwrap_err().to_string();
-    std::fs::remove_dir_all(&dir).unwrap();
     assert!(
         message.contains("big.toml") && message.contains("MAX_FILE_BYTES"),
         "{message}"

@@ -46,8 +46,8 @@ fn beam_table_is_the_default_and_bad_files_exit_2_with_one_line() {
     let (code, stdout, _) = flexfit(&["beam", EXAMPLE]);
     assert_eq!(code, 0);
     assert!(stdout.contains("uz [µm]"));
-    let dir = std::env::temp_dir().join(format!("flexfit-beam-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let bad = dir.join("bad.toml");
     std::fs::write(
         &bad,

@@ -98,9 +98,9 @@ struct Data {
 fn data() -> &'static Data {
     static D: OnceLock<Data> = OnceLock::new();
     D.get_or_init(|| {
-        let dir = std::env::temp_dir().join(format!("flexfit-calref-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("temp dir");
+        // kept for the whole test binary (the OnceLock holds the paths), removed by
+        // the operating system's temporary-file cleaning
+        let dir = tempfile::tempdir().expect("temp dir").keep();
         let errors = dir.join("errors.toml");
         std::fs::write(&errors, ERRORS).unwrap();
         let poses = dir.join("poses.csv");

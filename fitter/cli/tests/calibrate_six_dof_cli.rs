@@ -6,43 +6,17 @@ mod common;
 // Through the command line.
 // ---------------------------------------------------------------------------------
 
-use common::{GEOMETRY, fails_one_line as fails, ok};
-
-struct TempDir(std::path::PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("flexfit-6dof-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("temp dir");
-        TempDir(dir)
-    }
-
-    fn file(&self, name: &str, contents: &str) -> String {
-        let p = self.0.join(name);
-        std::fs::write(&p, contents).expect("write test file");
-        p.to_str().expect("UTF-8 path").to_string()
-    }
-
-    fn path(&self, name: &str) -> String {
-        self.0.join(name).to_str().expect("UTF-8 path").to_string()
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+use common::{GEOMETRY, TempDir, fails_one_line as fails, ok, s};
 
 #[test]
 fn cli_six_dof_file_identifies_the_z_lift_two_psd_refuses() {
     let t = TempDir::new("cli");
     // Δz with a z lift and Δφz2; no Δl1 (level poses cannot see it with either set-up).
-    let errors = t.file(
+    let errors = s(&t.file(
         "errors.toml",
         "dz = [2.5e-4, -2.0e-4, 1.5e-4, 5.0e-5, 1.5e-4, 3.0e-4]\ndphiz2 = 8.5e-3\n",
-    );
+    ))
+    .to_string();
     // the level poses of the library test: the task-space corners and the centre with
     // no tilt, two of them turned about z
     let level = [
@@ -54,8 +28,9 @@ fn cli_six_dof_file_identifies_the_z_lift_two_psd_refuses() {
         "2.5e-3,2.5e-3,0,0,0,1e-2",
         "-2.5e-3,-2.5e-3,0,0,0,-1e-2",
     ];
-    let poses = t.file("poses.csv", &format!("x,y,z,a,b,c\n{}\n", level.join("\n")));
-    let meas = t.path("meas.csv");
+    let poses =
+        s(&t.file("poses.csv", &format!("x,y,z,a,b,c\n{}\n", level.join("\n")))).to_string();
+    let meas = s(&t.path("meas.csv")).to_string();
     let args = |setup: &'static str, out: &str, noise: &'static str| {
         vec![
             "simulate".to_string(),
@@ -143,7 +118,7 @@ fn cli_six_dof_file_identifies_the_z_lift_two_psd_refuses() {
     assert!(e.contains("--setup six-dof"), "{e}");
 
     // A two-PSD file cannot be calibrated as six-DOF.
-    let meas2 = t.path("meas2.csv");
+    let meas2 = s(&t.path("meas2.csv")).to_string();
     let a = args("two-psd", &meas2, "0");
     ok(&a.iter().map(String::as_str).collect::<Vec<_>>());
     let e = fails(&[
@@ -166,7 +141,10 @@ fn cli_six_dof_file_identifies_the_z_lift_two_psd_refuses() {
             .collect()
     };
     assert_eq!(cols(&meas), cols(&meas2));
-    let (n6, n2) = (t.path("noisy6.csv"), t.path("noisy2.csv"));
+    let (n6, n2) = (
+        s(&t.path("noisy6.csv")).to_string(),
+        s(&t.path("noisy2.csv")).to_string(),
+    );
     for (setup, f) in [("six-dof", &n6), ("two-psd", &n2)] {
         let a = args(setup, f, "1");
         ok(&a.iter().map(String::as_str).collect::<Vec<_>>());

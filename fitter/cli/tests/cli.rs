@@ -5,10 +5,9 @@
 //! from closed forms, never copied from the program's output.
 
 use serde_json::Value;
-use std::path::{Path, PathBuf};
 
 mod common;
-use common::{GEOMETRY, fails, flexfit, ok};
+use common::{GEOMETRY, TempDir, fails, flexfit, ok, s};
 
 fn json(text: &str) -> Value {
     serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
@@ -23,32 +22,6 @@ fn numbers(v: &Value) -> Vec<f64> {
 }
 
 /// A fresh directory for one test, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("flexfit-cli-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("temp dir");
-        TempDir(dir)
-    }
-
-    fn file(&self, name: &str, contents: &str) -> PathBuf {
-        let p = self.0.join(name);
-        std::fs::write(&p, contents).expect("write test file");
-        p
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("UTF-8 path")
-}
 
 /// A row of six numbers as CSV, each in shortest round-trip form.
 fn csv_row(v: &[f64]) -> String {
@@ -431,7 +404,7 @@ fn malformed_batch_files_name_file_line_and_column() {
             assert!(msg.contains(e), "{name}: `{e}` not in: {msg}");
         }
     }
-    let bad_utf8 = dir.0.join("latin1.csv");
+    let bad_utf8 = dir.path("latin1.csv");
     std::fs::write(&bad_utf8, b"x,y,z,a,b,c\n0,0,0,0,0,0\n\n0,0,\xb5,0,0,0\n").unwrap();
     let msg = fails(&[
         "ik",
@@ -445,7 +418,7 @@ fn malformed_batch_files_name_file_line_and_column() {
     for e in ["latin1.csv", "line 4", "`z`", "UTF-8"] {
         assert!(msg.contains(e), "`{e}` not in: {msg}");
     }
-    let missing = dir.0.join("missing.csv");
+    let missing = dir.path("missing.csv");
     let msg = fails(&[
         "ik",
         "--model",
@@ -506,7 +479,7 @@ fn command_line_lists_need_exactly_six_finite_numbers() {
 #[test]
 fn fit_json_reproduces_the_cross_spring_pivot_and_plots() {
     let dir = TempDir::new("fit");
-    let plots = dir.0.join("plots").join("nested");
+    let plots = dir.path("plots").join("nested");
     let out = json(&ok(&[
         "fit",
         "--geometry",
@@ -575,7 +548,7 @@ fn fit_table_labels_units() {
 #[test]
 fn fit_with_a_bad_geometry_names_the_file() {
     let dir = TempDir::new("badgeometry");
-    let missing = dir.0.join("no-such-geometry.toml");
+    let missing = dir.path("no-such-geometry.toml");
     let msg = fails(&["fit", "--geometry", s(&missing)]);
     assert!(msg.contains("no-such-geometry.toml"), "{msg}");
     let broken = dir.file("broken.toml", "[material]\nyoungs_modulus = \n");

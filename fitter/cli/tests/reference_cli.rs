@@ -63,8 +63,8 @@ fn reference_fk_of_equal_vertical_travels_is_a_lift() {
 
 #[test]
 fn reference_ik_reports_an_unreachable_row_and_goes_on() {
-    let dir = std::env::temp_dir().join(format!("flexfit-ref-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let file = dir.join("poses.csv");
     std::fs::write(
         &file,

@@ -30,15 +30,15 @@ pub struct Plan {
     pub exchanges: usize,
 }
 
-fn gram(blocks: &[Mat<f64>], set: &[usize], d: usize) -> nalgebra::DMatrix<f64> {
-    let mut g = nalgebra::DMatrix::<f64>::zeros(d, d);
+fn gram(blocks: &[Mat<f64>], set: &[usize], d: usize) -> Mat<f64> {
+    let mut g = Mat::<f64>::zeros(d, d);
     for &i in set {
         add_block(&mut g, &blocks[i], 1.0);
     }
     g
 }
 
-fn add_block(g: &mut nalgebra::DMatrix<f64>, b: &Mat<f64>, sign: f64) {
+fn add_block(g: &mut Mat<f64>, b: &Mat<f64>, sign: f64) {
     let d = g.nrows();
     for r in 0..b.nrows() {
         for i in 0..d {
@@ -50,12 +50,15 @@ fn add_block(g: &mut nalgebra::DMatrix<f64>, b: &Mat<f64>, sign: f64) {
     }
 }
 
-fn criterion_of(g: &nalgebra::DMatrix<f64>, c: PlanCriterion, ridge: f64) -> f64 {
+fn criterion_of(g: &Mat<f64>, c: PlanCriterion, ridge: f64) -> f64 {
     let mut g = g.clone();
     for i in 0..g.nrows() {
         g[(i, i)] += ridge;
     }
-    let ev = g.symmetric_eigenvalues();
+    // the Gram matrix is symmetric: its eigenvalues are the squared singular values
+    let Ok(ev) = g.self_adjoint_eigenvalues(faer::Side::Lower) else {
+        return f64::NEG_INFINITY;
+    };
     match c {
         PlanCriterion::MinSingularValue if ridge == 0.0 => ev
             .iter()
@@ -96,7 +99,7 @@ pub fn plan_poses(
     let scale = (0..d).map(|i| full[(i, i)]).fold(0.0, f64::max) / blocks.len() as f64;
     let ridge = 1e-9 * scale.max(f64::MIN_POSITIVE);
     let mut chosen: Vec<usize> = Vec::with_capacity(count);
-    let mut g = nalgebra::DMatrix::<f64>::zeros(d, d);
+    let mut g = Mat::<f64>::zeros(d, d);
     while chosen.len() < count {
         let mut best: Option<(usize, f64)> = None;
         for c in 0..blocks.len() {

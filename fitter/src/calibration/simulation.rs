@@ -1,10 +1,12 @@
 //! Simulated measurements: the nominal model commands, a truth model with injected
 //! errors moves, the set-up with its own errors and noise reads.
 
-use super::setup::{Gaussian, MeasureError, Setup};
+use super::setup::{MeasureError, Setup};
 use super::{CalibrationError, GeometricErrors};
 use crate::nominal::Nominal;
 use flexfit_kinematics::Pose;
+use rand::RngExt;
+use rand_distr::StandardNormal;
 
 /// One measurement: the set-points sent and what the PSDs read.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,8 +85,8 @@ pub fn simulate(
     noise: Option<Noise>,
 ) -> Result<Vec<Measurement>, CalibrationError> {
     let true_setup = errors.apply_setup(setup);
-    let mut rng = noise.map(|n| Gaussian::new(n.seed));
-    let mut rng3 = noise.map(|n| Gaussian::new(n.seed ^ 0x5053_4433_5053_4433));
+    let mut rng = noise.map(|n| crate::random::seeded(n.seed));
+    let mut rng3 = noise.map(|n| crate::random::seeded(n.seed ^ 0x5053_4433_5053_4433));
     let scale = noise.map_or(0.0, |n| n.scale);
     let mut out = Vec::with_capacity(poses.len());
     for (i, pose) in poses.iter().enumerate() {
@@ -106,7 +108,7 @@ pub fn simulate(
             .map_err(|source| CalibrationError::Measure { row, source })?;
         if let Some(rng) = rng.as_mut() {
             for (k, r) in readings.iter_mut().enumerate() {
-                *r += scale * setup.noise[k / 2] * rng.normal();
+                *r += scale * setup.noise[k / 2] * rng.sample::<f64, _>(StandardNormal);
             }
             on_sensor(row, 1, [readings[0], readings[1]], setup.half_size)?;
             on_sensor(row, 2, [readings[2], readings[3]], setup.half_size)?;
@@ -118,7 +120,7 @@ pub fn simulate(
                     .map_err(|source| CalibrationError::Measure { row, source })?;
                 if let Some(rng) = rng3.as_mut() {
                     for r in &mut r3 {
-                        *r += scale * t.noise * rng.normal();
+                        *r += scale * t.noise * rng.sample::<f64, _>(StandardNormal);
                     }
                     on_sensor(row, 3, r3, t.half_size)?;
                 }

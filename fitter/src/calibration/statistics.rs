@@ -87,14 +87,14 @@ pub fn observability(s: &[f64], poses: usize) -> Observability {
     }
 }
 
-/// The two-sided 95 % quantile of Student's t with `dof` degrees of freedom
-/// (Cornish–Fisher expansion about the normal 1.959964; within 1e-3 for dof ≥ 3).
+/// The two-sided 95 % quantile of Student's t with `dof` degrees of freedom (statrs'
+/// inverse CDF at 0.975; `dof` 0 is taken as 1).
 pub fn t_quantile_95(dof: usize) -> f64 {
-    let z: f64 = 1.959_963_984_540_054;
-    let n = dof.max(1) as f64;
-    z + (z.powi(3) + z) / (4.0 * n)
-        + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * n * n)
-        + (3.0 * z.powi(7) + 19.0 * z.powi(5) + 17.0 * z.powi(3) - 15.0 * z) / (384.0 * n.powi(3))
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    // the location, scale and freedom are valid, so `new` cannot fail; the normal
+    // quantile is the limit should it ever
+    StudentsT::new(0.0, 1.0, dof.max(1) as f64)
+        .map_or(1.959_963_984_540_054, |t| t.inverse_cdf(0.975))
 }
 
 /// The median of |v| (0 for no values).

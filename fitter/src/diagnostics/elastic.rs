@@ -22,7 +22,7 @@ use flexfit_reference::geometry::{Geometry, HingeAxis};
 use flexfit_reference::hinge::orientation;
 use flexfit_reference::rotation;
 use flexfit_reference::section::Section;
-use flexfit_reference::solve::{SolveError, Solver, SolverOptions};
+use flexfit_reference::solve::{SolveError, Solver, SolverOptions, State};
 use flexfit_reference::structure::{BodyId, Structure, StructureError};
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 
@@ -65,6 +65,8 @@ pub enum ElasticError {
 /// moving body at the joint (pivot or torsion-joint point), rotation about `axis` held.
 struct Element {
     solver: Solver,
+    /// The undeformed state, to start again from.
+    initial: State,
     axis: usize,
 }
 
@@ -75,8 +77,18 @@ impl Element {
         dofs[3 + axis] = true;
         model.add_constraint(BodyId(1), dofs);
         model.add_load(BodyId(1), Vector3::zeros());
+        // A TFCH loaded at a large angle (0.17 rad under the arm wrench) has a residual
+        // noise of 4e-11 … 1e-10 (relative), above the default tolerance of 1e-12, and
+        // Newton can stall there. The study resolves nanometres of set-point (1e-8 of
+        // the arm), so 1e-10 is ample.
+        let options = SolverOptions {
+            tolerance: 1e-10,
+            ..SolverOptions::default()
+        };
+        let solver = Solver::new(model, options)?;
         Ok(Element {
-            solver: Solver::new(model, SolverOptions::default())?,
+            initial: solver.state().clone(),
+            solver,
             axis,
         })
     }
@@ -94,7 +106,12 @@ impl Element {
             Vector3::new(w[0], w[1], w[2]),
             Vector3::new(w[3], w[4], w[5]),
         );
-        self.solver.solve(&a)?;
+        if self.solver.solve(&a).is_err() {
+            // a path warm-started from the previous call can fail where the path from
+            // the undeformed state succeeds (as in the mechanism's analyses)
+            self.solver.set_state(self.initial.clone());
+            self.solver.solve(&a)?;
+        }
         let s = self.solver.state();
         Ok((s.bodies[1].position, s.bodies[1].rotation, s.multipliers[0]))
     }

@@ -16,11 +16,11 @@
 //! predicts the measured pose as FK(r) + δp(FK(r)).
 
 use crate::nominal::load_correction::sample_poses;
+use faer::Mat;
 use flexfit_kinematics::{FREE_MIRROR_TERMS, FreeMirror};
 use flexfit_reference::geometry::Geometry;
 use flexfit_reference::mechanism::{Forward, Inverse, MechanismError};
 use flexfit_reference::solve::SolverOptions;
-use nalgebra::DMatrix;
 
 /// Degree of the pose-shift polynomial used by `cargo xtask regenerate` (209 terms).
 pub const FREE_MIRROR_DEGREE: usize = 4;
@@ -101,8 +101,8 @@ pub fn fit(samples: &[Sample], degree: usize) -> Result<FreeMirror, FreeMirrorEr
     if samples.len() < 2 * n {
         return Err(FreeMirrorError::Underdetermined(n));
     }
-    let mut a = DMatrix::zeros(samples.len(), n);
-    let mut b = DMatrix::zeros(samples.len(), 6);
+    let mut a = Mat::<f64>::zeros(samples.len(), n);
+    let mut b = Mat::<f64>::zeros(samples.len(), 6);
     let mut row = [0.0; FREE_MIRROR_TERMS];
     for (i, s) in samples.iter().enumerate() {
         shape.monomials(&s.pose, &mut row);
@@ -110,18 +110,11 @@ pub fn fit(samples: &[Sample], degree: usize) -> Result<FreeMirror, FreeMirrorEr
             a[(i, j)] = row[j];
         }
         for k in 0..6 {
-            // in µm and µrad, so that the cut-off below compares O(1) numbers
+            // in µm and µrad, so that the cut-off compares O(1) numbers
             b[(i, k)] = s.shift[k] * 1e6;
         }
     }
-    let svd = a.svd(true, true);
-    let smax = svd.singular_values.max();
-    if svd.singular_values.min() < 1e-10 * smax {
-        return Err(FreeMirrorError::Underdetermined(n));
-    }
-    let x = svd
-        .solve(&b, 0.0)
-        .map_err(|_| FreeMirrorError::Underdetermined(n))?;
+    let x = super::least_squares::solve(&a, &b).ok_or(FreeMirrorError::Underdetermined(n))?;
     let mut out = shape;
     for k in 0..6 {
         for j in 0..n {

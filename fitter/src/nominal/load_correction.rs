@@ -15,12 +15,12 @@
 //! corners are interpolated, not extrapolated). The comparison grid of `flexfit compare`
 //! is not among the samples, so the comparison stays an honest check.
 
-use crate::calibration::setup::Gaussian;
+use faer::Mat;
 use flexfit_kinematics::{LOAD_CORRECTION_TERMS, LoadCorrection, Manipulator, Model, Pose};
 use flexfit_reference::geometry::Geometry;
 use flexfit_reference::mechanism::{Inverse, MechanismError};
 use flexfit_reference::solve::SolverOptions;
-use nalgebra::{DMatrix, DVector};
+use rand::RngExt;
 
 /// How far beyond the workspace the samples reach (relative).
 pub const SAMPLE_MARGIN: f64 = 1.1;
@@ -73,9 +73,9 @@ pub fn sample_poses(geometry: &Geometry) -> Vec<[f64; 6]> {
     let mut unit: Vec<[f64; 6]> = (0..64u32)
         .map(|v| std::array::from_fn(|k| if v >> k & 1 == 1 { 1.0 } else { -1.0 }))
         .collect();
-    let mut rng = Gaussian::new(SAMPLE_SEED);
+    let mut rng = crate::random::seeded(SAMPLE_SEED);
     for _ in 0..SAMPLE_POSES {
-        unit.push(std::array::from_fn(|_| 2.0 * rng.uniform() - 1.0));
+        unit.push(std::array::from_fn(|_| 2.0 * rng.random::<f64>() - 1.0));
     }
     // greedy nearest-neighbour tour from the neutral pose
     let mut out = Vec::with_capacity(unit.len());
@@ -146,28 +146,21 @@ pub fn fit(samples: &[Sample], degree: usize) -> Result<LoadCorrection, LoadCorr
     if samples.len() < 2 * n {
         return Err(LoadCorrectionError::Underdetermined(n));
     }
-    let mut a = DMatrix::zeros(samples.len(), n);
-    let mut b = DVector::zeros(samples.len());
+    let mut a = Mat::<f64>::zeros(samples.len(), n);
+    let mut b = Mat::<f64>::zeros(samples.len(), 1);
     let mut row = [0.0; LOAD_CORRECTION_TERMS];
     for (i, s) in samples.iter().enumerate() {
         shape.monomials(&s.angles, &mut row);
         for j in 0..n {
             a[(i, j)] = row[j];
         }
-        // in µm, so that the singular-value cut-off below is relative to O(1) numbers
-        b[i] = s.correction * 1e6;
+        // in µm, so that the singular-value cut-off is relative to O(1) numbers
+        b[(i, 0)] = s.correction * 1e6;
     }
-    let svd = a.svd(true, true);
-    let smax = svd.singular_values.max();
-    if svd.singular_values.min() < 1e-10 * smax {
-        return Err(LoadCorrectionError::Underdetermined(n));
-    }
-    let x = svd
-        .solve(&b, 0.0)
-        .map_err(|_| LoadCorrectionError::Underdetermined(n))?;
+    let x = super::least_squares::solve(&a, &b).ok_or(LoadCorrectionError::Underdetermined(n))?;
     let mut out = shape;
     for j in 0..n {
-        out.coefficients[j] = x[j] * 1e-6;
+        out.coefficients[j] = x[(j, 0)] * 1e-6;
     }
     Ok(out)
 }

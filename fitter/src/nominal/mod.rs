@@ -4,6 +4,7 @@
 //! or taken from the generated crate, rounded as the generator rounds ([`rounding`]).
 
 pub mod free_mirror;
+mod least_squares;
 pub mod load_correction;
 pub mod manipulator;
 mod model;

@@ -97,19 +97,21 @@ pub fn workspace_pose(u: [f64; 6]) -> Pose {
     Pose::from_array(core::array::from_fn(|k| u[k] * WORKSPACE[k]))
 }
 
-/// Small deterministic generator (xorshift64*), for sweeps outside proptest.
-pub struct Rng(pub u64);
+/// Uniform samples for sweeps outside proptest, from the host crates' seeded
+/// generator (ChaCha8, the same stream for a seed on every platform).
+pub struct Rng(rand_chacha::ChaCha8Rng);
+
 impl Rng {
-    pub fn next_f64(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let v = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d);
-        (v >> 11) as f64 / (1u64 << 53) as f64
+    /// The generator seeded with `seed`.
+    pub fn new(seed: u64) -> Rng {
+        use rand::SeedableRng;
+        Rng(rand_chacha::ChaCha8Rng::seed_from_u64(seed))
     }
+
     /// Uniform in [−1, 1].
     pub fn sym(&mut self) -> f64 {
-        2.0 * self.next_f64() - 1.0
+        use rand::RngExt;
+        self.0.random_range(-1.0..=1.0)
     }
 }
 

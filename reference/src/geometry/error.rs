@@ -1,6 +1,5 @@
 //! Why a geometry could not be loaded, and where in the file.
 
-
 #[cfg(doc)]
 use super::Geometry;
 

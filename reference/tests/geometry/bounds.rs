@@ -103,15 +103,14 @@ fn an_endless_or_huge_file_is_refused_after_the_limit() {
     assert!(matches!(e, GeometryError::TooLarge { .. }), "{e}");
 
     // a sparse 10 GB file: only the first MAX_FILE_BYTES + 1 bytes are read
-    let dir = std::env::temp_dir().join(format!("flexfit-geometry-big-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let big = dir.join("big.toml");
     std::fs::File::create(&big)
         .unwrap()
         .set_len(10_000_000_000)
         .unwrap();
     let e = GeometryFile::read(&big).unwrap_err();
-    std::fs::remove_dir_all(&dir).unwrap();
     assert!(matches!(e, GeometryError::TooLarge { .. }), "{e}");
     assert!(e.to_string().contains("big.toml"), "{e}");
     assert!(
@@ -123,12 +122,11 @@ fn an_endless_or_huge_file_is_refused_after_the_limit() {
 
 #[test]
 fn a_file_that_is_not_text_says_where_the_bad_byte_is() {
-    let dir = std::env::temp_dir().join(format!("flexfit-geometry-bin-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let bin = dir.join("binary.toml");
     std::fs::write(&bin, b"[material]\nyoungs_modulus = \xff\n").unwrap();
     let e = GeometryFile::read(&bin).unwrap_err();
-    std::fs::remove_dir_all(&dir).unwrap();
     assert!(matches!(e, GeometryError::Io { .. }), "{e}");
     let msg = e.to_string();
     assert!(msg.contains("binary.toml"), "{msg}");

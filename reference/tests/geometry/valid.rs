@@ -327,13 +327,12 @@ fn a_geometry_file_carries_the_hash_of_its_bytes() {
     assert_eq!(file.hash, fnv1a64(reference_text().as_bytes()));
     assert_eq!(file.geometry, reference());
     // A comment is part of the file: it changes the hash, not the geometry.
-    let dir = std::env::temp_dir().join(format!("flexfit-geometry-hash-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let commented = dir.join("commented.toml");
     let text = format!("# another comment\n{}", reference_text());
     std::fs::write(&commented, &text).unwrap();
     let other = GeometryFile::read(&commented).unwrap_or_else(|e| panic!("{e}"));
-    std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(other.hash, fnv1a64(text.as_bytes()));
     assert_ne!(other.hash, file.hash);
     assert_eq!(other.geometry, file.geometry);

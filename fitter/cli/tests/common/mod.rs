@@ -2,6 +2,7 @@
 // each test binary uses its own subset
 #![allow(dead_code)]
 
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The reference geometry file.
@@ -45,4 +46,31 @@ pub fn fails_one_line(args: &[&str]) -> String {
     let stderr = fails(args);
     assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
     stderr
+}
+
+/// A temporary folder for a test's files, removed when dropped.
+pub struct TempDir(tempfile::TempDir);
+
+impl TempDir {
+    /// A new folder (`_name` says what it is for).
+    pub fn new(_name: &str) -> Self {
+        TempDir(tempfile::tempdir().expect("temp dir"))
+    }
+
+    /// Writes `contents` to the file `name` in the folder; its path.
+    pub fn file(&self, name: &str, contents: &str) -> PathBuf {
+        let p = self.0.path().join(name);
+        std::fs::write(&p, contents).expect("write test file");
+        p
+    }
+
+    /// The path of `name` in the folder.
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.0.path().join(name)
+    }
+}
+
+/// A path as the `&str` argument of the binary.
+pub fn s(p: &Path) -> &str {
+    p.to_str().expect("UTF-8 path")
 }

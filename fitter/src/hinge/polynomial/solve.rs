@@ -1,9 +1,10 @@
-//! One fit of a given degree on the scaled samples: QR reduction, the L2 problem, the
+//! One fit of a given degree on the scaled samples: QR reduction (faer), the L2 problem, the
 //! minimax correction, and the conversion back to monomials in θ.
 
 use super::chebyshev::{Scaled, chebyshev_to_monomial, chebyshev_values, clenshaw};
 use super::conic::{l2_problem, linf_problem};
 use super::{FitError, FitOptions, Objective, PolyFit, RANK_TOL};
+use faer::Mat;
 
 pub(super) fn fit_scaled(
     s: &Scaled,
@@ -56,7 +57,7 @@ pub(super) fn fit_scaled(
         None
     };
 
-    let (r, qtu) = householder_qr(cols.clone(), s.u.clone());
+    let (r, qtu) = qr_reduce(&cols, &s.u);
     let rmax = (0..p).fold(0.0_f64, |m, i| m.max(r[i][i].abs()));
     if (0..p).any(|i| r[i][i].abs() <= RANK_TOL * rmax) {
         return Err(FitError::RankDeficient { degree });
@@ -149,44 +150,40 @@ pub(super) fn fit_scaled(
     Ok(fit)
 }
 
-/// Householder QR of the column-major N × p matrix `cols`, applied to `u`.
-///
-/// Returns R (p × p, row-major, upper triangular) and the first p entries of Qᵀu.
-fn householder_qr(mut cols: Vec<Vec<f64>>, mut u: Vec<f64>) -> (Vec<Vec<f64>>, Vec<f64>) {
-    let p = cols.len();
-    let n = u.len();
-    let apply = |v: &[f64], vv: f64, x: &mut [f64]| {
-        let s = 2.0 * v.iter().zip(x.iter()).map(|(a, b)| a * b).sum::<f64>() / vv;
-        for (xi, vi) in x.iter_mut().zip(v) {
-            *xi -= s * vi;
-        }
-    };
-    for j in 0..p.min(n) {
-        let x = &cols[j][j..];
-        let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if norm == 0.0 {
-            continue;
-        }
-        // Reflect onto −sign(x0)·‖x‖ e1 to avoid cancellation in v0.
-        let alpha = if x[0] > 0.0 { -norm } else { norm };
-        let mut v = x.to_vec();
-        v[0] -= alpha;
-        let vv = v.iter().map(|a| a * a).sum::<f64>();
-        if vv == 0.0 {
-            continue;
-        }
-        for col in cols.iter_mut().skip(j) {
-            apply(&v, vv, &mut col[j..]);
-        }
-        apply(&v, vv, &mut u[j..]);
-    }
-    let r = (0..p)
+/// The QR reduction of the column-major N × p matrix `cols` (faer's Householder QR),
+/// applied to `u`: R (p × p, row-major, upper triangular) and the first p entries of Qᵀu
+/// (the reflectors applied to `u` directly, without forming Q).
+fn qr_reduce(cols: &[Vec<f64>], u: &[f64]) -> (Vec<Vec<f64>>, Vec<f64>) {
+    use faer::linalg::householder;
+    use faer::{Conj, Par, dyn_stack::MemBuffer, dyn_stack::MemStack};
+    let (p, n) = (cols.len(), u.len());
+    let b = Mat::from_fn(n, p, |i, j| cols[j][i]);
+    let qr = b.qr();
+    let r = qr.thin_R();
+    let mut qtu = Mat::from_fn(n, 1, |i, _| u[i]);
+    let scratch =
+        householder::apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<f64>(
+            n,
+            qr.Q_coeff().nrows(),
+            1,
+        );
+    householder::apply_block_householder_sequence_transpose_on_the_left_in_place_with_conj(
+        qr.Q_basis(),
+        qr.Q_coeff(),
+        Conj::No,
+        qtu.as_mut(),
+        Par::Seq,
+        MemStack::new(&mut MemBuffer::new(scratch)),
+    );
+    let rows = (0..p)
         .map(|i| {
             (0..p)
-                .map(|k| if k >= i && i < n { cols[k][i] } else { 0.0 })
+                .map(|k| if k >= i && i < n { r[(i, k)] } else { 0.0 })
                 .collect()
         })
         .collect();
-    u.truncate(p);
-    (r, u)
+    let qtu = (0..p)
+        .map(|i| if i < n { qtu[(i, 0)] } else { 0.0 })
+        .collect();
+    (rows, qtu)
 }
