@@ -12,7 +12,7 @@ pub fn solve(a: &Mat<f64>, b: &Mat<f64>) -> Option<Mat<f64>> {
     let (max, min) = s.iter().fold((0.0f64, f64::INFINITY), |(hi, lo), &v| {
         (hi.max(v), lo.min(v))
     });
-    if s.is_empty() || !(min >= 1e-10 * max) || !max.is_finite() {
+    if s.is_empty() || !max.is_finite() || min.is_nan() || min < 1e-10 * max {
         return None;
     }
     // X = V S⁻¹ Uᵀ B
