@@ -66,5 +66,4 @@ fn beam_table_is_the_default_and_bad_files_exit_2_with_one_line() {
     let (code, _, stderr) = flexfit(&["beam", dir.join("missing.toml").to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(stderr.contains("missing.toml"));
-    let _ = std::fs::remove_dir_all(&dir);
 }

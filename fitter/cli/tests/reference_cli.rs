@@ -85,7 +85,6 @@ fn reference_ik_reports_an_unreachable_row_and_goes_on() {
     assert!(rows[0]["actuators"].is_array());
     assert!(rows[1]["error"].is_string());
     assert!((rows[2]["actuators"][0].as_f64().unwrap() - 2e-4).abs() < 1e-15);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `flexfit compare --json --plot DIR`: one SVG per model, and JSON whose per-pose errors
@@ -94,7 +93,6 @@ fn reference_ik_reports_an_unreachable_row_and_goes_on() {
 #[test]
 fn compare_writes_one_plot_per_model() {
     let dir = std::env::temp_dir().join(format!("flexfit-compare-plot-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
     let (code, out, err) = flexfit(&["compare", "--json", "--plot", dir.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).expect("stdout is only the JSON");
