@@ -21,8 +21,6 @@ fn numbers(v: &Value) -> Vec<f64> {
         .collect()
 }
 
-/// A fresh directory for one test, removed when dropped.
-
 /// A row of six numbers as CSV, each in shortest round-trip form.
 fn csv_row(v: &[f64]) -> String {
     v.iter()

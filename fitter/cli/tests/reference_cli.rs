@@ -116,5 +116,4 @@ fn compare_writes_one_plot_per_model() {
         assert_eq!(worst, m["all"]["max"].as_f64().unwrap(), "{name}");
         assert!(svg.contains(&format!("{:.4} µm)", worst * 1e6)), "{name}");
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
