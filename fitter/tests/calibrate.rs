@@ -321,7 +321,7 @@ fn student_t_quantile_matches_tables() {
         (72, 1.993),
         (1000, 1.962),
     ] {
-        let got = t_quantile_95(dof);
+        let got = t_quantile_95(dof as f64);
         assert!((got - want).abs() <= 5e-4, "dof {dof}: {got} vs {want}");
     }
 }

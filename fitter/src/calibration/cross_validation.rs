@@ -5,6 +5,7 @@ use super::{
     Calibration, CalibrationError, Decomposition, ErrorStats, GeometricErrors, Identification,
     Options, Weights, error_stats,
 };
+use super::iteration::{scale_rows, scale_vec};
 use faer::Mat;
 use serde::Serialize;
 
@@ -44,6 +45,8 @@ impl Identification<'_> {
     /// pose, one truncated Gauss–Newton step from `p` fitted to the other poses, and the
     /// held-out pose's residual after it, linearised (ε_i − Φ_i Δθ). With `p` the
     /// converged estimate of all poses this is the usual linearised cross-validation.
+    /// With `row_weights` (robust reweighting) every equation of the fit is scaled by
+    /// the square root of its weight, so that an outlier does not pull the steps.
     /// Returns the 4N (6N) held-out residuals (per pose x, y, a, b (, z, c); m, rad).
     pub fn leave_one_out(
         &self,
@@ -51,6 +54,7 @@ impl Identification<'_> {
         weights: &Weights,
         step_factor: f64,
         kept: usize,
+        row_weights: Option<&[f64]>,
     ) -> Result<Vec<f64>, CalibrationError> {
         let n = self.measurements.len();
         let d = self.selection.len();
@@ -63,8 +67,8 @@ impl Identification<'_> {
         }
         let phi = self.jacobian(p, step_factor)?;
         let eps = self.residual(p)?;
-        let phi_w = self.weighted(&phi, weights);
-        let eps_w = self.weighted_rows(&eps, weights);
+        let phi_w = scale_rows(self.weighted(&phi, weights), row_weights);
+        let eps_w = scale_vec(self.weighted_rows(&eps, weights), row_weights);
         let mut out = Vec::with_capacity(m * n);
         for i in 0..n {
             let keep: Vec<usize> = (0..m * n).filter(|r| r / m != i).collect();
@@ -81,10 +85,16 @@ impl Identification<'_> {
         Ok(out)
     }
 
-    /// RMS of W ε.
-    pub fn weighted_rms(&self, eps: &[f64], weights: &Weights) -> f64 {
+    /// RMS of W ε; with `row_weights` R the weighted RMS √(Σ R ε_w² / Σ R), which an
+    /// outlier of small weight does not dominate.
+    pub fn weighted_rms(&self, eps: &[f64], weights: &Weights, row_weights: Option<&[f64]>) -> f64 {
         let e = self.weighted_rows(eps, weights);
-        (e.iter().map(|v| v * v).sum::<f64>() / e.len().max(1) as f64).sqrt()
+        let w = |i: usize| row_weights.and_then(|r| r.get(i)).copied().unwrap_or(1.0);
+        let (sum, total) = e
+            .iter()
+            .enumerate()
+            .fold((0.0, 0.0), |(s, t), (i, v)| (s + w(i) * v * v, t + w(i)));
+        (sum / if total > 0.0 { total } else { 1.0 }).sqrt()
     }
 
     /// Calibrations keeping k = 1 … `max_kept` singular values (each iterated to
@@ -118,17 +128,18 @@ impl Identification<'_> {
         };
         let cal = self.calibrate(initial, &opts)?;
         let fit = self.residual(&cal.estimate)?;
-        let fit_norm = self.weighted_rms(&fit, &cal.weights);
+        let rw = options.row_weights.as_deref();
+        let fit_norm = self.weighted_rms(&fit, &cal.weights, rw);
         let (held, check_norm) = match check {
             Some(c) => {
                 let held = c.residual(&cal.estimate)?;
-                let norm = c.weighted_rms(&held, &cal.weights);
+                let norm = c.weighted_rms(&held, &cal.weights, None);
                 (held, norm)
             }
             None => {
                 let held =
-                    self.leave_one_out(&cal.estimate, &cal.weights, options.step_factor, k)?;
-                let norm = self.weighted_rms(&held, &cal.weights);
+                    self.leave_one_out(&cal.estimate, &cal.weights, options.step_factor, k, rw)?;
+                let norm = self.weighted_rms(&held, &cal.weights, rw);
                 (held, norm)
             }
         };

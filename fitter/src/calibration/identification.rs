@@ -8,7 +8,7 @@ use super::{
 };
 use crate::nominal::Nominal;
 use faer::Mat;
-use flexfit_kinematics::Pose;
+use flexfit_kinematics::{Manipulator, Pose};
 use serde::Serialize;
 
 /// A parameter combination of one singular value (a column of D V).
@@ -98,34 +98,27 @@ impl<'a> Identification<'a> {
     /// on the sensor, and a model (or a finite-difference step) may place it a little
     /// beyond the edge.
     pub fn predict(&self, p: &GeometricErrors) -> Result<Vec<[f64; 6]>, CalibrationError> {
-        let m = p.apply(&self.nominal.manipulator);
-        let model = self.nominal.model();
+        let model = self.model_with(p);
+        self.measurements
+            .iter()
+            .enumerate()
+            .map(|(i, meas)| model.predict(i + 1, &meas.setpoints))
+            .collect()
+    }
+
+    /// The model with the errors `p` applied, ready to predict measurements.
+    pub(crate) fn model_with(&self, p: &GeometricErrors) -> Predictor<'_> {
         let mut setup = p.apply_setup(&self.setup);
         setup.half_size = f64::INFINITY;
         if let Some(t) = setup.third.as_mut() {
             t.half_size = f64::INFINITY;
         }
-        self.measurements
-            .iter()
-            .enumerate()
-            .map(|(i, meas)| {
-                let row = i + 1;
-                let mut pose = m
-                    .forward(model, &meas.setpoints)
-                    .map_err(|e| kin_err(row, "model forward kinematics", e))?;
-                if let Some(f) = &self.nominal.free_mirror {
-                    pose = f
-                        .free_pose(&pose)
-                        .map_err(|e| kin_err(row, "free-mirror pose shift", e))?;
-                }
-                let r = setup
-                    .all_readings(&pose)
-                    .map_err(|source| CalibrationError::Measure { row, source })?;
-                self.setup
-                    .measure(&r)
-                    .map_err(|source| CalibrationError::Measure { row, source })
-            })
-            .collect()
+        Predictor {
+            manipulator: p.apply(&self.nominal.manipulator),
+            nominal: self.nominal,
+            true_setup: setup,
+            setup: &self.setup,
+        }
     }
 
     /// ε = measured − predicted, 4N (per pose x, y, a, b) or 6N (x, y, a, b, z, c).
@@ -265,5 +258,38 @@ impl<'a> Identification<'a> {
                 Ok(e.iter().map(|v| v * v).sum::<f64>().sqrt())
             })
             .collect()
+    }
+}
+
+/// The nominal model with a set of errors applied: what it predicts the set-up measures.
+pub(crate) struct Predictor<'a> {
+    manipulator: Manipulator,
+    nominal: &'a Nominal,
+    /// The set-up with the errors, PSDs unbounded.
+    true_setup: Setup,
+    /// The nominal set-up, which reconstructs the measured coordinates.
+    setup: &'a Setup,
+}
+
+impl Predictor<'_> {
+    /// The measured coordinates (x, y, a, b, z, c) predicted for the set-points `q` (m)
+    /// of measurement `row` (1-based, for messages).
+    pub(crate) fn predict(&self, row: usize, q: &[f64; 6]) -> Result<[f64; 6], CalibrationError> {
+        let mut pose = self
+            .manipulator
+            .forward(self.nominal.model(), q)
+            .map_err(|e| kin_err(row, "model forward kinematics", e))?;
+        if let Some(f) = &self.nominal.free_mirror {
+            pose = f
+                .free_pose(&pose)
+                .map_err(|e| kin_err(row, "free-mirror pose shift", e))?;
+        }
+        let r = self
+            .true_setup
+            .all_readings(&pose)
+            .map_err(|source| CalibrationError::Measure { row, source })?;
+        self.setup
+            .measure(&r)
+            .map_err(|source| CalibrationError::Measure { row, source })
     }
 }

@@ -4,6 +4,7 @@ use super::{
     CalibrationError, Combination, Decomposition, GeometricErrors, Identification, Selection,
     Weights, ZcStats, optimal_weights,
 };
+use super::uncertainty::uncertainty;
 use faer::Mat;
 use serde::Serialize;
 
@@ -62,7 +63,8 @@ impl Default for Options {
 pub struct Calibration {
     /// The estimated parameters (initial + all updates).
     pub estimate: GeometricErrors,
-    /// Standard deviations of the selected parameters (0 for the others).
+    /// Standard deviations of the selected parameters from the set-up's noise model at
+    /// the residual's scale (0 for the others; NaN when no degree of freedom is left).
     pub std: GeometricErrors,
     /// The weights used.
     pub weights: Weights,
@@ -88,6 +90,13 @@ pub struct Calibration {
     pub converged: bool,
     /// σ̂ = ‖W ε‖ / √(4N − k) of the final residual (rad, the x, y rows weighted).
     pub sigma: f64,
+    /// The residual's size in units of the set-up's noise model (1: the sensors are as
+    /// `[measurement]` says; NaN when no degree of freedom is left to tell), see
+    /// [`crate::calibration::uncertainty`].
+    pub noise_scale: f64,
+    /// Degrees of freedom of the residual, for Student's t (mN − k for generalised
+    /// least squares; a little less with the condition-number weights).
+    pub dof: f64,
     /// The parameter combinations of the kept singular values with their estimates.
     pub identified: Vec<Identified>,
 }
@@ -168,7 +177,7 @@ impl Identification<'_> {
         let mut weights = options.weights.clone();
         let mut iterations = Vec::new();
         let mut converged = false;
-        let mut last: Option<(Decomposition, usize, usize)> = None;
+        let mut last: Option<(Decomposition, Mat<f64>, usize, usize)> = None;
         for _ in 0..options.max_iterations {
             let eps = self.residual(&p)?;
             let phi = self.jacobian(&p, options.step_factor)?;
@@ -197,58 +206,40 @@ impl Identification<'_> {
                 scaled_update: scaled,
             });
             p = self.selection.add(&p, &delta);
-            last = Some((dec, rank, kept));
+            last = Some((dec, phi, rank, kept));
             if scaled < options.tolerance {
                 converged = true;
                 break;
             }
         }
         let w = weights.unwrap_or_else(|| Weights::unit(&self.selection));
-        let (dec, rank, kept) = last.expect("at least one iteration");
+        let (dec, phi, rank, kept) = last.expect("at least one iteration");
         let eps = self.residual(&p)?;
         let final_stats = self.error_stats(&eps);
         let ew = scale_vec(self.weighted_rows(&eps, &w), options.row_weights.as_deref());
-        let dof = (rows - kept).max(1) as f64;
-        let sigma2 = ew.iter().map(|v| v * v).sum::<f64>() / dof;
-        // The four (six) rows of a pose share its PSD readings (x and b both come from
-        // x1, x2), so their errors are correlated: pool the m × m covariance of the
-        // weighted residual per pose (unbiased: trace = m σ̂²) and propagate it
-        // (sandwich).
-        let mut cov = [[0.0; 6]; 6];
-        for e in ew.chunks(m) {
-            for a in 0..m {
-                for b in 0..m {
-                    cov[a][b] += e[a] * e[b] * m as f64 / dof;
-                }
-            }
-        }
-        // var of g · (W ε) for a gradient g (mN) given per pose.
-        let var_of = |g: &dyn Fn(usize) -> f64| -> f64 {
+        let sigma2 = ew.iter().map(|v| v * v).sum::<f64>() / (rows - kept).max(1) as f64;
+        let covs = self.noise_covariance(&p)?;
+        let u = uncertainty(
+            self,
+            &phi,
+            &dec,
+            kept,
+            &w,
+            options.row_weights.as_deref(),
+            &eps,
+            &covs,
+        );
+        // the variance of a combination Σ c_r θ_r
+        let var_of = |c: &dyn Fn(usize) -> f64| -> f64 {
             let mut v = 0.0;
-            for i in 0..rows / m {
-                for a in 0..m {
-                    for b in 0..m {
-                        v += g(m * i + a) * cov[a][b] * g(m * i + b);
-                    }
+            for a in 0..d {
+                for b in 0..d {
+                    v += c(a) * u.covariance[(a, b)] * c(b);
                 }
             }
             v.max(0.0)
         };
-        let std: Vec<f64> = self
-            .selection
-            .0
-            .iter()
-            .enumerate()
-            .map(|(r, id)| {
-                // θ′_r = Σ_j v_rj / σ_j u_jᵀ (W ε)
-                let g = |row: usize| {
-                    (0..kept)
-                        .map(|j| dec.v[(r, j)] / dec.s[j] * dec.u[(row, j)])
-                        .sum::<f64>()
-                };
-                w.column(*id) * var_of(&g).sqrt()
-            })
-            .collect();
+        let std: Vec<f64> = (0..d).map(|r| u.covariance[(r, r)].max(0.0).sqrt()).collect();
         let dropped = (kept..d)
             .map(|j| self.combination(&dec, j, &w, &p))
             .collect();
@@ -273,7 +264,7 @@ impl Identification<'_> {
                     singular_value: dec.s[j],
                     coefficients,
                     estimate,
-                    std: var_of(&|row: usize| dec.u[(row, j)]).sqrt() / dec.s[j],
+                    std: var_of(&|r: usize| dec.v[(r, j)] / w.column(self.selection.0[r])).sqrt(),
                 }
             })
             .collect();
@@ -292,6 +283,8 @@ impl Identification<'_> {
             final_zc: final_stats.zc,
             converged,
             sigma: sigma2.sqrt(),
+            noise_scale: u.scale,
+            dof: u.dof,
             identified,
         })
     }

@@ -57,6 +57,7 @@ pub mod setup;
 mod simulation;
 mod statistics;
 mod svd;
+pub mod uncertainty;
 mod weights;
 
 pub use cross_validation::*;

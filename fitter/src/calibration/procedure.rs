@@ -73,6 +73,51 @@ pub enum HeldOut {
     Validation,
     /// By leave-one-out over the calibration poses.
     LeaveOneOut,
+    /// Not at all: leaving out a pose would leave fewer equations than parameters, so
+    /// the numerical rank is used.
+    None,
+}
+
+/// The 95 % interval of every selected parameter's true value: estimate ± t(ν) · std
+/// of a fit at the numerical rank (SI units); `None` when the residual leaves no degree
+/// of freedom to estimate the noise.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Interval {
+    /// Lower bounds.
+    pub low: GeometricErrors,
+    /// Upper bounds.
+    pub high: GeometricErrors,
+    /// Degrees of freedom of the fit it comes from.
+    pub dof: f64,
+    /// Its Student-t quantile.
+    pub t: f64,
+    /// The rank of the fit it comes from.
+    pub rank: usize,
+}
+
+impl Interval {
+    /// The interval of `cal` (estimate ± t(ν) std), `None` without degrees of freedom.
+    fn of(cal: &Calibration, selection: &super::Selection) -> Option<Interval> {
+        if !(cal.dof >= 0.5 && cal.noise_scale.is_finite()) {
+            return None;
+        }
+        let t = t_quantile_95(cal.dof);
+        let values = |sign: f64| {
+            let v: Vec<f64> = selection
+                .0
+                .iter()
+                .map(|id| id.get(&cal.estimate) + sign * t * id.get(&cal.std))
+                .collect();
+            selection.to_parameters(&v)
+        };
+        Some(Interval {
+            low: values(-1.0),
+            high: values(1.0),
+            dof: cal.dof,
+            t,
+            rank: cal.kept,
+        })
+    }
 }
 
 /// A rank of the scan whose calibration failed (it is left out of the choice).
@@ -124,10 +169,13 @@ pub struct Outcome {
     pub small: Vec<Combination>,
     /// Observability indices of the final W Φ D.
     pub observability: Observability,
-    /// Degrees of freedom of the residual.
-    pub dof: usize,
+    /// Degrees of freedom of the residual of the reported calibration.
+    pub dof: f64,
     /// The two-sided 95 % quantile of Student's t with `dof`.
     pub t: f64,
+    /// The 95 % intervals of the true values; `None` when the residual leaves no degree
+    /// of freedom to estimate the noise (too few poses).
+    pub interval: Option<Interval>,
     /// Poses beyond [`OUTLIER_SIGMAS`] (with `--robust`) or [`WARNING_SIGMAS`]
     /// (without) robust standard deviations.
     pub outliers: Vec<Outlier>,
@@ -161,15 +209,42 @@ pub fn run(
                 .collect(),
         });
     }
+    // With reweighting, the rank is chosen on the reweighted equations: the weights of
+    // a robust fit at the numerical rank, so that an outlier moves neither the scan's
+    // estimates nor its held-out norms.
+    let prior = if request.robust {
+        let opts = Options {
+            rank: Some(numerical_rank),
+            weights: Some(weights.clone()),
+            ..defaults.clone()
+        };
+        Some(
+            problem
+                .calibrate_robust(&initial, &opts, HUBER_K)
+                .map_err(on(Poses::Calibration))?,
+        )
+    } else {
+        None
+    };
     let options = Options {
         weights: Some(weights.clone()),
+        row_weights: prior.as_ref().map(|r| r.row_weights.clone()),
         ..defaults.clone()
     };
-    let ranks: Vec<usize> = match request.rank {
-        Some(k) => vec![k],
-        None => (1..=d).collect(),
+    let m = problem.rows_per_pose();
+    let n = problem.measurements.len();
+    // leaving a pose out must leave enough equations for the parameters
+    let held_out = match check {
+        Some(_) => HeldOut::Validation,
+        None if m * n.saturating_sub(1) >= d => HeldOut::LeaveOneOut,
+        None => HeldOut::None,
     };
-    let (points, skipped) = scan(problem, check, &initial, &options, &ranks)?;
+    let ranks: Vec<usize> = match (request.rank, held_out) {
+        (Some(k), _) => vec![k],
+        (None, HeldOut::None) => vec![numerical_rank],
+        (None, _) => (1..=d).collect(),
+    };
+    let (points, skipped) = scan(problem, check, held_out, &initial, &options, &ranks)?;
     let chosen = match request.rank {
         Some(k) => k,
         None => choose_rank(&points).unwrap_or(numerical_rank),
@@ -188,6 +263,7 @@ pub fn run(
     let robust = if request.robust {
         let opts = Options {
             rank: Some(chosen),
+            row_weights: None,
             ..options.clone()
         };
         Some(
@@ -203,17 +279,52 @@ pub fn run(
         .map_or(&point.calibration, |r| &r.calibration)
         .clone();
     // Held-out errors of the reported estimate (recomputed when reweighted).
-    let held_stats = match (&robust, check) {
-        (None, _) => point.check,
-        (Some(_), Some(c)) => {
+    let held_stats = match (&robust, check, held_out) {
+        (None, _, _) => point.check,
+        (Some(_), Some(c), _) => {
             c.error_stats(&c.residual(&cal.estimate).map_err(on(Poses::HeldOut))?)
         }
-        (Some(_), None) => problem.error_stats(
+        (Some(r), None, HeldOut::LeaveOneOut) => problem.error_stats(
             &problem
-                .leave_one_out(&cal.estimate, &cal.weights, defaults.step_factor, chosen)
+                .leave_one_out(
+                    &cal.estimate,
+                    &cal.weights,
+                    defaults.step_factor,
+                    chosen,
+                    Some(&r.row_weights),
+                )
                 .map_err(on(Poses::Calibration))?,
         ),
+        (Some(_), None, _) => point.check,
     };
+    // The interval of the true value: from the fit at the numerical rank, whose estimate
+    // carries no truncation bias; at a smaller chosen rank the reported estimate does.
+    let full = if chosen == numerical_rank {
+        None
+    } else {
+        match points.iter().find(|p| p.kept == numerical_rank) {
+            Some(p) if robust.is_none() => Some(p.calibration.clone()),
+            _ => {
+                let opts = Options {
+                    rank: Some(numerical_rank),
+                    row_weights: None,
+                    ..options.clone()
+                };
+                Some(match &robust {
+                    Some(_) => {
+                        problem
+                            .calibrate_robust(&initial, &opts, HUBER_K)
+                            .map_err(on(Poses::Calibration))?
+                            .calibration
+                    }
+                    None => problem
+                        .calibrate(&initial, &opts)
+                        .map_err(on(Poses::Calibration))?,
+                })
+            }
+        }
+    };
+    let interval = Interval::of(full.as_ref().unwrap_or(&cal), &problem.selection);
     let fit_eps = problem
         .residual(&cal.estimate)
         .map_err(on(Poses::Calibration))?;
@@ -255,8 +366,7 @@ pub fn run(
         .map(|j| problem.combination(&decomposition, j, &cal.weights, &cal.estimate))
         .collect();
     let observability = observability(&decomposition.s, problem.measurements.len());
-    let equations = problem.rows_per_pose() * problem.measurements.len();
-    let dof = equations - chosen.min(equations - 1);
+    let (dof, t) = (cal.dof, t_quantile_95(cal.dof));
     Ok(Outcome {
         calibration: cal,
         robust,
@@ -264,11 +374,7 @@ pub fn run(
         points,
         skipped,
         chosen,
-        held_out: if check.is_some() {
-            HeldOut::Validation
-        } else {
-            HeldOut::LeaveOneOut
-        },
+        held_out,
         held_stats,
         fit_stats,
         validation,
@@ -276,7 +382,8 @@ pub fn run(
         small,
         observability,
         dof,
-        t: t_quantile_95(dof),
+        t,
+        interval,
         outliers,
         seconds: started.elapsed().as_secs_f64(),
     })
@@ -287,6 +394,7 @@ pub fn run(
 fn scan(
     problem: &Identification,
     check: Option<&Identification>,
+    held_out: HeldOut,
     initial: &GeometricErrors,
     options: &Options,
     ranks: &[usize],
@@ -294,7 +402,18 @@ fn scan(
     let mut points = Vec::new();
     let mut skipped = Vec::new();
     for &k in ranks {
-        match problem.rank_point(initial, options, k, check) {
+        let point = match held_out {
+            // too few poses to hold one out: the calibration alone, no check
+            HeldOut::None => problem.calibrate(initial, &Options { rank: Some(k), ..options.clone() }).map(|cal| RankPoint {
+                kept: k,
+                fit_norm: f64::NAN,
+                check_norm: f64::NAN,
+                check: ErrorStats::none(problem.kind()),
+                calibration: cal,
+            }),
+            _ => problem.rank_point(initial, options, k, check),
+        };
+        match point {
             Ok(p) => points.push(p),
             Err(error) => skipped.push(SkippedRank { kept: k, error }),
         }

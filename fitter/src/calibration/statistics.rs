@@ -16,6 +16,23 @@ pub struct ErrorStats {
     pub zc: Option<ZcStats>,
 }
 
+impl ErrorStats {
+    /// The statistics of no residual at all (NaN everywhere), laid out for `kind`.
+    pub fn none(kind: SetupKind) -> ErrorStats {
+        let nan2 = [f64::NAN; 2];
+        ErrorStats {
+            mean: [f64::NAN; 4],
+            max: [f64::NAN; 4],
+            rms: [f64::NAN; 4],
+            zc: (kind.rows() == 6).then_some(ZcStats {
+                mean: nan2,
+                max: nan2,
+                rms: nan2,
+            }),
+        }
+    }
+}
+
 /// Mean, maximum and RMS of |ε| of z (m) and c (rad), which only the six-DOF set-up
 /// measures.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -88,12 +105,13 @@ pub fn observability(s: &[f64], poses: usize) -> Observability {
 }
 
 /// The two-sided 95 % quantile of Student's t with `dof` degrees of freedom (statrs'
-/// inverse CDF at 0.975; `dof` 0 is taken as 1).
-pub fn t_quantile_95(dof: usize) -> f64 {
+/// inverse CDF at 0.975; fewer than 1 is taken as 1, NaN as ∞).
+pub fn t_quantile_95(dof: f64) -> f64 {
     use statrs::distribution::{ContinuousCDF, StudentsT};
     // the location, scale and freedom are valid, so `new` cannot fail; the normal
     // quantile is the limit should it ever
-    StudentsT::new(0.0, 1.0, dof.max(1) as f64)
+    let dof = if dof.is_nan() { f64::INFINITY } else { dof.max(1.0) };
+    StudentsT::new(0.0, 1.0, dof)
         .map_or(1.959_963_984_540_054, |t| t.inverse_cdf(0.975))
 }
 

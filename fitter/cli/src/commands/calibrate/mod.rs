@@ -202,6 +202,20 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         model_name: args.model.name(),
         forced_rank: args.rank.is_some(),
     };
+    if args.json {
+        // the tables carry them; in JSON mode they would be seen by scripts only
+        for o in &outcome.outliers {
+            if outcome.robust.is_none() {
+                eprintln!(
+                    "warning: {}: line {}: its residual is {:.1} robust σ: an outlier? Check \
+                     the row, or calibrate with --robust",
+                    context.file,
+                    context.lines.get(o.pose).copied().unwrap_or(0),
+                    o.standardized
+                );
+            }
+        }
+    }
     emit(
         &Report::new(&outcome, &nominal, &selection, kind, context),
         args.json,

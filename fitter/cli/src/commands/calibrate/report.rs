@@ -228,7 +228,16 @@ struct ModelJson {
 pub struct Report<'a> {
     estimate: ParamMap<f64>,
     std: ParamMap<f64>,
-    interval95: ParamMap<[f64; 2]>,
+    /// The 95 % interval of each true value (`null` where the residual leaves no degree
+    /// of freedom to estimate the noise).
+    interval95: ParamMap<Option<[f64; 2]>>,
+    /// The residual's size in units of the set-up's noise model (1: as `[measurement]`
+    /// says); what the standard deviations are scaled by.
+    noise_scale: f64,
+    /// Degrees of freedom of the residual (Student's t of the intervals).
+    dof: f64,
+    /// What the numbers above need said about them (rank, intervals, fit).
+    notes: Vec<String>,
     setup: &'static str,
     measured: &'static [&'static str],
     singular_values: &'a [f64],
@@ -280,7 +289,6 @@ impl<'a> Report<'a> {
         context: Context,
     ) -> Report<'a> {
         let cal = &outcome.calibration;
-        let t = outcome.t;
         let line = |pose: usize| context.lines.get(pose).copied().unwrap_or(0);
         let flagged = |robust: bool| -> Vec<Flagged> {
             outcome
@@ -298,10 +306,13 @@ impl<'a> Report<'a> {
         Report {
             estimate: param_map(selection, |id| id.get(&cal.estimate)),
             std: param_map(selection, |id| id.get(&cal.std)),
-            interval95: param_map(selection, |id| {
-                let (v, s) = (id.get(&cal.estimate), id.get(&cal.std));
-                [v - t * s, v + t * s]
+            interval95: param_map(selection, |id| match &outcome.interval {
+                Some(i) => Some([id.get(&i.low), id.get(&i.high)]),
+                None => None,
             }),
+            noise_scale: cal.noise_scale,
+            dof: outcome.dof,
+            notes: notes(outcome, &context),
             setup: kind.name(),
             measured: kind.coordinates(),
             singular_values: &outcome.decomposition.s,
@@ -394,10 +405,57 @@ impl<'a> Report<'a> {
     }
 }
 
+/// Largest noise scale taken as the set-up's noise: beyond it the residual says the
+/// model does not explain the measurements.
+const NOISE_SCALE_WARNING: f64 = 3.0;
+
+/// What the report must say about its numbers.
+fn notes(outcome: &Outcome, context: &Context) -> Vec<String> {
+    let cal = &outcome.calibration;
+    let mut out = vec![];
+    match &outcome.interval {
+        None => out.push(format!(
+            "the {} poses leave no degree of freedom to estimate the noise, so no interval \
+             is given and the std are not determined; measure more poses",
+            context.lines.len()
+        )),
+        Some(i) if i.rank != cal.kept => out.push(format!(
+            "the estimate keeps {} singular values; the 95 % intervals come from the fit \
+             keeping all {}, which has no truncation bias, so they need not be centred on \
+             the estimate",
+            cal.kept, i.rank
+        )),
+        Some(_) => {}
+    }
+    if outcome.dof.is_finite() && outcome.dof > 0.0 && outcome.dof < 3.0 {
+        out.push(format!(
+            "only {:.1} degrees of freedom are left to estimate the noise: the intervals \
+             are wide (t = {:.2}); more poses narrow them",
+            outcome.dof, outcome.t
+        ));
+    }
+    if cal.noise_scale > NOISE_SCALE_WARNING {
+        out.push(format!(
+            "the residual is {:.1} × the set-up's noise model ([measurement] noise and \
+             encoder resolution): errors that are not estimated, a model error or noisier \
+             sensors; the std are scaled by it",
+            cal.noise_scale
+        ));
+    }
+    if outcome.held_out == HeldOut::None {
+        out.push(format!(
+            "{} poses are too few to leave one out, so the rank is the numerical rank",
+            context.lines.len()
+        ));
+    }
+    out
+}
+
 /// How the rank was checked, in words.
 fn method(outcome: &Outcome, context: &Context) -> String {
     match (outcome.held_out, &context.validate) {
         (HeldOut::Validation, Some(p)) => format!("held-out poses of {p}"),
+        (HeldOut::None, _) => "none (too few poses to leave one out)".to_string(),
         _ => format!(
             "leave-one-out over the {} calibration poses",
             context.lines.len()
@@ -644,8 +702,9 @@ impl output::Report for Report<'_> {
         }
         let _ = writeln!(
             o,
-            "\nestimate (σ̂ = {:.4} µrad weighted RMS residual; std from the {chosen} kept SVD components, 95 % intervals with Student's t, {dof} dof, t = {t:.3}):",
-            cal.sigma * 1e6
+            "\nestimate (σ̂ = {:.4} µrad weighted RMS residual, {:.2} × the set-up's noise model; std from the {chosen} kept SVD components; 95 % intervals with Student's t, {dof:.1} dof, t = {t:.3}):",
+            cal.sigma * 1e6,
+            cal.noise_scale
         );
         let _ = writeln!(
             o,
@@ -655,14 +714,21 @@ impl output::Report for Report<'_> {
         for id in &self.selection.0 {
             let (u, f) = unit(*id);
             let (v, s) = (id.get(&cal.estimate), id.get(&cal.std));
+            let interval = match &oc.interval {
+                Some(i) => format!("[{:.4}, {:.4}]", id.get(&i.low) * f, id.get(&i.high) * f),
+                None => "-".into(),
+            };
             let _ = writeln!(
                 o,
                 "  {:>16} {:>14.4} {:>12.4} {:>30}",
                 format!("{} [{u}]", id.name()),
                 v * f,
                 s * f,
-                format!("[{:.4}, {:.4}]", (v - t * s) * f, (v + t * s) * f)
+                interval
             );
+        }
+        for n in &self.notes {
+            let _ = writeln!(o, "note: {n}");
         }
         residual_lines(&mut o, "\nresidual on the calibration poses", fit);
         residual_lines(&mut o, &format!("held out ({method})"), &oc.held_stats);
