@@ -8,8 +8,6 @@ use crate::compare::{Comparison, ModelErrors};
 use crate::hinge::fit::HingeFit;
 use crate::hinge::sweep::Sweep;
 use plotters::prelude::*;
-use std::io::Write;
-use std::path::{Path, PathBuf};
 
 /// Width and height of a plot, pixels.
 pub const PLOT_SIZE: (u32, u32) = (1000, 1000);
@@ -26,7 +24,7 @@ const COLOURS: [RGBColor; 3] = [
 
 const NAMES: [&str; 3] = ["ε_x", "ε_y", "ε_z"];
 
-/// Why a plot could not be made or written.
+/// Why a plot could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
     /// plotters failed while drawing (should not happen with the SVG backend).
@@ -52,14 +50,6 @@ pub enum PlotError {
         name: String,
         /// Axis.
         axis: String,
-    },
-    /// The directory or a file could not be written.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The path that failed.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
     },
 }
 
@@ -263,62 +253,25 @@ pub fn plot_file_name(name: &str, axis: &str) -> String {
     format!("{}_{}.svg", clean(name), clean(axis))
 }
 
-/// Writes `contents` to `path` atomically: to a temporary file in the same directory,
-/// flushed to disk, then renamed over `path`, so that a reader never sees a partial file.
-pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), PlotError> {
-    let io = |p: &Path| {
-        let p = p.to_path_buf();
-        move |source| PlotError::Io { path: p, source }
-    };
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    // same directory, so the rename cannot cross file systems
-    let tmp = dir.join(format!(".{file_name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
-        f.write_all(contents).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
-        drop(f);
-        std::fs::rename(&tmp, path).map_err(io(path))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// Creates `dir` if needed and writes one plot per hinge ([`hinge_svg`]) to
-/// `dir/<name>_<axis>.svg`; returns the paths written, in the order of `sweeps`.
-pub fn write_hinge_plots(
-    dir: &Path,
+/// One plot per hinge ([`hinge_svg`]): its file name (`<name>_<axis>.svg`) and SVG text,
+/// in the order of `sweeps`.
+pub fn hinge_plots(
     sweeps: &[Sweep],
     fits: &[HingeFit],
-) -> Result<Vec<PathBuf>, PlotError> {
-    std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let mut written = Vec::with_capacity(sweeps.len());
-    for s in sweeps {
-        let fit = fits
-            .iter()
-            .find(|f| f.name == s.name && f.axis == s.axis)
-            .ok_or_else(|| PlotError::MissingFit {
-                name: s.name.clone(),
-                axis: s.axis.clone(),
-            })?;
-        let svg = hinge_svg(s, fit)?;
-        let path = dir.join(plot_file_name(&s.name, &s.axis));
-        write_atomic(&path, svg.as_bytes())?;
-        written.push(path);
-    }
-    Ok(written)
+) -> Result<Vec<(String, String)>, PlotError> {
+    sweeps
+        .iter()
+        .map(|s| {
+            let fit = fits
+                .iter()
+                .find(|f| f.name == s.name && f.axis == s.axis)
+                .ok_or_else(|| PlotError::MissingFit {
+                    name: s.name.clone(),
+                    axis: s.axis.clone(),
+                })?;
+            Ok((plot_file_name(&s.name, &s.axis), hinge_svg(s, fit)?))
+        })
+        .collect()
 }
 
 /// The largest set-point error (m) over the arms and over the poses of `kind` at each
@@ -436,22 +389,16 @@ pub fn compare_svg(c: &Comparison, m: &ModelErrors) -> Result<String, PlotError>
     Ok(svg)
 }
 
-/// Creates `dir` if needed and writes one [`compare_svg`] per model of `c` to
-/// `dir/compare_<model>.svg`; returns the paths written, in the order of the models.
-pub fn write_compare_plots(dir: &Path, c: &Comparison) -> Result<Vec<PathBuf>, PlotError> {
-    std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let mut written = Vec::with_capacity(c.models.len());
-    for m in &c.models {
-        let svg = compare_svg(c, m)?;
-        let path = dir.join(format!(
-            "compare_{}.svg",
-            m.model.replace(['/', '\\', ' '], "_")
-        ));
-        write_atomic(&path, svg.as_bytes())?;
-        written.push(path);
-    }
-    Ok(written)
+/// One [`compare_svg`] per model of `c`: its file name (`compare_<model>.svg`) and SVG
+/// text, in the order of the models.
+pub fn compare_plots(c: &Comparison) -> Result<Vec<(String, String)>, PlotError> {
+    c.models
+        .iter()
+        .map(|m| {
+            Ok((
+                format!("compare_{}.svg", m.model.replace(['/', '\\', ' '], "_")),
+                compare_svg(c, m)?,
+            ))
+        })
+        .collect()
 }

@@ -28,7 +28,13 @@ fn injected() -> GeometricErrors {
 fn twenty() -> Vec<Pose> {
     let mut out = vec![];
     for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
-        for (a, b) in [(0.0, 0.0), (0.03, 0.0), (-0.03, 0.0), (0.0, 0.03), (0.0, -0.03)] {
+        for (a, b) in [
+            (0.0, 0.0),
+            (0.03, 0.0),
+            (-0.03, 0.0),
+            (0.0, 0.03),
+            (0.0, -0.03),
+        ] {
             out.push(Pose::new(sx * 2e-3, sy * 2e-3, 0.0, a, b, 0.0));
         }
     }
@@ -101,7 +107,10 @@ fn check(name: &str, poses: &[Pose]) {
     let (cov, ranks) = coverage(poses, 100);
     eprintln!("{name}: coverage {cov:?}; ranks {ranks:?}");
     for (p, c) in &cov {
-        assert!((0.90..=0.99).contains(c), "{name}, {p}: covered in {c} of the runs");
+        assert!(
+            (0.90..=0.99).contains(c),
+            "{name}, {p}: covered in {c} of the runs"
+        );
     }
 }
 

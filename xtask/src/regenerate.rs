@@ -75,9 +75,16 @@ pub fn run(geometry: Option<&Path>, check: bool) -> Result<String, String> {
             ))
         };
     }
+    replace(&target, &code)?;
+    Ok(format!("wrote {} from {shown}", target.display()))
+}
+
+/// Replaces `target` with `code`: written to a temporary file beside it (removed if
+/// anything fails), flushed, and renamed over it.
+fn replace(target: &Path, code: &str) -> Result<(), String> {
     let dir = target
         .parent()
-        .ok_or("the generated crate has no src folder")?;
+        .ok_or_else(|| format!("{}: no folder", target.display()))?;
     let mut tmp = tempfile::Builder::new()
         .prefix(".lib.rs.")
         .suffix(".tmp")
@@ -86,7 +93,43 @@ pub fn run(geometry: Option<&Path>, check: bool) -> Result<String, String> {
     tmp.write_all(code.as_bytes())
         .and_then(|()| tmp.as_file().sync_all())
         .map_err(|e| format!("{}: {e}", tmp.path().display()))?;
-    tmp.persist(&target)
+    tmp.persist(target)
         .map_err(|e| format!("cannot replace {}: {}", target.display(), e.error))?;
-    Ok(format!("wrote {} from {shown}", target.display()))
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn rustfmt_formats_in_memory() {
+        let formatted = rustfmt("pub   const  X : u8=1 ;").unwrap();
+        assert_eq!(formatted, "pub const X: u8 = 1;\n");
+        let e = rustfmt("pub const X: u8 = ;").unwrap_err();
+        assert!(e.contains("rustfmt failed"), "{e}");
+    }
+
+    #[test]
+    fn replacing_leaves_the_new_file_and_nothing_else() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("lib.rs");
+        std::fs::write(&target, "old").unwrap();
+        replace(&target, "new").unwrap();
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "new");
+        assert_eq!(names(dir.path()), ["lib.rs"]);
+        // a target in a folder that does not exist: an error, no file anywhere
+        let missing = dir.path().join("nowhere").join("lib.rs");
+        assert!(replace(&missing, "x").is_err());
+        assert_eq!(names(dir.path()), ["lib.rs"]);
+    }
 }

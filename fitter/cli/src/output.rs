@@ -155,3 +155,34 @@ fn create_temporary(dir: &Path, name: &str) -> std::io::Result<(PathBuf, fs::Fil
     }
     Err(last.unwrap_or_else(|| std::io::Error::other("no temporary name is free")))
 }
+
+/// Writes `files` (name, contents) into the folder `dir` (created if needed; `flag`
+/// names the option), each atomically; returns the paths written. A `dir` that exists
+/// and is not a folder is an error saying so.
+pub fn write_folder(
+    dir: &Path,
+    flag: &str,
+    files: &[(String, String)],
+) -> Result<Vec<PathBuf>, CliError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(CliError::fail(format!(
+            "{flag} {}: is a file, not a folder; give a folder for the plots (it is created \
+             if needed)",
+            dir.display()
+        )));
+    }
+    fs::create_dir_all(dir).map_err(|e| {
+        CliError::fail(format!(
+            "{flag} {}: cannot create the folder: {e}",
+            dir.display()
+        ))
+    })?;
+    files
+        .iter()
+        .map(|(name, contents)| {
+            let path = dir.join(name);
+            write_atomic(&path, contents.as_bytes(), flag, &[])?;
+            Ok(path)
+        })
+        .collect()
+}

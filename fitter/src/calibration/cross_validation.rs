@@ -1,11 +1,11 @@
 //! The choice of the number of singular values kept: calibrations at every rank
 //! checked on held-out poses or by leave-one-out.
 
+use super::iteration::{scale_rows, scale_vec};
 use super::{
     Calibration, CalibrationError, Decomposition, ErrorStats, GeometricErrors, Identification,
     Options, Weights, error_stats,
 };
-use super::iteration::{scale_rows, scale_vec};
 use faer::Mat;
 use serde::Serialize;
 

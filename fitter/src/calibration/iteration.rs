@@ -1,10 +1,10 @@
 //! The iterated truncated-SVD least-squares calibration and its outcome.
 
+use super::uncertainty::uncertainty;
 use super::{
     CalibrationError, Combination, Decomposition, GeometricErrors, Identification, Selection,
     Weights, ZcStats, optimal_weights,
 };
-use super::uncertainty::uncertainty;
 use faer::Mat;
 use serde::Serialize;
 
@@ -239,7 +239,9 @@ impl Identification<'_> {
             }
             v.max(0.0)
         };
-        let std: Vec<f64> = (0..d).map(|r| u.covariance[(r, r)].max(0.0).sqrt()).collect();
+        let std: Vec<f64> = (0..d)
+            .map(|r| u.covariance[(r, r)].max(0.0).sqrt())
+            .collect();
         let dropped = (kept..d)
             .map(|j| self.combination(&dec, j, &w, &p))
             .collect();

@@ -20,6 +20,11 @@ pub const OUTLIER_SIGMAS: f64 = 4.0;
 /// deviations is reported as a warning.
 pub const WARNING_SIGMAS: f64 = 5.0;
 
+/// Smallest singular value of W Φ D that the poses determine: an error of its expected
+/// size (the columns' unit) changing the weighted measurements by less than 1 nrad, a
+/// thousandth of the PSDs' resolution, is not seen by them.
+pub const MIN_SENSITIVITY: f64 = 1e-9;
+
 /// What is asked of the procedure.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Request {
@@ -200,7 +205,13 @@ pub fn run(
     let weights = optimal_weights(&phi0, problem.kind(), &problem.selection);
     let dec0 =
         Decomposition::of(&problem.weighted(&phi0, &weights)).map_err(on(Poses::Calibration))?;
-    let numerical_rank = dec0.rank(defaults.rank_rtol);
+    // relative to the largest, and absolutely: a single parameter has a rank of 1 by
+    // the relative test alone, however little the poses see of it
+    let numerical_rank = dec0
+        .s
+        .iter()
+        .filter(|&&v| v > defaults.rank_rtol * dec0.s[0] && v > MIN_SENSITIVITY)
+        .count();
     if numerical_rank < d {
         return Err(ProcedureError::Undetermined {
             numerical_rank,
@@ -404,13 +415,21 @@ fn scan(
     for &k in ranks {
         let point = match held_out {
             // too few poses to hold one out: the calibration alone, no check
-            HeldOut::None => problem.calibrate(initial, &Options { rank: Some(k), ..options.clone() }).map(|cal| RankPoint {
-                kept: k,
-                fit_norm: f64::NAN,
-                check_norm: f64::NAN,
-                check: ErrorStats::none(problem.kind()),
-                calibration: cal,
-            }),
+            HeldOut::None => problem
+                .calibrate(
+                    initial,
+                    &Options {
+                        rank: Some(k),
+                        ..options.clone()
+                    },
+                )
+                .map(|cal| RankPoint {
+                    kept: k,
+                    fit_norm: f64::NAN,
+                    check_norm: f64::NAN,
+                    check: ErrorStats::none(problem.kind()),
+                    calibration: cal,
+                }),
             _ => problem.rank_point(initial, options, k, check),
         };
         match point {

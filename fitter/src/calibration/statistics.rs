@@ -110,9 +110,12 @@ pub fn t_quantile_95(dof: f64) -> f64 {
     use statrs::distribution::{ContinuousCDF, StudentsT};
     // the location, scale and freedom are valid, so `new` cannot fail; the normal
     // quantile is the limit should it ever
-    let dof = if dof.is_nan() { f64::INFINITY } else { dof.max(1.0) };
-    StudentsT::new(0.0, 1.0, dof)
-        .map_or(1.959_963_984_540_054, |t| t.inverse_cdf(0.975))
+    let dof = if dof.is_nan() {
+        f64::INFINITY
+    } else {
+        dof.max(1.0)
+    };
+    StudentsT::new(0.0, 1.0, dof).map_or(1.959_963_984_540_054, |t| t.inverse_cdf(0.975))
 }
 
 /// The median of |v| (0 for no values).

@@ -97,8 +97,7 @@ impl Identification<'_> {
                         up[k] += STEP;
                         down[k] -= STEP;
                         let (a, b) = (model.predict(row, &up)?, model.predict(row, &down)?);
-                        let g: Vec<f64> =
-                            (0..m).map(|j| (a[j] - b[j]) / (2.0 * STEP)).collect();
+                        let g: Vec<f64> = (0..m).map(|j| (a[j] - b[j]) / (2.0 * STEP)).collect();
                         add_outer(&mut c, &g, res * res / 12.0);
                     }
                 }
@@ -152,8 +151,19 @@ pub(crate) fn uncertainty(
             1.0
         }
     };
-    let rw = |r: usize| row_weights.and_then(|v| v.get(r)).copied().unwrap_or(1.0).sqrt();
-    let col: Vec<f64> = problem.selection.0.iter().map(|id| weights.column(*id)).collect();
+    let rw = |r: usize| {
+        row_weights
+            .and_then(|v| v.get(r))
+            .copied()
+            .unwrap_or(1.0)
+            .sqrt()
+    };
+    let col: Vec<f64> = problem
+        .selection
+        .0
+        .iter()
+        .map(|id| weights.column(*id))
+        .collect();
     let mut big_m = Mat::<f64>::zeros(d, d);
     let mut g_w = Mat::<f64>::zeros(d, d);
     let (mut t1, mut t2, mut q) = (0.0, 0.0, 0.0);
@@ -163,8 +173,16 @@ pub(crate) fn uncertainty(
         let (c, c_inv) = match inverse(c_model) {
             Some(inv) => (c_model.clone(), inv),
             None => {
-                let c = Mat::from_fn(m, m, |a, b| if a == b { w_row(rows[a]).powi(-2) } else { 0.0 });
-                let inv = Mat::from_fn(m, m, |a, b| if a == b { w_row(rows[a]).powi(2) } else { 0.0 });
+                let c = Mat::from_fn(
+                    m,
+                    m,
+                    |a, b| if a == b { w_row(rows[a]).powi(-2) } else { 0.0 },
+                );
+                let inv = Mat::from_fn(
+                    m,
+                    m,
+                    |a, b| if a == b { w_row(rows[a]).powi(2) } else { 0.0 },
+                );
                 (c, inv)
             }
         };

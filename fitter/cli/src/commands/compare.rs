@@ -2,7 +2,7 @@
 
 use crate::error::CliError;
 use crate::model::{ConstantsArg, DEFAULT_GEOMETRY, build_model, read_geometry};
-use crate::output::{Report, emit};
+use crate::output::{Report, emit, write_folder};
 use flexfit_fitter::compare::{Comparison, Stats, candidates, compare, standard_models};
 use flexfit_fitter::nominal::{Constants, ModelKind};
 use serde::Serialize;
@@ -73,9 +73,9 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let c = compare(&g.geometry, &candidates(&models))
         .map_err(|e| CliError::fail(format!("{}: {e}", args.geometry.display())))?;
     if let Some(dir) = &args.plot {
-        for p in flexfit_fitter::plot::write_compare_plots(dir, &c)
-            .map_err(|e| CliError::fail(e.to_string()))?
-        {
+        let plots =
+            flexfit_fitter::plot::compare_plots(&c).map_err(|e| CliError::fail(e.to_string()))?;
+        for p in write_folder(dir, "--plot", &plots)? {
             eprintln!("wrote {}", p.display());
         }
     }

@@ -2,7 +2,7 @@
 
 use crate::error::CliError;
 use crate::model::{DEFAULT_GEOMETRY, read_geometry};
-use crate::output::{Report, emit};
+use crate::output::{Report, emit, write_folder};
 use flexfit_fitter::hinge::fit::{HingeFit, ParityChoice, fit_geometry};
 use flexfit_fitter::hinge::polynomial::{Objective, Parity, PolyFit};
 use serde::Serialize;
@@ -110,8 +110,11 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     )
     .map_err(|e| CliError::fail(format!("{}: {e}", args.geometry.display())))?;
     let written = match &args.plot {
-        Some(dir) => flexfit_fitter::plot::write_hinge_plots(dir, &sweeps.hinges, &fits)
-            .map_err(|e| CliError::fail(e.to_string()))?,
+        Some(dir) => {
+            let plots = flexfit_fitter::plot::hinge_plots(&sweeps.hinges, &fits)
+                .map_err(|e| CliError::fail(e.to_string()))?;
+            write_folder(dir, "--plot", &plots)?
+        }
         None => Vec::new(),
     };
     emit(&Fits { fits, written }, args.json, out)

@@ -306,9 +306,11 @@ impl<'a> Report<'a> {
         Report {
             estimate: param_map(selection, |id| id.get(&cal.estimate)),
             std: param_map(selection, |id| id.get(&cal.std)),
-            interval95: param_map(selection, |id| match &outcome.interval {
-                Some(i) => Some([id.get(&i.low), id.get(&i.high)]),
-                None => None,
+            interval95: param_map(selection, |id| {
+                outcome
+                    .interval
+                    .as_ref()
+                    .map(|i| [id.get(&i.low), id.get(&i.high)])
             }),
             noise_scale: cal.noise_scale,
             dof: outcome.dof,
@@ -636,6 +638,8 @@ impl output::Report for Report<'_> {
             "rank {chosen} {} (numerical rank {})",
             if ctx.forced_rank {
                 "as given by --rank".to_string()
+            } else if oc.held_out == HeldOut::None {
+                "the numerical rank (too few poses to leave one out)".to_string()
             } else {
                 format!("chosen by {method}: the fewest within 1 % of the smallest held-out norm")
             },
