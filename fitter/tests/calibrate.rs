@@ -1,4 +1,4 @@
-//! The measurement set-up model and the kinematic calibration (issue 6, first part).
+//! The measurement set-up model and the kinematic calibration.
 //! Expected numbers are derived by hand from the geometry, not from the code under test.
 
 mod common;

@@ -1,4 +1,4 @@
-//! The six-DOF measurement option (issue 6, "beyond the paper"): a second laser on the
+//! The six-DOF measurement option (beyond the paper): a second laser on the
 //! mirror along its +x onto PSD 3, which sees z and c, so the z lift of the vertical
 //! arms (Δz1 = Δz3 = Δz5), which the two PSDs cannot see, becomes identifiable.
 //! Expected values are the injected errors or derived by hand from the stated set-up
@@ -17,7 +17,7 @@ fn six_dof() -> Setup {
     two_psd().six_dof()
 }
 
-/// The issue's example errors, plus a z lift (Δz1 = Δz3 = Δz5 += 150 µm) so that the
+/// Example errors of the paper's size, plus a z lift (Δz1 = Δz3 = Δz5 += 150 µm) so that the
 /// combination the two PSDs cannot see carries a large share of the error.
 fn errors() -> GeometricErrors {
     GeometricErrors {

@@ -1,4 +1,4 @@
-//! Issue 5: what keeps the improved D-H model from the 78-member flexure model, each
+//! What keeps the improved D-H model from the 78-member flexure model, each
 //! cause isolated. The truth is always the reference inverse analysis of the mechanism.
 // arms index parallel arrays (set-points, joints, truth)
 #![allow(clippy::needless_range_loop)]

@@ -608,3 +608,13 @@ fn robustness_many_random_fits() {
     assert!(failures.is_empty(), "{failures:#?}");
     assert!(worst_vs_faer < 1e-13);
 }
+
+#[test]
+fn the_geometrys_degree_cap_is_what_the_kinematics_holds() {
+    // a geometry that validates can always be generated: its highest fit degree has a
+    // slot in HingeShift's coefficients
+    assert_eq!(
+        flexfit_reference::geometry::MAX_FIT_DEGREE_CAP + 1,
+        flexfit_kinematics::MAX_TERMS
+    );
+}

@@ -8,7 +8,7 @@ use flexfit_kinematics::{
 };
 use std::hint::black_box;
 
-/// The reference design of issue 3 with a cross-spring-sized pivot shift.
+/// The reference design with a cross-spring-sized pivot shift.
 fn reference() -> Manipulator {
     let mut x = [[0.0; MAX_TERMS]; 3];
     x[1][1] = 7.005e-6;

@@ -34,7 +34,7 @@ pub fn read_bounded(path: &Path) -> Result<Vec<u8>, ReadError> {
 }
 
 /// `bytes` as text, or where the first byte that is not UTF-8 is.
-pub(crate) fn utf8(bytes: Vec<u8>) -> Result<String, Location> {
+pub fn utf8(bytes: Vec<u8>) -> Result<String, Location> {
     String::from_utf8(bytes).map_err(|e| {
         let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
         // the prefix up to valid_up_to is UTF-8 by definition

@@ -36,7 +36,11 @@ fn bench(c: &mut Criterion) {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let poses = dir.path().join("poses.csv");
     let setpoints = dir.path().join("setpoints.csv");
-    file(&poses, "x,y,z,a,b,c", [2.5e-3, 2.5e-3, 5e-4, 0.045, 0.045, 0.01]);
+    file(
+        &poses,
+        "x,y,z,a,b,c",
+        [2.5e-3, 2.5e-3, 5e-4, 0.045, 0.045, 0.01],
+    );
     file(&setpoints, "r1,r2,r3,r4,r5,r6", [2e-4; 6]);
     let (poses, setpoints) = (poses.to_str().unwrap(), setpoints.to_str().unwrap());
     let mut group = c.benchmark_group("a million rows");

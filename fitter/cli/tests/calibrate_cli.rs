@@ -13,7 +13,7 @@ fn json(text: &str) -> Value {
     serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
 }
 
-/// The issue's example errors (the paper's section 4.4 magnitudes).
+/// Example errors of the paper's section 4.4 magnitudes.
 const ERRORS: &str = "\
 dz = [1.0e-4, -2.0e-4, 0.0, 5.0e-5, 0.0, 3.0e-4]   # m
 dl1 = 1.0e-3        # m
@@ -436,7 +436,7 @@ fn planned_poses_keep_the_spot_on_the_sensors_and_beat_the_paper_trajectory() {
     assert_eq!(sv.len(), 8);
     // With the same weights, the worst-determined combination is better determined.
     assert!(sv[7] > paper[7], "{} vs {}", sv[7], paper[7]);
-    // The 1 mm margin leaves room for the issue's errors, which take the paper
+    // The 1 mm margin leaves room for these errors, which take the paper
     // trajectory off PSD 2: simulating and calibrating on the plan works.
     let errors = t.file("errors.toml", ERRORS);
     let meas = t.path("meas.csv");

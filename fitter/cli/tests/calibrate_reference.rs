@@ -1,4 +1,4 @@
-//! Calibration against the full flexure model (issue 6): the reference model of the
+//! Calibration against the full flexure model: the reference model of the
 //! geometry with injected errors of the paper's magnitudes is the truth (its forward
 //! analysis: sliders held at the set-points, mirror free), the PSDs and encoders add
 //! noise, and the model of a free mirror (`--model improved-dh+load+free`: improved D-H,

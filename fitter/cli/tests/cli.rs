@@ -1,7 +1,7 @@
 //! End-to-end tests of `flexfit fit`, `flexfit ik` and `flexfit fk`: the binary is run as a
 //! user would run it and its output parsed.
 //!
-//! Reference numbers are computed here from the design's stated dimensions (issue 3) or
+//! Reference numbers are computed here from the design's stated dimensions or
 //! from closed forms, never copied from the program's output.
 
 use serde_json::Value;

@@ -1,6 +1,6 @@
 //! Diagnostic model: the improved D-H chain of one arm made elastic.
 //!
-//! Issue 5 asks what keeps the improved D-H model from the full flexure model. The pivot
+//! What keeps the improved D-H model from the full flexure model? The pivot
 //! shift ε(θ) is fitted on a hinge turned by a pure moment, but inside an arm every hinge
 //! also carries the wrench W that balances the joint stiffnesses (J_armᵀ W = τ, with no
 //! axial force on the free slider), dominated by the torsion link's torque k₃θ₃. Here each

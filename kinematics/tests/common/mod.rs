@@ -1,4 +1,4 @@
-//! The reference design of issue 3, built independently of the geometry file.
+//! The reference design, built independently of the geometry file.
 #![allow(dead_code)]
 
 use flexfit_kinematics::{ArmParams, HingeShift, LoadCorrection, MAX_TERMS, Manipulator, Pose};

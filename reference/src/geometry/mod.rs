@@ -99,9 +99,11 @@ pub const MIN_LENGTH: f64 = 1e-6;
 /// Largest Young's modulus a geometry file may give, Pa (10 TPa; diamond has 1.2 TPa).
 pub const MAX_YOUNGS_MODULUS: f64 = 1e13;
 
-/// Largest polynomial degree a `[fit] max_degree` may ask for. The kinematics
-/// crate stores the coefficients in fixed-capacity arrays, so the cap is finite.
-pub const MAX_FIT_DEGREE_CAP: usize = 24;
+/// Highest polynomial degree `[fit] max_degree` may allow: what the kinematics crate's
+/// pivot-shift polynomials hold (its `MAX_TERMS` = 16 coefficients, degree 15; a test
+/// of the fitter checks that the two agree), so that a geometry that validates can
+/// always be generated.
+pub const MAX_FIT_DEGREE_CAP: usize = 15;
 
 /// A validated manipulator geometry.
 ///

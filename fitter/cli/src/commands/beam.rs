@@ -1,7 +1,6 @@
 //! `flexfit beam`: the reference solver on a standalone problem file.
 
 use crate::error::CliError;
-use crate::model::read_bounded;
 use crate::output::{Report, emit};
 use flexfit_reference::problem::{Problem, ProblemSolution};
 use serde::Serialize;
@@ -26,11 +25,13 @@ struct Solution(ProblemSolution);
 
 /// Reads, solves and reports a problem.
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
-    let bytes = read_bounded(&args.problem, "problem file")?;
-    let text = String::from_utf8(bytes)
-        .map_err(|_| CliError::fail(format!("{}: not valid UTF-8", args.problem.display())))?;
-    let problem = Problem::from_str(&text, &args.problem.display().to_string())
-        .map_err(|e| CliError::fail(e.to_string()))?;
+    if args.problem.is_dir() {
+        return Err(CliError::fail(format!(
+            "{}: is a directory, expected the problem file",
+            args.problem.display()
+        )));
+    }
+    let problem = Problem::from_path(&args.problem).map_err(|e| CliError::fail(e.to_string()))?;
     let solution = problem.solve().map_err(|e| CliError::fail(e.to_string()))?;
     emit(&Solution(solution), args.json, out)
 }

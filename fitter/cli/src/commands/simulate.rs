@@ -193,9 +193,14 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     let measurements = match args.truth.kind() {
         Some(truth_kind) => {
-            let mut truth = match nominal.reduced(truth_kind) {
+            // the nominal model's parts serve when they come from the same constants
+            let truth_constants = args.truth.constants(args.constants)?;
+            let reused = (truth_constants == constants)
+                .then(|| nominal.reduced(truth_kind))
+                .flatten();
+            let mut truth = match reused {
                 Some(t) => t,
-                None => build_model(&g, truth_kind, args.truth.constants(args.constants)?)?,
+                None => build_model(&g, truth_kind, truth_constants)?,
             };
             truth.manipulator = errors.apply(&truth.manipulator);
             let truth = |q: &[f64; 6]| truth.forward(q).map_err(|e| e.to_string());

@@ -12,8 +12,11 @@ use std::path::Path;
 pub fn read_errors(path: &Path) -> Result<GeometricErrors, CliError> {
     let file = path.display();
     let bytes = read_bounded(path, "errors file")?;
-    let text = String::from_utf8(bytes)
-        .map_err(|_| CliError::fail(format!("{file}: the errors file is not valid UTF-8")))?;
+    let text = flexfit_reference::input::utf8(bytes).map_err(|at| {
+        CliError::fail(format!(
+            "{file}:{at}: the errors file is not UTF-8 text (the first invalid byte)"
+        ))
+    })?;
     let p: GeometricErrors = toml::from_str(&text).map_err(|e| {
         let at = e
             .span()
