@@ -4,7 +4,9 @@
 //! (or, for a pose the model cannot reach, that row's error and exit code 0).
 
 mod common;
-use common::{GEOMETRY, TempDir, fails_one_line as fails, flexfit, ok, s};
+use common::{
+    GEOMETRY, TempDir, calibrate_args, fails_one_line as fails, flexfit, ok, s, simulate_args,
+};
 use std::time::{Duration, Instant};
 
 /// A pose file of `n` rows spread over the workspace (a fixed pattern, not random).
@@ -182,19 +184,11 @@ fn measurements(t: &TempDir, name: &str, rows: usize) -> std::path::PathBuf {
     let p: String = p.lines().take(rows + 1).map(|l| format!("{l}\n")).collect();
     let poses = t.file(&format!("{name}-poses.csv"), &p);
     let out = t.path(name);
-    ok(&[
-        "simulate",
-        "--errors",
+    ok(&simulate_args(
         s(&errors),
-        "--poses",
-        s(&poses),
-        "--truth",
-        "improved-dh",
-        "--geometry",
-        GEOMETRY,
-        "--out",
         s(&out),
-    ]);
+        &["--poses", s(&poses), "--truth", "improved-dh"],
+    ));
     out
 }
 
@@ -202,16 +196,8 @@ fn measurements(t: &TempDir, name: &str, rows: usize) -> std::path::PathBuf {
 fn a_given_rank_is_the_only_one_solved() {
     let t = TempDir::new("rank");
     let three = measurements(&t, "three.csv", 3);
-    let v: serde_json::Value = serde_json::from_str(&ok(&[
-        "calibrate",
-        s(&three),
-        "--rank",
-        "1",
-        "--geometry",
-        GEOMETRY,
-        "--json",
-    ]))
-    .unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&ok(&calibrate_args(s(&three), &["--rank", "1", "--json"]))).unwrap();
     assert_eq!(v["rank"], 1);
     let points = v["rank_selection"]["points"].as_array().unwrap();
     assert_eq!(points.len(), 1, "{points:?}");
@@ -226,14 +212,7 @@ fn too_few_poses_name_the_equations_they_have() {
     assert!(msg.contains("1 pose gives 4 equations"), "{msg}");
     assert!(!msg.contains("0 equations"), "{msg}");
     // one parameter: 4 equations are enough to estimate, too few to leave a pose out
-    let out = ok(&[
-        "calibrate",
-        s(&one),
-        "--params",
-        "dl1",
-        "--geometry",
-        GEOMETRY,
-    ]);
+    let out = ok(&calibrate_args(s(&one), &["--params", "dl1"]));
     assert!(out.contains("too few to leave one out"), "{out}");
 }
 
@@ -244,19 +223,11 @@ fn simulated_readings_off_the_sensor_are_refused_with_their_noise() {
     let errors = t.file("errors.toml", "dl1 = 0.0\n");
     let out = t.path("meas.csv");
     for scale in ["2000", "1e308"] {
-        let msg = fails(&[
-            "simulate",
-            "--errors",
+        let msg = fails(&simulate_args(
             s(&errors),
-            "--truth",
-            "improved-dh",
-            "--noise-scale",
-            scale,
-            "--geometry",
-            GEOMETRY,
-            "--out",
             s(&out),
-        ]);
+            &["--truth", "improved-dh", "--noise-scale", scale],
+        ));
         assert!(
             msg.contains("pose") && msg.contains("lower --noise-scale"),
             "{msg}"
@@ -270,31 +241,16 @@ fn an_output_that_is_an_input_is_refused() {
     let t = TempDir::new("same");
     let meas = measurements(&t, "meas.csv", 20);
     let before = std::fs::read(&meas).unwrap();
-    let msg = fails(&[
-        "calibrate",
-        s(&meas),
-        "--out",
-        s(&meas),
-        "--geometry",
-        GEOMETRY,
-    ]);
+    let msg = fails(&calibrate_args(s(&meas), &["--out", s(&meas)]));
     assert!(msg.contains("that is the input"), "{msg}");
     let errors = t.file("e.toml", "dl1 = 1e-3\n");
     let poses = t.file("p.csv", "x,y,z,a,b,c\n0,0,0,0,0,0\n");
     for (out, name) in [(&errors, "errors"), (&poses, "poses")] {
-        let msg = fails(&[
-            "simulate",
-            "--errors",
+        let msg = fails(&simulate_args(
             s(&errors),
-            "--poses",
-            s(&poses),
-            "--truth",
-            "improved-dh",
-            "--geometry",
-            GEOMETRY,
-            "--out",
             s(out),
-        ]);
+            &["--poses", s(&poses), "--truth", "improved-dh"],
+        ));
         assert!(msg.contains("that is the input"), "{name}: {msg}");
     }
     // the same file under another name: a symbolic link to it
@@ -302,14 +258,7 @@ fn an_output_that_is_an_input_is_refused() {
     {
         let link = t.path("link.csv");
         std::os::unix::fs::symlink(&meas, &link).unwrap();
-        let msg = fails(&[
-            "calibrate",
-            s(&meas),
-            "--out",
-            s(&link),
-            "--geometry",
-            GEOMETRY,
-        ]);
+        let msg = fails(&calibrate_args(s(&meas), &["--out", s(&link)]));
         assert!(msg.contains("that is the input"), "{msg}");
     }
     assert_eq!(std::fs::read(&meas).unwrap(), before);
@@ -324,21 +273,18 @@ fn outputs_go_through_links_keep_permissions_and_refuse_what_is_no_file() {
     let errors = t.file("e.toml", "dl1 = 1e-3\n");
     let poses = t.file("p.csv", "x,y,z,a,b,c\n0,0,0,0,0,0\n1e-3,0,0,0.01,0,0\n");
     let simulate = |out: &std::path::Path| {
-        flexfit(&[
-            "simulate",
-            "--errors",
+        flexfit(&simulate_args(
             s(&errors),
-            "--poses",
-            s(&poses),
-            "--truth",
-            "improved-dh",
-            "--noise-scale",
-            "0",
-            "--geometry",
-            GEOMETRY,
-            "--out",
             s(out),
-        ])
+            &[
+                "--poses",
+                s(&poses),
+                "--truth",
+                "improved-dh",
+                "--noise-scale",
+                "0",
+            ],
+        ))
     };
     // through a link: the link stays a link, its target is written
     let target = t.file("target.csv", "old\n");

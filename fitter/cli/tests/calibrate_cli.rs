@@ -7,7 +7,7 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{GEOMETRY, TempDir, fails_one_line as fails, ok, s};
+use common::{GEOMETRY, TempDir, calibrate_args, fails_one_line as fails, ok, s, simulate_args};
 
 fn json(text: &str) -> Value {
     serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
@@ -64,21 +64,18 @@ fn improved_dh_truth_without_noise_is_recovered_through_the_cli() {
     // (see `simulate_paper_trajectory_off_the_sensor_names_the_pose`).
     let poses = t.file("poses.csv", &pattern(2.5e-3, 35e-3));
     let meas = t.path("meas.csv");
-    ok(&[
-        "simulate",
-        "--errors",
+    ok(&simulate_args(
         s(&errors),
-        "--poses",
-        s(&poses),
-        "--truth",
-        "improved-dh",
-        "--noise-scale",
-        "0",
-        "--geometry",
-        GEOMETRY,
-        "--out",
         s(&meas),
-    ]);
+        &[
+            "--poses",
+            s(&poses),
+            "--truth",
+            "improved-dh",
+            "--noise-scale",
+            "0",
+        ],
+    ));
     let text = std::fs::read_to_string(&meas).unwrap();
     let mut lines = text.lines();
     assert_eq!(
@@ -87,15 +84,10 @@ fn improved_dh_truth_without_noise_is_recovered_through_the_cli() {
     );
     assert_eq!(lines.count(), 20);
     let calibrated = t.path("calibrated.toml");
-    let out = json(&ok(&[
-        "calibrate",
+    let out = json(&ok(&calibrate_args(
         s(&meas),
-        "--geometry",
-        GEOMETRY,
-        "--json",
-        "--out",
-        s(&calibrated),
-    ]));
+        &["--json", "--out", s(&calibrated)],
+    )));
     assert_eq!(out["rank"], 8);
     assert!(out["iterations"].as_array().unwrap().len() <= 4, "{out}");
     assert_eq!(out["converged"], true);
@@ -170,19 +162,11 @@ fn simulate_paper_trajectory_off_the_sensor_names_the_pose() {
     // Pose 4 of the paper trajectory: (+2.5, +2.5) mm, +45 mrad about y. Nominally the
     // spot on PSD 2 is 2.5 + 55 tan(45 mrad) = 4.976 mm from the centre, 24 µm inside
     // the 5 mm edge; the injected errors move it out.
-    let e = fails(&[
-        "simulate",
-        "--errors",
+    let e = fails(&simulate_args(
         s(&errors),
-        "--trajectory",
-        "paper",
-        "--truth",
-        "improved-dh",
-        "--geometry",
-        GEOMETRY,
-        "--out",
         s(&meas),
-    ]);
+        &["--trajectory", "paper", "--truth", "improved-dh"],
+    ));
     assert!(e.contains("pose 4") && e.contains("misses PSD 2"), "{e}");
     assert!(!meas.exists(), "nothing written on failure");
 }
@@ -194,23 +178,20 @@ fn simulate_is_deterministic_and_quantises_encoders_only_with_noise() {
     let poses = t.file("poses.csv", &pattern(2e-3, 20e-3));
     let run = |name: &str, scale: &str| {
         let p = t.path(name);
-        ok(&[
-            "simulate",
-            "--errors",
+        ok(&simulate_args(
             s(&errors),
-            "--poses",
-            s(&poses),
-            "--truth",
-            "improved-dh",
-            "--seed",
-            "7",
-            "--noise-scale",
-            scale,
-            "--geometry",
-            GEOMETRY,
-            "--out",
             s(&p),
-        ]);
+            &[
+                "--poses",
+                s(&poses),
+                "--truth",
+                "improved-dh",
+                "--seed",
+                "7",
+                "--noise-scale",
+                scale,
+            ],
+        ));
         std::fs::read_to_string(p).unwrap()
     };
     let (a, b) = (run("a.csv", "1"), run("b.csv", "1"));
@@ -244,27 +225,11 @@ fn errors_file_with_an_unknown_key_names_file_line_and_column() {
     let t = TempDir::new("errorsfile");
     let errors = t.file("errors.toml", "dl1 = 1.0e-3\ndzz = [0.0]\n");
     let meas = t.path("meas.csv");
-    let e = fails(&[
-        "simulate",
-        "--errors",
-        s(&errors),
-        "--geometry",
-        GEOMETRY,
-        "--out",
-        s(&meas),
-    ]);
+    let e = fails(&simulate_args(s(&errors), s(&meas), &[]));
     assert!(e.contains("errors.toml:2:1"), "{e}");
     assert!(e.contains("dzz"), "{e}");
     let errors = t.file("short.toml", "dz = [1.0e-4, 0.0]\n");
-    let e = fails(&[
-        "simulate",
-        "--errors",
-        s(&errors),
-        "--geometry",
-        GEOMETRY,
-        "--out",
-        s(&meas),
-    ]);
+    let e = fails(&simulate_args(s(&errors), s(&meas), &[]));
     assert!(e.contains("short.toml:1:"), "{e}");
 }
 
@@ -273,21 +238,18 @@ fn measurement_file(t: &TempDir) -> PathBuf {
     let errors = t.file("errors.toml", ERRORS);
     let poses = t.file("poses.csv", &pattern(2.5e-3, 35e-3));
     let meas = t.path("meas.csv");
-    ok(&[
-        "simulate",
-        "--errors",
+    ok(&simulate_args(
         s(&errors),
-        "--poses",
-        s(&poses),
-        "--truth",
-        "improved-dh",
-        "--noise-scale",
-        "0",
-        "--geometry",
-        GEOMETRY,
-        "--out",
         s(&meas),
-    ]);
+        &[
+            "--poses",
+            s(&poses),
+            "--truth",
+            "improved-dh",
+            "--noise-scale",
+            "0",
+        ],
+    ));
     meas
 }
 
@@ -338,14 +300,7 @@ fn malformed_measurement_files_name_the_line_and_column() {
     let e = calibrate("empty.csv", "");
     assert!(e.contains("empty"), "{e}");
     // Unknown parameter.
-    let e = fails(&[
-        "calibrate",
-        s(&meas),
-        "--params",
-        "dz,bogus",
-        "--geometry",
-        GEOMETRY,
-    ]);
+    let e = fails(&calibrate_args(s(&meas), &["--params", "dz,bogus"]));
     assert!(e.contains("bogus"), "{e}");
 }
 
@@ -367,21 +322,18 @@ fn rank_deficient_pose_set_names_the_undetermined_parameters() {
     }
     let poses = t.file("poses.csv", &poses);
     let meas = t.path("meas.csv");
-    ok(&[
-        "simulate",
-        "--errors",
+    ok(&simulate_args(
         s(&errors),
-        "--poses",
-        s(&poses),
-        "--truth",
-        "improved-dh",
-        "--noise-scale",
-        "0",
-        "--geometry",
-        GEOMETRY,
-        "--out",
         s(&meas),
-    ]);
+        &[
+            "--poses",
+            s(&poses),
+            "--truth",
+            "improved-dh",
+            "--noise-scale",
+            "0",
+        ],
+    ));
     let e = fails(&["calibrate", s(&meas), "--geometry", GEOMETRY]);
     assert!(e.contains("rank 6"), "{e}");
     for name in ["dl1", "dz[1]", "dz[3]", "dz[5]"] {
@@ -440,28 +392,19 @@ fn planned_poses_keep_the_spot_on_the_sensors_and_beat_the_paper_trajectory() {
     // trajectory off PSD 2: simulating and calibrating on the plan works.
     let errors = t.file("errors.toml", ERRORS);
     let meas = t.path("meas.csv");
-    ok(&[
-        "simulate",
-        "--errors",
+    ok(&simulate_args(
         s(&errors),
-        "--poses",
-        s(&poses),
-        "--truth",
-        "improved-dh",
-        "--noise-scale",
-        "0",
-        "--geometry",
-        GEOMETRY,
-        "--out",
         s(&meas),
-    ]);
-    let cal = json(&ok(&[
-        "calibrate",
-        s(&meas),
-        "--geometry",
-        GEOMETRY,
-        "--json",
-    ]));
+        &[
+            "--poses",
+            s(&poses),
+            "--truth",
+            "improved-dh",
+            "--noise-scale",
+            "0",
+        ],
+    ));
+    let cal = json(&ok(&calibrate_args(s(&meas), &["--json"])));
     let dz = numbers(&cal["estimate"]["dz"]);
     for i in 0..6 {
         assert!((dz[i] - DZ[i]).abs() < 3e-13, "dz[{}]: {}", i + 1, dz[i]);
@@ -487,24 +430,20 @@ fn load_corrected_model_recovers_its_own_errors_with_the_generated_correction() 
     let errors = t.file("errors.toml", ERRORS);
     let poses = t.file("poses.csv", &pattern(2.5e-3, 35e-3));
     let simulate = |model: &str, out: &Path| {
-        ok(&[
-            "simulate",
-            "--errors",
+        ok(&simulate_args(
             s(&errors),
-            "--poses",
-            s(&poses),
-            // the truth is the nominal model itself with the errors: no model error
-            "--truth",
-            model,
-            "--noise-scale",
-            "0",
-            "--geometry",
-            GEOMETRY,
-            "--model",
-            model,
-            "--out",
             s(out),
-        ])
+            &[
+                "--poses",
+                s(&poses), // the truth is the nominal model itself with the errors: no model error
+                "--truth",
+                model,
+                "--noise-scale",
+                "0",
+                "--model",
+                model,
+            ],
+        ))
     };
     let (plain, load) = (t.path("plain.csv"), t.path("load.csv"));
     simulate("improved-dh", &plain);
@@ -524,15 +463,10 @@ fn load_corrected_model_recovers_its_own_errors_with_the_generated_correction() 
         .flat_map(|(p, q)| (0..6).map(move |k| (p[k] - q[k]).abs()))
         .fold(0.0f64, f64::max);
     assert!(moved > 10e-9 && moved < 0.87e-6, "{moved}");
-    let out = json(&ok(&[
-        "calibrate",
+    let out = json(&ok(&calibrate_args(
         s(&load),
-        "--geometry",
-        GEOMETRY,
-        "--model",
-        "improved-dh+load",
-        "--json",
-    ]));
+        &["--model", "improved-dh+load", "--json"],
+    )));
     assert_eq!(out["model"]["name"], "improved-dh+load");
     assert_eq!(out["model"]["load_shift"], "generated");
     assert_eq!(out["rank"], 8);
@@ -549,13 +483,7 @@ fn load_corrected_model_recovers_its_own_errors_with_the_generated_correction() 
     let dphi = est["dphiz2"].as_f64().unwrap();
     assert!((dphi - DPHIZ2).abs() / 8.5e-3 / scale < 1e-9, "{dphi}");
     // The default model is the improved D-H model without the correction.
-    let plain_out = json(&ok(&[
-        "calibrate",
-        s(&plain),
-        "--geometry",
-        GEOMETRY,
-        "--json",
-    ]));
+    let plain_out = json(&ok(&calibrate_args(s(&plain), &["--json"])));
     assert_eq!(plain_out["model"]["load_shift"], "none");
 }
 
@@ -570,23 +498,22 @@ fn load_corrected_model_of_another_geometry_file_is_fitted_now() {
     let errors = t.file("errors.toml", "dl1 = 1.0e-3\n");
     let poses = t.file("poses.csv", &pattern(2e-3, 20e-3));
     let run = |geometry: &str, out: &Path| {
-        ok(&[
-            "simulate",
-            "--errors",
+        ok(&simulate_args(
             s(&errors),
-            "--poses",
-            s(&poses),
-            "--truth",
-            "improved-dh",
-            "--noise-scale",
-            "0",
-            "--geometry",
-            geometry,
-            "--model",
-            "improved-dh+load",
-            "--out",
             s(out),
-        ])
+            &[
+                "--poses",
+                s(&poses),
+                "--truth",
+                "improved-dh",
+                "--noise-scale",
+                "0",
+                "--geometry",
+                geometry,
+                "--model",
+                "improved-dh+load",
+            ],
+        ))
     };
     let (generated, fitted) = (t.path("generated.csv"), t.path("fitted.csv"));
     assert!(run(GEOMETRY, &generated).contains("of the generated crate"));

@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::{GEOMETRY, ok as flexfit};
+use common::{GEOMETRY, calibrate_args, ok as flexfit, simulate_args};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -113,23 +113,20 @@ fn data() -> &'static Data {
             dir.join("held.csv"),
         );
         let simulate = |poses: &Path, out: &Path, noise: &str| {
-            flexfit(&[
-                "simulate",
-                "--errors",
+            flexfit(&simulate_args(
                 s(&errors),
-                "--poses",
-                s(poses),
-                "--truth",
-                "reference",
-                "--seed",
-                "1",
-                "--noise-scale",
-                noise,
-                "--geometry",
-                GEOMETRY,
-                "--out",
                 s(out),
-            ])
+                &[
+                    "--poses",
+                    s(poses),
+                    "--truth",
+                    "reference",
+                    "--seed",
+                    "1",
+                    "--noise-scale",
+                    noise,
+                ],
+            ))
         };
         simulate(&poses, &meas, "1");
         simulate(&poses, &exact, "0");
@@ -145,17 +142,10 @@ fn data() -> &'static Data {
 
 /// `flexfit calibrate MEAS --validate HELD --model MODEL --json`.
 fn calibrate_validated(meas: &Path, model: &str) -> Value {
-    let out = flexfit(&[
-        "calibrate",
+    let out = flexfit(&calibrate_args(
         s(meas),
-        "--validate",
-        s(&data().held),
-        "--geometry",
-        GEOMETRY,
-        "--model",
-        model,
-        "--json",
-    ]);
+        &["--validate", s(&data().held), "--model", model, "--json"],
+    ));
     serde_json::from_str(&out).expect("JSON")
 }
 
@@ -365,17 +355,10 @@ fn held_out_noise_free_poses_are_within_5_um_and_50_urad() {
 fn leave_one_out_without_a_validation_file_and_calibrated_geometry() {
     let d = data();
     let out_path = d.dir.join("calibrated.toml");
-    let text = flexfit(&[
-        "calibrate",
+    let text = flexfit(&calibrate_args(
         s(&d.meas),
-        "--geometry",
-        GEOMETRY,
-        "--model",
-        MODEL,
-        "--json",
-        "--out",
-        s(&out_path),
-    ]);
+        &["--model", MODEL, "--json", "--out", s(&out_path)],
+    ));
     let v: Value = serde_json::from_str(&text).unwrap();
     assert!(
         v["rank_selection"]["method"]

@@ -6,7 +6,7 @@ mod common;
 // Through the command line.
 // ---------------------------------------------------------------------------------
 
-use common::{GEOMETRY, TempDir, fails_one_line as fails, ok, s};
+use common::{GEOMETRY, TempDir, calibrate_args, fails_one_line as fails, ok, s};
 
 #[test]
 fn cli_six_dof_file_identifies_the_z_lift_two_psd_refuses() {
@@ -64,15 +64,10 @@ fn cli_six_dof_file_identifies_the_z_lift_two_psd_refuses() {
     assert_eq!(lines.count(), level.len());
 
     // Detected from the header: the six-DOF set-up, full rank, the injected errors.
-    let out: serde_json::Value = serde_json::from_str(&ok(&[
-        "calibrate",
+    let out: serde_json::Value = serde_json::from_str(&ok(&calibrate_args(
         &meas,
-        "--params",
-        "dz,dphiz2",
-        "--geometry",
-        GEOMETRY,
-        "--json",
-    ]))
+        &["--params", "dz,dphiz2", "--json"],
+    )))
     .unwrap();
     assert_eq!(out["setup"], "six-dof");
     assert_eq!(out["rank"], 7);
@@ -101,16 +96,10 @@ fn cli_six_dof_file_identifies_the_z_lift_two_psd_refuses() {
     assert!(out["residual"]["calibration"]["max_z"].as_f64().unwrap() < 1e-12);
 
     // The same file read as two-PSD (PSD 3 ignored): refused, naming the z lift.
-    let e = fails(&[
-        "calibrate",
+    let e = fails(&calibrate_args(
         &meas,
-        "--params",
-        "dz,dphiz2",
-        "--geometry",
-        GEOMETRY,
-        "--setup",
-        "two-psd",
-    ]);
+        &["--params", "dz,dphiz2", "--setup", "two-psd"],
+    ));
     assert!(e.contains("rank 6") && e.contains("two-psd"), "{e}");
     for name in ["dz[1]", "dz[3]", "dz[5]"] {
         assert!(e.contains(name), "{name}: {e}");
@@ -121,14 +110,7 @@ fn cli_six_dof_file_identifies_the_z_lift_two_psd_refuses() {
     let meas2 = s(&t.path("meas2.csv")).to_string();
     let a = args("two-psd", &meas2, "0");
     ok(&a.iter().map(String::as_str).collect::<Vec<_>>());
-    let e = fails(&[
-        "calibrate",
-        &meas2,
-        "--geometry",
-        GEOMETRY,
-        "--setup",
-        "six-dof",
-    ]);
+    let e = fails(&calibrate_args(&meas2, &["--setup", "six-dof"]));
     assert!(e.contains("y3, z3"), "{e}");
     // With the same seed, the two set-ups' files agree on x1 … y2 (PSD 3's noise has
     // its own generator), with noise and without.

@@ -74,3 +74,25 @@ impl TempDir {
 pub fn s(p: &Path) -> &str {
     p.to_str().expect("UTF-8 path")
 }
+
+/// The arguments of `flexfit simulate --errors ERRORS --out OUT` and `rest`, with the
+/// reference geometry unless `rest` names another.
+pub fn simulate_args<'a>(errors: &'a str, out: &'a str, rest: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["simulate", "--errors", errors, "--out", out];
+    args.extend(rest);
+    if !rest.contains(&"--geometry") {
+        args.extend(["--geometry", GEOMETRY]);
+    }
+    args
+}
+
+/// The arguments of `flexfit calibrate MEAS` and `rest`, with the reference geometry
+/// unless `rest` names another.
+pub fn calibrate_args<'a>(meas: &'a str, rest: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["calibrate", meas];
+    args.extend(rest);
+    if !rest.contains(&"--geometry") {
+        args.extend(["--geometry", GEOMETRY]);
+    }
+    args
+}
