@@ -4,61 +4,24 @@
 //! The truth is the improved D-H model with injected errors, the noise the set-up's.
 
 mod common;
-use common::{geometry, improved};
+use common::{improved, measure_improved, paper_sized_errors, two_psd};
 use flexfit_fitter::calibration::procedure::{Outcome, Request, WARNING_SIGMAS, run};
-use flexfit_fitter::calibration::setup::Setup;
 use flexfit_fitter::calibration::{
-    GeometricErrors, Identification, Measurement, Noise, Selection, simulate,
+    GeometricErrors, Identification, Measurement, Selection, paper_trajectory,
 };
 use flexfit_kinematics::Pose;
 
-fn setup() -> Setup {
-    Setup::from_spec(geometry().measurement().unwrap())
-}
-
-fn injected() -> GeometricErrors {
-    GeometricErrors {
-        dz: [2e-4, -3e-4, 1.5e-4, 1e-4, -2.5e-4, 3e-4],
-        dl1: 2e-3,
-        dphiz2: 1e-2,
-        ..GeometricErrors::default()
-    }
-}
-
 /// The ±2 mm, ±30 mrad pattern (20 poses).
 fn poses() -> Vec<Pose> {
-    let mut out = vec![];
-    for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
-        for (a, b) in [
-            (0.0, 0.0),
-            (0.03, 0.0),
-            (-0.03, 0.0),
-            (0.0, 0.03),
-            (0.0, -0.03),
-        ] {
-            out.push(Pose::new(sx * 2e-3, sy * 2e-3, 0.0, a, b, 0.0));
-        }
-    }
-    out
+    paper_trajectory(2e-3, 0.03)
 }
 
 fn measure(poses: &[Pose], errors: &GeometricErrors) -> Vec<Measurement> {
-    let nominal = improved();
-    let truth_m = errors.apply(&nominal.manipulator);
-    let truth = |q: &[f64; 6]| {
-        truth_m
-            .forward(nominal.model(), q)
-            .map_err(|e| e.to_string())
-    };
-    let noise = Some(Noise {
-        seed: 3,
-        scale: 1.0,
-    });
-    simulate(nominal, &truth, &setup(), errors, poses, noise).unwrap()
+    measure_improved(poses, errors, 3)
 }
 
 fn calibrate(meas: &[Measurement], selection: Selection, robust: bool) -> Outcome {
-    let problem = Identification::new(improved(), setup(), selection, meas).unwrap();
+    let problem = Identification::new(improved(), two_psd(), selection, meas).unwrap();
     let request = Request { rank: None, robust };
     run(&problem, None, &request).unwrap()
 }
@@ -73,7 +36,7 @@ fn corrupted(meas: &[Measurement], by: f64) -> Vec<Measurement> {
 
 #[test]
 fn robust_rank_and_estimate_are_the_clean_ones_despite_a_millimetre_outlier() {
-    let clean_meas = measure(&poses(), &injected());
+    let clean_meas = measure(&poses(), &paper_sized_errors());
     let clean = calibrate(&clean_meas, Selection::paper(), false);
     let bad = corrupted(&clean_meas, 1e-3);
     let robust = calibrate(&bad, Selection::paper(), true);
@@ -98,7 +61,7 @@ fn robust_rank_and_estimate_are_the_clean_ones_despite_a_millimetre_outlier() {
 
 #[test]
 fn an_outlier_without_robust_reweighting_is_a_warning_naming_its_pose() {
-    let clean_meas = measure(&poses(), &injected());
+    let clean_meas = measure(&poses(), &paper_sized_errors());
     assert!(
         calibrate(&clean_meas, Selection::paper(), false)
             .outliers
@@ -119,7 +82,7 @@ fn a_model_that_misses_the_data_gets_wide_intervals_not_zero_width_ones() {
     // twenty identical tilted poses; the truth has Δz errors, only Δl1 is estimated:
     // the residual is systematic and far beyond the noise
     let pose = Pose::new(2e-3, 2e-3, 0.0, 0.03, 0.0, 0.0);
-    let meas = measure(&[pose; 20], &injected());
+    let meas = measure(&[pose; 20], &paper_sized_errors());
     let o = calibrate(&meas, Selection::from_keys(&["dl1"]).unwrap(), false);
     let std = o.calibration.std.dl1;
     assert!(std > 0.0 && std.is_finite(), "std {std}");

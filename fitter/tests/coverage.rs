@@ -5,40 +5,15 @@
 //! standard deviation of 2.2 %, so [90, 99] is a ±2.3σ band).
 
 mod common;
-use common::{geometry, improved};
+use common::{improved, measure_improved, paper_sized_errors, two_psd};
 use flexfit_fitter::calibration::procedure::{Request, run};
-use flexfit_fitter::calibration::setup::Setup;
-use flexfit_fitter::calibration::{
-    GeometricErrors, Identification, Measurement, Noise, Selection, simulate,
-};
+use flexfit_fitter::calibration::{Identification, Selection, paper_trajectory};
 use flexfit_kinematics::Pose;
-
-/// Errors of the paper's size: Δz up to 300 µm, Δl1 2 mm, Δφz2 10 mrad.
-fn injected() -> GeometricErrors {
-    GeometricErrors {
-        dz: [2e-4, -3e-4, 1.5e-4, 1e-4, -2.5e-4, 3e-4],
-        dl1: 2e-3,
-        dphiz2: 1e-2,
-        ..GeometricErrors::default()
-    }
-}
 
 /// The ±2 mm, ±30 mrad pattern: the four xy corners, each level and tilted ±30 mrad
 /// about x and about y (20 poses).
 fn twenty() -> Vec<Pose> {
-    let mut out = vec![];
-    for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
-        for (a, b) in [
-            (0.0, 0.0),
-            (0.03, 0.0),
-            (-0.03, 0.0),
-            (0.0, 0.03),
-            (0.0, -0.03),
-        ] {
-            out.push(Pose::new(sx * 2e-3, sy * 2e-3, 0.0, a, b, 0.0));
-        }
-    }
-    out
+    paper_trajectory(2e-3, 0.03)
 }
 
 /// Three tilted poses: 12 equations for the 8 parameters.
@@ -50,37 +25,16 @@ fn three() -> Vec<Pose> {
     ]
 }
 
-fn measure(poses: &[Pose], seed: u64) -> Vec<Measurement> {
-    let setup = Setup::from_spec(geometry().measurement().unwrap());
-    let nominal = improved();
-    let errors = injected();
-    let truth_m = errors.apply(&nominal.manipulator);
-    let truth = |q: &[f64; 6]| {
-        truth_m
-            .forward(nominal.model(), q)
-            .map_err(|e| e.to_string())
-    };
-    simulate(
-        nominal,
-        &truth,
-        &setup,
-        &errors,
-        poses,
-        Some(Noise { seed, scale: 1.0 }),
-    )
-    .unwrap()
-}
-
 /// Per parameter of the paper's selection, the fraction of `runs` seeds whose 95 %
 /// interval covers the injected value; and the ranks chosen.
 fn coverage(poses: &[Pose], runs: u64) -> (Vec<(String, f64)>, Vec<usize>) {
-    let setup = Setup::from_spec(geometry().measurement().unwrap());
+    let setup = two_psd();
     let selection = Selection::paper();
-    let truth = injected();
+    let truth = paper_sized_errors();
     let mut covered = vec![0usize; selection.len()];
     let mut ranks = vec![];
     for seed in 1..=runs {
-        let meas = measure(poses, seed);
+        let meas = measure_improved(poses, &truth, seed);
         let problem = Identification::new(improved(), setup, selection.clone(), &meas).unwrap();
         let o = run(&problem, None, &Request::default()).unwrap();
         ranks.push(o.chosen);

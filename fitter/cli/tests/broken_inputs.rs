@@ -5,7 +5,8 @@
 
 mod common;
 use common::{
-    GEOMETRY, TempDir, calibrate_args, fails_one_line as fails, flexfit, ok, s, simulate_args,
+    GEOMETRY, TempDir, calibrate_args, exact_args, fails_one_line as fails, flexfit, ok,
+    pattern_csv, s, simulate_args,
 };
 use std::time::{Duration, Instant};
 
@@ -169,18 +170,7 @@ fn measurements(t: &TempDir, name: &str, rows: usize) -> std::path::PathBuf {
         "errors.toml",
         "dz = [1e-4, -2e-4, 0.0, 5e-5, 0.0, 3e-4]\ndl1 = 1e-3\n",
     );
-    let mut p = String::from("x,y,z,a,b,c\n");
-    for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
-        for (a, b) in [
-            (0.0, 0.0),
-            (0.03, 0.0),
-            (-0.03, 0.0),
-            (0.0, 0.03),
-            (0.0, -0.03),
-        ] {
-            p.push_str(&format!("{},{},0,{a},{b},0\n", sx * 2e-3, sy * 2e-3));
-        }
-    }
+    let p = pattern_csv(2e-3, 0.03);
     let p: String = p.lines().take(rows + 1).map(|l| format!("{l}\n")).collect();
     let poses = t.file(&format!("{name}-poses.csv"), &p);
     let out = t.path(name);
@@ -272,20 +262,7 @@ fn outputs_go_through_links_keep_permissions_and_refuse_what_is_no_file() {
     let t = TempDir::new("out");
     let errors = t.file("e.toml", "dl1 = 1e-3\n");
     let poses = t.file("p.csv", "x,y,z,a,b,c\n0,0,0,0,0,0\n1e-3,0,0,0.01,0,0\n");
-    let simulate = |out: &std::path::Path| {
-        flexfit(&simulate_args(
-            s(&errors),
-            s(out),
-            &[
-                "--poses",
-                s(&poses),
-                "--truth",
-                "improved-dh",
-                "--noise-scale",
-                "0",
-            ],
-        ))
-    };
+    let simulate = |out: &std::path::Path| flexfit(&exact_args(s(&errors), s(&poses), s(out), &[]));
     // through a link: the link stays a link, its target is written
     let target = t.file("target.csv", "old\n");
     let link = t.path("link.csv");

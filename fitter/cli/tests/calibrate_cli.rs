@@ -7,7 +7,10 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{GEOMETRY, TempDir, calibrate_args, fails_one_line as fails, ok, s, simulate_args};
+use common::{
+    GEOMETRY, TempDir, calibrate_args, exact_args, fails_one_line as fails, ok, pattern_csv, s,
+    simulate_args,
+};
 
 fn json(text: &str) -> Value {
     serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
@@ -26,28 +29,6 @@ const DZ: [f64; 6] = [1.0e-4, -2.0e-4, 0.0, 5.0e-5, 0.0, 3.0e-4];
 const DL1: f64 = 1.0e-3;
 const DPHIZ2: f64 = 8.5e-3;
 
-/// The paper's pattern (corners of the 5 × 5 mm square, neutral and ± `angle` about x
-/// and about y) as a pose file.
-fn pattern(half: f64, angle: f64) -> String {
-    let mut s = String::from("x,y,z,a,b,c\n");
-    for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
-        for (a, b) in [
-            (0.0, 0.0),
-            (angle, 0.0),
-            (-angle, 0.0),
-            (0.0, angle),
-            (0.0, -angle),
-        ] {
-            s.push_str(&format!(
-                "{:?},{:?},0,{a:?},{b:?},0\n",
-                sx * half,
-                sy * half
-            ));
-        }
-    }
-    s
-}
-
 fn numbers(v: &Value) -> Vec<f64> {
     v.as_array()
         .unwrap_or_else(|| panic!("an array: {v}"))
@@ -62,20 +43,9 @@ fn improved_dh_truth_without_noise_is_recovered_through_the_cli() {
     let errors = t.file("errors.toml", ERRORS);
     // ±35 mrad: the ±45 mrad paper trajectory takes the spot off PSD 2 with these errors
     // (see `simulate_paper_trajectory_off_the_sensor_names_the_pose`).
-    let poses = t.file("poses.csv", &pattern(2.5e-3, 35e-3));
+    let poses = t.file("poses.csv", &pattern_csv(2.5e-3, 35e-3));
     let meas = t.path("meas.csv");
-    ok(&simulate_args(
-        s(&errors),
-        s(&meas),
-        &[
-            "--poses",
-            s(&poses),
-            "--truth",
-            "improved-dh",
-            "--noise-scale",
-            "0",
-        ],
-    ));
+    ok(&exact_args(s(&errors), s(&poses), s(&meas), &[]));
     let text = std::fs::read_to_string(&meas).unwrap();
     let mut lines = text.lines();
     assert_eq!(
@@ -175,7 +145,7 @@ fn simulate_paper_trajectory_off_the_sensor_names_the_pose() {
 fn simulate_is_deterministic_and_quantises_encoders_only_with_noise() {
     let t = TempDir::new("determinism");
     let errors = t.file("errors.toml", "dl1 = 1.0e-3\n");
-    let poses = t.file("poses.csv", &pattern(2e-3, 20e-3));
+    let poses = t.file("poses.csv", &pattern_csv(2e-3, 20e-3));
     let run = |name: &str, scale: &str| {
         let p = t.path(name);
         ok(&simulate_args(
@@ -236,20 +206,9 @@ fn errors_file_with_an_unknown_key_names_file_line_and_column() {
 /// A valid measurement file of the paper pattern (noise-free, improved D-H truth).
 fn measurement_file(t: &TempDir) -> PathBuf {
     let errors = t.file("errors.toml", ERRORS);
-    let poses = t.file("poses.csv", &pattern(2.5e-3, 35e-3));
+    let poses = t.file("poses.csv", &pattern_csv(2.5e-3, 35e-3));
     let meas = t.path("meas.csv");
-    ok(&simulate_args(
-        s(&errors),
-        s(&meas),
-        &[
-            "--poses",
-            s(&poses),
-            "--truth",
-            "improved-dh",
-            "--noise-scale",
-            "0",
-        ],
-    ));
+    ok(&exact_args(s(&errors), s(&poses), s(&meas), &[]));
     meas
 }
 
@@ -322,18 +281,7 @@ fn rank_deficient_pose_set_names_the_undetermined_parameters() {
     }
     let poses = t.file("poses.csv", &poses);
     let meas = t.path("meas.csv");
-    ok(&simulate_args(
-        s(&errors),
-        s(&meas),
-        &[
-            "--poses",
-            s(&poses),
-            "--truth",
-            "improved-dh",
-            "--noise-scale",
-            "0",
-        ],
-    ));
+    ok(&exact_args(s(&errors), s(&poses), s(&meas), &[]));
     let e = fails(&["calibrate", s(&meas), "--geometry", GEOMETRY]);
     assert!(e.contains("rank 6"), "{e}");
     for name in ["dl1", "dz[1]", "dz[3]", "dz[5]"] {
@@ -392,18 +340,7 @@ fn planned_poses_keep_the_spot_on_the_sensors_and_beat_the_paper_trajectory() {
     // trajectory off PSD 2: simulating and calibrating on the plan works.
     let errors = t.file("errors.toml", ERRORS);
     let meas = t.path("meas.csv");
-    ok(&simulate_args(
-        s(&errors),
-        s(&meas),
-        &[
-            "--poses",
-            s(&poses),
-            "--truth",
-            "improved-dh",
-            "--noise-scale",
-            "0",
-        ],
-    ));
+    ok(&exact_args(s(&errors), s(&poses), s(&meas), &[]));
     let cal = json(&ok(&calibrate_args(s(&meas), &["--json"])));
     let dz = numbers(&cal["estimate"]["dz"]);
     for i in 0..6 {
@@ -428,7 +365,7 @@ fn setpoints(text: &str) -> Vec<[f64; 6]> {
 fn load_corrected_model_recovers_its_own_errors_with_the_generated_correction() {
     let t = TempDir::new("load");
     let errors = t.file("errors.toml", ERRORS);
-    let poses = t.file("poses.csv", &pattern(2.5e-3, 35e-3));
+    let poses = t.file("poses.csv", &pattern_csv(2.5e-3, 35e-3));
     let simulate = |model: &str, out: &Path| {
         ok(&simulate_args(
             s(&errors),
@@ -496,23 +433,13 @@ fn load_corrected_model_of_another_geometry_file_is_fitted_now() {
     let text = std::fs::read_to_string(GEOMETRY).unwrap();
     let copy = t.file("copy.toml", &format!("{text}\n# a copy\n"));
     let errors = t.file("errors.toml", "dl1 = 1.0e-3\n");
-    let poses = t.file("poses.csv", &pattern(2e-3, 20e-3));
+    let poses = t.file("poses.csv", &pattern_csv(2e-3, 20e-3));
     let run = |geometry: &str, out: &Path| {
-        ok(&simulate_args(
+        ok(&exact_args(
             s(&errors),
+            s(&poses),
             s(out),
-            &[
-                "--poses",
-                s(&poses),
-                "--truth",
-                "improved-dh",
-                "--noise-scale",
-                "0",
-                "--geometry",
-                geometry,
-                "--model",
-                "improved-dh+load",
-            ],
+            &["--geometry", geometry, "--model", "improved-dh+load"],
         ))
     };
     let (generated, fitted) = (t.path("generated.csv"), t.path("fitted.csv"));

@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::{GEOMETRY, calibrate_args, ok as flexfit, simulate_args};
+use common::{GEOMETRY, calibrate_args, ok as flexfit, pattern_csv, s, simulate_args};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -39,31 +39,11 @@ fn injected(name: &str) -> f64 {
     }
 }
 
-fn s(p: &Path) -> &str {
-    p.to_str().expect("UTF-8 path")
-}
-
 /// The calibration poses: the paper's pattern (corners, neutral and ± rotations about x
 /// and y) at ±2 mm and ±30 mrad, so that the spot stays on both PSDs with these errors
 /// (they tilt the mirror by up to ~10 mrad).
 fn calibration_poses() -> String {
-    let mut s = String::from("x,y,z,a,b,c\n");
-    for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
-        for (a, b) in [
-            (0.0, 0.0),
-            (0.03, 0.0),
-            (-0.03, 0.0),
-            (0.0, 0.03),
-            (0.0, -0.03),
-        ] {
-            s.push_str(&format!(
-                "{:?},{:?},0,{a:?},{b:?},0\n",
-                sx * 2e-3,
-                sy * 2e-3
-            ));
-        }
-    }
-    s
+    pattern_csv(2e-3, 0.03)
 }
 
 /// Held-out poses, none of them a calibration pose: a 3 × 3 grid of ±1.5 mm with mixed

@@ -4,7 +4,9 @@
 #![allow(dead_code)]
 
 use flexfit_fitter::calibration::setup::Setup;
+use flexfit_fitter::calibration::{GeometricErrors, Measurement, Noise, simulate};
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
+use flexfit_kinematics::Pose;
 use flexfit_reference::geometry::{Geometry, GeometryFile};
 use std::sync::OnceLock;
 
@@ -38,4 +40,28 @@ pub fn improved() -> &'static Nominal {
         build(g, *hash, ModelKind::ImprovedDh, Constants::Fit, None, false)
             .expect("the improved model")
     })
+}
+
+/// Errors of the paper's size: Δz up to 300 µm, Δl1 2 mm, Δφz2 10 mrad.
+pub fn paper_sized_errors() -> GeometricErrors {
+    GeometricErrors {
+        dz: [2e-4, -3e-4, 1.5e-4, 1e-4, -2.5e-4, 3e-4],
+        dl1: 2e-3,
+        dphiz2: 1e-2,
+        ..GeometricErrors::default()
+    }
+}
+
+/// Simulated measurements of `poses` with the set-up's noise of `seed`: the improved
+/// model with `errors` applied is the truth, so no model error is in play.
+pub fn measure_improved(poses: &[Pose], errors: &GeometricErrors, seed: u64) -> Vec<Measurement> {
+    let nominal = improved();
+    let truth_m = errors.apply(&nominal.manipulator);
+    let truth = |q: &[f64; 6]| {
+        truth_m
+            .forward(nominal.model(), q)
+            .map_err(|e| e.to_string())
+    };
+    let noise = Some(Noise { seed, scale: 1.0 });
+    simulate(nominal, &truth, &two_psd(), errors, poses, noise).expect("the simulation")
 }

@@ -96,3 +96,36 @@ pub fn calibrate_args<'a>(meas: &'a str, rest: &[&'a str]) -> Vec<&'a str> {
     }
     args
 }
+
+/// [`simulate_args`] of the poses in `poses` with no noise and the improved D-H model
+/// with the errors as the truth (no model error in play), and `rest`.
+pub fn exact_args<'a>(
+    errors: &'a str,
+    poses: &'a str,
+    out: &'a str,
+    rest: &[&'a str],
+) -> Vec<&'a str> {
+    let mut all = vec![
+        "--poses",
+        poses,
+        "--truth",
+        "improved-dh",
+        "--noise-scale",
+        "0",
+    ];
+    all.extend(rest);
+    simulate_args(errors, out, &all)
+}
+
+/// The paper's pose pattern (`flexfit_fitter::calibration::paper_trajectory`): the four
+/// corners (±`half`, ±`half`) m, each level and tilted ±`angle` rad about x and about y,
+/// as a pose file (20 rows, shortest round-trip numbers).
+pub fn pattern_csv(half: f64, angle: f64) -> String {
+    let mut s = String::from("x,y,z,a,b,c\n");
+    for p in flexfit_fitter::calibration::paper_trajectory(half, angle) {
+        let v = p.to_array().map(|x| format!("{x:?}"));
+        s.push_str(&v.join(","));
+        s.push('\n');
+    }
+    s
+}
