@@ -185,13 +185,7 @@ pub fn hinge_svg(sweep: &Sweep, fit: &HingeFit) -> Result<String, PlotError> {
                 .label(format!("{} samples", NAMES[k]))
                 .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperMiddle)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| draw_err(&e))?;
+        legend(&mut chart, SeriesLabelPosition::UpperMiddle).map_err(|e| draw_err(&e))?;
 
         let mut chart = ChartBuilder::on(&bottom)
             .caption(
@@ -223,13 +217,7 @@ pub fn hinge_svg(sweep: &Sweep, fit: &HingeFit) -> Result<String, PlotError> {
                 .draw_series(points().map(|p| Circle::new(p, 2, colour.filled())))
                 .map_err(|e| draw_err(&e))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperMiddle)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| draw_err(&e))?;
+        legend(&mut chart, SeriesLabelPosition::UpperMiddle).map_err(|e| draw_err(&e))?;
         root.present().map_err(|e| draw_err(&e))?;
     }
     Ok(svg)
@@ -377,13 +365,7 @@ pub fn compare_svg(c: &Comparison, m: &ModelErrors) -> Result<String, PlotError>
                 }))
                 .map_err(|e| draw_err(&e))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| draw_err(&e))?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(|e| draw_err(&e))?;
         root.present().map_err(|e| draw_err(&e))?;
     }
     Ok(svg)
@@ -401,4 +383,18 @@ pub fn compare_plots(c: &Comparison) -> Result<Vec<(String, String)>, PlotError>
             ))
         })
         .collect()
+}
+
+/// The chart's legend at `position`, on a white, outlined box.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())
 }

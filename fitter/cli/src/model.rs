@@ -94,6 +94,28 @@ impl ModelArg {
     }
 }
 
+/// `--model` and `--constants` of the commands that need a kinematic nominal model
+/// (`simulate`, `calibrate`, `plan-poses`).
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct NominalArgs {
+    /// The nominal model (a kinematic one).
+    #[arg(long, value_enum, default_value_t = ModelArg::ImprovedDh)]
+    pub model: ModelArg,
+    /// Where the fitted parts of the model come from.
+    #[arg(long, value_enum, default_value_t = ConstantsArg::Auto)]
+    pub constants: ConstantsArg,
+}
+
+impl NominalArgs {
+    /// The kinematic model and its constants (`--model reference` is an error).
+    pub fn resolve(&self) -> Result<(ModelKind, Constants), CliError> {
+        Ok((
+            self.model.kinematic("--model")?,
+            self.model.constants(self.constants)?,
+        ))
+    }
+}
+
 /// `--constants`: where the fitted parts of a model come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum ConstantsArg {

@@ -5,6 +5,7 @@
 //! from closed forms, never copied from the program's output.
 
 use serde_json::Value;
+use std::path::Path;
 
 mod common;
 use common::{GEOMETRY, TempDir, fails, flexfit, ok, s};
@@ -101,16 +102,19 @@ fn round_trip(model: &str) {
         text.push('\n');
     }
     let poses = dir.file("poses.csv", &text);
-    let ik = json(&ok(&[
-        "ik",
-        "--model",
-        model,
-        "--geometry",
-        GEOMETRY,
-        "--poses",
-        s(&poses),
-        "--json",
-    ]));
+    let run = |cmd: &str, flag: &str, file: &Path| {
+        json(&ok(&[
+            cmd,
+            "--model",
+            model,
+            "--geometry",
+            GEOMETRY,
+            flag,
+            s(file),
+            "--json",
+        ]))
+    };
+    let ik = run("ik", "--poses", &poses);
     assert_eq!(ik["model"], model);
     let ik = ik["results"].as_array().unwrap();
     assert_eq!(ik.len(), POSES.len());
@@ -128,16 +132,7 @@ fn round_trip(model: &str) {
         text.push('\n');
     }
     let file = dir.file("actuators.csv", &text);
-    let fk = json(&ok(&[
-        "fk",
-        "--model",
-        model,
-        "--geometry",
-        GEOMETRY,
-        "--actuators-file",
-        s(&file),
-        "--json",
-    ]));
+    let fk = run("fk", "--actuators-file", &file);
     let fk = fk["results"].as_array().unwrap();
     assert_eq!(fk.len(), POSES.len());
     for (row, p) in fk.iter().zip(POSES) {

@@ -6,7 +6,7 @@
 use super::calibrate::DEFAULT_PARAMS;
 use super::simulate::{PAPER_ANGLE, PAPER_HALF, SetupArg};
 use crate::error::CliError;
-use crate::model::{ConstantsArg, ModelArg, build_model, read_geometry};
+use crate::model::{NominalArgs, build_model, read_geometry};
 use crate::output::{Report, emit, write_atomic};
 use flexfit_fitter::calibration::setup::{Setup, SetupKind};
 use flexfit_fitter::calibration::{
@@ -66,12 +66,8 @@ pub struct Args {
     /// stay on PSD 3, and z, c are measured).
     #[arg(long, value_enum, default_value_t = SetupArg::TwoPsd)]
     setup: SetupArg,
-    /// The nominal model whose identification Jacobian is planned for (a kinematic one).
-    #[arg(long, value_enum, default_value_t = ModelArg::ImprovedDh)]
-    model: ModelArg,
-    /// Where the fitted parts of the model come from.
-    #[arg(long, value_enum, default_value_t = ConstantsArg::Auto)]
-    constants: ConstantsArg,
+    #[command(flatten)]
+    nominal: NominalArgs,
 }
 
 #[derive(Serialize)]
@@ -207,11 +203,8 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let keys: Vec<&str> = args.params.split(',').collect();
     let selection =
         Selection::from_keys(&keys).map_err(|e| CliError::fail(format!("--params: {e}")))?;
-    let nominal = build_model(
-        &g,
-        args.model.kinematic("--model")?,
-        args.model.constants(args.constants)?,
-    )?;
+    let (model, constants) = args.nominal.resolve()?;
+    let nominal = build_model(&g, model, constants)?;
     let started = std::time::Instant::now();
     let grid = candidates(&g.geometry);
     let cand = nominal_measurements(&nominal, &setup, &grid, args.margin);

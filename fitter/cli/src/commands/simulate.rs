@@ -6,7 +6,7 @@ use super::kin::read_poses;
 use crate::error::CliError;
 use crate::input::errors_file::read_errors;
 use crate::input::meas_file::{MAX_MEASUREMENTS, format_measurements};
-use crate::model::{ConstantsArg, ModelArg, build_model, read_geometry};
+use crate::model::{ModelArg, NominalArgs, build_model, read_geometry};
 use crate::output::{check_not_an_input, write_atomic};
 use flexfit_fitter::calibration::setup::{Setup, SetupKind};
 use flexfit_fitter::calibration::{CalibrationError, Noise, paper_trajectory, simulate};
@@ -89,12 +89,8 @@ pub struct Args {
     /// axis), which adds the columns y3, z3 and makes z and c measurable.
     #[arg(long, value_enum, default_value_t = SetupArg::TwoPsd)]
     setup: SetupArg,
-    /// The nominal model whose inverse commands the set-points.
-    #[arg(long, value_enum, default_value_t = ModelArg::ImprovedDh)]
-    model: ModelArg,
-    /// Where the fitted parts of the models come from.
-    #[arg(long, value_enum, default_value_t = ConstantsArg::Auto)]
-    constants: ConstantsArg,
+    #[command(flatten)]
+    nominal: NominalArgs,
 }
 
 /// The pose set and how to name a pose of it in messages.
@@ -182,8 +178,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         ))
     })?;
     let setup = Setup::from_spec(spec).with_kind(args.setup.kind());
-    let kind = args.model.kinematic("--model")?;
-    let constants = args.model.constants(args.constants)?;
+    let (kind, constants) = args.nominal.resolve()?;
     let nominal = build_model(&g, kind, constants)?;
     let noise = (args.noise_scale > 0.0).then_some(Noise {
         seed: args.seed,
@@ -194,7 +189,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let measurements = match args.truth.kind() {
         Some(truth_kind) => {
             // the nominal model's parts serve when they come from the same constants
-            let truth_constants = args.truth.constants(args.constants)?;
+            let truth_constants = args.truth.constants(args.nominal.constants)?;
             let reused = (truth_constants == constants)
                 .then(|| nominal.reduced(truth_kind))
                 .flatten();
@@ -247,7 +242,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         },
         g.path.display(),
         args.errors.display(),
-        args.model.name()
+        args.nominal.model.name()
     );
     let _ = writeln!(o, "model: {}", nominal.description());
     match noise {

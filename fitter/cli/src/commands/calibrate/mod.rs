@@ -7,7 +7,7 @@ mod report;
 use super::simulate::{SetupArg, locate};
 use crate::error::CliError;
 use crate::input::meas_file::{has_third_sensor, read_measurements};
-use crate::model::{ConstantsArg, ModelArg, build_model, read_geometry};
+use crate::model::{NominalArgs, build_model, read_geometry};
 use crate::output::{check_not_an_input, emit};
 use calibrated_geometry::write_calibrated;
 use flexfit_fitter::calibration::procedure::{Poses, ProcedureError, Request, run as procedure};
@@ -55,12 +55,8 @@ pub struct Args {
     /// else two-psd]; two-psd on a six-DOF file ignores PSD 3.
     #[arg(long, value_enum)]
     setup: Option<SetupArg>,
-    /// The model calibrated (a kinematic one).
-    #[arg(long, value_enum, default_value_t = ModelArg::ImprovedDh)]
-    model: ModelArg,
-    /// Where the fitted parts of the model come from.
-    #[arg(long, value_enum, default_value_t = ConstantsArg::Auto)]
-    constants: ConstantsArg,
+    #[command(flatten)]
+    nominal: NominalArgs,
 }
 
 /// The measurements of a file with the line of each.
@@ -157,8 +153,8 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
             "--rank {k}: between 1 and the number of parameters, {d}"
         )));
     }
-    let model_kind = args.model.kinematic("--model")?;
-    let nominal = build_model(&g, model_kind, args.model.constants(args.constants)?)?;
+    let (model_kind, constants) = args.nominal.resolve()?;
+    let nominal = build_model(&g, model_kind, constants)?;
     let problem = Identification::new(&nominal, setup, selection.clone(), &meas.measurements)
         .map_err(|e| locate(e, &|row| meas.place(row)))?;
     let check = match &held {
@@ -199,7 +195,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         validate: args.validate.as_ref().map(|p| p.display().to_string()),
         out: args.out.as_ref().map(|p| p.display().to_string()),
         lines: meas.lines.clone(),
-        model_name: args.model.name(),
+        model_name: args.nominal.model.name(),
         forced_rank: args.rank.is_some(),
     };
     if args.json {

@@ -239,25 +239,82 @@ fn write(out: &mut dyn Write, text: &str) -> Result<(), CliError> {
         .map_err(|e| CliError::output("the output", &e))
 }
 
+/// A group of six table columns: headers, width, and the factor from SI (mm and mrad are
+/// both 1e3 × the SI value).
+struct Columns {
+    names: [&'static str; 6],
+    width: usize,
+    factor: f64,
+}
+
+const POSE_TABLE: Columns = Columns {
+    names: [
+        "x [mm]", "y [mm]", "z [mm]", "a [mrad]", "b [mrad]", "c [mrad]",
+    ],
+    width: 12,
+    factor: 1e3,
+};
+
+const SETPOINT_TABLE: Columns = Columns {
+    names: [
+        "r1 [µm]", "r2 [µm]", "r3 [µm]", "r4 [µm]", "r5 [µm]", "r6 [µm]",
+    ],
+    width: 13,
+    factor: 1e6,
+};
+
+/// The table's header: the model and its source, then the label (`row` or `line`) and
+/// the input's and the output's columns.
+fn header(model: &str, source: &str, label: &str, input: &Columns, output: &Columns) -> String {
+    let mut h = format!("model {model} ({source})\n{label:>5}");
+    for c in [input, output] {
+        for n in c.names {
+            let _ = write!(h, " {n:>w$}", w = c.width);
+        }
+    }
+    h.push('\n');
+    h
+}
+
+/// A table row: the input's line, its values, and the result's or the error.
+fn table_row(
+    line: u64,
+    input: (&[f64; 6], &Columns),
+    output: (Option<&[f64; 6]>, &Columns),
+    error: Option<&str>,
+) -> String {
+    let mut t = format!("{line:>5}");
+    let (values, c) = input;
+    for v in values {
+        let _ = write!(t, " {:>w$.6}", v * c.factor, w = c.width);
+    }
+    match (output, error) {
+        ((Some(values), c), _) => {
+            for v in values {
+                let _ = write!(t, " {:>w$.6}", v * c.factor, w = c.width);
+            }
+        }
+        ((None, _), Some(e)) => {
+            let _ = write!(t, " error: {e}");
+        }
+        ((None, _), None) => {}
+    }
+    t.push('\n');
+    t
+}
+
 /// `flexfit ik`: set-points for each pose.
 pub fn run_ik(args: &IkArgs, out: &mut dyn Write) -> Result<(), CliError> {
     // Read the header first: a malformed file should not wait for the fits.
     let mut inputs = Inputs::open(args.pose, args.poses.as_deref(), POSE_COLUMNS)?;
     let (mut s, source) = Solver::new(args.model, args.constants, args.geometry.as_deref())?;
-    let mut header = format!(
-        "model {} ({source})\n{:>5}",
+    let header = header(
         args.model.name(),
-        inputs.label()
+        &source,
+        inputs.label(),
+        &POSE_TABLE,
+        &SETPOINT_TABLE,
     );
-    for h in [
-        "x [mm]", "y [mm]", "z [mm]", "a [mrad]", "b [mrad]", "c [mrad]",
-    ] {
-        let _ = write!(header, " {h:>12}");
-    }
-    for i in 1..=6 {
-        let _ = write!(header, " {:>13}", format!("r{i} [µm]"));
-    }
-    header.push('\n');
     let mut solve = |chunk: &Rows| -> Vec<IkRow> {
         s.ik_all(chunk)
             .into_iter()
@@ -279,24 +336,12 @@ pub fn run_ik(args: &IkArgs, out: &mut dyn Write) -> Result<(), CliError> {
             .collect()
     };
     let line = |line: u64, r: &IkRow| {
-        let mut t = format!("{line:>5}");
-        // mm and mrad: both are 1e3 × the SI value
-        for v in &r.pose {
-            let _ = write!(t, " {:>12.6}", v * 1e3);
-        }
-        match (&r.actuators, &r.error) {
-            (Some(a), _) => {
-                for v in a {
-                    let _ = write!(t, " {:>13.6}", v * 1e6);
-                }
-            }
-            (None, Some(e)) => {
-                let _ = write!(t, " error: {e}");
-            }
-            (None, None) => {}
-        }
-        t.push('\n');
-        t
+        table_row(
+            line,
+            (&r.pose, &POSE_TABLE),
+            (r.actuators.as_ref(), &SETPOINT_TABLE),
+            r.error.as_deref(),
+        )
     };
     run_batch(
         &mut inputs,
@@ -317,20 +362,13 @@ pub fn run_fk(args: &FkArgs, out: &mut dyn Write) -> Result<(), CliError> {
         ACTUATOR_COLUMNS,
     )?;
     let (mut s, source) = Solver::new(args.model, args.constants, args.geometry.as_deref())?;
-    let mut header = format!(
-        "model {} ({source})\n{:>5}",
+    let header = header(
         args.model.name(),
-        inputs.label()
+        &source,
+        inputs.label(),
+        &SETPOINT_TABLE,
+        &POSE_TABLE,
     );
-    for i in 1..=6 {
-        let _ = write!(header, " {:>13}", format!("r{i} [µm]"));
-    }
-    for h in [
-        "x [mm]", "y [mm]", "z [mm]", "a [mrad]", "b [mrad]", "c [mrad]",
-    ] {
-        let _ = write!(header, " {h:>12}");
-    }
-    header.push('\n');
     let mut solve = |chunk: &Rows| -> Vec<FkRow> {
         s.fk_all(chunk)
             .into_iter()
@@ -350,24 +388,12 @@ pub fn run_fk(args: &FkArgs, out: &mut dyn Write) -> Result<(), CliError> {
             .collect()
     };
     let line = |line: u64, r: &FkRow| {
-        let mut t = format!("{line:>5}");
-        for v in &r.actuators {
-            let _ = write!(t, " {:>13.6}", v * 1e6);
-        }
-        match (&r.pose, &r.error) {
-            // mm and mrad: both are 1e3 × the SI value
-            (Some(p), _) => {
-                for v in p {
-                    let _ = write!(t, " {:>12.6}", v * 1e3);
-                }
-            }
-            (None, Some(e)) => {
-                let _ = write!(t, " error: {e}");
-            }
-            (None, None) => {}
-        }
-        t.push('\n');
-        t
+        table_row(
+            line,
+            (&r.actuators, &SETPOINT_TABLE),
+            (r.pose.as_ref(), &POSE_TABLE),
+            r.error.as_deref(),
+        )
     };
     run_batch(
         &mut inputs,

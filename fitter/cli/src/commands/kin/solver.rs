@@ -98,13 +98,9 @@ impl Solver {
             Solver::Reference {
                 geometry, inverse, ..
             } => {
-                if inverse.is_none() {
-                    *inverse = Some(Box::new(
-                        Inverse::new(&geometry.geometry, SolverOptions::default())
-                            .map_err(|e| e.to_string())?,
-                    ));
-                }
-                let inv = inverse.as_mut().ok_or("no inverse analysis")?;
+                let inv = built(inverse, || {
+                    Inverse::new(&geometry.geometry, SolverOptions::default())
+                })?;
                 let r = inv.solve(pose).map_err(|e| e.to_string())?;
                 check_hinge_angles(&r.joints, geometry.geometry.fit().range)?;
                 Ok((r.actuators, r.joints))
@@ -122,13 +118,9 @@ impl Solver {
             Solver::Reference {
                 geometry, forward, ..
             } => {
-                if forward.is_none() {
-                    *forward = Some(Box::new(
-                        Forward::new(&geometry.geometry, SolverOptions::default())
-                            .map_err(|e| e.to_string())?,
-                    ));
-                }
-                let f = forward.as_mut().ok_or("no forward analysis")?;
+                let f = built(forward, || {
+                    Forward::new(&geometry.geometry, SolverOptions::default())
+                })?;
                 f.solve(actuators)
                     .map(|r| r.pose)
                     .map_err(|e| e.to_string())
@@ -175,4 +167,15 @@ fn kinematic_ik(n: &Nominal, prepared: &Prepared, pose: &[f64; 6]) -> IkResult {
         .inverse_with_stats(n.model(), &held)
         .map(|s| (s.actuators, s.joints))
         .map_err(|e| e.to_string())
+}
+
+/// The analysis in `slot`, made by `make` on first use.
+fn built<T, E: std::fmt::Display>(
+    slot: &mut Option<Box<T>>,
+    make: impl FnOnce() -> Result<T, E>,
+) -> Result<&mut T, String> {
+    if slot.is_none() {
+        *slot = Some(Box::new(make().map_err(|e| e.to_string())?));
+    }
+    slot.as_deref_mut().ok_or_else(|| "no analysis".to_string())
 }
