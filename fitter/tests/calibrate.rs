@@ -2,7 +2,7 @@
 //! Expected numbers are derived by hand from the geometry, not from the code under test.
 
 mod common;
-use common::{geometry, improved};
+use common::{geometry, improved, level_poses};
 use flexfit_fitter::calibration::setup::{MeasureError, Setup};
 use flexfit_fitter::calibration::{
     CalibrationError, ErrorId, GeometricErrors, Identification, Measurement, Options, Selection,
@@ -261,16 +261,7 @@ fn smallest_singular_value_of_the_paper_selection() {
 #[test]
 fn rank_deficiency_names_the_combination() {
     // Neutral orientation only: the beam stays parallel to z, so Δl1 has no effect.
-    let poses: Vec<Pose> = [
-        (0.0, 0.0),
-        (2.5e-3, 2.5e-3),
-        (-2.5e-3, 2.5e-3),
-        (-2.5e-3, -2.5e-3),
-        (2.5e-3, -2.5e-3),
-    ]
-    .iter()
-    .map(|&(x, y)| Pose::new(x, y, 0.0, 0.0, 0.0, 0.0))
-    .collect();
+    let poses = level_poses();
     let meas = simulate_improved(&GeometricErrors::default(), &poses);
     let problem = Identification::new(improved(), setup(), Selection::paper(), &meas).unwrap();
     let opts = Options {

@@ -48,16 +48,7 @@ fn measure(errors: &GeometricErrors, setup: &Setup, poses: &[Pose]) -> Vec<Measu
 /// Level poses: the centre and the corners of the 5 × 5 mm square, and ±10 mrad about z
 /// at two corners; the beam of the first laser stays parallel to z throughout.
 fn level_poses() -> Vec<Pose> {
-    let mut v: Vec<Pose> = [
-        (0.0, 0.0),
-        (2.5e-3, 2.5e-3),
-        (-2.5e-3, 2.5e-3),
-        (-2.5e-3, -2.5e-3),
-        (2.5e-3, -2.5e-3),
-    ]
-    .iter()
-    .map(|&(x, y)| Pose::new(x, y, 0.0, 0.0, 0.0, 0.0))
-    .collect();
+    let mut v = common::level_poses();
     v.push(Pose::new(2.5e-3, 2.5e-3, 0.0, 0.0, 0.0, 1e-2));
     v.push(Pose::new(-2.5e-3, -2.5e-3, 0.0, 0.0, 0.0, -1e-2));
     v

@@ -68,6 +68,15 @@ fn generated_constants_are_what_the_builder_fits_now_bit_for_bit() {
     assert_eq!(m.free_mirror, Some(FREE_MIRROR));
 }
 
+/// The poses are equal bit for bit.
+fn same_bits(a: &Pose, b: &Pose) {
+    assert_eq!(
+        a.to_array().map(f64::to_bits),
+        b.to_array().map(f64::to_bits),
+        "{a:?} vs {b:?}"
+    );
+}
+
 #[test]
 fn generated_functions_are_the_fitted_model_bit_for_bit() {
     // inverse, forward and their free-mirror versions of the generated crate against
@@ -79,12 +88,7 @@ fn generated_functions_are_the_fitted_model_bit_for_bit() {
         let k = held.inverse(&p).unwrap();
         assert_eq!(g.map(f64::to_bits), k.map(f64::to_bits), "{p:?}");
         let pg = forward(&g).unwrap();
-        let pk = held.forward(&g).unwrap();
-        assert_eq!(
-            pg.to_array().map(f64::to_bits),
-            pk.to_array().map(f64::to_bits),
-            "{p:?}"
-        );
+        same_bits(&pg, &held.forward(&g).unwrap());
         // and forward undoes inverse to round-off
         for (a, b) in pg.to_array().iter().zip(p.to_array()) {
             assert!((a - b).abs() < 1e-12, "{p:?}: {a} vs {b}");
@@ -92,13 +96,7 @@ fn generated_functions_are_the_fitted_model_bit_for_bit() {
         let gf = inverse_free_mirror(&p).unwrap();
         let kf = m.inverse(&p).unwrap();
         assert_eq!(gf.map(f64::to_bits), kf.map(f64::to_bits), "{p:?}");
-        let pgf = forward_free_mirror(&gf).unwrap();
-        let pkf = m.forward(&gf).unwrap();
-        assert_eq!(
-            pgf.to_array().map(f64::to_bits),
-            pkf.to_array().map(f64::to_bits),
-            "{p:?}"
-        );
+        same_bits(&forward_free_mirror(&gf).unwrap(), &m.forward(&gf).unwrap());
     }
 }
 

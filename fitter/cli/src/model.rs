@@ -3,7 +3,7 @@
 
 use crate::error::CliError;
 use flexfit_fitter::nominal::{Constants, GeneratedConstants, ModelKind, Nominal, build};
-use flexfit_reference::geometry::{GeometryFile, MAX_FILE_BYTES};
+use flexfit_reference::geometry::{GeometryFile, MAX_FILE_BYTES, MeasurementSpec};
 use flexfit_reference::input::ReadError;
 use std::io::IsTerminal;
 use std::path::Path;
@@ -169,6 +169,17 @@ pub fn read_geometry(path: Option<&Path>) -> Result<GeometryFile, CliError> {
         )));
     }
     GeometryFile::read(path).map_err(|e| CliError::fail(e.to_string()))
+}
+
+/// The measurement set-up of the geometry file `g` (its `[measurement]` table), which
+/// simulations, calibrations and pose plans need.
+pub fn measurement_setup(g: &GeometryFile) -> Result<&MeasurementSpec, CliError> {
+    g.geometry.measurement().ok_or_else(|| {
+        CliError::fail(format!(
+            "{}: no [measurement] table: the set-up (laser, l1, l2, PSDs, noise) is needed",
+            g.path.display()
+        ))
+    })
 }
 
 /// The nominal model `kind` of the geometry file `g` with its fitted parts from

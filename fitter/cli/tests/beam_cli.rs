@@ -1,18 +1,7 @@
 //! `flexfit beam` as a user runs it: the checked-in example, JSON output, exit codes.
 
-use std::process::Command;
-
-fn flexfit(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_flexfit"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::run_in_root as flexfit;
 
 const EXAMPLE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),

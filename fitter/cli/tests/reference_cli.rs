@@ -1,19 +1,7 @@
 //! `flexfit ik/fk --model reference`: the full flexure model through the command line.
 
-use std::process::Command;
-
-fn flexfit(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_flexfit"))
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-        .args(args)
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::run_in_root as flexfit;
 
 #[test]
 fn reference_ik_lifts_the_vertical_arms_by_exactly_the_lift() {

@@ -223,17 +223,18 @@ pub fn run(
     // With reweighting, the rank is chosen on the reweighted equations: the weights of
     // a robust fit at the numerical rank, so that an outlier moves neither the scan's
     // estimates nor its held-out norms.
-    let prior = if request.robust {
+    let robust_at = |rank: usize| -> Result<Robust, ProcedureError> {
         let opts = Options {
-            rank: Some(numerical_rank),
+            rank: Some(rank),
             weights: Some(weights.clone()),
             ..defaults.clone()
         };
-        Some(
-            problem
-                .calibrate_robust(&initial, &opts, HUBER_K)
-                .map_err(on(Poses::Calibration))?,
-        )
+        problem
+            .calibrate_robust(&initial, &opts, HUBER_K)
+            .map_err(on(Poses::Calibration))
+    };
+    let prior = if request.robust {
+        Some(robust_at(numerical_rank)?)
     } else {
         None
     };
@@ -272,16 +273,7 @@ pub fn run(
         on(Poses::Calibration)(error)
     })?;
     let robust = if request.robust {
-        let opts = Options {
-            rank: Some(chosen),
-            row_weights: None,
-            ..options.clone()
-        };
-        Some(
-            problem
-                .calibrate_robust(&initial, &opts, HUBER_K)
-                .map_err(on(Poses::Calibration))?,
-        )
+        Some(robust_at(chosen)?)
     } else {
         None
     };
@@ -313,25 +305,20 @@ pub fn run(
     let full = if chosen == numerical_rank {
         None
     } else {
-        match points.iter().find(|p| p.kept == numerical_rank) {
-            Some(p) if robust.is_none() => Some(p.calibration.clone()),
-            _ => {
+        match (&prior, points.iter().find(|p| p.kept == numerical_rank)) {
+            // reweighted: the robust fit at the numerical rank, which chose the weights
+            (Some(r), _) => Some(r.calibration.clone()),
+            (None, Some(p)) => Some(p.calibration.clone()),
+            (None, None) => {
                 let opts = Options {
                     rank: Some(numerical_rank),
-                    row_weights: None,
                     ..options.clone()
                 };
-                Some(match &robust {
-                    Some(_) => {
-                        problem
-                            .calibrate_robust(&initial, &opts, HUBER_K)
-                            .map_err(on(Poses::Calibration))?
-                            .calibration
-                    }
-                    None => problem
+                Some(
+                    problem
                         .calibrate(&initial, &opts)
                         .map_err(on(Poses::Calibration))?,
-                })
+                )
             }
         }
     };

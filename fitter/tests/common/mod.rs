@@ -65,3 +65,18 @@ pub fn measure_improved(poses: &[Pose], errors: &GeometricErrors, seed: u64) -> 
     let noise = Some(Noise { seed, scale: 1.0 });
     simulate(nominal, &truth, &two_psd(), errors, poses, noise).expect("the simulation")
 }
+
+/// Level poses: the centre and the corners of the 5 × 5 mm square, not tilted, so the
+/// beam of the first laser stays parallel to z (Δl1 has no effect on the readings).
+pub fn level_poses() -> Vec<Pose> {
+    [
+        (0.0, 0.0),
+        (2.5e-3, 2.5e-3),
+        (-2.5e-3, 2.5e-3),
+        (-2.5e-3, -2.5e-3),
+        (2.5e-3, -2.5e-3),
+    ]
+    .iter()
+    .map(|&(x, y)| Pose::new(x, y, 0.0, 0.0, 0.0, 0.0))
+    .collect()
+}

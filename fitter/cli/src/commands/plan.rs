@@ -6,7 +6,7 @@
 use super::calibrate::DEFAULT_PARAMS;
 use super::simulate::{PAPER_ANGLE, PAPER_HALF, SetupArg};
 use crate::error::CliError;
-use crate::model::{NominalArgs, build_model, read_geometry};
+use crate::model::{NominalArgs, build_model, measurement_setup, read_geometry};
 use crate::output::{Report, emit, write_atomic};
 use flexfit_fitter::calibration::setup::{Setup, SetupKind};
 use flexfit_fitter::calibration::{
@@ -186,12 +186,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     if let Some(o) = &args.out {
         crate::output::check_not_an_input(o, "--out", &[&g.path])?;
     }
-    let spec = g.geometry.measurement().ok_or_else(|| {
-        CliError::fail(format!(
-            "{}: no [measurement] table: the set-up is needed",
-            g.path.display()
-        ))
-    })?;
+    let spec = measurement_setup(&g)?;
     let setup = Setup::from_spec(spec).with_kind(args.setup.kind());
     let kind = setup.kind();
     if args.margin >= setup.half_size {

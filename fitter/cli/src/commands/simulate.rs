@@ -6,7 +6,7 @@ use super::kin::read_poses;
 use crate::error::CliError;
 use crate::input::errors_file::read_errors;
 use crate::input::meas_file::{MAX_MEASUREMENTS, format_measurements};
-use crate::model::{ModelArg, NominalArgs, build_model, read_geometry};
+use crate::model::{ModelArg, NominalArgs, build_model, measurement_setup, read_geometry};
 use crate::output::{check_not_an_input, write_atomic};
 use flexfit_fitter::calibration::setup::{Setup, SetupKind};
 use flexfit_fitter::calibration::{CalibrationError, Noise, paper_trajectory, simulate};
@@ -171,12 +171,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     check_not_an_input(&args.out, "--out", &inputs)?;
     let errors = read_errors(&args.errors)?;
     let poses = PoseSet::read(args.poses.as_deref())?;
-    let spec = g.geometry.measurement().ok_or_else(|| {
-        CliError::fail(format!(
-            "{}: no [measurement] table: the set-up (laser, l1, l2, PSDs, noise) is needed",
-            g.path.display()
-        ))
-    })?;
+    let spec = measurement_setup(&g)?;
     let setup = Setup::from_spec(spec).with_kind(args.setup.kind());
     let (kind, constants) = args.nominal.resolve()?;
     let nominal = build_model(&g, kind, constants)?;

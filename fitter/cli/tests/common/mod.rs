@@ -16,6 +16,21 @@ pub fn flexfit(args: &[&str]) -> Output {
         .expect("the flexfit binary runs")
 }
 
+/// Runs the binary with `args` in the workspace's root (where the default geometry
+/// file is): its exit code, stdout and stderr.
+pub fn run_in_root(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_flexfit"))
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+        .args(args)
+        .output()
+        .expect("the flexfit binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 /// Runs flexfit, asserts exit code 0, returns stdout.
 pub fn ok(args: &[&str]) -> String {
     let out = flexfit(args);

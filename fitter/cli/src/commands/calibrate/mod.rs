@@ -7,7 +7,7 @@ mod report;
 use super::simulate::{SetupArg, locate};
 use crate::error::CliError;
 use crate::input::meas_file::{has_third_sensor, read_measurements};
-use crate::model::{NominalArgs, build_model, read_geometry};
+use crate::model::{NominalArgs, build_model, measurement_setup, read_geometry};
 use crate::output::{check_not_an_input, emit};
 use calibrated_geometry::write_calibrated;
 use flexfit_fitter::calibration::procedure::{Poses, ProcedureError, Request, run as procedure};
@@ -94,12 +94,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         inputs.extend(args.validate.as_deref());
         check_not_an_input(o, "--out", &inputs)?;
     }
-    let spec = g.geometry.measurement().ok_or_else(|| {
-        CliError::fail(format!(
-            "{}: no [measurement] table: the set-up (laser, l1, l2, PSDs) is needed",
-            g.path.display()
-        ))
-    })?;
+    let spec = measurement_setup(&g)?;
     let file = args.measurements.display().to_string();
     let six_in_file = has_third_sensor(&args.measurements);
     let kind = match args.setup {
@@ -198,25 +193,14 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         model_name: args.nominal.model.name(),
         forced_rank: args.rank.is_some(),
     };
+    let report = Report::new(&outcome, &nominal, &selection, kind, context);
     if args.json {
         // the tables carry them; in JSON mode they would be seen by scripts only
-        for o in &outcome.outliers {
-            if outcome.robust.is_none() {
-                eprintln!(
-                    "warning: {}: line {}: its residual is {:.1} robust σ: an outlier? Check \
-                     the row, or calibrate with --robust",
-                    context.file,
-                    context.lines.get(o.pose).copied().unwrap_or(0),
-                    o.standardized
-                );
-            }
+        for w in report.warning_lines() {
+            eprintln!("{w}");
         }
     }
-    emit(
-        &Report::new(&outcome, &nominal, &selection, kind, context),
-        args.json,
-        out,
-    )
+    emit(&report, args.json, out)
 }
 
 /// The message of a pose set that cannot identify the parameters.

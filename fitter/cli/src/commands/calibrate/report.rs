@@ -465,6 +465,22 @@ fn method(outcome: &Outcome, context: &Context) -> String {
     }
 }
 
+impl Report<'_> {
+    /// One line per pose whose residual stands out without robust reweighting.
+    pub fn warning_lines(&self) -> Vec<String> {
+        self.warnings
+            .iter()
+            .map(|f| {
+                format!(
+                    "warning: {}: line {}: its residual is {:.1} robust σ (beyond \
+                     {WARNING_SIGMAS}): an outlier? Check the row, or calibrate with --robust",
+                    self.context.file, f.line, f.standardized
+                )
+            })
+            .collect()
+    }
+}
+
 /// (unit label, factor from SI) of a parameter in the printed tables.
 fn unit(id: ErrorId) -> (&'static str, f64) {
     match id.kind() {
@@ -754,13 +770,8 @@ impl output::Report for Report<'_> {
                 );
             }
         }
-        for f in &self.warnings {
-            let _ = writeln!(
-                o,
-                "\nwarning: {}: line {}: its residual is {:.1} robust σ (beyond {WARNING_SIGMAS}): an outlier? \
-                 Check the row, or calibrate with --robust",
-                ctx.file, f.line, f.standardized
-            );
+        for w in self.warning_lines() {
+            let _ = writeln!(o, "\n{w}");
         }
         if let Some((b, a)) = &oc.validation {
             let _ = writeln!(

@@ -20,23 +20,15 @@ pub const POSE_COLUMNS: [&str; 6] = ["x", "y", "z", "a", "b", "c"];
 /// Column names of a set-point file, in order (m).
 pub const ACTUATOR_COLUMNS: [&str; 6] = ["r1", "r2", "r3", "r4", "r5", "r6"];
 
-/// `flexfit ik --model M (--pose X,Y,Z,A,B,C | --poses FILE.csv) [--constants C]
-/// [--geometry FILE] [--json]`.
+/// What `ik` and `fk` share: the model, its constants, the geometry, the output.
 #[derive(Debug, clap::Args)]
-#[command(group(clap::ArgGroup::new("input").required(true).args(["pose", "poses"])))]
-pub struct IkArgs {
+pub struct KinArgs {
     /// Kinematic model, or `reference` for the full flexure model.
     #[arg(long, value_enum)]
     model: ModelArg,
     /// Where the fitted parts of the model come from.
     #[arg(long, value_enum, default_value_t = ConstantsArg::Auto)]
     constants: ConstantsArg,
-    /// One pose: x, y, z (m) and a, b, c (rad), comma-separated, e.g. 1e-4,0,0,0,0,-2e-3.
-    #[arg(long, value_name = "X,Y,Z,A,B,C", allow_hyphen_values = true, value_parser = parse_pose)]
-    pose: Option<[f64; 6]>,
-    /// A CSV file of poses: header `x,y,z,a,b,c`, one pose a row, m and rad.
-    #[arg(long, value_name = "FILE.csv")]
-    poses: Option<PathBuf>,
     /// The geometry file [default: geometry/reference.toml].
     #[arg(long)]
     geometry: Option<PathBuf>,
@@ -45,29 +37,34 @@ pub struct IkArgs {
     json: bool,
 }
 
+/// `flexfit ik --model M (--pose X,Y,Z,A,B,C | --poses FILE.csv) [--constants C]
+/// [--geometry FILE] [--json]`.
+#[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["pose", "poses"])))]
+pub struct IkArgs {
+    #[command(flatten)]
+    kin: KinArgs,
+    /// One pose: x, y, z (m) and a, b, c (rad), comma-separated, e.g. 1e-4,0,0,0,0,-2e-3.
+    #[arg(long, value_name = "X,Y,Z,A,B,C", allow_hyphen_values = true, value_parser = parse_pose)]
+    pose: Option<[f64; 6]>,
+    /// A CSV file of poses: header `x,y,z,a,b,c`, one pose a row, m and rad.
+    #[arg(long, value_name = "FILE.csv")]
+    poses: Option<PathBuf>,
+}
+
 /// `flexfit fk --model M (--actuators R1,…,R6 | --actuators-file FILE.csv) [--constants C]
 /// [--geometry FILE] [--json]`.
 #[derive(Debug, clap::Args)]
 #[command(group(clap::ArgGroup::new("input").required(true).args(["actuators", "actuators_file"])))]
 pub struct FkArgs {
-    /// Kinematic model, or `reference` for the full flexure model.
-    #[arg(long, value_enum)]
-    model: ModelArg,
-    /// Where the fitted parts of the model come from.
-    #[arg(long, value_enum, default_value_t = ConstantsArg::Auto)]
-    constants: ConstantsArg,
+    #[command(flatten)]
+    kin: KinArgs,
     /// One set of set-points r1 … r6 (m), comma-separated.
     #[arg(long, value_name = "R1,...,R6", allow_hyphen_values = true, value_parser = parse_actuators)]
     actuators: Option<[f64; 6]>,
     /// A CSV file of set-points: header `r1,r2,r3,r4,r5,r6`, one set a row, m.
     #[arg(long, value_name = "FILE.csv")]
     actuators_file: Option<PathBuf>,
-    /// The geometry file [default: geometry/reference.toml].
-    #[arg(long)]
-    geometry: Option<PathBuf>,
-    /// Print JSON (SI units) instead of a table.
-    #[arg(long)]
-    json: bool,
 }
 
 /// Parses exactly six comma-separated finite numbers; `names` label them in messages.
@@ -303,105 +300,125 @@ fn table_row(
     t
 }
 
-/// `flexfit ik`: set-points for each pose.
-pub fn run_ik(args: &IkArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    // Read the header first: a malformed file should not wait for the fits.
-    let mut inputs = Inputs::open(args.pose, args.poses.as_deref(), POSE_COLUMNS)?;
-    let (mut s, source) = Solver::new(args.model, args.constants, args.geometry.as_deref())?;
-    let header = header(
-        args.model.name(),
-        &source,
-        inputs.label(),
-        &POSE_TABLE,
-        &SETPOINT_TABLE,
-    );
-    let mut solve = |chunk: &Rows| -> Vec<IkRow> {
-        s.ik_all(chunk)
-            .into_iter()
-            .zip(chunk)
-            .map(|(r, (_, p))| match r {
-                Ok((actuators, joints)) => IkRow {
-                    pose: *p,
-                    actuators: Some(actuators),
-                    joints: Some(joints),
-                    error: None,
-                },
-                Err(e) => IkRow {
-                    pose: *p,
-                    actuators: None,
-                    joints: None,
-                    error: Some(e),
-                },
-            })
-            .collect()
-    };
-    let line = |line: u64, r: &IkRow| {
+/// A row of a batch's output: its input, its result or its error.
+trait Row: Serialize + Sync {
+    /// The input's values (SI units).
+    fn input(&self) -> &[f64; 6];
+    /// The result's values (SI units), if solved.
+    fn output(&self) -> Option<&[f64; 6]>;
+    /// Why it was not solved.
+    fn error(&self) -> Option<&str>;
+}
+
+impl Row for IkRow {
+    fn input(&self) -> &[f64; 6] {
+        &self.pose
+    }
+    fn output(&self) -> Option<&[f64; 6]> {
+        self.actuators.as_ref()
+    }
+    fn error(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+}
+
+impl Row for FkRow {
+    fn input(&self) -> &[f64; 6] {
+        &self.actuators
+    }
+    fn output(&self) -> Option<&[f64; 6]> {
+        self.pose.as_ref()
+    }
+    fn error(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+}
+
+/// A batch of `inputs` through the solver of `kin`: `solve` a chunk at a time, the
+/// table's input and output columns `tables`.
+fn run<R: Row>(
+    kin: &KinArgs,
+    mut inputs: Inputs,
+    tables: (&Columns, &Columns),
+    solve: fn(&mut Solver, &Rows) -> Vec<R>,
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
+    let (mut s, source) = Solver::new(kin.model, kin.constants, kin.geometry.as_deref())?;
+    let name = kin.model.name();
+    let header = header(name, &source, inputs.label(), tables.0, tables.1);
+    let line = |line: u64, r: &R| {
         table_row(
             line,
-            (&r.pose, &POSE_TABLE),
-            (r.actuators.as_ref(), &SETPOINT_TABLE),
-            r.error.as_deref(),
+            (r.input(), tables.0),
+            (r.output(), tables.1),
+            r.error(),
         )
     };
     run_batch(
         &mut inputs,
-        args.json,
-        args.model.name(),
+        kin.json,
+        name,
         &header,
-        &mut solve,
+        &mut |c| solve(&mut s, c),
         &line,
+        out,
+    )
+}
+
+/// `flexfit ik`: set-points for each pose.
+pub fn run_ik(args: &IkArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    // Read the header first: a malformed file should not wait for the fits.
+    let inputs = Inputs::open(args.pose, args.poses.as_deref(), POSE_COLUMNS)?;
+    let solve = |s: &mut Solver, chunk: &Rows| -> Vec<IkRow> {
+        s.ik_all(chunk)
+            .into_iter()
+            .zip(chunk)
+            .map(|(r, (_, p))| {
+                let (actuators, joints, error) = match r {
+                    Ok((a, j)) => (Some(a), Some(j), None),
+                    Err(e) => (None, None, Some(e)),
+                };
+                IkRow {
+                    pose: *p,
+                    actuators,
+                    joints,
+                    error,
+                }
+            })
+            .collect()
+    };
+    run(
+        &args.kin,
+        inputs,
+        (&POSE_TABLE, &SETPOINT_TABLE),
+        solve,
         out,
     )
 }
 
 /// `flexfit fk`: the pose for each set of set-points.
 pub fn run_fk(args: &FkArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let mut inputs = Inputs::open(
+    let inputs = Inputs::open(
         args.actuators,
         args.actuators_file.as_deref(),
         ACTUATOR_COLUMNS,
     )?;
-    let (mut s, source) = Solver::new(args.model, args.constants, args.geometry.as_deref())?;
-    let header = header(
-        args.model.name(),
-        &source,
-        inputs.label(),
-        &SETPOINT_TABLE,
-        &POSE_TABLE,
-    );
-    let mut solve = |chunk: &Rows| -> Vec<FkRow> {
+    let solve = |s: &mut Solver, chunk: &Rows| -> Vec<FkRow> {
         s.fk_all(chunk)
             .into_iter()
             .zip(chunk)
-            .map(|(r, (_, a))| match r {
-                Ok(p) => FkRow {
-                    actuators: *a,
-                    pose: Some(p),
-                    error: None,
-                },
-                Err(e) => FkRow {
-                    actuators: *a,
-                    pose: None,
-                    error: Some(e),
-                },
+            .map(|(r, (_, a))| FkRow {
+                actuators: *a,
+                pose: r.as_ref().ok().copied(),
+                error: r.err(),
             })
             .collect()
     };
-    let line = |line: u64, r: &FkRow| {
-        table_row(
-            line,
-            (&r.actuators, &SETPOINT_TABLE),
-            (r.pose.as_ref(), &POSE_TABLE),
-            r.error.as_deref(),
-        )
-    };
-    run_batch(
-        &mut inputs,
-        args.json,
-        args.model.name(),
-        &header,
-        &mut solve,
-        &line,
+    run(
+        &args.kin,
+        inputs,
+        (&SETPOINT_TABLE, &POSE_TABLE),
+        solve,
         out,
     )
 }
