@@ -6,9 +6,9 @@ use common::{geometry, improved, level_poses};
 use flexfit_fitter::calibration::setup::{MeasureError, Setup};
 use flexfit_fitter::calibration::{
     CalibrationError, ErrorId, GeometricErrors, Identification, Measurement, Options, Selection,
-    paper_trajectory, simulate,
+    paper_trajectory,
 };
-use flexfit_kinematics::{Model, Pose};
+use flexfit_kinematics::Pose;
 
 fn setup() -> Setup {
     Setup::from_spec(geometry().measurement().expect("[measurement]"))
@@ -154,14 +154,7 @@ fn try_simulate_improved(
     errors: &GeometricErrors,
     poses: &[Pose],
 ) -> Result<Vec<Measurement>, CalibrationError> {
-    let nominal = improved();
-    let truth_m = errors.apply(&nominal.manipulator);
-    let truth = |q: &[f64; 6]| {
-        truth_m
-            .forward(Model::ImprovedDh, q)
-            .map_err(|e| e.to_string())
-    };
-    simulate(nominal, &truth, &setup(), errors, poses, None)
+    common::simulate_improved(poses, errors, &setup(), None)
 }
 
 #[test]

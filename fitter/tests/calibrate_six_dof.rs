@@ -9,9 +9,9 @@ use common::{improved, two_psd};
 use flexfit_fitter::calibration::setup::{MeasureError, PSD3_L, PSD3_NOISE, Setup, SetupKind};
 use flexfit_fitter::calibration::{
     Calibration, CalibrationError, ErrorId, GeometricErrors, Identification, Measurement, Options,
-    Selection, paper_trajectory, simulate,
+    Selection, paper_trajectory,
 };
-use flexfit_kinematics::{Model, Pose};
+use flexfit_kinematics::Pose;
 
 fn six_dof() -> Setup {
     two_psd().six_dof()
@@ -35,14 +35,7 @@ fn z_lift(p: &GeometricErrors) -> f64 {
 
 /// Noise-free measurements with the improved D-H model (with `errors`) as truth.
 fn measure(errors: &GeometricErrors, setup: &Setup, poses: &[Pose]) -> Vec<Measurement> {
-    let nominal = improved();
-    let truth_m = errors.apply(&nominal.manipulator);
-    let truth = |q: &[f64; 6]| {
-        truth_m
-            .forward(Model::ImprovedDh, q)
-            .map_err(|e| e.to_string())
-    };
-    simulate(nominal, &truth, setup, errors, poses, None).expect("simulate")
+    common::simulate_improved(poses, errors, setup, None).expect("simulate")
 }
 
 /// Level poses: the centre and the corners of the 5 × 5 mm square, and ±10 mrad about z

@@ -397,30 +397,25 @@ fn malformed_batch_files_name_file_line_and_column() {
             assert!(msg.contains(e), "{name}: `{e}` not in: {msg}");
         }
     }
+    fn ik_poses(file: &Path) -> [&str; 7] {
+        [
+            "ik",
+            "--model",
+            "first-order",
+            "--geometry",
+            GEOMETRY,
+            "--poses",
+            s(file),
+        ]
+    }
     let bad_utf8 = dir.path("latin1.csv");
     std::fs::write(&bad_utf8, b"x,y,z,a,b,c\n0,0,0,0,0,0\n\n0,0,\xb5,0,0,0\n").unwrap();
-    let msg = fails(&[
-        "ik",
-        "--model",
-        "first-order",
-        "--geometry",
-        GEOMETRY,
-        "--poses",
-        s(&bad_utf8),
-    ]);
+    let msg = fails(&ik_poses(&bad_utf8));
     for e in ["latin1.csv", "line 4", "`z`", "UTF-8"] {
         assert!(msg.contains(e), "`{e}` not in: {msg}");
     }
     let missing = dir.path("missing.csv");
-    let msg = fails(&[
-        "ik",
-        "--model",
-        "first-order",
-        "--geometry",
-        GEOMETRY,
-        "--poses",
-        s(&missing),
-    ]);
+    let msg = fails(&ik_poses(&missing));
     assert!(msg.contains("missing.csv"), "{msg}");
 }
 

@@ -4,7 +4,9 @@
 #![allow(dead_code)]
 
 use flexfit_fitter::calibration::setup::Setup;
-use flexfit_fitter::calibration::{GeometricErrors, Measurement, Noise, simulate};
+use flexfit_fitter::calibration::{
+    CalibrationError, GeometricErrors, Measurement, Noise, simulate,
+};
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
 use flexfit_kinematics::Pose;
 use flexfit_reference::geometry::{Geometry, GeometryFile};
@@ -52,9 +54,14 @@ pub fn paper_sized_errors() -> GeometricErrors {
     }
 }
 
-/// Simulated measurements of `poses` with the set-up's noise of `seed`: the improved
-/// model with `errors` applied is the truth, so no model error is in play.
-pub fn measure_improved(poses: &[Pose], errors: &GeometricErrors, seed: u64) -> Vec<Measurement> {
+/// Simulated measurements of `poses` with `setup` and `noise`: the improved model with
+/// `errors` applied is the truth, so no model error is in play.
+pub fn simulate_improved(
+    poses: &[Pose],
+    errors: &GeometricErrors,
+    setup: &Setup,
+    noise: Option<Noise>,
+) -> Result<Vec<Measurement>, CalibrationError> {
     let nominal = improved();
     let truth_m = errors.apply(&nominal.manipulator);
     let truth = |q: &[f64; 6]| {
@@ -62,8 +69,13 @@ pub fn measure_improved(poses: &[Pose], errors: &GeometricErrors, seed: u64) -> 
             .forward(nominal.model(), q)
             .map_err(|e| e.to_string())
     };
+    simulate(nominal, &truth, setup, errors, poses, noise)
+}
+
+/// [`simulate_improved`] with the two-PSD set-up and its noise of `seed`.
+pub fn measure_improved(poses: &[Pose], errors: &GeometricErrors, seed: u64) -> Vec<Measurement> {
     let noise = Some(Noise { seed, scale: 1.0 });
-    simulate(nominal, &truth, &two_psd(), errors, poses, noise).expect("the simulation")
+    simulate_improved(poses, errors, &two_psd(), noise).expect("the simulation")
 }
 
 /// Level poses: the centre and the corners of the 5 × 5 mm square, not tilted, so the

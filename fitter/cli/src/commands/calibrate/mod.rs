@@ -13,7 +13,7 @@ use calibrated_geometry::write_calibrated;
 use flexfit_fitter::calibration::procedure::{Poses, ProcedureError, Request, run as procedure};
 use flexfit_fitter::calibration::setup::{Setup, SetupKind};
 use flexfit_fitter::calibration::{Identification, Measurement, Selection};
-use report::{Context, Report, combination_text};
+use report::{Context, Report, combination_text, motion_text};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -217,15 +217,7 @@ fn undetermined(
         .iter()
         .map(|c| {
             let motion = c.motion.map_or(String::new(), |m| {
-                format!(
-                    "; it moves the mirror by ({:.1}, {:.1}, {:.1}) µm, ({:.1}, {:.1}, {:.1}) µrad",
-                    m[0] * 1e6,
-                    m[1] * 1e6,
-                    m[2] * 1e6,
-                    m[3] * 1e6,
-                    m[4] * 1e6,
-                    m[5] * 1e6
-                )
+                format!("; it moves the mirror {}", motion_text(&m, 1))
             });
             format!(
                 "[{}] (σ{}/σ1 = {:.1e}{motion})",

@@ -489,6 +489,15 @@ fn unit(id: ErrorId) -> (&'static str, f64) {
     }
 }
 
+/// A mirror motion [x, y, z, a, b, c] (m, rad) as text in µm and µrad, `decimals` each.
+pub fn motion_text(m: &[f64; 6], decimals: usize) -> String {
+    let v = m.map(|x| format!("{:.*}", decimals, x * 1e6));
+    format!(
+        "x, y, z by {}, {}, {} µm; a, b, c by {}, {}, {} µrad",
+        v[0], v[1], v[2], v[3], v[4], v[5]
+    )
+}
+
 /// A combination as text, components in units of each parameter's expected error.
 pub fn combination_text(parameters: &[(String, f64)], selection: &Selection) -> String {
     let mut s = String::new();
@@ -612,16 +621,7 @@ impl output::Report for Report<'_> {
                 combination_text(&c.parameters, self.selection)
             );
             if let Some(m) = c.motion {
-                let _ = write!(
-                    o,
-                    "\n       moves x, y, z by {:.2}, {:.2}, {:.2} µm; a, b, c by {:.2}, {:.2}, {:.2} µrad",
-                    m[0] * 1e6,
-                    m[1] * 1e6,
-                    m[2] * 1e6,
-                    m[3] * 1e6,
-                    m[4] * 1e6,
-                    m[5] * 1e6
-                );
+                let _ = write!(o, "\n       moves {}", motion_text(&m, 2));
             }
             o.push('\n');
         }
