@@ -3,18 +3,13 @@
 //! or follow from the set-up's stated dimensions, never the program's output.
 
 use flexfit_reference::geometry::Geometry;
-use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 mod common;
 use common::{
-    GEOMETRY, TempDir, calibrate_args, exact_args, fails_one_line as fails, ok, pattern_csv, s,
-    simulate_args,
+    GEOMETRY, TempDir, calibrate_args, exact_args, fails_one_line as fails, json, numbers, ok,
+    pattern_csv, s, simulate_args,
 };
-
-fn json(text: &str) -> Value {
-    serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
-}
 
 /// Example errors of the paper's section 4.4 magnitudes.
 const ERRORS: &str = "\
@@ -28,14 +23,6 @@ dphiz2 = 8.5e-3
 const DZ: [f64; 6] = [1.0e-4, -2.0e-4, 0.0, 5.0e-5, 0.0, 3.0e-4];
 const DL1: f64 = 1.0e-3;
 const DPHIZ2: f64 = 8.5e-3;
-
-fn numbers(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap_or_else(|| panic!("an array: {v}"))
-        .iter()
-        .map(|x| x.as_f64().expect("a number"))
-        .collect()
-}
 
 #[test]
 fn improved_dh_truth_without_noise_is_recovered_through_the_cli() {

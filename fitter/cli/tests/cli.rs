@@ -4,23 +4,10 @@
 //! Reference numbers are computed here from the design's stated dimensions or
 //! from closed forms, never copied from the program's output.
 
-use serde_json::Value;
 use std::path::Path;
 
 mod common;
-use common::{GEOMETRY, TempDir, fails, flexfit, ok, s};
-
-fn json(text: &str) -> Value {
-    serde_json::from_str(text).unwrap_or_else(|e| panic!("not JSON ({e}): {text}"))
-}
-
-fn numbers(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .expect("an array")
-        .iter()
-        .map(|x| x.as_f64().expect("a number"))
-        .collect()
-}
+use common::{GEOMETRY, TempDir, fails, flexfit, json, numbers, ok, s};
 
 /// A row of six numbers as CSV, each in shortest round-trip form.
 fn csv_row(v: &[f64]) -> String {

@@ -3,9 +3,16 @@
 mod common;
 use common::run_in_root as flexfit;
 
+/// The JSON output of a successful run of `args` (in the workspace's root).
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let (code, stdout, stderr) = flexfit(args);
+    assert_eq!(code, 0, "{stderr}");
+    common::json(&stdout)
+}
+
 #[test]
 fn reference_ik_lifts_the_vertical_arms_by_exactly_the_lift() {
-    let (code, stdout, stderr) = flexfit(&[
+    let v = json_of(&[
         "ik",
         "--model",
         "reference",
@@ -13,8 +20,6 @@ fn reference_ik_lifts_the_vertical_arms_by_exactly_the_lift() {
         "0,0,1e-4,0,0,0",
         "--json",
     ]);
-    assert_eq!(code, 0, "{stderr}");
-    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["model"], "reference");
     let r = &v["results"][0]["actuators"];
     // arms 1, 3, 5 slide along +z and translate rigidly with the mirror
@@ -28,16 +33,15 @@ fn reference_ik_lifts_the_vertical_arms_by_exactly_the_lift() {
 fn reference_fk_of_equal_vertical_travels_is_a_lift() {
     // equal travels of the vertical arms with the horizontal ones at zero: by the three-fold
     // symmetry of the design the mirror rises without tilting (a, b = 0 to round-off)
-    let (code, stdout, stderr) = flexfit(&[
+    let args = [
         "fk",
         "--model",
         "reference",
         "--actuators",
         "1e-4,0,1e-4,0,1e-4,0",
         "--json",
-    ]);
-    assert_eq!(code, 0, "{stderr}");
-    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    ];
+    let v = json_of(&args);
     let p: Vec<f64> = v["results"][0]["pose"]
         .as_array()
         .unwrap()
