@@ -39,7 +39,7 @@ enum Command {
     ///
     /// A pose the model cannot reach is reported as an error in its row; the other rows are
     /// still solved and the exit code is 0. Bad arguments or a malformed file give exit code 2.
-    /// A file of poses is streamed: each row is solved and written before the next is read.
+    /// A file of poses is streamed: read, solved and written 4096 rows at a time.
     Ik(kin::IkArgs),
     /// Forward kinematics: actuator set-points to mirror poses.
     ///

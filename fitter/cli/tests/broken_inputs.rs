@@ -333,4 +333,16 @@ fn a_malformed_row_in_a_stream_stops_it_naming_the_line() {
     assert_eq!(out.status.code(), Some(2));
     let msg = String::from_utf8_lossy(&out.stderr);
     assert!(msg.contains("line 5002, column `b`"), "{msg}");
+    // The 5000 rows before it were solved and written, across the chunk boundary.
+    let table = String::from_utf8_lossy(&out.stdout);
+    let rows = table.lines().filter(|l| {
+        let first = l.split_whitespace().next().unwrap_or("");
+        first.parse::<u64>().is_ok()
+    });
+    assert_eq!(rows.count(), 5000);
+    // As JSON, the rows before it form a complete document.
+    let out = flexfit(&["ik", "--model", "generated", "--poses", s(&bad), "--json"]);
+    assert_eq!(out.status.code(), Some(2));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["results"].as_array().unwrap().len(), 5000);
 }

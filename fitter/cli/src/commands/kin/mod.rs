@@ -151,19 +151,24 @@ impl Inputs {
         }
     }
 
-    /// Up to `n` more inputs with their lines; none at the end.
-    fn chunk(&mut self, n: usize) -> Result<Vec<(u64, [f64; 6])>, CliError> {
+    /// Up to `n` more inputs with their lines (none at the end), and the error of a row
+    /// that could not be read, which ends the chunk: the rows before it are still
+    /// solved and written.
+    fn chunk(&mut self, n: usize) -> (Vec<(u64, [f64; 6])>, Option<CliError>) {
         match self {
-            Inputs::Single(v) => Ok(v.take().map(|v| vec![(1, v)]).unwrap_or_default()),
+            Inputs::Single(v) => (v.take().map(|v| vec![(1, v)]).unwrap_or_default(), None),
             Inputs::File(t) => {
                 let mut out = Vec::with_capacity(n);
                 while out.len() < n {
-                    match t.next_row()? {
-                        Some((line, row)) => out.push((line, std::array::from_fn(|k| row[k]))),
-                        None => break,
+                    match t.next_row() {
+                        Ok(Some((line, row))) => {
+                            out.push((line, std::array::from_fn(|k| row[k])))
+                        }
+                        Ok(None) => break,
+                        Err(e) => return (out, Some(e)),
                     }
                 }
-                Ok(out)
+                (out, None)
             }
         }
     }
@@ -179,7 +184,9 @@ type Rows = [(u64, [f64; 6])];
 /// Reads `inputs` a chunk at a time, solves each chunk with `solve`, and writes the
 /// rows in order: as JSON (`{"model": …, "results": [row, …]}`, each row serialised on
 /// a line of its own) or as the table of `header` and `line` (which formats a row
-/// with its input's line).
+/// with its input's line). A row that cannot be read ends the batch with its error,
+/// after the rows before it are written (and the JSON document closed, so that what
+/// was computed can still be parsed).
 fn run_batch<R: Serialize + Sync>(
     inputs: &mut Inputs,
     json: bool,
@@ -197,8 +204,10 @@ fn run_batch<R: Serialize + Sync>(
         write(out, header)?;
     }
     let mut first = true;
-    loop {
-        let chunk = inputs.chunk(CHUNK)?;
+    let mut failure = None;
+    while failure.is_none() {
+        let (chunk, error) = inputs.chunk(CHUNK);
+        failure = error;
         if chunk.is_empty() {
             break;
         }
@@ -228,7 +237,7 @@ fn run_batch<R: Serialize + Sync>(
     if json {
         write(out, if first { "]\n}\n" } else { "\n  ]\n}\n" })?;
     }
-    Ok(())
+    failure.map_or(Ok(()), Err)
 }
 
 fn write(out: &mut dyn Write, text: &str) -> Result<(), CliError> {
