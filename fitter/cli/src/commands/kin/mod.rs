@@ -161,9 +161,7 @@ impl Inputs {
                 let mut out = Vec::with_capacity(n);
                 while out.len() < n {
                     match t.next_row() {
-                        Ok(Some((line, row))) => {
-                            out.push((line, std::array::from_fn(|k| row[k])))
-                        }
+                        Ok(Some((line, row))) => out.push((line, std::array::from_fn(|k| row[k]))),
                         Ok(None) => break,
                         Err(e) => return (out, Some(e)),
                     }
