@@ -241,34 +241,16 @@ pub(crate) fn eval_parity<N: Num>(
     (e, de)
 }
 
+// The integration tests' hinges, so that the parity scheme is checked here on
+// the hinges it is checked on there.
+#[cfg(test)]
+#[path = "../tests/common/hinges.rs"]
+mod test_hinges;
+
 #[cfg(test)]
 mod tests {
+    use super::test_hinges::{tfch_x, tfch_y};
     use super::*;
-
-    /// An x-hinge of the generated fit's shape: ε_x ≡ 0, ε_y odd, ε_z even.
-    fn tfch_x() -> HingeShift<f64> {
-        let mut c = [[0.0; MAX_TERMS]; 3];
-        c[1][1] = -1.86e-9;
-        c[1][3] = -7.91e-4;
-        c[1][5] = 1.03e-4;
-        c[2][2] = 1.58e-3;
-        c[2][4] = -3.43e-4;
-        c[2][6] = 3.85e-5;
-        HingeShift {
-            coefficients: c,
-            degree: 6,
-            range: [-0.35, 0.35],
-        }
-    }
-
-    /// The same hinge turned onto the y axis.
-    fn tfch_y() -> HingeShift<f64> {
-        let x = tfch_x();
-        let mut h = x;
-        h.coefficients[0] = x.coefficients[1].map(|v| -v);
-        h.coefficients[1] = [0.0; MAX_TERMS];
-        h
-    }
 
     #[test]
     fn parity_evaluation_agrees_with_horner() {

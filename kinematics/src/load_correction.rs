@@ -461,44 +461,6 @@ mod tests {
     }
 
     #[test]
-    fn horner_equals_the_sum_over_the_monomials() {
-        for degree in 1..=4 {
-            let mut s = LoadCorrection::<f64> {
-                degree,
-                inverse_scale: 4.0,
-                ..LoadCorrection::NONE
-            };
-            for (k, c) in s.coefficients.iter_mut().enumerate() {
-                *c = 1e-7 * (1.0 + k as f64).sin();
-            }
-            let th = [0.11, -0.07, 0.05, 0.2, -0.13];
-            let mut m = [0.0; LOAD_CORRECTION_TERMS];
-            s.monomials(&th, &mut m);
-            let direct: f64 = (0..s.terms()).map(|k| s.coefficients[k] * m[k]).sum();
-            let h = s.correction(&th);
-            assert!(
-                (h - direct).abs() <= 1e-15 * direct.abs().max(1e-7),
-                "{degree}: {h} {direct}"
-            );
-            // the gradient against central differences of the value
-            let (v, g) = s.correction_and_gradient(&th);
-            assert_eq!(v.to_bits(), h.to_bits());
-            for k in 0..5 {
-                let e = 1e-6;
-                let (mut up, mut down) = (th, th);
-                up[k] += e;
-                down[k] -= e;
-                let fd = (s.correction(&up) - s.correction(&down)) / (2.0 * e);
-                assert!(
-                    (g[k] - fd).abs() <= 1e-7 * fd.abs().max(1e-6),
-                    "{degree} {k}: {} {fd}",
-                    g[k]
-                );
-            }
-        }
-    }
-
-    #[test]
     fn a_pair_is_lane_for_lane_the_scalar_correction() {
         let mut a = LoadCorrection::<f64> {
             degree: 4,

@@ -82,12 +82,14 @@ fn outside_the_fitted_range_names_arm_and_joint() {
     ));
 }
 
+/// The basic model's inverse error at a pose it cannot solve.
+fn basic_inverse_error(pose: Pose) -> Error {
+    reference().inverse(Model::BasicDh, &pose).unwrap_err()
+}
+
 #[test]
 fn unreachable_pose_does_not_converge() {
-    let m = reference();
-    let e = m
-        .inverse(Model::BasicDh, &Pose::new(0.2, 0.0, 0.0, 0.0, 0.0, 0.0))
-        .unwrap_err();
+    let e = basic_inverse_error(Pose::new(0.2, 0.0, 0.0, 0.0, 0.0, 0.0));
     assert!(
         matches!(
             e,
@@ -98,7 +100,7 @@ fn unreachable_pose_does_not_converge() {
         "{e:?}"
     );
     assert!(!e.to_string().is_empty());
-    let e = m
+    let e = reference()
         .forward(Model::BasicDh, &[0.5, -0.5, 0.5, -0.5, 0.5, -0.5])
         .unwrap_err();
     assert!(!e.to_string().is_empty(), "{e:?}");
@@ -108,10 +110,7 @@ fn unreachable_pose_does_not_converge() {
 fn stretched_arm_is_singular_or_unreachable() {
     // A pose that straightens an arm fully along its axis cannot be reached
     // by bending; the error says so instead of returning nonsense.
-    let m = reference();
-    let e = m
-        .inverse(Model::BasicDh, &Pose::new(0.0, 0.0, 0.0, 0.0, 0.0, 2.5))
-        .unwrap_err();
+    let e = basic_inverse_error(Pose::new(0.0, 0.0, 0.0, 0.0, 0.0, 2.5));
     assert!(!e.to_string().is_empty(), "{e:?}");
 }
 

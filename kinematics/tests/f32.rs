@@ -13,14 +13,7 @@ fn f32_build_tracks_f64() {
     let mut rng = Rng::new(17);
     for model in [Model::FirstOrder, Model::BasicDh, Model::ImprovedDh] {
         let (mut worst_r, mut worst_t, mut worst_a, mut max_it) = (0.0f64, 0.0f64, 0.0f64, 0u8);
-        for n in 0..5064u32 {
-            // The 64 workspace corners, then random poses.
-            let u: [f64; 6] = if n < 64 {
-                core::array::from_fn(|k| if (n >> k) & 1 == 1 { 1.0 } else { -1.0 })
-            } else {
-                core::array::from_fn(|_| rng.sym())
-            };
-            let p = workspace_pose(u);
+        for p in corners_then_random(5064, &mut rng) {
             let p32 = Pose::from_array(p.to_array().map(|v| v as f32));
             let a64 = m.inverse(model, &p).unwrap();
             let s32 = m32.inverse_with_stats(model, &p32).unwrap();

@@ -13,13 +13,7 @@ use flexfit_kinematics::{Model, Pose};
 fn forward_needs_at_most_four_chain_iterations_over_the_workspace() {
     let m = reference();
     let mut rng = Rng::new(11);
-    for n in 0..1064u32 {
-        let u: [f64; 6] = if n < 64 {
-            core::array::from_fn(|k| if (n >> k) & 1 == 1 { 1.0 } else { -1.0 })
-        } else {
-            core::array::from_fn(|_| rng.sym())
-        };
-        let p = workspace_pose(u);
+    for p in corners_then_random(1064, &mut rng) {
         for model in [Model::BasicDh, Model::ImprovedDh] {
             let a = m.inverse(model, &p).unwrap();
             let f = m.forward_with_stats(model, &a).unwrap();

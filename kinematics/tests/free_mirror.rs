@@ -3,6 +3,9 @@
 //! zeros where the shift must vanish, the held-pose inversion, and errors for bad
 //! coefficients.
 
+mod common;
+
+use common::assert_near;
 use flexfit_kinematics::{
     Error, FREE_MIRROR_MAX_DEGREE, FREE_MIRROR_TERMS, FreeMirror, Pose, free_mirror_terms,
 };
@@ -79,11 +82,8 @@ fn monomials_are_the_products_of_the_scaled_coordinates_in_order() {
         assert_eq!(g.monomials(&p, &mut m), g.terms());
         for (n, e) in exponents(degree).iter().enumerate() {
             let expect: f64 = (0..6).map(|k| u[k].powi(e[k])).product();
-            assert!(
-                (m[n] - expect).abs() <= 1e-15 * expect.abs().max(1e-300),
-                "degree {degree}, monomial {n} {e:?}: {} vs {expect}",
-                m[n]
-            );
+            let case = format_args!("degree {degree}, monomial {n} {e:?}");
+            assert_near(m[n], expect, 1e-15, 1e-300, case);
         }
     }
 }

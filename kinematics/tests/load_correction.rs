@@ -4,39 +4,16 @@
 #![allow(clippy::needless_range_loop)]
 mod common;
 
+use common::assert_near;
 use flexfit_kinematics::{LOAD_CORRECTION_TERMS, LoadCorrection, Manipulator, Model, Pose};
 
-/// A correction of the size the fitter finds (µm over the workspace), with
-/// coefficients that are not special in any way.
+/// The reference design with [`common::with_load_correction`].
 fn loaded() -> Manipulator {
-    let mut m = common::reference();
-    let mut s = LoadCorrection {
-        degree: 4,
-        inverse_scale: 1.0 / 0.2,
-        ..LoadCorrection::NONE
-    };
-    for (k, c) in s.coefficients.iter_mut().enumerate() {
-        *c = 3e-7 * (1.7 * k as f64 + 0.3).sin();
-    }
-    for a in &mut m.arms {
-        a.load_correction = s;
-    }
-    m
+    common::with_load_correction(&common::reference())
 }
 
 fn poses() -> Vec<Pose> {
-    let half = [2.5e-3, 2.5e-3, 0.5e-3, 45e-3, 45e-3, 10e-3];
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    (0..200)
-        .map(|_| {
-            Pose::from_array(core::array::from_fn(|k| {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                half[k] * (2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0)
-            }))
-        })
-        .collect()
+    common::xorshift_poses(200, 0x2545_f491_4f6c_dd1d)
 }
 
 #[test]
@@ -113,4 +90,35 @@ fn non_finite_coefficients_give_an_error_not_a_panic() {
     assert!(m.inverse(Model::ImprovedDh, &p).is_err());
     assert!(m.validate().is_err());
     assert!(loaded().validate().is_ok());
+}
+
+#[test]
+fn horner_equals_the_sum_over_the_monomials() {
+    for degree in 1..=4 {
+        let mut s = LoadCorrection::<f64> {
+            degree,
+            inverse_scale: 4.0,
+            ..LoadCorrection::NONE
+        };
+        for (k, c) in s.coefficients.iter_mut().enumerate() {
+            *c = 1e-7 * (1.0 + k as f64).sin();
+        }
+        let th = [0.11, -0.07, 0.05, 0.2, -0.13];
+        let mut m = [0.0; LOAD_CORRECTION_TERMS];
+        s.monomials(&th, &mut m);
+        let direct: f64 = (0..s.terms()).map(|k| s.coefficients[k] * m[k]).sum();
+        let h = s.correction(&th);
+        assert_near(h, direct, 1e-15, 1e-7, degree);
+        // the gradient against central differences of the value
+        let (v, g) = s.correction_and_gradient(&th);
+        assert_eq!(v.to_bits(), h.to_bits());
+        for k in 0..5 {
+            let e = 1e-6;
+            let (mut up, mut down) = (th, th);
+            up[k] += e;
+            down[k] -= e;
+            let fd = (s.correction(&up) - s.correction(&down)) / (2.0 * e);
+            assert_near(g[k], fd, 1e-7, 1e-6, format_args!("{degree} {k}"));
+        }
+    }
 }

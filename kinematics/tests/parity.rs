@@ -9,38 +9,7 @@
 mod common;
 
 use common::*;
-use flexfit_kinematics::{HingeShift, MAX_TERMS, Manipulator, Model};
-
-/// An x-hinge with the generated fit's shape (degree 6).
-fn tfch_x() -> HingeShift {
-    let mut c = [[0.0; MAX_TERMS]; 3];
-    c[1][1] = -1.858e-9;
-    c[1][3] = -7.915e-4;
-    c[1][5] = 1.031e-4;
-    c[2][2] = 1.583e-3;
-    c[2][4] = -3.429e-4;
-    c[2][6] = 3.854e-5;
-    HingeShift {
-        coefficients: c,
-        degree: 6,
-        range: [-0.35, 0.35],
-    }
-}
-
-/// The same hinge turned onto the y axis.
-fn tfch_y() -> HingeShift {
-    let x = tfch_x();
-    let mut h = x;
-    h.coefficients[0] = x.coefficients[1].map(|v| -v);
-    h.coefficients[1] = [0.0; MAX_TERMS];
-    h
-}
-
-fn manipulator(hinges: [HingeShift; 4]) -> Manipulator {
-    Manipulator {
-        arms: core::array::from_fn(|i| arm(i, hinges)),
-    }
-}
+use flexfit_kinematics::{HingeShift, Manipulator, Model};
 
 /// The same polynomials with the degree raised past the parity window:
 /// the general scheme (the zero coefficients above 6 add exact zeros).
@@ -59,9 +28,24 @@ fn poses() -> impl Iterator<Item = flexfit_kinematics::Pose> {
     (0..200).map(move |_| workspace_pose(core::array::from_fn(|_| rng.sym())))
 }
 
+/// Asserts that `m` and `g` give the same joint vectors, bit for bit, over the
+/// first 50 poses.
+#[track_caller]
+fn assert_same_bits(m: &Manipulator, g: &Manipulator) {
+    for p in poses().take(50) {
+        let a = m.inverse_with_stats(Model::ImprovedDh, &p).unwrap();
+        let b = g.inverse_with_stats(Model::ImprovedDh, &p).unwrap();
+        for i in 0..6 {
+            for k in 0..6 {
+                assert_eq!(a.joints[i][k].to_bits(), b.joints[i][k].to_bits());
+            }
+        }
+    }
+}
+
 #[test]
 fn parity_hinges_agree_with_the_general_scheme() {
-    let m = manipulator([tfch_x(), tfch_y(), tfch_x(), tfch_y()]);
+    let m = reference_tfch();
     let g = general(&m);
     let (mut dr, mut dq) = (0.0f64, 0.0f64);
     for p in poses() {
@@ -94,7 +78,7 @@ fn off_structure_hinges_take_the_general_scheme() {
     // 8 in both arms, which takes the general scheme by itself (the zeros
     // above the old degree add exact zeros): the results must be the same
     // bits.
-    let base = manipulator([tfch_x(), tfch_y(), tfch_x(), tfch_y()]);
+    let base = reference_tfch();
     let raised = |m: &Manipulator, k: usize| {
         let mut g = *m;
         for i in [2, 3] {
@@ -133,33 +117,16 @@ fn off_structure_hinges_take_the_general_scheme() {
     g.arms[3].hinges[2] = HingeShift::IDEAL;
     cases.push((m, g));
     for (m, g) in cases {
-        for p in poses().take(50) {
-            let a = m.inverse_with_stats(Model::ImprovedDh, &p).unwrap();
-            let b = g.inverse_with_stats(Model::ImprovedDh, &p).unwrap();
-            for i in 0..6 {
-                for k in 0..6 {
-                    assert_eq!(a.joints[i][k].to_bits(), b.joints[i][k].to_bits());
-                }
-            }
-        }
+        assert_same_bits(&m, &g);
     }
 }
 
 #[test]
 fn an_ideal_hinge_with_ignored_coefficients_is_ideal() {
-    let base = [tfch_x(), tfch_y(), tfch_x(), tfch_y()];
-    let mut clean = manipulator(base);
+    let mut clean = reference_tfch();
     clean.arms[4].hinges[3] = HingeShift::IDEAL;
     let mut dirty = clean;
     dirty.arms[4].hinges[3].coefficients[0][5] = 1.0;
     dirty.arms[4].hinges[3].coefficients[2][2] = -1.0;
-    for p in poses().take(50) {
-        let a = clean.inverse_with_stats(Model::ImprovedDh, &p).unwrap();
-        let b = dirty.inverse_with_stats(Model::ImprovedDh, &p).unwrap();
-        for i in 0..6 {
-            for k in 0..6 {
-                assert_eq!(a.joints[i][k].to_bits(), b.joints[i][k].to_bits());
-            }
-        }
-    }
+    assert_same_bits(&clean, &dirty);
 }

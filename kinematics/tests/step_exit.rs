@@ -35,13 +35,7 @@ fn early_exit_meets_the_residual_tolerance() {
     let mut rng = Rng::new(4);
     // 7.4e-15 m and 1e-13 rad, plus the round-off of the global transform.
     let (pos_tol, rot_tol) = (1e-14, 2e-13);
-    for n in 0..3064u32 {
-        let u: [f64; 6] = if n < 64 {
-            core::array::from_fn(|k| if (n >> k) & 1 == 1 { 1.0 } else { -1.0 })
-        } else {
-            core::array::from_fn(|_| rng.sym())
-        };
-        let p = workspace_pose(u);
+    for p in corners_then_random(3064, &mut rng) {
         for model in [Model::BasicDh, Model::ImprovedDh] {
             let s = m.inverse_with_stats(model, &p).unwrap();
             let (pos, rot) = chain_error(&m, model, &p, &s.joints);

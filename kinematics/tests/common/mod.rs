@@ -1,7 +1,11 @@
 //! The reference design, built independently of the geometry file.
-#![allow(dead_code)]
+// Every test binary, the bench and the example use a different part of it.
+#![allow(dead_code, unused_imports)]
 
 use flexfit_kinematics::{ArmParams, HingeShift, LoadCorrection, MAX_TERMS, Manipulator, Pose};
+
+mod hinges;
+pub use hinges::*;
 
 /// Azimuths of arms 1 … 6, degrees.
 pub const AZIMUTH_DEG: [f64; 6] = [90.0, 30.0, 210.0, 150.0, 330.0, 270.0];
@@ -20,38 +24,6 @@ pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
         a[2] * b[0] - a[0] * b[2],
         a[0] * b[1] - a[1] * b[0],
     ]
-}
-
-/// Pivot shift of an x-hinge (in the arm axes before the joint): ε_y, ε_z as
-/// in the paper's fit (converted to m) plus a cubic and a quadratic term of a
-/// cross-spring pivot's size.
-pub fn x_hinge() -> HingeShift {
-    let mut c = [[0.0; MAX_TERMS]; 3];
-    c[1][1] = 7.005e-6;
-    c[1][2] = -2.028e-7;
-    c[1][3] = 3e-5;
-    c[2][1] = -3.25e-9;
-    c[2][2] = -1.6e-3;
-    HingeShift {
-        coefficients: c,
-        degree: 3,
-        range: [-0.35, 0.35],
-    }
-}
-
-/// The same hinge turned by Rz(+90°) about the arm axis: a y-hinge.
-pub fn y_hinge() -> HingeShift {
-    let x = x_hinge();
-    let mut c = [[0.0; MAX_TERMS]; 3];
-    for i in 0..MAX_TERMS {
-        c[0][i] = -x.coefficients[1][i];
-        c[1][i] = x.coefficients[0][i];
-        c[2][i] = x.coefficients[2][i];
-    }
-    HingeShift {
-        coefficients: c,
-        ..x
-    }
 }
 
 pub fn arm(i: usize, hinges: [HingeShift; 4]) -> ArmParams {
@@ -76,25 +48,104 @@ pub fn arm(i: usize, hinges: [HingeShift; 4]) -> ArmParams {
     }
 }
 
+/// The reference geometry with the hinges θ1, θ2, θ4, θ5 `hinges` on every arm.
+pub fn with_hinges(hinges: [HingeShift; 4]) -> Manipulator {
+    Manipulator {
+        arms: core::array::from_fn(|i| arm(i, hinges)),
+    }
+}
+
 /// The reference manipulator with pivot-shifting hinges.
 pub fn reference() -> Manipulator {
-    let h = [x_hinge(), y_hinge(), x_hinge(), y_hinge()];
-    Manipulator {
-        arms: core::array::from_fn(|i| arm(i, h)),
-    }
+    with_hinges([x_hinge(), y_hinge(), x_hinge(), y_hinge()])
 }
 
 /// The reference manipulator with ideal hinges (ε ≡ 0).
 pub fn reference_ideal() -> Manipulator {
-    let h = [HingeShift::IDEAL; 4];
-    Manipulator {
-        arms: core::array::from_fn(|i| arm(i, h)),
+    with_hinges([HingeShift::IDEAL; 4])
+}
+
+/// The reference manipulator with the generated crate's degree-6 hinge fits
+/// ([`tfch_x`], [`tfch_y`]).
+pub fn reference_tfch() -> Manipulator {
+    with_hinges([tfch_x(), tfch_y(), tfch_x(), tfch_y()])
+}
+
+/// `m` with the same degree-4 load-dependent correction on every arm, of the
+/// size the fitter finds (≤ 0.3 µm over the workspace, scale s = 0.2 rad),
+/// with coefficients that are not special in any way.
+pub fn with_load_correction(m: &Manipulator) -> Manipulator {
+    let mut out = *m;
+    let mut s = LoadCorrection {
+        degree: 4,
+        inverse_scale: 1.0 / 0.2,
+        ..LoadCorrection::NONE
+    };
+    for (k, c) in s.coefficients.iter_mut().enumerate() {
+        *c = 3e-7 * (1.7 * k as f64 + 0.3).sin();
     }
+    for a in &mut out.arms {
+        a.load_correction = s;
+    }
+    out
 }
 
 /// A pose from fractions u ∈ [−1, 1]⁶ of the workspace half-ranges.
 pub fn workspace_pose(u: [f64; 6]) -> Pose {
     Pose::from_array(core::array::from_fn(|k| u[k] * WORKSPACE[k]))
+}
+
+/// `n` workspace poses from a xorshift64 stream started at `seed`: a fixed
+/// set without any dependency, the same in the tests, the bench and the
+/// example.
+pub fn xorshift_poses(n: usize, seed: u64) -> Vec<Pose> {
+    let mut state = seed;
+    (0..n)
+        .map(|_| {
+            Pose::from_array(core::array::from_fn(|k| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                WORKSPACE[k] * (2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0)
+            }))
+        })
+        .collect()
+}
+
+/// The bench's and the example's 64 poses, so that the instruction counts are
+/// of the calls the bench times.
+pub fn bench_poses() -> Vec<Pose> {
+    xorshift_poses(64, 0x9e37_79b9_7f4a_7c15)
+}
+
+/// `n` workspace poses: the 64 corners of the workspace (where the angles are
+/// largest), then random ones drawn from `rng`.
+pub fn corners_then_random(n: u32, rng: &mut Rng) -> impl Iterator<Item = Pose> + '_ {
+    (0..n).map(move |i| {
+        let u: [f64; 6] = if i < 64 {
+            core::array::from_fn(|k| if (i >> k) & 1 == 1 { 1.0 } else { -1.0 })
+        } else {
+            core::array::from_fn(|_| rng.sym())
+        };
+        workspace_pose(u)
+    })
+}
+
+/// Asserts |actual − expected| ≤ rel · max(|expected|, floor): a relative
+/// tolerance that becomes absolute (rel · floor) near zero; `what` names the
+/// case.
+#[track_caller]
+pub fn assert_near(
+    actual: f64,
+    expected: f64,
+    rel: f64,
+    floor: f64,
+    what: impl core::fmt::Display,
+) {
+    assert!(
+        (actual - expected).abs() <= rel * expected.abs().max(floor),
+        "{what}: {actual} vs {expected}"
+    );
 }
 
 /// Uniform samples for sweeps outside proptest, from the host crates' seeded
