@@ -43,7 +43,7 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn inverse_and_forward_do_not_allocate() {
     let m = reference();
-    let m32 = to_f32(&m);
+    let m32 = manipulator_f32(&m);
     let mut rng = Rng::new(3);
     let poses: Vec<Pose> = (0..200)
         .map(|_| workspace_pose(core::array::from_fn(|_| rng.sym())))

@@ -9,7 +9,7 @@ use flexfit_kinematics::{Model, Pose};
 #[test]
 fn f32_build_tracks_f64() {
     let m = reference();
-    let m32 = to_f32(&m);
+    let m32 = manipulator_f32(&m);
     let mut rng = Rng::new(17);
     for model in [Model::FirstOrder, Model::BasicDh, Model::ImprovedDh] {
         let (mut worst_r, mut worst_t, mut worst_a, mut max_it) = (0.0f64, 0.0f64, 0.0f64, 0u8);

@@ -158,7 +158,7 @@ fn prepared_inverse_is_the_manipulators_bit_for_bit() {
 
 #[test]
 fn prepared_f32_inverse_is_the_manipulators_bit_for_bit() {
-    let m = to_f32(&distinct(&with_parity(&reference())));
+    let m = manipulator_f32(&distinct(&with_parity(&reference())));
     let p = Prepared::new(&m);
     assert!(p.is_consistent());
     let mut rng = Rng::new(5);

@@ -4,7 +4,9 @@
 
 use flexfit_kinematics::{ArmParams, HingeShift, LoadCorrection, MAX_TERMS, Manipulator, Pose};
 
+mod f32_params;
 mod hinges;
+pub use f32_params::manipulator_f32;
 pub use hinges::*;
 
 /// Azimuths of arms 1 … 6, degrees.
@@ -326,28 +328,4 @@ pub fn max_diff(a: &M4, b: &M4) -> (f64, f64) {
         pos = pos.max((a[i][3] - b[i][3]).abs());
     }
     (pos, rot)
-}
-
-/// The f64 manipulator rounded to f32.
-pub fn to_f32(m: &Manipulator) -> Manipulator<f32> {
-    let v3 = |v: [f64; 3]| v.map(|x| x as f32);
-    Manipulator {
-        arms: m.arms.map(|a| ArmParams {
-            base: v3(a.base),
-            attach: v3(a.attach),
-            frame: a.frame.map(v3),
-            base_frame: a.base_frame.map(v3),
-            lengths: a.lengths.map(|x| x as f32),
-            hinges: a.hinges.map(|h| HingeShift {
-                coefficients: h.coefficients.map(|c| c.map(|x| x as f32)),
-                degree: h.degree,
-                range: h.range.map(|x| x as f32),
-            }),
-            load_correction: LoadCorrection {
-                coefficients: a.load_correction.coefficients.map(|x| x as f32),
-                degree: a.load_correction.degree,
-                inverse_scale: a.load_correction.inverse_scale as f32,
-            },
-        }),
-    }
 }

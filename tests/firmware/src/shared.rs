@@ -9,7 +9,14 @@
 //! TAG is `inv64`, `fwd64`, `inv32` or `fwd32`.
 
 use core::fmt::{self, Write};
+// with the parameter types `f32_params` names through `super`
 use flexfit_generated::{ArmParams, Error, HingeShift, LoadCorrection, Manipulator};
+
+// The f64 → f32 rounding of the kinematics crate's own f32 tests, so that the
+// firmware, the host and those tests round the parameters with one piece of code.
+#[path = "../../../kinematics/tests/common/f32_params.rs"]
+mod f32_params;
+pub use f32_params::manipulator_f32;
 
 /// A number printed as its exact bit pattern.
 pub trait Bits: Copy {
@@ -47,28 +54,4 @@ pub fn write_result<T: Bits>(
         Err(e) => write!(w, " err {e:?}")?,
     }
     w.write_str("\n")
-}
-
-/// The f64 manipulator rounded to f32, field by field (round to nearest).
-pub fn manipulator_f32(m: &Manipulator<f64>) -> Manipulator<f32> {
-    let v3 = |v: [f64; 3]| v.map(|x| x as f32);
-    Manipulator {
-        arms: m.arms.map(|a| ArmParams {
-            base: v3(a.base),
-            attach: v3(a.attach),
-            frame: a.frame.map(v3),
-            base_frame: a.base_frame.map(v3),
-            lengths: a.lengths.map(|x| x as f32),
-            hinges: a.hinges.map(|h| HingeShift {
-                coefficients: h.coefficients.map(|c| c.map(|x| x as f32)),
-                degree: h.degree,
-                range: h.range.map(|x| x as f32),
-            }),
-            load_correction: LoadCorrection {
-                coefficients: a.load_correction.coefficients.map(|x| x as f32),
-                degree: a.load_correction.degree,
-                inverse_scale: a.load_correction.inverse_scale as f32,
-            },
-        }),
-    }
 }
