@@ -1,6 +1,7 @@
 //! The generated crate: the constants the builder fits now, evaluated bit for bit as
 //! the kinematics crate evaluates them, allocation-free, and no input makes it panic.
 
+use counting_alloc::allocations_during;
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal};
 use flexfit_generated::{
     Actuators, FREE_MIRROR, MANIPULATOR, PREPARED, Pose, Prepared, forward, forward_free_mirror,
@@ -8,33 +9,12 @@ use flexfit_generated::{
 };
 use flexfit_tests::reference_model;
 use proptest::prelude::*;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::sync::OnceLock;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    // only the measuring thread counts: the test harness runs other tests concurrently
-    static MEASURING: Cell<bool> = const { Cell::new(false) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if MEASURING.with(|m| m.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+// The kinematics crate's counting allocator, so that both crates' tests
+// count alike.
+#[path = "../../kinematics/tests/common/counting_alloc.rs"]
+mod counting_alloc;
 
 fn workspace_poses() -> Vec<Pose> {
     let mut out = vec![];
@@ -133,19 +113,18 @@ fn free_mirror_forward_undoes_its_inverse() {
 #[test]
 fn inverse_and_forward_do_not_allocate() {
     let poses = workspace_poses();
-    let mut sink = 0.0;
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    MEASURING.with(|m| m.set(true));
-    for p in &poses {
-        let r: Actuators = inverse(p).unwrap();
-        sink += forward(&r).unwrap().x;
-        let r: Actuators = inverse_free_mirror(p).unwrap();
-        sink += forward_free_mirror(&r).unwrap().x;
-    }
-    MEASURING.with(|m| m.set(false));
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let (sink, allocations) = allocations_during(|| {
+        let mut sink = 0.0;
+        for p in &poses {
+            let r: Actuators = inverse(p).unwrap();
+            sink += forward(&r).unwrap().x;
+            let r: Actuators = inverse_free_mirror(p).unwrap();
+            sink += forward_free_mirror(&r).unwrap().x;
+        }
+        sink
+    });
     assert_eq!(
-        after - before,
+        allocations,
         0,
         "allocations during {} inverse/forward pairs",
         poses.len()
