@@ -77,96 +77,47 @@ pub trait Real:
     fn is_finite(self) -> bool;
 }
 
-impl Real for f64 {
-    const ZERO: Self = 0.0;
-    const ONE: Self = 1.0;
-    const INFINITY: Self = f64::INFINITY;
-    const NEG_INFINITY: Self = f64::NEG_INFINITY;
-    const EPSILON: Self = f64::EPSILON;
-    const TOLERANCE: Self = 1e-13;
-    const SINGULAR_DET: Self = 1e-16;
+/// `Real` for one primitive type: its constants, and each function the `libm`
+/// routine of that precision, so that the two types cannot drift apart.
+macro_rules! impl_real {
+    ($t:ident, tolerance $tol:literal, singular_det $det:literal,
+     $($method:ident: $libm:ident),+; atan2: $atan2:ident) => {
+        impl Real for $t {
+            const ZERO: Self = 0.0;
+            const ONE: Self = 1.0;
+            const INFINITY: Self = $t::INFINITY;
+            const NEG_INFINITY: Self = $t::NEG_INFINITY;
+            const EPSILON: Self = $t::EPSILON;
+            const TOLERANCE: Self = $tol;
+            const SINGULAR_DET: Self = $det;
 
-    #[inline(always)]
-    fn from_f64(value: f64) -> Self {
-        value
-    }
-    #[inline(always)]
-    fn to_f64(self) -> f64 {
-        self
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        libm::sqrt(self)
-    }
-    #[inline(always)]
-    fn sin(self) -> Self {
-        libm::sin(self)
-    }
-    #[inline(always)]
-    fn cos(self) -> Self {
-        libm::cos(self)
-    }
-    #[inline(always)]
-    fn asin(self) -> Self {
-        libm::asin(self)
-    }
-    #[inline(always)]
-    fn atan2(self, x: Self) -> Self {
-        libm::atan2(self, x)
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        libm::fabs(self)
-    }
-    #[inline(always)]
-    fn is_finite(self) -> bool {
-        f64::is_finite(self)
-    }
+            #[inline(always)]
+            fn from_f64(value: f64) -> Self {
+                value as $t
+            }
+            #[inline(always)]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            $(
+                #[inline(always)]
+                fn $method(self) -> Self {
+                    libm::$libm(self)
+                }
+            )+
+            #[inline(always)]
+            fn atan2(self, x: Self) -> Self {
+                libm::$atan2(self, x)
+            }
+            #[inline(always)]
+            fn is_finite(self) -> bool {
+                $t::is_finite(self)
+            }
+        }
+    };
 }
 
-impl Real for f32 {
-    const ZERO: Self = 0.0;
-    const ONE: Self = 1.0;
-    const INFINITY: Self = f32::INFINITY;
-    const NEG_INFINITY: Self = f32::NEG_INFINITY;
-    const EPSILON: Self = f32::EPSILON;
-    const TOLERANCE: Self = 4e-7;
-    const SINGULAR_DET: Self = 1e-7;
-
-    #[inline(always)]
-    fn from_f64(value: f64) -> Self {
-        value as f32
-    }
-    #[inline(always)]
-    fn to_f64(self) -> f64 {
-        self as f64
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        libm::sqrtf(self)
-    }
-    #[inline(always)]
-    fn sin(self) -> Self {
-        libm::sinf(self)
-    }
-    #[inline(always)]
-    fn cos(self) -> Self {
-        libm::cosf(self)
-    }
-    #[inline(always)]
-    fn asin(self) -> Self {
-        libm::asinf(self)
-    }
-    #[inline(always)]
-    fn atan2(self, x: Self) -> Self {
-        libm::atan2f(self, x)
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        libm::fabsf(self)
-    }
-    #[inline(always)]
-    fn is_finite(self) -> bool {
-        f32::is_finite(self)
-    }
-}
+impl_real!(f64, tolerance 1e-13, singular_det 1e-16,
+    sqrt: sqrt, sin: sin, cos: cos, asin: asin, abs: fabs; atan2: atan2);
+impl_real!(f32, tolerance 4e-7, singular_det 1e-7,
+    sqrt: sqrtf, sin: sinf, cos: cosf, asin: asinf, abs: fabsf; atan2: atan2f);
