@@ -2,6 +2,8 @@
 
 use core::fmt;
 
+use crate::Real;
+
 /// Why a kinematics call failed. Every public function returns it instead of
 /// panicking.
 ///
@@ -176,3 +178,34 @@ impl fmt::Display for Error {
 }
 
 impl core::error::Error for Error {}
+
+/// `Err(NotFinite)` naming, by `names`, the first of `values` that is NaN or ±∞.
+#[inline(always)]
+pub(crate) fn check_finite<T: Real>(
+    values: &[T; 6],
+    names: &'static [&'static str; 6],
+) -> Result<(), Error> {
+    for (v, &what) in values.iter().zip(names) {
+        if !v.is_finite() {
+            return Err(Error::NotFinite { what });
+        }
+    }
+    Ok(())
+}
+
+/// `["name[0]", …, "name[5]"]`: the names of a six-vector's elements for
+/// [`check_finite`], written out at compile time (the error holds a
+/// `&'static str`).
+macro_rules! element_names {
+    ($name:literal) => {
+        [
+            concat!($name, "[0]"),
+            concat!($name, "[1]"),
+            concat!($name, "[2]"),
+            concat!($name, "[3]"),
+            concat!($name, "[4]"),
+            concat!($name, "[5]"),
+        ]
+    };
+}
+pub(crate) use element_names;

@@ -12,6 +12,7 @@
 //! which saves a whole chain iteration over the workspace.
 
 use crate::chain::{self, Angles, ArmSolver, Neutral, Shift};
+use crate::error::{check_finite, element_names};
 use crate::inverse::{check_range, estimate, first_order_setpoint, step_limit};
 use crate::linalg::{
     Lu, M3, V3, add, cross, dot, max_abs3, max_nan, mul_cols, mul_cols_t, mul_mv, scale, sub,
@@ -58,19 +59,7 @@ impl<T: Real> Manipulator<T> {
         model: Model,
         actuators: &Actuators<T>,
     ) -> Result<ForwardSolution<T>, Error> {
-        const NAMES: [&str; 6] = [
-            "actuators[0]",
-            "actuators[1]",
-            "actuators[2]",
-            "actuators[3]",
-            "actuators[4]",
-            "actuators[5]",
-        ];
-        for (v, what) in actuators.iter().zip(NAMES) {
-            if !v.is_finite() {
-                return Err(Error::NotFinite { what });
-            }
-        }
+        check_finite(actuators, &element_names!("actuators"))?;
         match model {
             Model::FirstOrder => forward_first_order(self, actuators),
             Model::BasicDh => forward_dh(self, false, actuators),
@@ -131,6 +120,51 @@ fn lambda_at<T: Real>(p: &Pose<T>, it: u8) -> Result<Lambda<T>, Error> {
     })
 }
 
+/// `Err` when the iteration cannot go on from the not yet converged residual
+/// `res` after `it` iterations: an overflow when `res` is not finite,
+/// non-convergence at the iteration cap.
+#[inline(always)]
+fn check_progress<T: Real>(res: T, it: u8) -> Result<(), Error> {
+    if !res.is_finite() {
+        return Err(Error::Overflow { arm: None });
+    }
+    if it >= FORWARD_MAX_ITERATIONS {
+        return Err(Error::NotConverged {
+            arm: None,
+            iterations: it,
+            residual: res.to_f64(),
+        });
+    }
+    Ok(())
+}
+
+/// The chain models' solution: `pose` after `it` iterations with every arm's
+/// set-point and `angles`; the improved model (`pivot_shift`) also checks that
+/// each hinge angle lies in its fitted range.
+#[inline(always)]
+fn chain_solution<T: Real>(
+    m: &Manipulator<T>,
+    pivot_shift: bool,
+    act: &Actuators<T>,
+    angles: &[Angles<T>; 6],
+    pose: Pose<T>,
+    it: u8,
+) -> Result<ForwardSolution<T>, Error> {
+    let mut joints = [[T::ZERO; 6]; 6];
+    for i in 0..6 {
+        let a = &angles[i].th;
+        if pivot_shift {
+            check_range(&m.arms[i], a, i as u8 + 1)?;
+        }
+        joints[i] = [act[i], a[0], a[1], a[2], a[3], a[4]];
+    }
+    Ok(ForwardSolution {
+        pose,
+        joints,
+        iterations: it,
+    })
+}
+
 fn pose_system_singular<T: Real>(det: T) -> Error {
     Error::SingularJacobian {
         arm: None,
@@ -175,16 +209,7 @@ fn forward_first_order<T: Real>(
                 iterations: it,
             });
         }
-        if !res.is_finite() {
-            return Err(Error::Overflow { arm: None });
-        }
-        if it >= FORWARD_MAX_ITERATIONS {
-            return Err(Error::NotConverged {
-                arm: None,
-                iterations: it,
-                residual: res.to_f64(),
-            });
-        }
+        check_progress(res, it)?;
         let e = omega_map(&lam);
         let mut jac = [[T::ZERO; 6]; 6];
         let mut rhs = [T::ZERO; 6];
@@ -379,30 +404,9 @@ fn forward_dh<T: Real>(
             resid[i] = d;
         }
         if res <= T::TOLERANCE {
-            let mut joints = [[T::ZERO; 6]; 6];
-            for i in 0..6 {
-                let a = &angles[i].th;
-                if pivot_shift {
-                    check_range(&m.arms[i], a, i as u8 + 1)?;
-                }
-                joints[i] = [act[i], a[0], a[1], a[2], a[3], a[4]];
-            }
-            return Ok(ForwardSolution {
-                pose,
-                joints,
-                iterations: it,
-            });
+            return chain_solution(m, pivot_shift, act, &angles, pose, it);
         }
-        if !res.is_finite() {
-            return Err(Error::Overflow { arm: None });
-        }
-        if it >= FORWARD_MAX_ITERATIONS {
-            return Err(Error::NotConverged {
-                arm: None,
-                iterations: it,
-                residual: res.to_f64(),
-            });
-        }
+        check_progress(res, it)?;
         for (i, lu) in lus.iter().enumerate() {
             let det = lu.as_ref().map_or(T::ZERO, |l| l.det());
             if !(det.abs() >= T::SINGULAR_DET) {
@@ -460,19 +464,7 @@ fn forward_dh<T: Real>(
         }
         if converged {
             lambda_at(&pose, it)?;
-            let mut joints = [[T::ZERO; 6]; 6];
-            for i in 0..6 {
-                let a = &angles[i].th;
-                if pivot_shift {
-                    check_range(&m.arms[i], a, i as u8 + 1)?;
-                }
-                joints[i] = [act[i], a[0], a[1], a[2], a[3], a[4]];
-            }
-            return Ok(ForwardSolution {
-                pose,
-                joints,
-                iterations: it,
-            });
+            return chain_solution(m, pivot_shift, act, &angles, pose, it);
         }
     }
 }

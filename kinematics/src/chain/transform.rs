@@ -1,6 +1,7 @@
 //! One arm's chain as a global transform, for callers that evaluate a single arm.
 
 use super::{Angles, eval, hinge_shifts};
+use crate::error::{check_finite, element_names};
 use crate::linalg::{add, mul_cols, mul_mv, sub};
 use crate::{ArmParams, Error, Joints, Real};
 
@@ -14,19 +15,7 @@ impl<T: Real> ArmParams<T> {
         pivot_shift: bool,
         joints: &Joints<T>,
     ) -> Result<([[T; 3]; 3], [T; 3]), Error> {
-        const NAMES: [&str; 6] = [
-            "joints[0]",
-            "joints[1]",
-            "joints[2]",
-            "joints[3]",
-            "joints[4]",
-            "joints[5]",
-        ];
-        for (v, what) in joints.iter().zip(NAMES) {
-            if !v.is_finite() {
-                return Err(Error::NotFinite { what });
-            }
-        }
+        check_finite(joints, &element_names!("joints"))?;
         let th = [joints[1], joints[2], joints[3], joints[4], joints[5]];
         let ch = eval::<_, false>(
             self,
