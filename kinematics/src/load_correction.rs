@@ -131,14 +131,12 @@ pub(crate) fn correction_pair<T: Real>(
     angles: &[P2<T>; 5],
 ) -> P2<T> {
     let [a, b] = shifts;
-    if a.degree >= LOAD_CORRECTION_MAX_DEGREE && b.degree >= LOAD_CORRECTION_MAX_DEGREE {
-        let s = P2([a.inverse_scale, b.inverse_scale]);
-        let x: [P2<T>; 5] = core::array::from_fn(|i| angles[i] * s);
-        let c = |k: usize| {
-            let k = k % LOAD_CORRECTION_TERMS;
-            P2([a.coefficients[k], b.coefficients[k]])
-        };
-        return quartic::<_, false>(&c, &x, &mut [P2::splat(T::ZERO); 5]);
+    let c = |k: usize| {
+        let k = k % LOAD_CORRECTION_TERMS;
+        P2([a.coefficients[k], b.coefficients[k]])
+    };
+    if let Some(dr) = quartic_pair(shifts, angles, c) {
+        return dr;
     }
     P2(core::array::from_fn(|l| {
         shifts[l].correction(&angles.map(|v| v.0[l]))
@@ -154,14 +152,28 @@ pub(crate) fn correction_pair_interleaved<T: Real>(
     interleaved: &crate::PairConstants<T>,
     angles: &[P2<T>; 5],
 ) -> P2<T> {
+    let c = |k: usize| interleaved.load_correction[k % LOAD_CORRECTION_TERMS];
+    if let Some(dr) = quartic_pair(shifts, angles, c) {
+        return dr;
+    }
+    correction_pair(shifts, angles)
+}
+
+/// Both arms' degree-4 polynomials side by side, with the coefficient pair
+/// `c(k)` of monomial k; `None` unless both arms have one (of degree ≥ 4).
+#[inline(always)]
+fn quartic_pair<T: Real>(
+    shifts: [&LoadCorrection<T>; 2],
+    angles: &[P2<T>; 5],
+    c: impl Fn(usize) -> P2<T>,
+) -> Option<P2<T>> {
     let [a, b] = shifts;
     if a.degree >= LOAD_CORRECTION_MAX_DEGREE && b.degree >= LOAD_CORRECTION_MAX_DEGREE {
         let s = P2([a.inverse_scale, b.inverse_scale]);
         let x: [P2<T>; 5] = core::array::from_fn(|i| angles[i] * s);
-        let c = |k: usize| interleaved.load_correction[k % LOAD_CORRECTION_TERMS];
-        return quartic::<_, false>(&c, &x, &mut [P2::splat(T::ZERO); 5]);
+        return Some(quartic::<_, false>(&c, &x, &mut [P2::splat(T::ZERO); 5]));
     }
-    correction_pair(shifts, angles)
+    None
 }
 
 /// Start in [`children`] of the children of x_k (x_k, then q_kk … q_k4).
