@@ -15,6 +15,7 @@
 //! Calibration against a free-mirror measurement needs this; motion firmware
 //! that wants the free mirror at a pose inverts it ([`FreeMirror::held_pose`]).
 
+use crate::monomials::monomials_up_to;
 use crate::{Error, Pose, Real};
 
 /// Highest total degree of the pose-shift polynomial.
@@ -30,13 +31,7 @@ pub const FREE_MIRROR_MAX_ITERATIONS: u8 = 8;
 
 /// Number of monomials of total degree 1 … `degree` in six variables.
 pub const fn free_mirror_terms(degree: usize) -> usize {
-    // C(degree + 6, 6) − 1
-    let d = if degree > FREE_MIRROR_MAX_DEGREE {
-        FREE_MIRROR_MAX_DEGREE
-    } else {
-        degree
-    };
-    (d + 1) * (d + 2) * (d + 3) * (d + 4) * (d + 5) * (d + 6) / 720 - 1
+    monomials_up_to(6, degree, FREE_MIRROR_MAX_DEGREE)
 }
 
 /// δp(p) = Σ_n c_n m_n(u), u_k = p_k · `inverse_scale[k]`, per pose coordinate

@@ -39,6 +39,7 @@ mod linalg;
 mod load_correction;
 mod manipulator;
 mod model;
+mod monomials;
 mod pose;
 mod prepared;
 mod real;

@@ -10,6 +10,7 @@
 
 use crate::Real;
 use crate::lanes::{Num, P2};
+use crate::monomials::monomials_up_to;
 
 /// Highest total degree of the correction polynomial.
 pub const LOAD_CORRECTION_MAX_DEGREE: usize = 4;
@@ -19,13 +20,7 @@ pub const LOAD_CORRECTION_TERMS: usize = 125;
 
 /// Number of monomials of total degree 1 … `degree` in five variables.
 pub const fn load_correction_terms(degree: usize) -> usize {
-    // C(degree + 5, 5) − 1
-    let d = if degree > LOAD_CORRECTION_MAX_DEGREE {
-        LOAD_CORRECTION_MAX_DEGREE
-    } else {
-        degree
-    };
-    (d + 1) * (d + 2) * (d + 3) * (d + 4) * (d + 5) / 120 - 1
+    monomials_up_to(5, degree, LOAD_CORRECTION_MAX_DEGREE)
 }
 
 /// The correction Δr(θ) = Σ c_k m_k(θ1/s, …, θ5/s) of one arm, m, over the
