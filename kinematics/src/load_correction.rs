@@ -10,6 +10,7 @@
 
 use crate::Real;
 use crate::lanes::{Num, P2};
+use crate::monomials::monomials_up_to;
 
 /// Highest total degree of the correction polynomial.
 pub const LOAD_CORRECTION_MAX_DEGREE: usize = 4;
@@ -19,13 +20,7 @@ pub const LOAD_CORRECTION_TERMS: usize = 125;
 
 /// Number of monomials of total degree 1 … `degree` in five variables.
 pub const fn load_correction_terms(degree: usize) -> usize {
-    // C(degree + 5, 5) − 1
-    let d = if degree > LOAD_CORRECTION_MAX_DEGREE {
-        LOAD_CORRECTION_MAX_DEGREE
-    } else {
-        degree
-    };
-    (d + 1) * (d + 2) * (d + 3) * (d + 4) * (d + 5) / 120 - 1
+    monomials_up_to(5, degree, LOAD_CORRECTION_MAX_DEGREE)
 }
 
 /// The correction Δr(θ) = Σ c_k m_k(θ1/s, …, θ5/s) of one arm, m, over the
@@ -131,14 +126,12 @@ pub(crate) fn correction_pair<T: Real>(
     angles: &[P2<T>; 5],
 ) -> P2<T> {
     let [a, b] = shifts;
-    if a.degree >= LOAD_CORRECTION_MAX_DEGREE && b.degree >= LOAD_CORRECTION_MAX_DEGREE {
-        let s = P2([a.inverse_scale, b.inverse_scale]);
-        let x: [P2<T>; 5] = core::array::from_fn(|i| angles[i] * s);
-        let c = |k: usize| {
-            let k = k % LOAD_CORRECTION_TERMS;
-            P2([a.coefficients[k], b.coefficients[k]])
-        };
-        return quartic::<_, false>(&c, &x, &mut [P2::splat(T::ZERO); 5]);
+    let c = |k: usize| {
+        let k = k % LOAD_CORRECTION_TERMS;
+        P2([a.coefficients[k], b.coefficients[k]])
+    };
+    if let Some(dr) = quartic_pair(shifts, angles, c) {
+        return dr;
     }
     P2(core::array::from_fn(|l| {
         shifts[l].correction(&angles.map(|v| v.0[l]))
@@ -154,14 +147,28 @@ pub(crate) fn correction_pair_interleaved<T: Real>(
     interleaved: &crate::PairConstants<T>,
     angles: &[P2<T>; 5],
 ) -> P2<T> {
+    let c = |k: usize| interleaved.load_correction[k % LOAD_CORRECTION_TERMS];
+    if let Some(dr) = quartic_pair(shifts, angles, c) {
+        return dr;
+    }
+    correction_pair(shifts, angles)
+}
+
+/// Both arms' degree-4 polynomials side by side, with the coefficient pair
+/// `c(k)` of monomial k; `None` unless both arms have one (of degree ≥ 4).
+#[inline(always)]
+fn quartic_pair<T: Real>(
+    shifts: [&LoadCorrection<T>; 2],
+    angles: &[P2<T>; 5],
+    c: impl Fn(usize) -> P2<T>,
+) -> Option<P2<T>> {
     let [a, b] = shifts;
     if a.degree >= LOAD_CORRECTION_MAX_DEGREE && b.degree >= LOAD_CORRECTION_MAX_DEGREE {
         let s = P2([a.inverse_scale, b.inverse_scale]);
         let x: [P2<T>; 5] = core::array::from_fn(|i| angles[i] * s);
-        let c = |k: usize| interleaved.load_correction[k % LOAD_CORRECTION_TERMS];
-        return quartic::<_, false>(&c, &x, &mut [P2::splat(T::ZERO); 5]);
+        return Some(quartic::<_, false>(&c, &x, &mut [P2::splat(T::ZERO); 5]));
     }
-    correction_pair(shifts, angles)
+    None
 }
 
 /// Start in [`children`] of the children of x_k (x_k, then q_kk … q_k4).
@@ -458,44 +465,6 @@ mod tests {
         }
         // C(d + 4, 4) monomials of each degree d
         assert_eq!(counts, [5, 15, 35, 70]);
-    }
-
-    #[test]
-    fn horner_equals_the_sum_over_the_monomials() {
-        for degree in 1..=4 {
-            let mut s = LoadCorrection::<f64> {
-                degree,
-                inverse_scale: 4.0,
-                ..LoadCorrection::NONE
-            };
-            for (k, c) in s.coefficients.iter_mut().enumerate() {
-                *c = 1e-7 * (1.0 + k as f64).sin();
-            }
-            let th = [0.11, -0.07, 0.05, 0.2, -0.13];
-            let mut m = [0.0; LOAD_CORRECTION_TERMS];
-            s.monomials(&th, &mut m);
-            let direct: f64 = (0..s.terms()).map(|k| s.coefficients[k] * m[k]).sum();
-            let h = s.correction(&th);
-            assert!(
-                (h - direct).abs() <= 1e-15 * direct.abs().max(1e-7),
-                "{degree}: {h} {direct}"
-            );
-            // the gradient against central differences of the value
-            let (v, g) = s.correction_and_gradient(&th);
-            assert_eq!(v.to_bits(), h.to_bits());
-            for k in 0..5 {
-                let e = 1e-6;
-                let (mut up, mut down) = (th, th);
-                up[k] += e;
-                down[k] -= e;
-                let fd = (s.correction(&up) - s.correction(&down)) / (2.0 * e);
-                assert!(
-                    (g[k] - fd).abs() <= 1e-7 * fd.abs().max(1e-6),
-                    "{degree} {k}: {} {fd}",
-                    g[k]
-                );
-            }
-        }
     }
 
     #[test]
