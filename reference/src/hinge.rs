@@ -2,12 +2,12 @@
 //! clamp and a moving clamp, rotated about the hinge axis by a prescribed angle with its
 //! other five DOF free and unloaded (a pure moment, as inside an arm).
 
-use crate::geometry::{Geometry, HingeAxis};
+use crate::geometry::{Geometry, HingeAxis, Leaf, MaterialSpec};
 use crate::rod::{Station, stations_lanes};
 use crate::rotation;
 use crate::section::Section;
 use crate::solve::{SolveError, Solver, SolverOptions};
-use crate::structure::{BodyId, Structure};
+use crate::structure::{BodyId, MemberId, Structure, StructureError};
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
@@ -101,23 +101,13 @@ impl HingeModel {
         let base = structure.add_body(Vector3::zeros(), format!("{name} base clamp"));
         let moving = structure.add_body(rot * spec.pivot(), format!("{name} moving clamp"));
         for leaf in spec.leaves() {
-            structure
-                .add_member(
-                    base,
-                    rot * leaf.start,
-                    moving,
-                    rot * leaf.end,
-                    rot * leaf.thickness_direction,
-                    Section::rectangle(leaf.width, leaf.thickness),
-                    material.youngs_modulus,
-                    material.shear_modulus(),
-                    (0.5 * leaf.width, 0.5 * leaf.thickness),
-                    None,
-                )
-                .map_err(|e| HingeError::Build {
-                    name: name.to_string(),
-                    message: e.to_string(),
-                })?;
+            add_leaf(&mut structure, base, moving, &leaf, material, &rot, |p| {
+                rot * p
+            })
+            .map_err(|e| HingeError::Build {
+                name: name.to_string(),
+                message: e.to_string(),
+            })?;
         }
         structure.add_constraint(base, [true; 6]);
         let mut dofs = [false; 6];
@@ -185,6 +175,33 @@ impl HingeModel {
             stress,
         }
     }
+}
+
+/// Adds `leaf` of a hinge to `structure` as a member from body `base` to body `moving`:
+/// `place` takes a point of the hinge frame to the global frame (m), `rotation` turns the
+/// hinge frame's directions into global ones. The member is the leaf's rectangle of
+/// `material`, with its outer fibre at the rectangle's corners.
+pub fn add_leaf(
+    structure: &mut Structure,
+    base: BodyId,
+    moving: BodyId,
+    leaf: &Leaf,
+    material: &MaterialSpec,
+    rotation: &Matrix3<f64>,
+    place: impl Fn(&Vector3<f64>) -> Vector3<f64>,
+) -> Result<MemberId, StructureError> {
+    structure.add_member(
+        base,
+        place(&leaf.start),
+        moving,
+        place(&leaf.end),
+        rotation * leaf.thickness_direction,
+        Section::rectangle(leaf.width, leaf.thickness),
+        material.youngs_modulus,
+        material.shear_modulus(),
+        (0.5 * leaf.width, 0.5 * leaf.thickness),
+        None,
+    )
 }
 
 /// Peak stress (Pa) over the stations of `members`: axial plus bending about both section

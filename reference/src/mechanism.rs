@@ -12,7 +12,7 @@
 //! nominal position minus dz. Mounting rotations tilt the slide axis (R_i' e_z).
 
 use crate::geometry::{Geometry, HingeAxis};
-use crate::hinge::peak_stress;
+use crate::hinge::{add_leaf, peak_stress};
 use crate::pose::{PoseError, from_xyzabc, to_xyzabc};
 use crate::rotation;
 use crate::section::Section;
@@ -142,20 +142,11 @@ fn add_arm(
             .expect("validated geometry names its hinges");
         let rot = r * h.rotation();
         for (n, leaf) in spec.leaves().iter().enumerate() {
-            let id = structure
-                .add_member(
-                    ends[k].0,
-                    to_global(&h.to_arm(&leaf.start)),
-                    ends[k].1,
-                    to_global(&h.to_arm(&leaf.end)),
-                    rot * leaf.thickness_direction,
-                    Section::rectangle(leaf.width, leaf.thickness),
-                    material.youngs_modulus,
-                    material.shear_modulus(),
-                    (0.5 * leaf.width, 0.5 * leaf.thickness),
-                    None,
-                )
-                .map_err(err)?;
+            let (from, to) = ends[k];
+            let id = add_leaf(structure, from, to, leaf, material, &rot, |p| {
+                to_global(&h.to_arm(p))
+            })
+            .map_err(err)?;
             hinge_members[k][n] = id.0;
         }
         let slot = [0, 1, 3, 4][k];

@@ -3,7 +3,7 @@
 //! length is lost to the rounding of its coordinates; and they come promptly.
 
 use flexfit_reference::geometry::{Geometry, HingeAxis};
-use flexfit_reference::hinge::orientation;
+use flexfit_reference::hinge::{add_leaf, orientation};
 use flexfit_reference::mechanism::{Forward, Inverse, MechanismError};
 use flexfit_reference::problem::Problem;
 use flexfit_reference::section::Section;
@@ -46,19 +46,7 @@ fn hinge_with_leaves(thickness: f64) -> Solver {
     let base = s.add_body(Vector3::zeros(), "tfch base clamp");
     let moving = s.add_body(rot * spec.pivot(), "tfch moving clamp");
     for leaf in spec.leaves() {
-        s.add_member(
-            base,
-            rot * leaf.start,
-            moving,
-            rot * leaf.end,
-            rot * leaf.thickness_direction,
-            Section::rectangle(leaf.width, leaf.thickness),
-            material.youngs_modulus,
-            material.shear_modulus(),
-            (0.5 * leaf.width, 0.5 * leaf.thickness),
-            None,
-        )
-        .unwrap();
+        add_leaf(&mut s, base, moving, &leaf, material, &rot, |p| rot * p).unwrap();
     }
     s.add_constraint(base, [true; 6]);
     s.add_constraint(moving, [false, false, false, true, false, false]);
