@@ -49,25 +49,10 @@ impl Solver {
     /// The scaled residual of all equations.
     pub(super) fn residual(&self, state: &State, shots: &[Shot]) -> Vec<f64> {
         let mut r = vec![0.0; self.layout.size];
-        let mut generalised = vec![[0.0f64; 6]; self.structure.bodies.len()];
-        for (m, member) in self.structure.members.iter().enumerate() {
-            let a = member.start.body.0;
-            let b = member.end.body.0;
-            let out = self.member_terms(
-                m,
-                &state.bodies[a],
-                &state.bodies[b],
-                &state.member_forces[m],
-                &shots[m],
-            );
+        let mut generalised = self.body_forces(state, shots, |m, rows| {
             let start = self.layout.members[m];
-            r[start..start + 6].copy_from_slice(&out[0..6]);
-            for k in 0..6 {
-                generalised[a][k] += out[6 + k];
-                generalised[b][k] += out[12 + k];
-            }
-        }
-        self.add_loads(state, &mut generalised);
+            r[start..start + 6].copy_from_slice(rows);
+        });
         for (j, mult) in self.layout.multipliers.iter().enumerate() {
             let (row, reaction) =
                 self.multiplier_terms(mult, &state.bodies[mult.body].rotation, state);
@@ -98,24 +83,7 @@ impl Solver {
     pub fn reactions(&self) -> Vec<(BodyId, [f64; 6])> {
         let state = &self.state;
         let shots = self.shots(state);
-        let mut generalised = vec![[0.0f64; 6]; self.structure.bodies.len()];
-        for (m, member) in self.structure.members.iter().enumerate() {
-            let a = member.start.body.0;
-            let b = member.end.body.0;
-            let out = self.member_terms(
-                m,
-                &state.bodies[a],
-                &state.bodies[b],
-                &state.member_forces[m],
-                &shots[m],
-            );
-            for k in 0..6 {
-                // member_terms returns the body terms unscaled, in N and N m
-                generalised[a][k] += out[6 + k];
-                generalised[b][k] += out[12 + k];
-            }
-        }
-        self.add_loads(state, &mut generalised);
+        let generalised = self.body_forces(state, &shots, |_, _| {});
         let mut out = vec![];
         for (b, bl) in self.layout.bodies.iter().enumerate() {
             if bl.held_by.iter().any(|h| h.is_some()) {
@@ -127,6 +95,35 @@ impl Solver {
             }
         }
         out
+    }
+
+    /// The generalised forces of the members and loads on every body, unscaled (N and
+    /// N m); each member's own (scaled) compatibility equations go to `member_rows`.
+    fn body_forces(
+        &self,
+        state: &State,
+        shots: &[Shot],
+        mut member_rows: impl FnMut(usize, &[f64]),
+    ) -> Vec<[f64; 6]> {
+        let mut generalised = vec![[0.0f64; 6]; self.structure.bodies.len()];
+        for (m, member) in self.structure.members.iter().enumerate() {
+            let a = member.start.body.0;
+            let b = member.end.body.0;
+            let out = self.member_terms(
+                m,
+                &state.bodies[a],
+                &state.bodies[b],
+                &state.member_forces[m],
+                &shots[m],
+            );
+            member_rows(m, &out[0..6]);
+            for k in 0..6 {
+                generalised[a][k] += out[6 + k];
+                generalised[b][k] += out[12 + k];
+            }
+        }
+        self.add_loads(state, &mut generalised);
+        generalised
     }
 
     pub(super) fn add_loads(&self, state: &State, generalised: &mut [[f64; 6]]) {
