@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use nalgebra::Vector3;
 use toml::Spanned;
 
-use super::context::{Ctx, DOF_NAMES, find, finite3, parse_dofs, same_point};
+use super::context::{Ctx, DOF_NAMES, Span, entries, find, finite3, parse_dofs, same_point};
 use super::raw::{RawFix, RawLoad, RawPrescribed, RawSupport};
 use super::{MAX_COORDINATE, NodeRef, ProblemError};
 use crate::structure::{BodyId, Structure};
@@ -21,7 +21,7 @@ impl Held {
         body: BodyId,
         dofs: &[bool; 6],
         what: String,
-        span: Option<std::ops::Range<usize>>,
+        span: Span,
     ) -> Result<(), ProblemError> {
         for k in 0..6 {
             if dofs[k]
@@ -41,27 +41,29 @@ impl Held {
     }
 }
 
-/// Adds a constraint per support; returns their prescribed values (zero).
-pub(super) fn supports(
-    ctx: &Ctx<'_>,
-    raw: &[Spanned<RawSupport>],
-    points: &[Vector3<f64>],
-    nodes: &[NodeRef],
-    held: &mut Held,
-    structure: &mut Structure,
-) -> Result<Vec<[f64; 6]>, ProblemError> {
-    let mut prescribed = vec![];
-    for (i, s) in raw.iter().enumerate() {
-        let span = Some(s.span());
-        let ss = s.get_ref();
-        let Some(n) = find(&ss.at, points) else {
-            return Err(ctx.err(
-                span,
-                format!("support[{i}].at"),
-                format!("no member ends at {:?}", ss.at),
-            ));
-        };
-        let names = match &ss.fix {
+/// The DOF a constraint holds and their prescribed values (m and rad; zero where not
+/// held), or why its entry is refused.
+type Dofs = Result<([bool; 6], [f64; 6]), ProblemError>;
+
+/// A `[[support]]` or `[[prescribed]]` entry: a constraint on the body of one node.
+pub(super) trait Constraint {
+    /// The table's name.
+    const TABLE: &'static str;
+    /// What the entries are to a body: how the message for one at a rigid body's node
+    /// other than its reference point starts.
+    const ON_BODY: &'static str;
+    /// What entry `i` of the table holds.
+    fn held(&self, ctx: &Ctx<'_>, span: Span, i: usize) -> Dofs;
+    /// The node's coordinates, m.
+    fn at(&self) -> &[f64; 3];
+}
+
+impl Constraint for RawSupport {
+    const TABLE: &'static str = "support";
+    const ON_BODY: &'static str = "supports on";
+
+    fn held(&self, ctx: &Ctx<'_>, span: Span, i: usize) -> Dofs {
+        let names = match &self.fix {
             RawFix::Word(w) => vec![w.clone()],
             RawFix::List(l) => l.clone(),
         };
@@ -70,44 +72,22 @@ pub(super) fn supports(
         if !dofs.iter().any(|d| *d) {
             return Err(ctx.err(span, format!("support[{i}].fix"), "fixes no DOF"));
         }
-        let body = nodes[n].body;
-        if !same_point(&points[n], &structure.bodies[body.0].origin) {
-            return Err(ctx.err(
-                span,
-                format!("support[{i}].at"),
-                "supports on a rigid body must be at its first node (its reference point)",
-            ));
-        }
-        held.hold(ctx, body, &dofs, format!("support[{i}]"), span)?;
-        structure.add_constraint(body, dofs);
-        prescribed.push([0.0; 6]);
+        Ok((dofs, [0.0; 6]))
     }
-    Ok(prescribed)
+
+    fn at(&self) -> &[f64; 3] {
+        &self.at
+    }
 }
 
-/// Adds a constraint per prescribed motion; returns their prescribed values.
-pub(super) fn prescribed(
-    ctx: &Ctx<'_>,
-    raw: &[Spanned<RawPrescribed>],
-    points: &[Vector3<f64>],
-    nodes: &[NodeRef],
-    held: &mut Held,
-    structure: &mut Structure,
-) -> Result<Vec<[f64; 6]>, ProblemError> {
-    let mut prescribed = vec![];
-    for (i, s) in raw.iter().enumerate() {
-        let span = Some(s.span());
-        let ss = s.get_ref();
-        let Some(n) = find(&ss.at, points) else {
-            return Err(ctx.err(
-                span,
-                format!("prescribed[{i}].at"),
-                format!("no member ends at {:?}", ss.at),
-            ));
-        };
+impl Constraint for RawPrescribed {
+    const TABLE: &'static str = "prescribed";
+    const ON_BODY: &'static str = "prescribed motions of";
+
+    fn held(&self, ctx: &Ctx<'_>, span: Span, i: usize) -> Dofs {
         let mut dofs = [false; 6];
         let mut values = [0.0; 6];
-        if let Some(d) = ss.displacement {
+        if let Some(d) = self.displacement {
             if !finite3(&d) {
                 return Err(ctx.err(
                     span,
@@ -129,7 +109,7 @@ pub(super) fn prescribed(
                 values[k] = d[k];
             }
         }
-        if let Some(r) = ss.rotation {
+        if let Some(r) = self.rotation {
             if !finite3(&r) {
                 return Err(ctx.err(span, format!("prescribed[{i}].rotation"), "must be finite"));
             }
@@ -138,7 +118,7 @@ pub(super) fn prescribed(
                 values[3 + k] = r[k];
             }
         }
-        if let Some(list) = &ss.dofs {
+        if let Some(list) = &self.dofs {
             let chosen = parse_dofs(list)
                 .map_err(|m| ctx.err(span.clone(), format!("prescribed[{i}].dofs"), m))?;
             for k in 0..6 {
@@ -159,11 +139,58 @@ pub(super) fn prescribed(
                 "give displacement and/or rotation",
             ));
         }
+        Ok((dofs, values))
+    }
+
+    fn at(&self) -> &[f64; 3] {
+        &self.at
+    }
+}
+
+/// The node at `at` (the value of `key`), or the error that no member ends there.
+fn node_at(
+    ctx: &Ctx<'_>,
+    span: Span,
+    key: String,
+    at: &[f64; 3],
+    points: &[Vector3<f64>],
+) -> Result<usize, ProblemError> {
+    find(at, points).ok_or_else(|| ctx.err(span, key, format!("no member ends at {at:?}")))
+}
+
+/// Adds a constraint per entry of a `[[support]]` or `[[prescribed]]` table; returns their
+/// prescribed values.
+pub(super) fn add<T: Constraint>(
+    ctx: &Ctx<'_>,
+    raw: &[Spanned<T>],
+    points: &[Vector3<f64>],
+    nodes: &[NodeRef],
+    held: &mut Held,
+    structure: &mut Structure,
+) -> Result<Vec<[f64; 6]>, ProblemError> {
+    let mut prescribed = vec![];
+    for (i, span, entry) in entries(raw) {
+        let table = T::TABLE;
+        let n = node_at(
+            ctx,
+            span.clone(),
+            format!("{table}[{i}].at"),
+            entry.at(),
+            points,
+        )?;
+        let (dofs, values) = entry.held(ctx, span.clone(), i)?;
         let body = nodes[n].body;
         if !same_point(&points[n], &structure.bodies[body.0].origin) {
-            return Err(ctx.err(span, format!("prescribed[{i}].at"), "prescribed motions of a rigid body must be at its first node (its reference point)"));
+            return Err(ctx.err(
+                span,
+                format!("{table}[{i}].at"),
+                format!(
+                    "{} a rigid body must be at its first node (its reference point)",
+                    T::ON_BODY
+                ),
+            ));
         }
-        held.hold(ctx, body, &dofs, format!("prescribed[{i}]"), span)?;
+        held.hold(ctx, body, &dofs, format!("{table}[{i}]"), span)?;
         structure.add_constraint(body, dofs);
         prescribed.push(values);
     }
@@ -182,16 +209,8 @@ pub(super) fn loads(
     structure: &mut Structure,
 ) -> Result<Loads, ProblemError> {
     let mut loads = vec![];
-    for (i, l) in raw.iter().enumerate() {
-        let span = Some(l.span());
-        let ll = l.get_ref();
-        let Some(n) = find(&ll.at, points) else {
-            return Err(ctx.err(
-                span,
-                format!("load[{i}].at"),
-                format!("no member ends at {:?}", ll.at),
-            ));
-        };
+    for (i, span, ll) in entries(raw) {
+        let n = node_at(ctx, span.clone(), format!("load[{i}].at"), &ll.at, points)?;
         for (k, v) in [("force", &ll.force), ("moment", &ll.moment)] {
             if !finite3(v) {
                 return Err(ctx.err(

@@ -3,6 +3,7 @@
 
 use crate::input::Location;
 use nalgebra::Vector3;
+use toml::Spanned;
 
 use super::{POINT_TOLERANCE, ProblemError};
 
@@ -14,12 +15,7 @@ pub(super) struct Ctx<'a> {
 
 impl Ctx<'_> {
     /// An error at byte `span` of the text (if known) about `key` (empty for none).
-    pub(super) fn err(
-        &self,
-        span: Option<std::ops::Range<usize>>,
-        key: String,
-        message: impl Into<String>,
-    ) -> ProblemError {
+    pub(super) fn err(&self, span: Span, key: String, message: impl Into<String>) -> ProblemError {
         let location = span
             .map(|s| format!(":{}", Location::of_offset(self.text, s.start)))
             .unwrap_or_default();
@@ -34,6 +30,16 @@ impl Ctx<'_> {
             message: message.into(),
         }
     }
+}
+
+/// Byte range of a table entry in the text, for messages (`None` where not known).
+pub(super) type Span = Option<std::ops::Range<usize>>;
+
+/// The entries of a table, each with its index and its span in the text.
+pub(super) fn entries<T>(raw: &[Spanned<T>]) -> impl Iterator<Item = (usize, Span, &T)> {
+    raw.iter()
+        .enumerate()
+        .map(|(i, e)| (i, Some(e.span()), e.get_ref()))
 }
 
 pub(super) fn finite3(v: &[f64; 3]) -> bool {

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use toml::Spanned;
 
-use super::context::Ctx;
+use super::context::{Ctx, entries};
 use super::raw::{RawMaterial, RawSection};
 use super::{MAX_COORDINATE, ProblemError};
 use crate::section::{Material, Section};
@@ -23,9 +23,7 @@ pub(super) fn materials(
     raw: &[Spanned<RawMaterial>],
 ) -> Result<BTreeMap<String, Material>, ProblemError> {
     let mut materials: BTreeMap<String, Material> = BTreeMap::new();
-    for (i, m) in raw.iter().enumerate() {
-        let span = Some(m.span());
-        let m = m.get_ref();
+    for (i, span, m) in entries(raw) {
         let key = |k: &str| format!("material[{i}].{k}");
         if !(m.e.is_finite() && m.e > 0.0) {
             return Err(ctx.err(
@@ -66,22 +64,12 @@ pub(super) fn materials(
                 ));
             }
         };
-        if materials
-            .insert(
-                m.name.clone(),
-                Material {
-                    youngs_modulus: m.e,
-                    shear_modulus: g,
-                },
-            )
-            .is_some()
-        {
-            return Err(ctx.err(
-                span,
-                key("name"),
-                format!("material '{}' is defined twice", m.name),
-            ));
-        }
+        let material = Material {
+            youngs_modulus: m.e,
+            shear_modulus: g,
+        };
+        insert_once(&mut materials, &m.name, material, "material")
+            .map_err(|message| ctx.err(span, key("name"), message))?;
     }
     Ok(materials)
 }
@@ -93,9 +81,7 @@ pub(super) fn sections(
     materials: &BTreeMap<String, Material>,
 ) -> Result<BTreeMap<String, Sec>, ProblemError> {
     let mut sections: BTreeMap<String, Sec> = BTreeMap::new();
-    for (i, s) in raw.iter().enumerate() {
-        let span = Some(s.span());
-        let s = s.get_ref();
+    for (i, span, s) in entries(raw) {
         let key = |k: &str| format!("section[{i}].{k}");
         let Some(material) = materials.get(s.material.get_ref()) else {
             let known: Vec<&str> = materials.keys().map(|k| k.as_str()).collect();
@@ -155,23 +141,26 @@ pub(super) fn sections(
                 ));
             }
         };
-        if sections
-            .insert(
-                s.name.clone(),
-                Sec {
-                    section,
-                    material: *material,
-                    half_extent,
-                },
-            )
-            .is_some()
-        {
-            return Err(ctx.err(
-                span,
-                key("name"),
-                format!("section '{}' is defined twice", s.name),
-            ));
-        }
+        let sec = Sec {
+            section,
+            material: *material,
+            half_extent,
+        };
+        insert_once(&mut sections, &s.name, sec, "section")
+            .map_err(|message| ctx.err(span, key("name"), message))?;
     }
     Ok(sections)
+}
+
+/// Adds `value` as the `what` named `name`, or says that a second one is defined.
+fn insert_once<T>(
+    map: &mut BTreeMap<String, T>,
+    name: &str,
+    value: T,
+    what: &str,
+) -> Result<(), String> {
+    match map.insert(name.to_owned(), value) {
+        None => Ok(()),
+        Some(_) => Err(format!("{what} '{name}' is defined twice")),
+    }
 }

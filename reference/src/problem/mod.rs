@@ -15,10 +15,11 @@ use crate::input::{ReadError, read_bounded, utf8};
 use crate::rotation;
 use crate::solve::{Report, SolveError, Solver, SolverOptions};
 use crate::structure::{Actions, BodyId, Structure};
-use context::Ctx;
+use context::{Ctx, Span};
 use nalgebra::Vector3;
 use raw::RawProblem;
 use serde::Serialize;
+use toml::Spanned;
 
 pub use crate::input::MAX_FILE_BYTES;
 
@@ -186,7 +187,7 @@ impl Problem {
         )?;
         let points = &member_nodes.0;
         let mut held = constraints::Held::default();
-        let mut prescribed = constraints::supports(
+        let mut prescribed = constraints::add(
             &ctx,
             &raw.support,
             points,
@@ -194,7 +195,7 @@ impl Problem {
             &mut held,
             &mut structure,
         )?;
-        prescribed.extend(constraints::prescribed(
+        prescribed.extend(constraints::add(
             &ctx,
             &raw.prescribed,
             points,
@@ -264,42 +265,19 @@ impl Problem {
 /// Every table within [`MAX_TABLE_ENTRIES`] entries, and every rigid body within as many
 /// nodes, before nodes are matched (pairwise) and bodies built.
 fn check_table_sizes(ctx: &Ctx<'_>, raw: &RawProblem) -> Result<(), ProblemError> {
+    /// A table's name, length and the span of its first entry beyond the bound.
+    fn size<'t, T>(name: &'t str, entries: &[Spanned<T>]) -> (&'t str, usize, Span) {
+        let first_extra = entries.get(MAX_TABLE_ENTRIES).map(|t| t.span());
+        (name, entries.len(), first_extra)
+    }
     let tables = [
-        (
-            "material",
-            raw.material.len(),
-            raw.material.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
-        ),
-        (
-            "section",
-            raw.section.len(),
-            raw.section.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
-        ),
-        (
-            "member",
-            raw.member.len(),
-            raw.member.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
-        ),
-        (
-            "rigid_body",
-            raw.rigid_body.len(),
-            raw.rigid_body.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
-        ),
-        (
-            "support",
-            raw.support.len(),
-            raw.support.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
-        ),
-        (
-            "prescribed",
-            raw.prescribed.len(),
-            raw.prescribed.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
-        ),
-        (
-            "load",
-            raw.load.len(),
-            raw.load.get(MAX_TABLE_ENTRIES).map(|t| t.span()),
-        ),
+        size("material", &raw.material),
+        size("section", &raw.section),
+        size("member", &raw.member),
+        size("rigid_body", &raw.rigid_body),
+        size("support", &raw.support),
+        size("prescribed", &raw.prescribed),
+        size("load", &raw.load),
     ];
     for (name, len, first_extra) in tables {
         if len > MAX_TABLE_ENTRIES {

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use nalgebra::Vector3;
 use toml::Spanned;
 
-use super::context::{Ctx, find, finite3, same_point};
+use super::context::{Ctx, entries, find, finite3, same_point};
 use super::materials::Sec;
 use super::raw::{RawMember, RawRigidBody};
 use super::{MAX_COORDINATE, MAX_ELEMENTS, NodeRef, POINT_TOLERANCE, ProblemError};
@@ -33,9 +33,7 @@ pub(super) fn member_nodes(
         return Err(ctx.err(None, "member".into(), "the problem has no [[member]]"));
     }
     let mut member_nodes = vec![];
-    for (i, m) in raw.iter().enumerate() {
-        let span = Some(m.span());
-        let mm = m.get_ref();
+    for (i, span, mm) in entries(raw) {
         for (k, v) in [("from", &mm.from), ("to", &mm.to), ("z", &mm.z)] {
             let (at, v) = (Some(v.span()), v.get_ref());
             if !finite3(v) {
@@ -92,9 +90,8 @@ pub(super) fn rigid_bodies(
     points: &[Vector3<f64>],
 ) -> Result<Vec<usize>, ProblemError> {
     let mut owner: Vec<usize> = (0..points.len()).collect();
-    for (i, rb) in raw.iter().enumerate() {
-        let span = Some(rb.span());
-        let nodes = &rb.get_ref().nodes;
+    for (i, span, rb) in entries(raw) {
+        let nodes = &rb.nodes;
         if nodes.len() < 2 {
             return Err(ctx.err(
                 span,

@@ -2,7 +2,7 @@
 
 use toml::Spanned;
 
-use super::context::Ctx;
+use super::context::{Ctx, Span};
 use super::raw::RawSolver;
 use super::{MAX_ITERATIONS, MAX_LOAD_STEPS, ProblemError};
 use crate::solve::SolverOptions;
@@ -17,19 +17,19 @@ pub(super) fn options(
         let span = Some(s.span());
         let s = s.get_ref();
         if let Some(steps) = s.steps {
-            if steps == 0 || steps > MAX_LOAD_STEPS {
-                return Err(ctx.err(
-                    span,
-                    "solver.steps".into(),
-                    format!("must be in 1..={MAX_LOAD_STEPS} (MAX_LOAD_STEPS), got {steps}"),
-                ));
-            }
-            options.initial_steps = steps;
+            options.initial_steps = count(
+                ctx,
+                span.clone(),
+                "steps",
+                steps,
+                MAX_LOAD_STEPS,
+                "MAX_LOAD_STEPS",
+            )?;
         }
         if let Some(t) = s.tolerance {
             if !(t.is_finite() && (1e-15..1.0).contains(&t)) {
                 return Err(ctx.err(
-                    span,
+                    span.clone(),
                     "solver.tolerance".into(),
                     format!("must lie in [1e-15, 1), got {t}"),
                 ));
@@ -37,15 +37,34 @@ pub(super) fn options(
             options.tolerance = t;
         }
         if let Some(m) = s.max_iterations {
-            if m == 0 || m > MAX_ITERATIONS {
-                return Err(ctx.err(
-                    span,
-                    "solver.max_iterations".into(),
-                    format!("must be in 1..={MAX_ITERATIONS} (MAX_ITERATIONS), got {m}"),
-                ));
-            }
-            options.max_iterations = m;
+            options.max_iterations = count(
+                ctx,
+                span,
+                "max_iterations",
+                m,
+                MAX_ITERATIONS,
+                "MAX_ITERATIONS",
+            )?;
         }
     }
     Ok(options)
+}
+
+/// `value` of `[solver] key` if it is in 1..=`bound` (the constant `bound_name`).
+fn count(
+    ctx: &Ctx<'_>,
+    span: Span,
+    key: &str,
+    value: usize,
+    bound: usize,
+    bound_name: &str,
+) -> Result<usize, ProblemError> {
+    if value == 0 || value > bound {
+        return Err(ctx.err(
+            span,
+            format!("solver.{key}"),
+            format!("must be in 1..={bound} ({bound_name}), got {value}"),
+        ));
+    }
+    Ok(value)
 }
