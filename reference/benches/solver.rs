@@ -1,37 +1,21 @@
 //! Solver benchmarks: the validation problems at the default discretisation (converged to
 //! better than 1e-8 of the member length, see tests/elastica.rs and tests/spatial.rs).
 
+// the tests use the rest of it
+#[allow(dead_code)]
+#[path = "../tests/common/beam.rs"]
+mod beam;
+
+use beam::{E, L};
 use criterion::{Criterion, criterion_group, criterion_main};
-use flexfit_reference::section::Section;
 use flexfit_reference::solve::{Solver, SolverOptions};
 use flexfit_reference::structure::Structure;
 use nalgebra::Vector3;
 use std::hint::black_box;
 
-const E: f64 = 2.0e11;
-const G: f64 = 2.0e11 / 2.6;
-const L: f64 = 0.02;
-
+/// The strip clamped at the root, its weak axis about local y, with a dead tip load.
 fn cantilever(width: f64, thickness: f64) -> Structure {
-    let mut m = Structure::new();
-    let root = m.add_body(Vector3::zeros(), "root");
-    let tip = m.add_body(Vector3::new(L, 0.0, 0.0), "tip");
-    m.add_member(
-        root,
-        Vector3::zeros(),
-        tip,
-        Vector3::new(L, 0.0, 0.0),
-        Vector3::z(),
-        Section::rectangle(width, thickness),
-        E,
-        G,
-        (width / 2.0, thickness / 2.0),
-        None,
-    )
-    .unwrap();
-    m.add_constraint(root, [true; 6]);
-    m.add_load(tip, Vector3::zeros());
-    m
+    beam::cantilever(width, thickness, Vector3::z()).0
 }
 
 fn bench(c: &mut Criterion) {

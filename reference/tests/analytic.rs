@@ -1,40 +1,15 @@
 //! Validation of the solver against closed-form solutions of the extensible Kirchhoff rod
 //! (exact, not approximate, for these load cases) and linear theory in the small-load limit.
 
-use flexfit_reference::section::Section;
+mod common;
+
+use common::beam::{E, G, L, strip, tip_pose};
 use flexfit_reference::solve::{Solver, SolverOptions};
-use flexfit_reference::structure::Structure;
 use nalgebra::{UnitQuaternion, Vector3};
 use std::f64::consts::PI;
 
-const E: f64 = 2.0e11;
-const G: f64 = 2.0e11 / 2.6;
-const L: f64 = 0.02;
 const W: f64 = 0.005;
 const T: f64 = 0.0001;
-
-/// A cantilever along +x, clamped at the origin, weak axis about local y (bending in x–z).
-fn cantilever() -> (Structure, flexfit_reference::BodyId) {
-    let mut m = Structure::new();
-    let root = m.add_body(Vector3::zeros(), "root");
-    let tip = m.add_body(Vector3::new(L, 0.0, 0.0), "tip");
-    m.add_member(
-        root,
-        Vector3::zeros(),
-        tip,
-        Vector3::new(L, 0.0, 0.0),
-        Vector3::z(),
-        Section::rectangle(W, T),
-        E,
-        G,
-        (W / 2.0, T / 2.0),
-        None,
-    )
-    .unwrap();
-    m.add_constraint(root, [true; 6]);
-    m.add_load(tip, Vector3::zeros());
-    (m, tip)
-}
 
 fn ei_weak() -> f64 {
     E * W * T.powi(3) / 12.0
@@ -44,12 +19,8 @@ fn solve_with_tip_load(
     force: Vector3<f64>,
     moment: Vector3<f64>,
 ) -> (Vector3<f64>, UnitQuaternion<f64>) {
-    let (m, tip) = cantilever();
-    let mut actions = m.zero_actions();
-    actions.loads[0] = (force, moment);
-    let mut solver = Solver::new(m, SolverOptions::default()).unwrap();
-    solver.solve(&actions).unwrap();
-    let pose = solver.state().bodies[tip.0];
+    // weak axis about local y: bending in x–z
+    let pose = tip_pose(W, T, Vector3::z(), force, moment);
     (pose.position, pose.rotation)
 }
 
@@ -118,22 +89,7 @@ fn small_loads_agree_with_linear_euler_bernoulli_theory() {
 fn prescribed_rotation_of_the_tip_body_bends_the_leaf_into_an_arc() {
     let ei = ei_weak();
     for partial in [false, true] {
-        let mut m = Structure::new();
-        let root = m.add_body(Vector3::zeros(), "root");
-        let tip = m.add_body(Vector3::new(L, 0.0, 0.0), "tip");
-        m.add_member(
-            root,
-            Vector3::zeros(),
-            tip,
-            Vector3::new(L, 0.0, 0.0),
-            Vector3::z(),
-            Section::rectangle(W, T),
-            E,
-            G,
-            (W / 2.0, T / 2.0),
-            None,
-        )
-        .unwrap();
+        let (mut m, root, tip) = strip(W, T, Vector3::z());
         m.add_constraint(root, [true; 6]);
         // all three rotation components held, or only ry (rx, rz free)
         let dofs = if partial {
@@ -168,23 +124,8 @@ fn prescribed_rotation_of_the_tip_body_bends_the_leaf_into_an_arc() {
 
 #[test]
 fn an_unrestrained_structure_is_reported_not_solved() {
-    let mut m = Structure::new();
-    let a = m.add_body(Vector3::zeros(), "a");
-    let b = m.add_body(Vector3::new(L, 0.0, 0.0), "b");
-    m.add_member(
-        a,
-        Vector3::zeros(),
-        b,
-        Vector3::new(L, 0.0, 0.0),
-        Vector3::z(),
-        Section::rectangle(W, T),
-        E,
-        G,
-        (W / 2.0, T / 2.0),
-        None,
-    )
-    .unwrap();
-    m.add_load(b, Vector3::zeros());
+    let (mut m, _, tip) = strip(W, T, Vector3::z());
+    m.add_load(tip, Vector3::zeros());
     let mut actions = m.zero_actions();
     actions.loads[0].0 = Vector3::new(0.0, 0.0, 1e-3);
     let mut solver = Solver::new(m, SolverOptions::default()).unwrap();

@@ -3,16 +3,15 @@
 //! section, and a rigid body carried by two members. Requirement: converged to 1e-8 of
 //! the member length at the default discretisation; asserted here at 1e-9.
 
+mod common;
 mod oracle;
 
+use common::beam::{E, G, L, tip_pose};
 use flexfit_reference::section::{Section, rectangle_torsion_constant};
 use flexfit_reference::solve::{Solver, SolverOptions};
 use flexfit_reference::structure::Structure;
 use nalgebra::{Matrix3, Vector3};
 
-const E: f64 = 2.0e11;
-const G: f64 = 2.0e11 / 2.6;
-const L: f64 = 0.02;
 const TOL: f64 = 1e-9;
 
 struct Bar {
@@ -45,29 +44,7 @@ fn solve_cantilever(
     force: Vector3<f64>,
     moment: Vector3<f64>,
 ) -> (Vector3<f64>, Matrix3<f64>) {
-    let mut m = Structure::new();
-    let root = m.add_body(Vector3::zeros(), "root");
-    let tip = m.add_body(Vector3::new(L, 0.0, 0.0), "tip");
-    m.add_member(
-        root,
-        Vector3::zeros(),
-        tip,
-        Vector3::new(L, 0.0, 0.0),
-        z,
-        bar.section(),
-        E,
-        G,
-        (bar.width / 2.0, bar.thickness / 2.0),
-        None,
-    )
-    .unwrap();
-    m.add_constraint(root, [true; 6]);
-    m.add_load(tip, Vector3::zeros());
-    let mut actions = m.zero_actions();
-    actions.loads[0] = (force, moment);
-    let mut solver = Solver::new(m, SolverOptions::default()).unwrap();
-    solver.solve(&actions).unwrap();
-    let pose = solver.state().bodies[tip.0];
+    let pose = tip_pose(bar.width, bar.thickness, z, force, moment);
     (pose.position, *pose.rotation.to_rotation_matrix().matrix())
 }
 
