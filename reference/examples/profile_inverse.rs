@@ -1,13 +1,40 @@
 //! Profiling driver for the reference inverse analysis (perf / callgrind).
 
-use flexfit_reference::geometry::Geometry;
-use flexfit_reference::mechanism::Inverse;
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use flexfit_reference::mechanism::{Inverse, InverseResult};
 use flexfit_reference::solve::SolverOptions;
 use std::time::Instant;
 
+/// Runs `solve` for repetitions 0..`reps`, prints what the first `shown` of them solved
+/// and the mean time per repetition.
+fn profile(
+    label: &str,
+    title: &str,
+    reps: usize,
+    shown: usize,
+    mut solve: impl FnMut(usize) -> InverseResult,
+) {
+    let t = Instant::now();
+    for k in 0..reps {
+        let r = solve(k);
+        if k < shown {
+            println!(
+                "{label}: iterations {:?} err {:e}",
+                r.iterations, r.discretisation_error
+            );
+            println!("  actuators {:?}", r.actuators);
+        }
+    }
+    println!(
+        "{title}: {:.3} ms",
+        t.elapsed().as_secs_f64() * 1e3 / reps as f64
+    );
+}
+
 fn main() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
-    let g = Geometry::from_path(std::path::Path::new(path)).unwrap();
+    let g = common::reference();
     let mode = std::env::args().nth(1).unwrap_or_else(|| "both".into());
     let reps: usize = std::env::args()
         .nth(2)
@@ -19,38 +46,14 @@ fn main() {
     if mode == "next" || mode == "both" {
         let mut inv = Inverse::new(&g, SolverOptions::default()).unwrap();
         inv.solve(&a).unwrap();
-        let t = Instant::now();
-        for k in 0..reps {
-            let r = inv.solve(if k % 2 == 0 { &b } else { &a }).unwrap();
-            if k < 2 {
-                println!(
-                    "next: iterations {:?} err {:e}",
-                    r.iterations, r.discretisation_error
-                );
-                println!("  actuators {:?}", r.actuators);
-            }
-        }
-        println!(
-            "next pose: {:.3} ms",
-            t.elapsed().as_secs_f64() * 1e3 / reps as f64
-        );
+        profile("next", "next pose", reps, 2, |k| {
+            inv.solve(if k % 2 == 0 { &b } else { &a }).unwrap()
+        });
     }
     if mode == "neutral" || mode == "both" {
-        let t = Instant::now();
-        for k in 0..reps {
+        profile("neutral", "from neutral", reps, 1, |_| {
             let mut inv = Inverse::new(&g, SolverOptions::default()).unwrap();
-            let r = inv.solve(&corner).unwrap();
-            if k == 0 {
-                println!(
-                    "neutral: iterations {:?} err {:e}",
-                    r.iterations, r.discretisation_error
-                );
-                println!("  actuators {:?}", r.actuators);
-            }
-        }
-        println!(
-            "from neutral: {:.3} ms",
-            t.elapsed().as_secs_f64() * 1e3 / reps as f64
-        );
+            inv.solve(&corner).unwrap()
+        });
     }
 }

@@ -2,7 +2,11 @@
 //! stiffnesses f64 cannot resolve together, a target out of all scale, a member whose
 //! length is lost to the rounding of its coordinates; and they come promptly.
 
-use flexfit_reference::geometry::{Geometry, HingeAxis};
+mod common;
+
+use common::beam::strip;
+use common::{EXAMPLE_PROBLEM as EXAMPLE, reference, within};
+use flexfit_reference::geometry::HingeAxis;
 use flexfit_reference::hinge::{add_leaf, orientation};
 use flexfit_reference::mechanism::{Forward, Inverse, MechanismError};
 use flexfit_reference::problem::Problem;
@@ -10,28 +14,11 @@ use flexfit_reference::section::Section;
 use flexfit_reference::solve::{MAX_TARGET_RATIO, SolveError, Solver, SolverOptions};
 use flexfit_reference::structure::{Structure, StructureError};
 use nalgebra::Vector3;
-use std::time::{Duration, Instant};
-
-const EXAMPLE: &str = include_str!("../problems/cantilever.toml");
-
-fn reference() -> Geometry {
-    Geometry::from_path(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../geometry/reference.toml"
-    )))
-    .unwrap()
-}
+use std::time::Duration;
 
 /// Runs `f`, which must return within a generous bound.
 fn promptly<T>(f: impl FnOnce() -> T) -> T {
-    let start = Instant::now();
-    let out = f();
-    assert!(
-        start.elapsed() < Duration::from_secs(20),
-        "{:?}",
-        start.elapsed()
-    );
-    out
+    within(Duration::from_secs(20), f)
 }
 
 /// The reference hinge as `flexfit hinge` builds it, with leaves of `thickness` (m):
@@ -122,26 +109,8 @@ fn targets_out_of_all_scale_are_refused_before_solving() {
         "{message}"
     );
 
-    let (mut s, tip) = {
-        let mut s = Structure::new();
-        let root = s.add_body(Vector3::zeros(), "root");
-        let tip = s.add_body(Vector3::new(0.02, 0.0, 0.0), "tip");
-        s.add_member(
-            root,
-            Vector3::zeros(),
-            tip,
-            Vector3::new(0.02, 0.0, 0.0),
-            Vector3::z(),
-            Section::rectangle(0.005, 1e-4),
-            2e11,
-            2e11 / 2.6,
-            (0.0025, 5e-5),
-            None,
-        )
-        .unwrap();
-        s.add_constraint(root, [true; 6]);
-        (s, tip)
-    };
+    let (mut s, root, tip) = strip(0.005, 1e-4, Vector3::z());
+    s.add_constraint(root, [true; 6]);
     s.add_constraint(tip, [false, false, true, false, false, false]);
     let mut solver = Solver::new(s, SolverOptions::default()).unwrap();
     let mut actions = solver.structure().zero_actions();
@@ -161,17 +130,12 @@ fn targets_out_of_all_scale_are_refused_before_solving() {
 fn absurd_poses_and_set_points_are_refused_at_once_naming_the_value() {
     let g = reference();
     let mut inverse = Inverse::new(&g, SolverOptions::default()).unwrap();
+    let coordinate_of = |e: &MechanismError| match e {
+        MechanismError::PoseOutOfRange { coordinate, .. } => Some(*coordinate),
+        _ => None,
+    };
     let e = promptly(|| inverse.solve(&[1e308, 0.0, 0.0, 0.0, 0.0, 0.0])).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            MechanismError::PoseOutOfRange {
-                coordinate: "x",
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_eq!(coordinate_of(&e), Some("x"), "{e}");
     let message = e.to_string();
     assert!(
         message.contains("x = 1e308") && message.contains("arm length"),
@@ -182,16 +146,7 @@ fn absurd_poses_and_set_points_are_refused_at_once_naming_the_value() {
     assert!(e.to_string().contains("at most 0.074 m"), "{e}");
     // an angle whose sine happens to give a rotation is still no angle of the pose
     let e = promptly(|| inverse.solve(&[0.0, 0.0, 0.0, 1e308, 0.0, 0.0])).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            MechanismError::PoseOutOfRange {
-                coordinate: "a",
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_eq!(coordinate_of(&e), Some("a"), "{e}");
     assert!(matches!(
         inverse.solve(&[f64::INFINITY, 0.0, 0.0, 0.0, 0.0, 0.0]),
         Err(MechanismError::Pose(_))

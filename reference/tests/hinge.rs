@@ -3,17 +3,12 @@
 //! the symmetry axis, and no second-order shift with the crossing at about 12.7 % of the
 //! leaf length. These formulas are small-angle limits; the tests use small angles only.
 
+mod common;
+
+use common::reference;
 use flexfit_reference::geometry::{Geometry, HingeAxis};
 use flexfit_reference::hinge::HingeModel;
 use flexfit_reference::solve::SolverOptions;
-
-fn reference() -> Geometry {
-    Geometry::from_path(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../geometry/reference.toml"
-    )))
-    .unwrap()
-}
 
 fn with_fraction(f: f64) -> Geometry {
     let mut spec = reference().spec().clone();
@@ -57,24 +52,19 @@ fn midpoint_crossing_has_stiffness_2ei_over_l_and_shifts_by_l_theta2_over_6_root
 
 #[test]
 fn crossing_at_12_7_percent_removes_the_second_order_shift() {
-    let mid = HingeModel::build(
-        &with_fraction(0.5),
-        "tfch",
-        HingeAxis::X,
-        SolverOptions::default(),
-    )
-    .unwrap()
-    .solve_at(0.02)
-    .unwrap();
-    let low = HingeModel::build(
-        &with_fraction(0.127),
-        "tfch",
-        HingeAxis::X,
-        SolverOptions::default(),
-    )
-    .unwrap()
-    .solve_at(0.02)
-    .unwrap();
+    let at_fraction = |f: f64| {
+        HingeModel::build(
+            &with_fraction(f),
+            "tfch",
+            HingeAxis::X,
+            SolverOptions::default(),
+        )
+        .unwrap()
+        .solve_at(0.02)
+        .unwrap()
+    };
+    let mid = at_fraction(0.5);
+    let low = at_fraction(0.127);
     assert!(
         low.eps[2].abs() < 0.01 * mid.eps[2].abs(),
         "{} vs {}",

@@ -1,15 +1,23 @@
 //! The full flexure model of the manipulator: exact limits and discretisation convergence.
 
+mod common;
+
+use common::{REFERENCE_GEOMETRY, reference};
 use flexfit_reference::geometry::Geometry;
-use flexfit_reference::mechanism::{Forward, Inverse};
+use flexfit_reference::mechanism::{Forward, Inverse, InverseResult};
 use flexfit_reference::solve::SolverOptions;
 
-fn reference() -> Geometry {
-    Geometry::from_path(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../geometry/reference.toml"
-    )))
-    .unwrap()
+/// The set-points of `a` and `b` agree to `tolerance` (m), arm by arm.
+fn assert_same_set_points(a: &InverseResult, b: &InverseResult, tolerance: f64) {
+    for i in 0..6 {
+        assert!(
+            (a.actuators[i] - b.actuators[i]).abs() < tolerance,
+            "arm {}: {} vs {}",
+            i + 1,
+            a.actuators[i],
+            b.actuators[i]
+        );
+    }
 }
 
 #[test]
@@ -61,15 +69,7 @@ fn set_points_are_converged_in_the_discretisation_to_a_tenth_of_a_nanometre() {
     .unwrap()
     .solve(&pose)
     .unwrap();
-    for i in 0..6 {
-        assert!(
-            (coarse.actuators[i] - fine.actuators[i]).abs() < 1e-10,
-            "arm {}: {} vs {}",
-            i + 1,
-            coarse.actuators[i],
-            fine.actuators[i]
-        );
-    }
+    assert_same_set_points(&coarse, &fine, 1e-10);
     assert!(coarse.stress.iter().all(|s| *s > 0.0 && *s < 1e9));
 }
 
@@ -112,8 +112,7 @@ fn a_pose_outside_the_mechanism_gives_an_error_not_a_panic() {
 /// The reference design with 50 µm leaves instead of 100 µm: eight times softer hinges
 /// against the same torsion link, close to the design's limit.
 fn thin_leaves() -> Geometry {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
-    let text = std::fs::read_to_string(path).unwrap();
+    let text = std::fs::read_to_string(REFERENCE_GEOMETRY).unwrap();
     let thin = text.replace("\nthickness = 1.0e-4 ", "\nthickness = 5.0e-5 ");
     assert_ne!(
         thin, text,
@@ -152,13 +151,5 @@ fn a_warm_start_that_fails_starts_again_from_the_undeformed_state() {
         .expect("restarted from the undeformed state");
     let mut cold = Inverse::new(&g, SolverOptions::default()).unwrap();
     let direct = cold.solve(&second).unwrap();
-    for i in 0..6 {
-        assert!(
-            (after.actuators[i] - direct.actuators[i]).abs() < 1e-11,
-            "arm {}: {} vs {}",
-            i + 1,
-            after.actuators[i],
-            direct.actuators[i]
-        );
-    }
+    assert_same_set_points(&after, &direct, 1e-11);
 }

@@ -1,25 +1,32 @@
 //! Counts, sizes and file lengths beyond what a problem file may hold: each is refused
 //! while reading, naming the file, line:column and key, and promptly.
 
+mod common;
+
+use common::{EXAMPLE_PROBLEM as EXAMPLE, sparse_file, within};
 use flexfit_reference::problem::{
     MAX_COORDINATE, MAX_ELEMENTS, MAX_FILE_BYTES, MAX_ITERATIONS, MAX_LOAD_STEPS,
     MAX_TABLE_ENTRIES, Problem,
 };
-use std::time::{Duration, Instant};
-
-const EXAMPLE: &str = include_str!("../problems/cantilever.toml");
+use std::time::Duration;
 
 /// The message for `text`, which must fail to parse, within a generous time bound.
 fn parse_error(text: &str) -> String {
-    let start = Instant::now();
-    let e = Problem::from_str(text, "p.toml").expect_err("the file must be refused");
-    assert!(
-        start.elapsed() < Duration::from_secs(10),
-        "{:?}",
-        start.elapsed()
-    );
+    let e = within(Duration::from_secs(10), || {
+        Problem::from_str(text, "p.toml")
+    })
+    .expect_err("the file must be refused");
     let message = e.to_string();
     assert!(!message.contains('\n'), "not one line: {message}");
+    message
+}
+
+/// `text` is refused with a message that holds every one of `needles`.
+fn assert_refused(text: &str, needles: &[&str]) -> String {
+    let message = parse_error(text);
+    for needle in needles {
+        assert!(message.contains(needle), "'{message}' lacks '{needle}'");
+    }
     message
 }
 
@@ -29,16 +36,16 @@ fn a_billion_elements_is_refused_at_the_key_instead_of_running_without_end() {
         "z = [0.0, 0.0, 1.0]",
         "z = [0.0, 0.0, 1.0]\nelements = 1000000000",
     );
-    let message = parse_error(&text);
-    for needle in [
-        "p.toml:19:12",
-        "member[0].elements",
-        "1..=512",
-        "MAX_ELEMENTS",
-        "1000000000",
-    ] {
-        assert!(message.contains(needle), "'{message}' lacks '{needle}'");
-    }
+    assert_refused(
+        &text,
+        &[
+            "p.toml:19:12",
+            "member[0].elements",
+            "1..=512",
+            "MAX_ELEMENTS",
+            "1000000000",
+        ],
+    );
     assert_eq!(MAX_ELEMENTS, 512);
     let text = EXAMPLE.replace("z = [0.0, 0.0, 1.0]", "z = [0.0, 0.0, 1.0]\nelements = 512");
     Problem::from_str(&text, "p.toml").unwrap_or_else(|e| panic!("{e}"));
@@ -46,21 +53,13 @@ fn a_billion_elements_is_refused_at_the_key_instead_of_running_without_end() {
 
 #[test]
 fn solver_counts_beyond_their_bounds_name_the_key() {
-    let steps = format!("{EXAMPLE}\n[solver]\nsteps = {}\n", MAX_LOAD_STEPS + 1);
-    let message = parse_error(&steps);
-    assert!(
-        message.contains("solver.steps") && message.contains("MAX_LOAD_STEPS"),
-        "{message}"
-    );
-    let iterations = format!(
-        "{EXAMPLE}\n[solver]\nmax_iterations = {}\n",
-        MAX_ITERATIONS + 1
-    );
-    let message = parse_error(&iterations);
-    assert!(
-        message.contains("solver.max_iterations") && message.contains("MAX_ITERATIONS"),
-        "{message}"
-    );
+    for (key, bound, name) in [
+        ("steps", MAX_LOAD_STEPS, "MAX_LOAD_STEPS"),
+        ("max_iterations", MAX_ITERATIONS, "MAX_ITERATIONS"),
+    ] {
+        let text = format!("{EXAMPLE}\n[solver]\n{key} = {}\n", bound + 1);
+        assert_refused(&text, &[&format!("solver.{key}"), name]);
+    }
 }
 
 #[test]
@@ -68,56 +67,39 @@ fn coordinates_too_large_for_the_node_tolerance_are_refused_not_called_zero_leng
     let text = EXAMPLE
         .replace("from = [0.0, 0.0, 0.0]", "from = [1.0e300, 0.0, 0.0]")
         .replace("to = [0.02, 0.0, 0.0]", "to = [1.0e300, 0.0, 0.0]");
-    let message = parse_error(&text);
-    for needle in ["p.toml:15:8", "member[0].from", "MAX_COORDINATE", "1e300"] {
-        assert!(message.contains(needle), "'{message}' lacks '{needle}'");
-    }
+    let message = assert_refused(
+        &text,
+        &["p.toml:15:8", "member[0].from", "MAX_COORDINATE", "1e300"],
+    );
     assert!(!message.contains("zero length"), "{message}");
     let text = EXAMPLE.replace(
         "width = 0.005",
         &format!("width = {:e}", 2.0 * MAX_COORDINATE),
     );
-    let message = parse_error(&text);
-    assert!(
-        message.contains("section[0].width") && message.contains("MAX_COORDINATE"),
-        "{message}"
-    );
+    assert_refused(&text, &["section[0].width", "MAX_COORDINATE"]);
 }
 
 #[test]
 fn a_table_with_too_many_entries_is_refused() {
     let load = "\n[[load]]\nat = [0.02, 0.0, 0.0]\nforce = [0.0, 0.0, -1e-6]\n";
     let text = format!("{EXAMPLE}{}", load.repeat(MAX_TABLE_ENTRIES));
-    let message = parse_error(&text);
-    assert!(
-        message.contains("load[10000]") && message.contains("MAX_TABLE_ENTRIES"),
-        "{message}"
-    );
+    assert_refused(&text, &["load[10000]", "MAX_TABLE_ENTRIES"]);
 }
 
 #[test]
 fn an_endless_or_huge_file_is_refused_after_the_limit() {
-    let start = Instant::now();
-    let message = Problem::from_path(std::path::Path::new("/dev/zero"))
-        .unwrap_err()
-        .to_string();
-    assert!(message.starts_with("/dev/zero: "), "{message}");
-    assert!(message.contains(&MAX_FILE_BYTES.to_string()), "{message}");
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path();
-    let big = dir.join("big.toml");
-    std::fs::File::create(&big)
-        .unwrap()
-        .set_len(10_000_000_000)
-        .unwrap();
-    let message = Problem::from_path(&big).unwrap_err().to_string();
-    assert!(
-        message.contains("big.toml") && message.contains("MAX_FILE_BYTES"),
-        "{message}"
-    );
-    assert!(
-        start.elapsed() < Duration::from_secs(30),
-        "{:?}",
-        start.elapsed()
-    );
+    within(Duration::from_secs(30), || {
+        let message = Problem::from_path(std::path::Path::new("/dev/zero"))
+            .unwrap_err()
+            .to_string();
+        assert!(message.starts_with("/dev/zero: "), "{message}");
+        assert!(message.contains(&MAX_FILE_BYTES.to_string()), "{message}");
+        let tmp = tempfile::tempdir().unwrap();
+        let big = sparse_file(tmp.path(), "big.toml", 10_000_000_000);
+        let message = Problem::from_path(&big).unwrap_err().to_string();
+        assert!(
+            message.contains("big.toml") && message.contains("MAX_FILE_BYTES"),
+            "{message}"
+        );
+    });
 }
