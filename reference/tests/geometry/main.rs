@@ -2,6 +2,8 @@
 //! quantities, every class of invalid input, and the lossless round trip.
 
 mod bounds;
+#[path = "../common/mod.rs"]
+mod common;
 mod invalid;
 mod valid;
 
@@ -78,6 +80,35 @@ pub(crate) fn assert_error(text: &str, path: &str, line: Option<usize>) -> Strin
         );
     }
     msg
+}
+
+/// One edit of the fixture that must be refused: the text to replace (its first
+/// occurrence), the replacement, the key path the error names, text on the fixture's line
+/// the error points at (`None`: no line is asserted), and fragments the message holds.
+pub(crate) type Refusal<'a> = (&'a str, &'a str, &'a str, Option<&'a str>, &'a [&'a str]);
+
+/// Each of `cases` is refused as it says; returns the messages, in order.
+pub(crate) fn assert_refusals(cases: &[Refusal<'_>]) -> Vec<String> {
+    let text = fixture_text();
+    let mut messages = vec![];
+    for &(from, to, key, at, says) in cases {
+        let t = edit(&text, from, to);
+        let msg = assert_error(&t, key, at.map(|a| line_of(&text, a)));
+        for fragment in says {
+            assert!(msg.contains(fragment), "{msg}");
+        }
+        messages.push(msg);
+    }
+    messages
+}
+
+/// `added` on a line of its own after `after` in the fixture is refused naming `key`, at
+/// the added line; returns the message.
+pub(crate) fn assert_added_line_refused(after: &str, added: &str, key: &str) -> String {
+    let text = fixture_text();
+    let t = edit(&text, after, &format!("{after}\n{added}"));
+    let line = line_of(&text, after) + after.matches('\n').count() + 1;
+    assert_error(&t, key, Some(line))
 }
 
 pub(crate) const MM: f64 = 1e-3;
