@@ -628,14 +628,7 @@ fn rod_3d_is_equivariant_under_rotation_about_the_axis() {
     // the same physical problem seen in a rotated frame.
     let q = rotation_about(EX, FRAC_PI_2);
     let rot = rod_3d_tip_loads(l, ea, gj, eiz, eiy, mat_vec(&q, f), mat_vec(&q, m));
-    assert_vec_close(
-        "position",
-        rot.position,
-        mat_vec(&q, base.position),
-        1e-12 * l,
-    );
-    let want = mat3_mul(&mat3_mul(&q, &base.rotation), &transpose(&q));
-    assert_mat_close("rotation", &rot.rotation, &want, 1e-12);
+    assert_turned("", &rot, &base, &q, l);
     assert_vec_close(
         "root moment",
         rot.moment_root,
@@ -646,14 +639,21 @@ fn rod_3d_is_equivariant_under_rotation_about_the_axis() {
     let q = rotation_about(EX, 0.37);
     let base = rod_3d_tip_loads(l, ea, gj, eiy, eiy, f, m);
     let rot = rod_3d_tip_loads(l, ea, gj, eiy, eiy, mat_vec(&q, f), mat_vec(&q, m));
+    assert_turned("iso ", &rot, &base, &q, l);
+}
+
+/// The tip `turned` is the tip `base` seen in the frame turned by `q`, in position (to
+/// 1e-12 of the length `l`) and rotation; `what` prefixes the quantities' names.
+#[track_caller]
+fn assert_turned(what: &str, turned: &RodTip, base: &RodTip, q: &[[f64; 3]; 3], l: f64) {
     assert_vec_close(
-        "iso position",
-        rot.position,
-        mat_vec(&q, base.position),
+        &format!("{what}position"),
+        turned.position,
+        mat_vec(q, base.position),
         1e-12 * l,
     );
-    let want = mat3_mul(&mat3_mul(&q, &base.rotation), &transpose(&q));
-    assert_mat_close("iso rotation", &rot.rotation, &want, 1e-12);
+    let want = mat3_mul(&mat3_mul(q, &base.rotation), &transpose(q));
+    assert_mat_close(&format!("{what}rotation"), &turned.rotation, &want, 1e-12);
 }
 
 #[test]

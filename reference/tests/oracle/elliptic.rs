@@ -2,6 +2,32 @@
 
 use super::*;
 
+/// Carlson's duplication: moves the arguments `xyz` and their mean `a0` towards each other
+/// until the deviations, at most `q` at the start, are small enough that the 5th-order
+/// Taylor expansion in them is exact to double precision. `step` sees each step's 4⁻ⁿ,
+/// √z, z and λ before the step is taken. Returns the final mean and 4⁻ⁿ.
+fn duplicate(
+    xyz: [f64; 3],
+    a0: f64,
+    q: f64,
+    mut step: impl FnMut(f64, f64, f64, f64),
+) -> (f64, f64) {
+    let [mut x, mut y, mut z] = xyz;
+    let mut a = a0;
+    let mut pow4 = 1.0;
+    while pow4 * q >= a.abs() {
+        let (sx, sy, sz) = (x.sqrt(), y.sqrt(), z.sqrt());
+        let lam = sx * sy + sy * sz + sz * sx;
+        step(pow4, sz, z, lam);
+        a = 0.25 * (a + lam);
+        x = 0.25 * (x + lam);
+        y = 0.25 * (y + lam);
+        z = 0.25 * (z + lam);
+        pow4 *= 0.25;
+    }
+    (a, pow4)
+}
+
 /// Carlson's symmetric elliptic integral of the first kind
 /// R_F(x, y, z) = ½∫₀^∞ dt / sqrt((t+x)(t+y)(t+z)), for x, y, z ≥ 0 with
 /// at most one zero. Duplication algorithm (Carlson 1995), relative error
@@ -11,26 +37,14 @@ pub fn carlson_rf(x: f64, y: f64, z: f64) -> f64 {
         x >= 0.0 && y >= 0.0 && z >= 0.0,
         "carlson_rf: negative argument"
     );
-    let (mut x, mut y, mut z) = (x, y, z);
     let a0 = (x + y + z) / 3.0;
-    // Iterate until the deviations are small enough that the 5th-order
-    // Taylor expansion in them is exact to double precision.
+    // Carlson's bound for R_F: once 4⁻ⁿ q < |a| the series below is exact to double
+    // precision.
     let q =
         (3.0 * 1e-17_f64).powf(-1.0 / 6.0) * (a0 - x).abs().max((a0 - y).abs()).max((a0 - z).abs());
-    let mut a = a0;
-    let mut pow4 = 1.0;
-    let (x0, y0) = (x, y);
-    while pow4 * q >= a.abs() {
-        let (sx, sy, sz) = (x.sqrt(), y.sqrt(), z.sqrt());
-        let lam = sx * sy + sy * sz + sz * sx;
-        a = 0.25 * (a + lam);
-        x = 0.25 * (x + lam);
-        y = 0.25 * (y + lam);
-        z = 0.25 * (z + lam);
-        pow4 *= 0.25;
-    }
-    let xx = (a0 - x0) * pow4 / a;
-    let yy = (a0 - y0) * pow4 / a;
+    let (a, pow4) = duplicate([x, y, z], a0, q, |_, _, _, _| {});
+    let xx = (a0 - x) * pow4 / a;
+    let yy = (a0 - y) * pow4 / a;
     let zz = -xx - yy;
     let e2 = xx * yy - zz * zz;
     let e3 = xx * yy * zz;
@@ -42,26 +56,15 @@ pub fn carlson_rf(x: f64, y: f64, z: f64) -> f64 {
 /// x, y ≥ 0 (not both zero) and z > 0. Duplication algorithm.
 pub fn carlson_rd(x: f64, y: f64, z: f64) -> f64 {
     assert!(x >= 0.0 && y >= 0.0 && z > 0.0, "carlson_rd: bad argument");
-    let (mut x, mut y, mut z) = (x, y, z);
     let a0 = (x + y + 3.0 * z) / 5.0;
     let q = (0.25 * 1e-17_f64).powf(-1.0 / 6.0)
         * (a0 - x).abs().max((a0 - y).abs()).max((a0 - z).abs());
-    let mut a = a0;
-    let mut pow4 = 1.0;
     let mut sum = 0.0;
-    let (x0, y0) = (x, y);
-    while pow4 * q >= a.abs() {
-        let (sx, sy, sz) = (x.sqrt(), y.sqrt(), z.sqrt());
-        let lam = sx * sy + sy * sz + sz * sx;
+    let (a, pow4) = duplicate([x, y, z], a0, q, |pow4, sz, z, lam| {
         sum += pow4 / (sz * (z + lam));
-        a = 0.25 * (a + lam);
-        x = 0.25 * (x + lam);
-        y = 0.25 * (y + lam);
-        z = 0.25 * (z + lam);
-        pow4 *= 0.25;
-    }
-    let xx = (a0 - x0) * pow4 / a;
-    let yy = (a0 - y0) * pow4 / a;
+    });
+    let xx = (a0 - x) * pow4 / a;
+    let yy = (a0 - y) * pow4 / a;
     let zz = -(xx + yy) / 3.0;
     let xy = xx * yy;
     let z2 = zz * zz;
