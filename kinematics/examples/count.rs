@@ -1,7 +1,7 @@
 //! Calls one kinematics function N times over 64 workspace poses of the
 //! reference design, for instruction counting with callgrind:
 //! `count <first|basic|improved|forward>[6][L][P] <N>` (6: degree-6 fits, L: with a
-//! load-dependent correction, P: the inverse through `Prepared`); the difference of two runs
+//! load correction, P: the inverse through `Prepared`); the difference of two runs
 //! with different N is the cost of the extra calls.
 
 use flexfit_kinematics::{
@@ -103,7 +103,7 @@ fn main() {
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(640);
     let prepared = what.ends_with('P');
     let what = what.trim_end_matches('P');
-    // a trailing L adds a degree-4 load-dependent correction of realistic size
+    // a trailing L adds a degree-4 load correction of realistic size
     let loaded = what.ends_with('L');
     let what = what.trim_end_matches('L');
     let mut m = if what.ends_with('6') {

@@ -306,7 +306,7 @@ fn forward_dh<T: Real>(
         mean += n.length;
     }
     mean *= T::from_f64(1.0 / 6.0);
-    // With a load-dependent correction the chain's r is the set-point minus
+    // With a load correction the chain's r is the set-point minus
     // Δr(θ) at the current angles.
     let loaded = pivot_shift && m.arms.iter().any(|a| a.load_correction.degree > 0);
     let mut angles = [Angles::zero(); 6];

@@ -1,5 +1,5 @@
-//! Sizes of the polynomials without constant term that the load-dependent
-//! correction and the free mirror's pose shift are fitted as.
+//! Sizes of the polynomials without constant term that the load correction and
+//! the free mirror's pose shift are fitted as.
 
 /// Number of monomials of total degree 1 … d in `vars` variables,
 /// d = min(`degree`, `max_degree`): C(d + vars, vars) − 1.

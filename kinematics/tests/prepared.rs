@@ -45,7 +45,7 @@ fn mixed(m: &Manipulator) -> Manipulator {
     out
 }
 
-/// Every arm's hinges scaled by its own factor, and a degree-4 load-dependent correction
+/// Every arm's hinges scaled by its own factor, and a degree-4 load correction
 /// of realistic size (≤ 0.3 µm) with its own coefficients and scale on every arm.
 fn distinct(m: &Manipulator) -> Manipulator {
     let mut out = *m;

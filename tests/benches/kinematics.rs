@@ -7,7 +7,7 @@ use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let pose = Pose::new(1.7e-3, -2.1e-3, 3.0e-4, 30e-3, -25e-3, 6e-3);
-    // the generated constants without the load-dependent correction: what it costs
+    // the generated constants without the load correction: what it costs
     let mut pivot_only: Manipulator = MANIPULATOR;
     for a in &mut pivot_only.arms {
         a.load_correction = LoadCorrection::NONE;

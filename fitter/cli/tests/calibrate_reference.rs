@@ -2,7 +2,7 @@
 //! geometry with injected errors of the paper's magnitudes is the truth (its forward
 //! analysis: sliders held at the set-points, mirror free), the PSDs and encoders add
 //! noise, and the model of a free mirror (`--model improved-dh+load+free`: improved D-H,
-//! load-dependent correction, free mirror's pose shift) is calibrated with `flexfit
+//! load correction, free mirror's pose shift) is calibrated with `flexfit
 //! calibrate`. Expected values are the injected errors and the set-up's noise figures,
 //! never the program's output. The simulated data sets are shared by all tests
 //! (OnceLock).
@@ -260,7 +260,7 @@ fn identifiable_parameters_are_within_their_95_percent_intervals() {
 #[test]
 fn noise_free_errors_are_recovered_to_the_model_accuracy() {
     // Without noise what is left is the model's own error against the flexure model:
-    // about 10 nm in set-points (the load-dependent correction) and 1 µrad in the pose
+    // about 10 nm in set-points (the load correction) and 1 µrad in the pose
     // (the free mirror's pose shift), amplified by the identification's condition
     // number (~70): tenths of a µm, a few µrad.
     let v = exact_with(MODEL);

@@ -1,14 +1,14 @@
 //! The free mirror's pose shift δp(p): where the mirror of the full flexure model goes
 //! when it is released at the set-points of the held-mirror inverse analysis.
 //!
-//! Every kinematic model (and the load-dependent correction) is fitted to the reference
+//! Every kinematic model (and the load correction) is fitted to the reference
 //! inverse analysis, which prescribes the mirror pose and leaves the sliders free. The
 //! hardware does the opposite: the actuators hold the sliders and the mirror is free. At
 //! the same set-points the two states differ by the arms' elastic wrenches, which the
 //! fixture holding the mirror took; released, the mirror settles where they balance.
 //! That is a function of the held pose p alone, so it is fitted here as
 //! [`flexfit_kinematics::FreeMirror`], a polynomial without constant term in the six
-//! scaled pose coordinates, on the same sample poses as the load-dependent correction
+//! scaled pose coordinates, on the same sample poses as the load correction
 //! (the 64 vertices of a box 10 % larger than the workspace and 400 random poses):
 //! δp = forward_reference(inverse_reference(p)) − p.
 //!

@@ -45,7 +45,7 @@ pub struct Sample {
 #[derive(Debug, thiserror::Error)]
 pub enum LoadCorrectionError {
     /// The reference analysis of a sample pose failed.
-    #[error("load-dependent correction: reference analysis of sample pose {pose:?}: {source}")]
+    #[error("load correction: reference analysis of sample pose {pose:?}: {source}")]
     Reference {
         /// The pose, m and rad.
         pose: [f64; 6],
@@ -53,7 +53,7 @@ pub enum LoadCorrectionError {
         source: Box<MechanismError>,
     },
     /// The improved model failed at a sample pose.
-    #[error("load-dependent correction: improved D-H model at sample pose {pose:?}: {source}")]
+    #[error("load correction: improved D-H model at sample pose {pose:?}: {source}")]
     Kinematics {
         /// The pose, m and rad.
         pose: [f64; 6],
@@ -61,7 +61,7 @@ pub enum LoadCorrectionError {
         source: flexfit_kinematics::Error,
     },
     /// The least-squares problem has no unique solution (too few distinct samples).
-    #[error("load-dependent correction: the sample poses do not determine the {0} coefficients")]
+    #[error("load correction: the sample poses do not determine the {0} coefficients")]
     Underdetermined(usize),
 }
 

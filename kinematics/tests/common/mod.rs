@@ -73,7 +73,7 @@ pub fn reference_tfch() -> Manipulator {
     with_hinges([tfch_x(), tfch_y(), tfch_x(), tfch_y()])
 }
 
-/// `m` with the same degree-4 load-dependent correction on every arm, of the
+/// `m` with the same degree-4 load correction on every arm, of the
 /// size the fitter finds (≤ 0.3 µm over the workspace, scale s = 0.2 rad),
 /// with coefficients that are not special in any way.
 pub fn with_load_correction(m: &Manipulator) -> Manipulator {
