@@ -44,14 +44,9 @@ pub fn tfch_x() -> HingeShift<f64> {
 /// The x-hinge `x` turned by Rz(+90°) about the arm axis: a y-hinge,
 /// ε_arm = (−ε_x,y, ε_x,x, ε_x,z).
 pub fn y_of(x: HingeShift<f64>) -> HingeShift<f64> {
-    let mut c = [[0.0; MAX_TERMS]; 3];
-    for i in 0..MAX_TERMS {
-        c[0][i] = -x.coefficients[1][i];
-        c[1][i] = x.coefficients[0][i];
-        c[2][i] = x.coefficients[2][i];
-    }
+    let [ex, ey, ez] = x.coefficients;
     HingeShift {
-        coefficients: c,
+        coefficients: [ey.map(|c| -c), ex, ez],
         ..x
     }
 }
