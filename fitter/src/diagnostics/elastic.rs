@@ -19,7 +19,7 @@
 use crate::nominal::manipulator::ParamsError;
 use flexfit_kinematics::ArmParams;
 use flexfit_reference::geometry::{Geometry, HingeAxis};
-use flexfit_reference::hinge::orientation;
+use flexfit_reference::hinge::{add_leaf, orientation};
 use flexfit_reference::rotation;
 use flexfit_reference::section::Section;
 use flexfit_reference::solve::{SolveError, Solver, SolverOptions, State};
@@ -173,18 +173,7 @@ fn hinge_model(g: &Geometry, name: &str, axis: HingeAxis) -> Result<Structure, E
     let base = m.add_body(Vector3::zeros(), "base clamp");
     let moving = m.add_body(rot * spec.pivot(), "moving clamp (at the pivot)");
     for leaf in spec.leaves() {
-        m.add_member(
-            base,
-            rot * leaf.start,
-            moving,
-            rot * leaf.end,
-            rot * leaf.thickness_direction,
-            Section::rectangle(leaf.width, leaf.thickness),
-            mat.youngs_modulus,
-            mat.shear_modulus(),
-            (0.5 * leaf.width, 0.5 * leaf.thickness),
-            None,
-        )?;
+        add_leaf(&mut m, base, moving, &leaf, mat, &rot, |p| rot * p)?;
     }
     Ok(m)
 }
