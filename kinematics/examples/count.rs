@@ -9,6 +9,10 @@ use flexfit_kinematics::{
 };
 use std::hint::black_box;
 
+// The fixture is the tests' common one written out: including `tests/common` here
+// changes the example's inlining and moves the instruction counts (0.4 %) with the
+// library unchanged, which would break the counts' comparability across versions.
+
 /// The reference design of the benchmark (cross-spring-sized pivot shift).
 fn reference() -> Manipulator {
     let mut x = [[0.0; MAX_TERMS]; 3];
