@@ -1,10 +1,12 @@
-//! Project automation: `cargo xtask regenerate [--geometry FILE] [--check]`.
+//! Project automation: `cargo xtask regenerate [--geometry FILE] [--out DIR [--name
+//! PACKAGE]] [--check]`.
 
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 mod literals;
+mod out;
 mod regenerate;
 mod render;
 
@@ -22,6 +24,14 @@ enum Command {
         /// The geometry file (default: geometry/reference.toml of the workspace).
         #[arg(long)]
         geometry: Option<PathBuf>,
+        /// Write a complete crate for this geometry into DIR (its `Cargo.toml` and
+        /// `src/lib.rs`) instead of the workspace's `generated/`: for a firmware project.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Package name of the crate written by --out (default
+        /// `flexfit-generated-<file stem>`).
+        #[arg(long, value_name = "PACKAGE")]
+        name: Option<String>,
         /// Do not write; exit non-zero when the checked-in crate differs.
         #[arg(long)]
         check: bool,
@@ -39,7 +49,16 @@ pub fn root() -> PathBuf {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Regenerate { geometry, check } => regenerate::run(geometry.as_deref(), check),
+        Command::Regenerate {
+            geometry,
+            out,
+            name,
+            check,
+        } => regenerate::run(
+            geometry.as_deref(),
+            check,
+            &regenerate::Destination { out, name },
+        ),
     };
     match result {
         Ok(message) => {
