@@ -91,6 +91,31 @@ pub struct Constraint {
     pub axes: Matrix3<f64>,
 }
 
+/// A prismatic joint between two bodies: body `b` may slide relative to body `a` along
+/// the third column of `axes` (turning with `a`); the other two relative translations
+/// and the three relative rotations are held. Its travel is either held to the value of
+/// [`Actions::sliders`] (an actuator at a set-point) or free, carrying no axial force (an
+/// actuator that follows the mechanism).
+#[derive(Debug, Clone)]
+pub struct Slider {
+    /// The body the slide is fixed to.
+    pub a: BodyId,
+    /// The sliding body.
+    pub b: BodyId,
+    /// Axes of the joint in the initial configuration (columns, global; the third is
+    /// the slide axis); they turn with body `a`.
+    pub axes: Matrix3<f64>,
+    /// Reference point of `b` relative to that of `a` at zero travel, initial
+    /// configuration, global, m.
+    pub offset: Vector3<f64>,
+    /// Whether the travel is held (to [`Actions::sliders`]) or free.
+    pub held: bool,
+}
+
+/// Index of a slider in a [`Structure`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct SliderId(pub usize);
+
 /// A dead load on a body: fixed global direction and magnitude per solve (values in [`Actions`]).
 #[derive(Debug, Clone)]
 pub struct Load {
@@ -109,6 +134,8 @@ pub struct Actions {
     /// Per constraint: displacement (m) and rotation vector (rad) of the held DOF
     /// (the values of free DOF are ignored).
     pub prescribed: Vec<[f64; 6]>,
+    /// Per slider: its travel along its axis, m (ignored for a free slider).
+    pub sliders: Vec<f64>,
 }
 
 /// A structure to solve.
@@ -122,6 +149,8 @@ pub struct Structure {
     pub constraints: Vec<Constraint>,
     /// Dead loads.
     pub loads: Vec<Load>,
+    /// Prismatic joints between bodies.
+    pub sliders: Vec<Slider>,
 }
 
 /// A structure that cannot be built.
@@ -289,6 +318,21 @@ impl Structure {
         ConstraintId(self.constraints.len() - 1)
     }
 
+    /// Adds a prismatic joint letting body `b` slide relative to body `a` along the third
+    /// column of `axes` (global, initial; the columns must be orthonormal), its travel
+    /// held to [`Actions::sliders`] when `held`, else free.
+    pub fn add_slider(&mut self, a: BodyId, b: BodyId, axes: Matrix3<f64>, held: bool) -> SliderId {
+        let offset = self.bodies[b.0].origin - self.bodies[a.0].origin;
+        self.sliders.push(Slider {
+            a,
+            b,
+            axes,
+            offset,
+            held,
+        });
+        SliderId(self.sliders.len() - 1)
+    }
+
     /// Adds a dead load on `body` at `offset` from its reference point (m).
     pub fn add_load(&mut self, body: BodyId, offset: Vector3<f64>) -> LoadId {
         self.loads.push(Load { body, offset });
@@ -300,6 +344,7 @@ impl Structure {
         Actions {
             loads: vec![(Vector3::zeros(), Vector3::zeros()); self.loads.len()],
             prescribed: vec![[0.0; 6]; self.constraints.len()],
+            sliders: vec![0.0; self.sliders.len()],
         }
     }
 }
@@ -361,6 +406,15 @@ impl Structure {
         }
         for m in &self.members {
             let (a, b) = (m.start.body.0, m.end.body.0);
+            if a < nb && b < nb {
+                let (ra, rb) = (root(&mut group, a), root(&mut group, b));
+                group[ra] = rb;
+            }
+        }
+        // a held slider joins its bodies rigidly; a free one leaves the travel to the
+        // rest of the structure, so its bodies stay apart here (conservative)
+        for sl in self.sliders.iter().filter(|s| s.held) {
+            let (a, b) = (sl.a.0, sl.b.0);
             if a < nb && b < nb {
                 let (ra, rb) = (root(&mut group, a), root(&mut group, b));
                 group[ra] = rb;

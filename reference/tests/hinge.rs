@@ -22,7 +22,7 @@ fn midpoint_crossing_has_stiffness_2ei_over_l_and_shifts_by_l_theta2_over_6_root
     let spec = g.hinge("tfch").unwrap();
     let e = g.material().youngs_modulus;
     // one diagonal: the 10 mm centre leaf, or the two 5 mm outer leaves
-    let ei = e * spec.centre_width * spec.thickness.powi(3) / 12.0;
+    let ei = e * spec.centre_width.unwrap() * spec.thickness.powi(3) / 12.0;
     let l = spec.leaf_length();
     let mut hinge = HingeModel::build(&g, "tfch", HingeAxis::X, SolverOptions::default()).unwrap();
     let theta = 0.01;

@@ -18,10 +18,14 @@
 //! * **Global frame**: mirror centre at the origin, mirror normal (and laser)
 //!   along +z in the neutral pose.
 //! * **Arm frame** of arm *i*: `R_i = [x_i y_i z_i]` (columns), `z_i` the
-//!   actuation direction pointing toward the mirror, `y_i = z_i × x_i`. Arm-local
-//!   z = 0 is the actuator output (the base point `b_i`); the attachment point
-//!   `p_i` on the mirror is at arm-local z = [`Geometry::arm_length`].
-//! * **Chain** of an arm: `T_i(q) = [R_i', b_i'] · Tz(r + l1) · X(θ1) · Tz(l2) ·
+//!   arm's axis (the actuation direction) pointing toward the mirror,
+//!   `y_i = z_i × x_i`. Arm-local z = 0 is the base point `b_i` (the actuator
+//!   output when the actuator is first); the attachment point `p_i` on the mirror
+//!   is at arm-local z = the arm's length ([`ArmLayout::length`]).
+//! * **Chain** of an arm in general: see [`ArmLayout`]: in its base frame
+//!   `J1(q1)·Tz(l1)·…·J6(q6)·Tz(l6)`, the joints in sequence order, from the first
+//!   joint's place b_i + l0·z_i. For the reference topology (actuator first):
+//!   `T_i(q) = [R_i', b_i'] · Tz(r + l1) · X(θ1) · Tz(l2) ·
 //!   Y(θ2) · Tz(l3) · Rz(θ3) · Tz(l4) · X(θ4) · Tz(l5) · Y(θ5) · Tz(l6) ·
 //!   [R_iᵀ, −R_iᵀ p_i]`, where `[R_i', b_i']` is the *actuator mounting* frame
 //!   ([`ArmPlacement::base_rotation`], [`ArmPlacement::base`]) and the last
@@ -33,7 +37,7 @@
 //!   `R_i' = R_i · Rx(mount_rx) · Ry(mount_ry)`, i.e. intrinsic rotations of the
 //!   actuator frame about its own origin `b_i'`, first about the local x, then
 //!   about the (once rotated) local y.
-//! * **Hinge frame** of a TFCH: origin at the centre of the base clamp (the
+//! * **Hinge frame** of every hinge type: origin at the centre of the base clamp (the
 //!   clamp nearer the actuator), z along the arm (clamp-to-clamp height), x the
 //!   rotation axis (the leaf-width direction, normal to the plane of the X),
 //!   y = z × x. An x-hinge's frame is the arm frame translated to the base clamp;
@@ -49,6 +53,7 @@ mod error;
 mod file;
 mod hash;
 mod keypath;
+mod layout;
 mod placement;
 mod spec;
 mod validate;
@@ -60,10 +65,12 @@ pub use crate::input::MAX_FILE_BYTES;
 pub use error::{GeometryError, Location};
 pub use file::GeometryFile;
 pub use hash::fnv1a64;
+pub use layout::{ArmJoint, ArmLayout, JointKind, MIN_SCREW_CONDITION};
 pub use placement::{ArmHinge, ArmPlacement, TorsionPlacement};
 pub use spec::{
     ArmElementKind, ArmElementSpec, ArmLayoutSpec, ArmSpec, FitSpec, GeometrySpec, HingeAxis,
-    HingeSpec, Leaf, LeafRole, MaterialSpec, MeasurementSpec, TorsionLinkSpec, WorkspaceSpec,
+    HingeSpec, HingeType, Leaf, LeafRole, MaterialSpec, MeasurementSpec, TorsionLinkSpec,
+    WorkspaceSpec,
 };
 
 use keypath::{Seg, display_path, field_named_in, path_at, span_of, syntax_error};
@@ -113,11 +120,27 @@ pub const MAX_FIT_DEGREE_CAP: usize = 15;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Geometry {
     spec: GeometrySpec,
-    hinges: [ArmHinge; 4],
-    torsion: TorsionPlacement,
-    arm_length: f64,
-    chain: [f64; 6],
+    layouts: [ArmLayout; ARM_COUNT],
     arms: [ArmPlacement; ARM_COUNT],
+}
+
+/// The joints of `layout` in words, e.g. `actuator hinge(x) hinge(y) torsion_link …`.
+fn describe_joints(layout: &ArmLayout) -> String {
+    layout
+        .joints
+        .iter()
+        .map(|j| match &j.kind {
+            JointKind::Actuator => "actuator",
+            JointKind::TorsionLink => "torsion_link",
+            JointKind::Hinge {
+                axis: HingeAxis::X, ..
+            } => "hinge(x)",
+            JointKind::Hinge {
+                axis: HingeAxis::Y, ..
+            } => "hinge(y)",
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// Name used in messages for geometries validated from memory.
@@ -188,8 +211,10 @@ impl Geometry {
     /// the arm; ν in (−1, 0.5); crossing angle in (0°, 180°); crossing
     /// fraction in (0, 1); gap > 0 and ≥ the leaf thickness; thickness below
     /// both leaf widths and at most a tenth of the leaf length (slender
-    /// leaves); every hinge type used and every used type defined; the arm
-    /// topology; exactly six arms; each frame orthonormal to
+    /// leaves), and exactly the keys of the hinge's type; every hinge type used
+    /// and every used type defined; per arm one actuator and five rotational
+    /// joints whose screws are independent at the neutral pose (condition at
+    /// least [`MIN_SCREW_CONDITION`]); exactly six arms; each frame orthonormal to
     /// [`FRAME_TOLERANCE`] and, if `y` is given, right-handed; an explicit
     /// base within 10 % of the arm length of p_i − L·z_i (catches unit slips);
     /// offsets finite; workspace half-ranges > 0; fit range in (0, π/2),
@@ -255,17 +280,57 @@ impl Geometry {
             .unwrap_or(&self.spec.material)
     }
 
-    /// The four TFCHs of an arm in chain order (TFCH1…TFCH4: x, y, x, y).
-    pub fn arm_hinges(&self) -> &[ArmHinge; 4] {
-        &self.hinges
+    /// The validated layout of arm `i` (0…5): its six joints, chain lengths and
+    /// hinges.
+    ///
+    /// # Panics
+    /// If `i` ≥ [`ARM_COUNT`].
+    pub fn arm_layout(&self, i: usize) -> &ArmLayout {
+        &self.layouts[i]
     }
 
-    /// The distinct (hinge type, axis) pairs of the arm, in first-use order:
-    /// what the fitter must sweep and fit. The reference design gives
-    /// `[("tfch", X), ("tfch", Y)]`.
+    /// The six arms' layouts, in arm order.
+    pub fn arm_layouts(&self) -> &[ArmLayout; ARM_COUNT] {
+        &self.layouts
+    }
+
+    /// Whether every arm has the same layout (no `[[arms]] sequence` differs from
+    /// `[arm] sequence`): then the single-arm accessors ([`Geometry::arm_hinges`],
+    /// [`Geometry::chain_lengths`], [`Geometry::torsion_placement`],
+    /// [`Geometry::arm_length`]) describe every arm.
+    pub fn arms_share_layout(&self) -> bool {
+        self.layouts.iter().all(|l| *l == self.layouts[0])
+    }
+
+    /// Whether every arm is the reference topology: the actuator first, then
+    /// hinge(x), hinge(y), torsion link, hinge(x), hinge(y) (any dimensions and
+    /// hinge types). The kinematic models of the fitter are wired for it only.
+    pub fn is_reference_topology(&self) -> bool {
+        self.layouts.iter().all(ArmLayout::is_reference_topology)
+    }
+
+    /// The first reference-topology violation: the 1-based arm number and its
+    /// joints in words, e.g. `(3, "hinge(y) hinge(x) actuator torsion_link …")`.
+    pub fn non_reference_arm(&self) -> Option<(usize, String)> {
+        self.layouts
+            .iter()
+            .position(|l| !l.is_reference_topology())
+            .map(|i| (i + 1, describe_joints(&self.layouts[i])))
+    }
+
+    /// The four hinges of arm 1 in chain order (TFCH1…TFCH4: x, y, x, y for the
+    /// reference). Every arm's when [`Geometry::arms_share_layout`]; otherwise see
+    /// [`Geometry::arm_layout`].
+    pub fn arm_hinges(&self) -> &[ArmHinge; 4] {
+        &self.layouts[0].hinges
+    }
+
+    /// The distinct (hinge type, axis) pairs over all arms, in first-use order (arm
+    /// order, then sequence order): what the fitter must sweep and fit. The
+    /// reference design gives `[("tfch", X), ("tfch", Y)]`.
     pub fn distinct_hinges(&self) -> Vec<(&str, HingeAxis)> {
         let mut out: Vec<(&str, HingeAxis)> = Vec::new();
-        for h in &self.hinges {
+        for h in self.layouts.iter().flat_map(|l| l.hinges.iter()) {
             let key = (h.name.as_str(), h.axis);
             if !out.contains(&key) {
                 out.push(key);
@@ -274,23 +339,32 @@ impl Geometry {
         out
     }
 
-    /// Where the torsion link and its joint sit along the arm.
+    /// Where the torsion link and its joint sit along arm 1 (every arm's when
+    /// [`Geometry::arms_share_layout`]).
     pub fn torsion_placement(&self) -> TorsionPlacement {
-        self.torsion
+        self.layouts[0].torsion
     }
 
-    /// Arm length L from the actuator output to the attachment point along
-    /// the arm's z, m (the sum of the sequence; 0.074 for the reference).
+    /// Arm length L of arm 1 from the base point to the attachment point along
+    /// the arm's z, m (the sum of the sequence; 0.074 for the reference; every
+    /// arm's when [`Geometry::arms_share_layout`]).
     pub fn arm_length(&self) -> f64 {
-        self.arm_length
+        self.layouts[0].length
     }
 
-    /// Pivot-to-pivot chain lengths `[l1, …, l6]` of the arm's kinematic chain, m:
-    /// l1 actuator output → pivot 1, l2 pivot 1 → pivot 2, l3 pivot 2 →
-    /// torsion joint, l4 torsion joint → pivot 3, l5 pivot 3 → pivot 4,
-    /// l6 pivot 4 → attachment point. They sum to [`Geometry::arm_length`].
+    /// The longest arm length, m: the bound of a pose's translation.
+    pub fn max_arm_length(&self) -> f64 {
+        self.layouts.iter().map(|l| l.length).fold(0.0, f64::max)
+    }
+
+    /// Chain lengths `[l1, …, l6]` of arm 1's kinematic chain, m (every arm's when
+    /// [`Geometry::arms_share_layout`]; see [`ArmLayout`] for the convention). For the
+    /// reference topology: l1 actuator output → pivot 1, l2 pivot 1 → pivot 2, l3
+    /// pivot 2 → torsion joint, l4 torsion joint → pivot 3, l5 pivot 3 → pivot 4, l6
+    /// pivot 4 → attachment point. With the actuator first they sum to
+    /// [`Geometry::arm_length`].
     pub fn chain_lengths(&self) -> [f64; 6] {
-        self.chain
+        self.layouts[0].chain
     }
 
     /// The six arm placements, in arm order 1…6 (index 0…5).

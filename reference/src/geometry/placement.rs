@@ -1,16 +1,15 @@
-//! Where the parts of an arm sit: the hinges and the torsion link along the arm's z, and
-//! each arm's frames in the global frame, derived from the file while checking the
-//! arm topology and frames.
+//! Where the parts of an arm sit: the hinges and the torsion link along the arm's z (found
+//! by [`super::layout`]), and each arm's frames in the global frame, derived from the file
+//! while checking them.
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::FRAME_TOLERANCE;
-use super::MAX_ARM_ELEMENTS;
 use super::keypath::Seg;
-use super::spec::{ArmElementKind, ArmElementSpec, ArmSpec, GeometrySpec, HingeAxis};
-use super::validate::{Issue, coordinate, coordinate3, finite, finite3, issue, keys, length, sub};
+use super::spec::{ArmSpec, HingeAxis};
+use super::validate::{Issue, coordinate, coordinate3, finite, finite3, issue, sub};
 
-/// One of the four TFCHs of an arm, placed along the arm's local z.
+/// One of the four hinges of an arm, placed along the arm's local z.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArmHinge {
     /// Name of its `[hinge.<name>]` type.
@@ -93,190 +92,6 @@ impl ArmPlacement {
     pub fn z(&self) -> Vector3<f64> {
         self.rotation.column(2).into_owned()
     }
-}
-
-/// What the topology check expects next.
-pub(super) const TOPOLOGY: &str = "[spacer...] hinge(x) [spacer...] hinge(y) [spacer...] torsion_link \
-                        [spacer...] hinge(x) [spacer...] hinge(y) [spacer...]";
-
-pub(super) type Layout = ([ArmHinge; 4], TorsionPlacement, f64, [f64; 6]);
-
-pub(super) fn check_layout(spec: &GeometrySpec) -> Result<Layout, Issue> {
-    let seq_path = keys(&["arm", "sequence"]);
-    // The joints in the required order; `None` stands for the torsion link.
-    const JOINTS: [Option<HingeAxis>; 5] = [
-        Some(HingeAxis::X),
-        Some(HingeAxis::Y),
-        None,
-        Some(HingeAxis::X),
-        Some(HingeAxis::Y),
-    ];
-    let describe = |e: &ArmElementSpec| match e.kind {
-        ArmElementKind::Spacer => "spacer".to_owned(),
-        ArmElementKind::TorsionLink => "torsion_link".to_owned(),
-        ArmElementKind::Hinge => match e.axis {
-            Some(HingeAxis::X) => "hinge(x)".to_owned(),
-            Some(HingeAxis::Y) => "hinge(y)".to_owned(),
-            None => "hinge(?)".to_owned(),
-        },
-    };
-    let found = || {
-        spec.arm
-            .sequence
-            .iter()
-            .map(describe)
-            .collect::<Vec<_>>()
-            .join(" ")
-    };
-    let topology_error = |at: &[Seg], what: String| {
-        issue(
-            at,
-            format!(
-                "{what}; the arm must be {TOPOLOGY} (any dimensions), found: {}",
-                found()
-            ),
-        )
-    };
-
-    if spec.arm.sequence.len() > MAX_ARM_ELEMENTS {
-        return Err(issue(
-            &seq_path,
-            format!(
-                "the arm has {} elements; at most {MAX_ARM_ELEMENTS} are accepted (MAX_ARM_ELEMENTS)",
-                spec.arm.sequence.len()
-            ),
-        ));
-    }
-    let mut z = 0.0_f64;
-    let mut hinges: Vec<ArmHinge> = Vec::with_capacity(4);
-    let mut torsion = None;
-    let mut next_joint = 0_usize;
-    for (i, e) in spec.arm.sequence.iter().enumerate() {
-        let at = {
-            let mut p = seq_path.clone();
-            p.push(Seg::Index(i));
-            p
-        };
-        let forbid = |key: &str, present: bool| {
-            if present {
-                Err(issue(
-                    &sub(&at, key),
-                    format!("key `{key}` does not apply to a `{}` element", describe(e)),
-                ))
-            } else {
-                Ok(())
-            }
-        };
-        match e.kind {
-            ArmElementKind::Spacer => {
-                forbid("hinge", e.hinge.is_some())?;
-                forbid("axis", e.axis.is_some())?;
-                let Some(len) = e.length else {
-                    return Err(issue(
-                        &sub(&at, "length"),
-                        "a spacer needs `length` (m)".to_owned(),
-                    ));
-                };
-                length(&sub(&at, "length"), len, "spacer length (m)")?;
-                z += len;
-            }
-            ArmElementKind::TorsionLink => {
-                forbid("length", e.length.is_some())?;
-                forbid("hinge", e.hinge.is_some())?;
-                forbid("axis", e.axis.is_some())?;
-                if JOINTS.get(next_joint) != Some(&None) {
-                    return Err(topology_error(
-                        &at,
-                        format!("unexpected torsion_link at element {i}"),
-                    ));
-                }
-                let len = spec.torsion_link.length;
-                torsion = Some(TorsionPlacement {
-                    start_z: z,
-                    joint_z: z + 0.5 * len,
-                    end_z: z + len,
-                });
-                z += len;
-                next_joint += 1;
-            }
-            ArmElementKind::Hinge => {
-                forbid("length", e.length.is_some())?;
-                let Some(name) = &e.hinge else {
-                    return Err(issue(
-                        &sub(&at, "hinge"),
-                        "a hinge element needs `hinge` (the name of a [hinge.<name>] table)"
-                            .to_owned(),
-                    ));
-                };
-                let Some(axis) = e.axis else {
-                    return Err(issue(
-                        &sub(&at, "axis"),
-                        "a hinge element needs `axis` (\"x\" or \"y\")".to_owned(),
-                    ));
-                };
-                let Some(h) = spec.hinge.get(name) else {
-                    let known: Vec<&str> = spec.hinge.keys().map(String::as_str).collect();
-                    return Err(issue(
-                        &sub(&at, "hinge"),
-                        format!(
-                            "no hinge type `{name}` (defined: {})",
-                            if known.is_empty() {
-                                "none".to_owned()
-                            } else {
-                                known.join(", ")
-                            }
-                        ),
-                    ));
-                };
-                if JOINTS.get(next_joint) != Some(&Some(axis)) {
-                    return Err(topology_error(
-                        &at,
-                        format!("unexpected {} at element {i}", describe(e)),
-                    ));
-                }
-                hinges.push(ArmHinge {
-                    name: name.clone(),
-                    axis,
-                    base_z: z,
-                    pivot_z: z + h.crossing_fraction * h.height,
-                    top_z: z + h.height,
-                });
-                z += h.height;
-                next_joint += 1;
-            }
-        }
-    }
-    if next_joint != JOINTS.len() {
-        return Err(topology_error(
-            &seq_path,
-            format!("the sequence ends after {next_joint} of the 5 joints"),
-        ));
-    }
-    for name in spec.hinge.keys() {
-        if !hinges.iter().any(|h| &h.name == name) {
-            return Err(issue(
-                &[Seg::key("hinge"), Seg::key(name)],
-                format!("hinge type `{name}` is not used by [arm] sequence; remove it"),
-            ));
-        }
-    }
-    let (Ok(hinges), Some(torsion)) = (<[ArmHinge; 4]>::try_from(hinges), torsion) else {
-        // Unreachable: next_joint == 5 means four hinges and the link were seen.
-        return Err(topology_error(
-            &seq_path,
-            "internal topology error".to_owned(),
-        ));
-    };
-    let [h1, h2, h3, h4] = &hinges;
-    let chain = [
-        h1.pivot_z,
-        h2.pivot_z - h1.pivot_z,
-        torsion.joint_z - h2.pivot_z,
-        h3.pivot_z - torsion.joint_z,
-        h4.pivot_z - h3.pivot_z,
-        z - h4.pivot_z,
-    ];
-    Ok((hinges, torsion, z, chain))
 }
 
 pub(super) fn empty_placement() -> ArmPlacement {

@@ -54,15 +54,55 @@ impl MaterialSpec {
     }
 }
 
-/// One three-flexure cross hinge (TFCH) type.
+/// Which kind of flexure pivot a `[hinge.<name>]` table describes (its `type` key).
 ///
-/// Three straight leaves of equal thickness join a base clamp to a moving
-/// clamp: a centre leaf on one diagonal and two outer leaves on the other,
-/// one on each side of the centre leaf along the rotation axis (hinge x). Seen
-/// along x the leaves form an X whose crossing point is the pivot.
+/// Each kind is one module of [`crate::hinge`], which gives its leaves, its pivot
+/// and the keys it takes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HingeType {
+    /// The three-flexure cross hinge (TFCH), the default: a centre leaf on one
+    /// diagonal, two outer leaves on the other (keys `centre_width`, `outer_width`).
+    #[default]
+    Tfch,
+    /// The classic two-leaf cross-spring pivot: one leaf on each diagonal, side by
+    /// side along the rotation axis (key `width`).
+    CrossSpring,
+}
+
+impl HingeType {
+    /// Whether this is the default type (`type` may be left out).
+    pub fn is_tfch(&self) -> bool {
+        *self == HingeType::Tfch
+    }
+
+    /// The name as written after `type =` in the file.
+    pub fn name(&self) -> &'static str {
+        match self {
+            HingeType::Tfch => "tfch",
+            HingeType::CrossSpring => "cross_spring",
+        }
+    }
+}
+
+/// One flexure pivot type: `[hinge.<name>]`.
+///
+/// Every type has straight leaves of equal thickness joining a base clamp to a
+/// moving clamp on the two diagonals of an X seen along the rotation axis (hinge
+/// x); the crossing point of the diagonals is the pivot. [`HingeType::Tfch`] (the
+/// default) has a centre leaf and two outer leaves ([`HingeSpec::centre_width`],
+/// [`HingeSpec::outer_width`]); [`HingeType::CrossSpring`] two leaves of
+/// [`HingeSpec::width`] side by side.
+///
+/// One flat struct for every type (rather than a serde enum) keeps toml's error
+/// spans and `deny_unknown_fields` working; validation checks that exactly the
+/// keys of the given type are present.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HingeSpec {
+    /// `type`: which kind of pivot (default `tfch`).
+    #[serde(rename = "type", default, skip_serializing_if = "HingeType::is_tfch")]
+    pub kind: HingeType,
     /// Clamp-to-clamp height H along the arm (hinge z), m.
     pub height: f64,
     /// Angle 2α between the two diagonals, degrees, in (0, 180). Each leaf is
@@ -73,30 +113,40 @@ pub struct HingeSpec {
     pub crossing_fraction: f64,
     /// Leaf thickness t (in the plane of the X, normal to the leaf), m.
     pub thickness: f64,
-    /// Width of the centre leaf along the rotation axis, m.
-    pub centre_width: f64,
-    /// Width of each of the two outer leaves along the rotation axis, m.
-    pub outer_width: f64,
-    /// Clear gap along the rotation axis between the centre leaf and each outer
-    /// leaf, m (> 0, otherwise the two diagonals intersect at the crossing).
+    /// Width of the centre leaf along the rotation axis, m (TFCH only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub centre_width: Option<f64>,
+    /// Width of each of the two outer leaves along the rotation axis, m (TFCH only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outer_width: Option<f64>,
+    /// Width of each of the two leaves along the rotation axis, m (cross-spring only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width: Option<f64>,
+    /// Clear gap along the rotation axis between neighbouring leaves, m (> 0,
+    /// otherwise the two diagonals intersect at the crossing): for a TFCH between
+    /// the centre leaf and each outer leaf, for a cross-spring between its two leaves.
     pub gap: f64,
     /// Material of this hinge's leaves when it differs from `[material]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub material: Option<MaterialSpec>,
 }
 
-/// Which leaf of a TFCH a [`Leaf`] is.
+/// Which leaf of a hinge a [`Leaf`] is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum LeafRole {
-    /// The wide leaf on the rising diagonal (its top end is at +y), centred at x = 0.
+    /// TFCH: the wide leaf on the rising diagonal (its top end is at +y), centred at x = 0.
     Centre,
-    /// The outer leaf on the falling diagonal on the −x side.
+    /// TFCH: the outer leaf on the falling diagonal on the −x side.
     OuterMinusX,
-    /// The outer leaf on the falling diagonal on the +x side.
+    /// TFCH: the outer leaf on the falling diagonal on the +x side.
     OuterPlusX,
+    /// Cross-spring: the leaf on the rising diagonal, on the −x side.
+    RisingMinusX,
+    /// Cross-spring: the leaf on the falling diagonal, on the +x side.
+    FallingPlusX,
 }
 
-/// Geometry of one leaf of a TFCH in the hinge frame (see the module docs).
+/// Geometry of one leaf of a hinge in the hinge frame (see the module docs).
 ///
 /// The leaf is a straight rectangular strip; `start` and `end` are the ends of
 /// its centre line (mid-thickness, mid-width), at the base clamp (z = 0) and
@@ -144,61 +194,26 @@ impl HingeSpec {
     /// The pivot (crossing point of the two diagonals' centre lines projected
     /// on the y–z plane) in the hinge frame: (0, 0, f·H), m.
     pub fn pivot(&self) -> Vector3<f64> {
-        Vector3::new(0.0, 0.0, self.crossing_fraction * self.height)
+        Vector3::new(0.0, 0.0, crate::hinge::pivot_height(self))
     }
 
-    /// Total extent of the three leaves along the rotation axis,
-    /// centre_width + 2 (gap + outer_width), m.
+    /// Total extent of the leaves along the rotation axis, m: for a TFCH
+    /// centre_width + 2 (gap + outer_width), for a cross-spring 2 width + gap.
     pub fn total_width(&self) -> f64 {
-        self.centre_width + 2.0 * (self.gap + self.outer_width)
+        crate::hinge::total_width(self)
     }
 
-    /// Width-centre offset of the outer leaves along the rotation axis,
-    /// ±(centre_width/2 + gap + outer_width/2), m (this returns the + value).
+    /// Width-centre offset of a TFCH's outer leaves along the rotation axis,
+    /// ±(centre_width/2 + gap + outer_width/2), m (this returns the + value);
+    /// for a cross-spring the offset of its leaves, ±(width + gap)/2.
     pub fn outer_offset(&self) -> f64 {
-        0.5 * self.centre_width + self.gap + 0.5 * self.outer_width
+        crate::hinge::outer_offset(self)
     }
 
-    /// The three leaves in the hinge frame: `[centre, outer −x, outer +x]`.
-    ///
-    /// Derivation: a leaf inclined by α to z rises H over a horizontal run of
-    /// H·tan α, so L = H / cos α. Both diagonals must pass through the pivot
-    /// (0, 0, f·H), so the rising (centre) diagonal runs from
-    /// y = −f·H·tan α at z = 0 to y = +(1 − f)·H·tan α at z = H, and the
-    /// falling (outer) diagonal is its mirror image in y. The base clamp is
-    /// therefore centred on y = 0, which makes the hinge-frame origin the base
-    /// clamp centre for every f.
-    pub fn leaves(&self) -> [Leaf; 3] {
-        let alpha = self.half_angle();
-        let (s, c) = alpha.sin_cos();
-        let h = self.height;
-        let f = self.crossing_fraction;
-        let run = h * alpha.tan();
-        let x_hat = Vector3::x();
-        let make = |role: LeafRole, sign: f64, x: f64, width: f64| {
-            // sign = +1: rising diagonal (centre); −1: falling (outer).
-            let start = Vector3::new(x, -sign * f * run, 0.0);
-            let end = Vector3::new(x, sign * (1.0 - f) * run, h);
-            let direction = Vector3::new(0.0, sign * s, c);
-            Leaf {
-                role,
-                start,
-                end,
-                direction,
-                thickness_direction: direction.cross(&x_hat),
-                width_direction: x_hat,
-                length: self.leaf_length(),
-                width,
-                width_offset: x,
-                thickness: self.thickness,
-            }
-        };
-        let off = self.outer_offset();
-        [
-            make(LeafRole::Centre, 1.0, 0.0, self.centre_width),
-            make(LeafRole::OuterMinusX, -1.0, -off, self.outer_width),
-            make(LeafRole::OuterPlusX, -1.0, off, self.outer_width),
-        ]
+    /// The leaves in the hinge frame: for a TFCH `[centre, outer −x, outer +x]`,
+    /// for a cross-spring `[rising −x, falling +x]` (see [`crate::hinge`]).
+    pub fn leaves(&self) -> Vec<Leaf> {
+        crate::hinge::leaves(self)
     }
 }
 
@@ -228,13 +243,14 @@ pub struct TorsionLinkSpec {
 }
 
 /// `[arm]`: the elements of one arm in order along its local z, from the
-/// actuator output (z = 0) to the attachment point on the mirror.
+/// base point (z = 0) to the attachment point on the mirror; shared by every arm
+/// whose `[[arms]]` entry has no `sequence` of its own.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArmLayoutSpec {
-    /// The element sequence. The only accepted topology is
-    /// `hinge(x) hinge(y) torsion_link hinge(x) hinge(y)` with any number of
-    /// rigid spacers before, between and after.
+    /// The element sequence: one actuator (first when left out), five rotational
+    /// joints (hinges about x or y, one torsion link) whose screws are independent,
+    /// and any number of rigid spacers before, between and after.
     pub sequence: Vec<ArmElementSpec>,
 }
 
@@ -242,9 +258,13 @@ pub struct ArmLayoutSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ArmElementKind {
+    /// The actuator: a prismatic joint along the arm's local z at that point of
+    /// the chain (the set-point r; no other keys). A sequence without one has it
+    /// first.
+    Actuator,
     /// A rigid spacer (`length` required).
     Spacer,
-    /// A TFCH (`hinge` and `axis` required).
+    /// A flexure pivot of a `[hinge.<name>]` type (`hinge` and `axis` required).
     Hinge,
     /// The torsion link of `[torsion_link]` (no other keys).
     TorsionLink,
@@ -310,6 +330,9 @@ pub struct ArmSpec {
     /// Actuator mounting rotation about the arm's local y, rad (calibration).
     #[serde(default)]
     pub mount_ry: f64,
+    /// This arm's own element sequence, overriding `[arm] sequence` (same rules).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sequence: Option<Vec<ArmElementSpec>>,
 }
 
 /// `[workspace]`: symmetric half-ranges of the commanded pose

@@ -2,7 +2,8 @@
 //! [`super::keypath`] turns into a line and column of the file.
 
 use super::keypath::Seg;
-use super::placement::{check_arm, check_layout, empty_placement};
+use super::layout::{ArmLayout, arm_layout};
+use super::placement::{check_arm, empty_placement};
 use super::spec::{
     FitSpec, GeometrySpec, HingeSpec, MaterialSpec, MeasurementSpec, TorsionLinkSpec, WorkspaceSpec,
 };
@@ -20,20 +21,46 @@ impl Geometry {
             check_hinge(name, h)?;
         }
         check_torsion(&spec.torsion_link)?;
-        let (hinges, torsion, arm_length, chain) = check_layout(&spec)?;
+        let shared = arm_layout(
+            &spec,
+            &spec.arm.sequence,
+            &keys(&["arm", "sequence"]),
+            "[arm] sequence",
+        )?;
         if spec.arms.len() != ARM_COUNT {
+            let fewer = if spec.arms.len() < ARM_COUNT {
+                "; a mechanism with fewer arms has fewer than six DOF (a tip-tilt-piston mount, a planar stage), which is not supported yet"
+            } else {
+                ""
+            };
             return Err(issue(
                 &[Seg::key("arms")],
                 format!(
-                    "expected exactly {ARM_COUNT} [[arms]] entries, found {}",
+                    "expected exactly {ARM_COUNT} [[arms]] entries, found {}{fewer}",
                     spec.arms.len()
                 ),
             ));
         }
+        let mut layouts: Vec<ArmLayout> = Vec::with_capacity(ARM_COUNT);
+        for (i, a) in spec.arms.iter().enumerate() {
+            layouts.push(match &a.sequence {
+                None => shared.clone(),
+                Some(seq) => arm_layout(
+                    &spec,
+                    seq,
+                    &[Seg::key("arms"), Seg::Index(i), Seg::key("sequence")],
+                    &format!("arm {}", i + 1),
+                )?,
+            });
+        }
+        check_hinges_used(&spec, &layouts)?;
         let mut arms = [empty_placement(); ARM_COUNT];
         for (i, (a, out)) in spec.arms.iter().zip(arms.iter_mut()).enumerate() {
-            *out = check_arm(i, a, arm_length)?;
+            *out = check_arm(i, a, layouts[i].length)?;
         }
+        let Ok(layouts) = <[ArmLayout; ARM_COUNT]>::try_from(layouts) else {
+            return Err(issue(&[Seg::key("arms")], "internal: arm count".to_owned()));
+        };
         check_workspace(&spec.workspace)?;
         check_fit(&spec.fit)?;
         if let Some(m) = &spec.measurement {
@@ -41,13 +68,26 @@ impl Geometry {
         }
         Ok(Geometry {
             spec,
-            hinges,
-            torsion,
-            arm_length,
-            chain,
+            layouts,
             arms,
         })
     }
+}
+
+/// Every `[hinge.<name>]` type must be used by some arm.
+fn check_hinges_used(spec: &GeometrySpec, layouts: &[ArmLayout]) -> Result<(), Issue> {
+    for name in spec.hinge.keys() {
+        if !layouts
+            .iter()
+            .any(|l| l.hinges.iter().any(|h| &h.name == name))
+        {
+            return Err(issue(
+                &[Seg::key("hinge"), Seg::key(name)],
+                format!("hinge type `{name}` is not used by [arm] sequence or any [[arms]] sequence; remove it"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A validation failure: where (key path) and what.
@@ -212,12 +252,15 @@ pub(super) fn check_material(m: &MaterialSpec, at: &[&str]) -> Result<(), Issue>
 pub(super) fn check_hinge(name: &str, h: &HingeSpec) -> Result<(), Issue> {
     let at = [Seg::key("hinge"), Seg::key(name)];
     for (key, v) in [
-        ("height", h.height),
-        ("thickness", h.thickness),
+        ("height", Some(h.height)),
+        ("thickness", Some(h.thickness)),
         ("centre_width", h.centre_width),
         ("outer_width", h.outer_width),
+        ("width", h.width),
     ] {
-        length(&sub(&at, key), v, "length (m)")?;
+        if let Some(v) = v {
+            length(&sub(&at, key), v, "length (m)")?;
+        }
     }
     let angle = h.crossing_angle_deg;
     if !(angle > 0.0 && angle < 180.0) {
@@ -254,16 +297,8 @@ pub(super) fn check_hinge(name: &str, h: &HingeSpec) -> Result<(), Issue> {
         ));
     }
     length(&sub(&at, "gap"), h.gap, "gap (m)")?;
-    let min_width = h.centre_width.min(h.outer_width);
-    if h.thickness >= min_width {
-        return Err(issue(
-            &sub(&at, "thickness"),
-            format!(
-                "leaf thickness {:?} m must be smaller than the leaf widths (narrowest {:?} m), else it is not a leaf",
-                h.thickness, min_width
-            ),
-        ));
-    }
+    // the keys of the hinge's type: present, absent, and wider than the leaf is thick
+    crate::hinge::check_keys(h).map_err(|k| issue(&sub(&at, k.key), k.message))?;
     let length = h.leaf_length();
     if !(length.is_finite() && h.thickness <= 0.1 * length) {
         return Err(issue(

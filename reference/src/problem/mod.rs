@@ -207,7 +207,11 @@ impl Problem {
         let options = solver::options(&ctx, raw.solver.as_ref())?;
         Ok(Problem {
             structure,
-            actions: Actions { loads, prescribed },
+            actions: Actions {
+                loads,
+                prescribed,
+                sliders: vec![],
+            },
             options,
             nodes,
             file: file.to_string(),

@@ -40,6 +40,8 @@ pub(super) struct Layout {
     pub(super) bodies: Vec<BodyLayout>,
     pub(super) members: Vec<usize>,
     pub(super) multipliers: Vec<Multiplier>,
+    /// Per slider: the first of its six multiplier unknowns (and equations).
+    pub(super) sliders: Vec<usize>,
     pub(super) size: usize,
 }
 
@@ -80,6 +82,21 @@ pub(super) fn layout(structure: &Structure) -> Result<Layout, SolveError> {
             }
             force_scale[body] = force_scale[body].min(f);
             length_scale[body] = length_scale[body].max(l);
+        }
+    }
+    for (k, slider) in structure.sliders.iter().enumerate() {
+        for body in [slider.a.0, slider.b.0] {
+            if body >= nb {
+                return Err(SolveError::InvalidStructure(format!(
+                    "slider {k} names body {body}, which does not exist"
+                )));
+            }
+        }
+        if slider.a == slider.b {
+            return Err(SolveError::InvalidStructure(format!(
+                "slider {k} joins body '{}' to itself",
+                structure.bodies[slider.a.0].name
+            )));
         }
     }
     for load in &structure.loads {
@@ -164,10 +181,16 @@ pub(super) fn layout(structure: &Structure) -> Result<Layout, SolveError> {
             }
         }
     }
+    let mut sliders = Vec::with_capacity(structure.sliders.len());
+    for _ in &structure.sliders {
+        sliders.push(next);
+        next += 6;
+    }
     Ok(Layout {
         bodies,
         members,
         multipliers,
+        sliders,
         size: next,
     })
 }

@@ -17,6 +17,7 @@ mod layout;
 mod newton;
 mod options;
 mod residual;
+mod slider;
 mod state;
 mod stepping;
 mod tangent;
@@ -95,6 +96,7 @@ impl Solver {
                 .map(|m| m.segments.unwrap_or(options.initial_segments).max(1))
                 .collect(),
             multipliers: vec![0.0; layout.multipliers.len()],
+            slider_forces: vec![[0.0; 6]; structure.sliders.len()],
             actions: structure.zero_actions(),
         };
         Ok(Solver {

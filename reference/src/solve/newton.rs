@@ -230,5 +230,6 @@ impl Solver {
             let bl = &self.layout.bodies[mult.body];
             state.multipliers[j] += delta[mult.index] * bl.force_scale * bl.length_scale;
         }
+        self.update_sliders(state, delta);
     }
 }

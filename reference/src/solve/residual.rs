@@ -53,6 +53,7 @@ impl Solver {
             let start = self.layout.members[m];
             r[start..start + 6].copy_from_slice(rows);
         });
+        self.add_sliders(state, &mut r, &mut generalised);
         for (j, mult) in self.layout.multipliers.iter().enumerate() {
             let (row, reaction) =
                 self.multiplier_terms(mult, &state.bodies[mult.body].rotation, state);

@@ -27,6 +27,10 @@ pub struct State {
     pub segments: Vec<usize>,
     /// Lagrange multipliers of partly held rotations (reaction moments, N m).
     pub multipliers: Vec<f64>,
+    /// Per slider: the multipliers of its held relative motions: forces along its
+    /// three axes (N; the axial one zero when the slider is free) and the moment (N m),
+    /// global components, on its sliding body.
+    pub slider_forces: Vec<[f64; 6]>,
     /// The actions this state is in equilibrium with.
     pub actions: Actions,
 }

@@ -140,11 +140,19 @@ impl Solver {
                 self.structure.constraints.len()
             )));
         }
+        if a.sliders.len() != self.structure.sliders.len() {
+            return Err(SolveError::BadActions(format!(
+                "{} slider travels given, the structure has {} sliders",
+                a.sliders.len(),
+                self.structure.sliders.len()
+            )));
+        }
         let finite = a
             .loads
             .iter()
             .all(|(f, m)| f.iter().chain(m.iter()).all(|v| v.is_finite()))
-            && a.prescribed.iter().all(|p| p.iter().all(|v| v.is_finite()));
+            && a.prescribed.iter().all(|p| p.iter().all(|v| v.is_finite()))
+            && a.sliders.iter().all(|v| v.is_finite());
         if !finite {
             return Err(SolveError::BadActions(
                 "a load or prescribed value is not finite".into(),
@@ -174,6 +182,12 @@ fn interpolate(from: &Actions, to: &Actions, t: f64) -> Actions {
                 p
             })
             .collect(),
+        sliders: from
+            .sliders
+            .iter()
+            .zip(&to.sliders)
+            .map(|(s0, s1)| s0 + (s1 - s0) * t)
+            .collect(),
     }
 }
 
@@ -191,5 +205,10 @@ fn extrapolate(state: &mut State, previous: &State, ratio: f64) {
     }
     for (s, p) in state.multipliers.iter_mut().zip(&previous.multipliers) {
         *s += (*s - *p) * ratio;
+    }
+    for (s, p) in state.slider_forces.iter_mut().zip(&previous.slider_forces) {
+        for k in 0..6 {
+            s[k] += (s[k] - p[k]) * ratio;
+        }
     }
 }

@@ -58,6 +58,7 @@ impl Solver {
                 triplets.push(Triplet::new(r[k], mult.index, grad[k]));
             }
         }
+        triplets.extend(self.slider_blocks(state));
         triplets
     }
 

@@ -303,24 +303,27 @@ fn wrong_types_and_values() {
 fn wrong_topology() {
     let text = fixture_text();
     assert_refusals(&[
-        // TFCH2 about x instead of y
+        // TFCH2 about x instead of y: three parallel x-hinges, the third is named
         (
             "axis = \"y\" },   # TFCH2",
             "axis = \"x\" },   # TFCH2",
-            "arm.sequence[3]",
-            Some("# TFCH2"),
+            "arm.sequence[7].axis",
+            Some("# TFCH3"),
             &[
-                "hinge(x) [spacer...] hinge(y)",
-                "found: spacer hinge(x) spacer hinge(x)",
+                "dependent",
+                "3 x-hinges",
+                "element 1",
+                "element 3",
+                "element 7",
             ],
         ),
-        // missing the last hinge
+        // missing the last hinge: fewer than six DOF
         (
             "    { kind = \"hinge\", hinge = \"tfch\", axis = \"y\" },   # TFCH4, theta5\n",
             "",
             "arm.sequence",
             Some("sequence = ["),
-            &["4 of the 5 joints"],
+            &["4 rotational joints", "fewer than six DOF", "not supported yet"],
         ),
         // an unknown hinge type, and an unused one
         (
@@ -346,14 +349,14 @@ fn wrong_topology() {
             &[],
         ),
     ]);
-    // No torsion link: the error is at TFCH3, which moved up a line.
+    // No torsion link: four rotational joints, refused on the sequence.
     let t = edit(
         &text,
         "    { kind = \"torsion_link\" },                        # theta3\n",
         "",
     );
-    let msg = assert_error(&t, "arm.sequence[6]", Some(line_of(&t, "# TFCH3")));
-    assert!(msg.contains("unexpected hinge(x) at element 6"), "{msg}");
+    let msg = assert_error(&t, "arm.sequence", Some(line_of(&t, "sequence = [")));
+    assert!(msg.contains("4 rotational joints"), "{msg}");
     let kinds: Vec<ArmElementKind> = fixture()
         .spec()
         .arm

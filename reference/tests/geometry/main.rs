@@ -5,6 +5,7 @@ mod bounds;
 #[path = "../common/mod.rs"]
 mod common;
 mod invalid;
+mod sequence;
 mod valid;
 
 use std::path::PathBuf;

@@ -1,25 +1,35 @@
-//! The full flexure structure of the manipulator (paper section 2.2): six arms, each an
-//! actuator slider, four TFCHs of three leaves and the torsion link joined by rigid
-//! spacers, all clamped to one rigid mirror: 6 × 13 = 78 flexible members.
+//! The full flexure structure of the manipulator (paper section 2.2): six arms, each
+//! built from its element sequence (an actuator, four hinges of their types' leaves and
+//! the torsion link joined by rigid spacers), all clamped to one rigid mirror; for the
+//! reference design 6 × 13 = 78 flexible members.
 //!
 //! Two analyses. Inverse: the mirror pose is prescribed, each actuator slides freely (no
 //! axial force) and the arms decouple, so each arm is solved on its own, in parallel.
 //! Forward: the actuator travels are prescribed and the mirror is free and unloaded.
 //! Both continue from their previous solution (warm start along a trajectory).
 //!
-//! Arms are built in their nominal place (attachment at p_i). A calibration offset dz
-//! moves the actuator's zero: the reported set-point is the slider's travel from its
-//! nominal position minus dz. Mounting rotations tilt the slide axis (R_i' e_z).
+//! An actuator first in its arm is a slider body held to the ground along its slide
+//! axis; one inside the strut is a body-to-body prismatic joint
+//! ([`crate::structure::Slider`]) between the bodies on either side of it, the arm then
+//! starting at a ground body held at the base point.
+//!
+//! Arms are built in their nominal place (attachment at p_i). For a base actuator a
+//! calibration offset dz moves the actuator's zero: the reported set-point is the
+//! slider's travel from its nominal position minus dz, and mounting rotations tilt the
+//! slide axis (R_i' e_z). For a strut actuator the arm's ground body is held in the
+//! mounting frame [R_i', b_i'] and the set-point is the slider's travel.
 
-use crate::geometry::{Geometry, HingeAxis};
-use crate::hinge::{add_leaf, peak_stress};
+mod arm;
+
+use crate::geometry::Geometry;
+use crate::hinge::peak_stress;
 use crate::pose::{PoseError, from_xyzabc, to_xyzabc};
 use crate::rotation;
-use crate::section::Section;
 use crate::solve::{Report, SolveError, Solver, SolverOptions, State};
 use crate::structure::Actions;
 use crate::structure::{BodyId, Structure, StructureError};
-use nalgebra::{Matrix3, Vector3};
+use arm::{Actuation, ArmBodies, add_arm, ground_values, joints};
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
 /// Why an analysis failed.
@@ -65,6 +75,22 @@ pub enum MechanismError {
         /// The arm length, m.
         limit: f64,
     },
+    /// An arm names a hinge type the geometry does not define (a geometry edited
+    /// without validation).
+    #[error("arm {arm}: no hinge type '{name}' in the geometry")]
+    UnknownHinge {
+        /// Arm 1..=6.
+        arm: usize,
+        /// The name.
+        name: String,
+    },
+    /// An arm's layout does not have one actuator and five rotational joints (a
+    /// geometry edited without validation).
+    #[error("arm {arm}: the layout does not have one actuator and five rotational joints")]
+    Layout {
+        /// Arm 1..=6.
+        arm: usize,
+    },
     /// A member could not be built (a geometry that cannot assemble).
     #[error("arm {arm}: {source}")]
     Build {
@@ -81,131 +107,6 @@ pub enum MechanismError {
         /// Cause.
         source: SolveError,
     },
-}
-
-/// The bodies of one arm in chain order: slider, the four inner bodies, mirror.
-#[derive(Debug, Clone, Copy)]
-struct ArmBodies {
-    chain: [BodyId; 6],
-    /// Members of the four hinges (3 each) and the torsion link, in chain order.
-    hinge_members: [[usize; 3]; 4],
-    /// Hinge axes (global, initial), for the hinge angles θ1, θ2, θ4, θ5; θ3 about z_i.
-    axes: [Vector3<f64>; 5],
-    /// The slide axes (columns: the mounting frame R_i').
-    slide: Matrix3<f64>,
-}
-
-fn add_arm(
-    structure: &mut Structure,
-    g: &Geometry,
-    i: usize,
-    mirror: BodyId,
-) -> Result<ArmBodies, MechanismError> {
-    let arm = &g.arms()[i];
-    let r = arm.rotation;
-    let b = arm.base_nominal;
-    let to_global = |p: &Vector3<f64>| b + r * p;
-    let hinges = g.arm_hinges();
-    let tl = g.torsion_placement();
-    let link = g.torsion_link();
-    let link_material = g.torsion_link_material();
-    let slider = structure.add_body(b, format!("arm {} actuator slider", i + 1));
-    let pivot = |k: usize| to_global(&Vector3::new(0.0, 0.0, hinges[k].pivot_z));
-    let b1 = structure.add_body(
-        pivot(0),
-        format!("arm {} body between TFCH1 and TFCH2", i + 1),
-    );
-    let b2 = structure.add_body(
-        pivot(1),
-        format!("arm {} body between TFCH2 and the torsion link", i + 1),
-    );
-    let b3 = structure.add_body(
-        to_global(&Vector3::new(0.0, 0.0, tl.end_z)),
-        format!("arm {} body between the torsion link and TFCH3", i + 1),
-    );
-    let b4 = structure.add_body(
-        pivot(2),
-        format!("arm {} body between TFCH3 and TFCH4", i + 1),
-    );
-    let chain = [slider, b1, b2, b3, b4, mirror];
-    // hinge k joins these bodies; the torsion link joins b2 and b3
-    let ends = [(slider, b1), (b1, b2), (b3, b4), (b4, mirror)];
-    let err = |source| MechanismError::Build { arm: i + 1, source };
-    let mut hinge_members = [[0usize; 3]; 4];
-    let mut axes = [Vector3::zeros(); 5];
-    for (k, h) in hinges.iter().enumerate() {
-        let spec = g
-            .hinge(&h.name)
-            .expect("validated geometry names its hinges");
-        let material = g
-            .hinge_material(&h.name)
-            .expect("validated geometry names its hinges");
-        let rot = r * h.rotation();
-        for (n, leaf) in spec.leaves().iter().enumerate() {
-            let (from, to) = ends[k];
-            let id = add_leaf(structure, from, to, leaf, material, &rot, |p| {
-                to_global(&h.to_arm(p))
-            })
-            .map_err(err)?;
-            hinge_members[k][n] = id.0;
-        }
-        let slot = [0, 1, 3, 4][k];
-        axes[slot] = r * match h.axis {
-            HingeAxis::X => Vector3::x(),
-            HingeAxis::Y => Vector3::y(),
-        };
-    }
-    axes[2] = r * Vector3::z();
-    let section = Section {
-        area: link.area,
-        iy: link.iy,
-        iz: link.iz,
-        j: link.j,
-    };
-    // local y of the link along the arm's x (iy is about the arm's x), local z along its y
-    structure
-        .add_member(
-            b2,
-            to_global(&Vector3::new(0.0, 0.0, tl.start_z)),
-            b3,
-            to_global(&Vector3::new(0.0, 0.0, tl.end_z)),
-            r * Vector3::y(),
-            section,
-            link_material.youngs_modulus,
-            link_material.shear_modulus(),
-            (
-                0.5 * (12.0 * link.iz / link.area).sqrt(),
-                0.5 * (12.0 * link.iy / link.area).sqrt(),
-            ),
-            None,
-        )
-        .map_err(err)?;
-    Ok(ArmBodies {
-        chain,
-        hinge_members,
-        axes,
-        slide: arm.base_rotation,
-    })
-}
-
-/// Joint values of one arm from a solved state: set-point r (m) and hinge angles θ1…θ5
-/// (rad, relative rotation of the bodies across each joint about its axis).
-fn joints(solver: &Solver, arm: &ArmBodies, dz: f64) -> [f64; 6] {
-    let state = solver.state();
-    let slider = arm.chain[0].0;
-    let travel = arm
-        .slide
-        .column(2)
-        .dot(&(state.bodies[slider].position - solver.structure().bodies[slider].origin));
-    let mut q = [travel - dz, 0.0, 0.0, 0.0, 0.0, 0.0];
-    for k in 0..5 {
-        let (a, b) = (arm.chain[k].0, arm.chain[k + 1].0);
-        let relative = state.bodies[b].rotation * state.bodies[a].rotation.inverse();
-        // the axis moves with the body before the joint
-        let axis = state.bodies[a].rotation * arm.axes[k];
-        q[k + 1] = rotation::log(&relative).dot(&axis);
-    }
-    q
 }
 
 /// The result of an inverse analysis of one pose, SI units.
@@ -231,6 +132,8 @@ struct ArmSolver {
     /// The undeformed state, where a failed warm start starts again.
     neutral: State,
     bodies: ArmBodies,
+    /// A strut arm's ground body's prescribed values (constraint 0).
+    ground: Option<[f64; 6]>,
     dz: f64,
 }
 
@@ -302,13 +205,21 @@ impl Inverse {
         for i in 0..6 {
             let mut structure = Structure::new();
             let mirror = structure.add_body(Vector3::zeros(), "mirror");
-            let bodies = add_arm(&mut structure, geometry, i, mirror)?;
-            // the slider slides along its axis only
-            structure.add_constraint_along(
-                bodies.chain[0],
-                [true, true, false, true, true, true],
-                bodies.slide,
-            );
+            let bodies = add_arm(&mut structure, geometry, i, mirror, false)?;
+            match bodies.actuation {
+                // the slider slides along its axis only
+                Actuation::Base { slider, slide } => {
+                    structure.add_constraint_along(
+                        slider,
+                        [true, true, false, true, true, true],
+                        slide,
+                    );
+                }
+                Actuation::Strut { ground, .. } => {
+                    structure.add_constraint(ground, [true; 6]);
+                }
+            }
+            // the mirror is constraint 1 of every arm
             structure.add_constraint(mirror, [true; 6]);
             let solver =
                 Solver::new(structure, options).map_err(|source| MechanismError::Solve {
@@ -318,13 +229,17 @@ impl Inverse {
             arms.push(ArmSolver {
                 neutral: solver.state().clone(),
                 solver,
+                ground: match bodies.actuation {
+                    Actuation::Base { .. } => None,
+                    Actuation::Strut { .. } => Some(ground_values(geometry, i)),
+                },
                 bodies,
                 dz: geometry.arms()[i].dz,
             });
         }
         Ok(Inverse {
             arms,
-            reach: geometry.arm_length(),
+            reach: geometry.max_arm_length(),
         })
     }
 
@@ -347,18 +262,19 @@ impl Inverse {
                 .enumerate()
                 .map(|(i, arm)| {
                     let mut actions = arm.solver.structure().zero_actions();
+                    if let Some(ground) = arm.ground {
+                        actions.prescribed[0] = ground;
+                    }
                     actions.prescribed[1] = target;
                     let report = solve_or_restart(&mut arm.solver, &arm.neutral, &actions)
                         .map_err(|source| MechanismError::Solve {
                             what: format!("inverse analysis of arm {} at pose {pose:?}", i + 1),
                             source,
                         })?;
-                    let members: Vec<usize> =
-                        arm.bodies.hinge_members.iter().flatten().copied().collect();
                     Ok((
                         report,
                         joints(&arm.solver, &arm.bodies, arm.dz),
-                        peak_stress(&arm.solver, &members),
+                        peak_stress(&arm.solver, &arm.bodies.hinge_members),
                     ))
                 })
                 .collect();
@@ -398,6 +314,8 @@ pub struct Forward {
     /// The undeformed state, where a failed warm start starts again.
     neutral: State,
     arms: Vec<ArmBodies>,
+    /// Per arm, a strut arm's ground body's prescribed values (its constraint's).
+    ground: [Option<[f64; 6]>; 6],
     mirror: BodyId,
     dz: [f64; 6],
     /// The arm length, m: the bound of a set-point.
@@ -405,14 +323,27 @@ pub struct Forward {
 }
 
 impl Forward {
-    /// Builds the full structure of `geometry` (78 members) at the neutral pose.
+    /// Builds the full structure of `geometry` (78 members for the reference) at the
+    /// neutral pose.
     pub fn new(geometry: &Geometry, options: SolverOptions) -> Result<Self, MechanismError> {
         let mut structure = Structure::new();
         let mirror = structure.add_body(Vector3::zeros(), "mirror");
         let mut arms = vec![];
-        for i in 0..6 {
-            let bodies = add_arm(&mut structure, geometry, i, mirror)?;
-            structure.add_constraint_along(bodies.chain[0], [true; 6], bodies.slide);
+        let mut ground = [None; 6];
+        for (i, g) in ground.iter_mut().enumerate() {
+            let bodies = add_arm(&mut structure, geometry, i, mirror, true)?;
+            // constraint i belongs to arm i
+            match bodies.actuation {
+                Actuation::Base { slider, slide } => {
+                    structure.add_constraint_along(slider, [true; 6], slide);
+                }
+                Actuation::Strut { ground, .. } => {
+                    structure.add_constraint(ground, [true; 6]);
+                }
+            }
+            if let Actuation::Strut { .. } = bodies.actuation {
+                *g = Some(ground_values(geometry, i));
+            }
             arms.push(bodies);
         }
         let solver = Solver::new(structure, options).map_err(|source| MechanismError::Solve {
@@ -425,9 +356,10 @@ impl Forward {
             neutral: solver.state().clone(),
             solver,
             arms,
+            ground,
             mirror,
             dz,
-            reach: geometry.arm_length(),
+            reach: geometry.max_arm_length(),
         })
     }
 
@@ -447,7 +379,13 @@ impl Forward {
                     limit: self.reach,
                 });
             }
-            actions.prescribed[i][2] = r + self.dz[i];
+            match (self.arms[i].actuation, self.ground[i]) {
+                (Actuation::Strut { slider, .. }, Some(ground)) => {
+                    actions.prescribed[i] = ground;
+                    actions.sliders[slider.0] = *r;
+                }
+                _ => actions.prescribed[i][2] = r + self.dz[i],
+            }
         }
         Ok(actions)
     }

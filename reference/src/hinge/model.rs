@@ -1,6 +1,6 @@
-//! The three-flexure cross hinge (TFCH) as a structure: three leaves between a fixed base
-//! clamp and a moving clamp, rotated about the hinge axis by a prescribed angle with its
-//! other five DOF free and unloaded (a pure moment, as inside an arm).
+//! One hinge as a structure: its type's leaves between a fixed base clamp and a moving
+//! clamp, rotated about the hinge axis by a prescribed angle with its other five DOF free
+//! and unloaded (a pure moment, as inside an arm). This is what the fitter sweeps.
 
 use crate::geometry::{Geometry, HingeAxis, Leaf, MaterialSpec};
 use crate::rod::{Station, stations_lanes};
