@@ -7,7 +7,7 @@
 mod common;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use flexfit_kinematics::Model;
+use flexfit_kinematics::{Model, Prepared};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -24,6 +24,44 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 i = (i + 1) % poses.len();
                 m.inverse(model, black_box(&poses[i])).unwrap()
+            })
+        });
+    }
+    // The generated crate's model (degree-6 fits, load correction, through
+    // `Prepared`) on the reference sequence (the specialised path) and on
+    // other sequences (the general path), in the same run: the reference
+    // layout with hinge(y) before hinge(x) over the same poses, and the
+    // hexapod with the actuator in the strut over its own workspace.
+    let tfch = common::with_load_correction(&common::reference_tfch());
+    let mut yx = tfch;
+    for arm in &mut yx.arms {
+        arm.sequence = common::BASE_YX;
+        arm.hinges = [
+            common::tfch_y(),
+            common::tfch_x(),
+            common::tfch_y(),
+            common::tfch_x(),
+        ];
+    }
+    let strut = common::with_load_correction(&common::hexapod(common::STRUT_YX));
+    let hexapod_poses: Vec<_> = poses
+        .iter()
+        .map(|p| {
+            let v = p.to_array();
+            common::hexapod_pose(core::array::from_fn(|k| v[k] / common::WORKSPACE[k]))
+        })
+        .collect();
+    for (name, m, poses) in [
+        ("generated_model/reference_sequence", tfch, &poses),
+        ("generated_model/y_before_x", yx, &poses),
+        ("generated_model/hexapod_strut", strut, &hexapod_poses),
+    ] {
+        let p = Prepared::new(&m);
+        let mut i = 0;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) % poses.len();
+                p.inverse(Model::ImprovedDh, black_box(&poses[i])).unwrap()
             })
         });
     }

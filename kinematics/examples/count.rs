@@ -5,7 +5,8 @@
 //! with different N is the cost of the extra calls.
 
 use flexfit_kinematics::{
-    ArmParams, HingeShift, LoadCorrection, MAX_TERMS, Manipulator, Model, Pose, Prepared,
+    ArmParams, ArmSequence, HingeShift, LoadCorrection, MAX_TERMS, Manipulator, Model, Pose,
+    Prepared,
 };
 use std::hint::black_box;
 
@@ -55,6 +56,7 @@ fn reference() -> Manipulator {
                 lengths: [9.75e-3, 12.5e-3, 14.75e-3, 14.75e-3, 12.5e-3, 9.75e-3],
                 hinges,
                 load_correction: LoadCorrection::NONE,
+                sequence: ArmSequence::REFERENCE,
             }
         }),
     }

@@ -13,6 +13,7 @@
 
 use crate::chain::{self, Angles, ArmSolver, Neutral, Shift};
 use crate::error::{check_finite, element_names};
+use crate::general::strut_points;
 use crate::inverse::{check_range, estimate, first_order_setpoint, step_limit};
 use crate::linalg::{
     Lu, M3, V3, add, cross, dot, max_abs3, max_nan, mul_cols, mul_cols_t, mul_mv, scale, sub,
@@ -62,6 +63,9 @@ impl<T: Real> Manipulator<T> {
         check_finite(actuators, &element_names!("actuators"))?;
         match model {
             Model::FirstOrder => forward_first_order(self, actuators),
+            Model::BasicDh | Model::ImprovedDh if !self.is_reference_sequence() => {
+                crate::general::forward(self, model.pivot_shift(), actuators)
+            }
             Model::BasicDh => forward_dh(self, false, actuators),
             Model::ImprovedDh => forward_dh(self, true, actuators),
         }
@@ -73,7 +77,7 @@ impl<T: Real> Manipulator<T> {
 /// λ̇_k = ½ cos(a_k/2) ȧ_k; (λ0 I − [λ]×)⁻¹ = (λλᵀ + λ0² I + λ0 [λ]×) / λ0 for a
 /// unit quaternion.
 #[inline(always)]
-fn omega_map<T: Real>(l: &Lambda<T>) -> M3<T> {
+pub(crate) fn omega_map<T: Real>(l: &Lambda<T>) -> M3<T> {
     let [l0, v0, v1, v2] = l.q;
     let v = [v0, v1, v2];
     let skew = [[T::ZERO, -v2, v1], [v2, T::ZERO, -v0], [-v1, v0, T::ZERO]];
@@ -90,7 +94,7 @@ fn omega_map<T: Real>(l: &Lambda<T>) -> M3<T> {
 
 /// Eᵀ w.
 #[inline(always)]
-fn mul_t<T: Real>(m: &M3<T>, w: V3<T>) -> V3<T> {
+pub(crate) fn mul_t<T: Real>(m: &M3<T>, w: V3<T>) -> V3<T> {
     [
         m[0][0] * w[0] + m[1][0] * w[1] + m[2][0] * w[2],
         m[0][1] * w[0] + m[1][1] * w[1] + m[2][1] * w[2],
@@ -100,7 +104,7 @@ fn mul_t<T: Real>(m: &M3<T>, w: V3<T>) -> V3<T> {
 
 /// Pose + step, the step in (x, y, z, a, b, c).
 #[inline(always)]
-fn advance<T: Real>(p: &mut Pose<T>, d: &[T; 6]) {
+pub(crate) fn advance<T: Real>(p: &mut Pose<T>, d: &[T; 6]) {
     p.x += d[0];
     p.y += d[1];
     p.z += d[2];
@@ -112,7 +116,7 @@ fn advance<T: Real>(p: &mut Pose<T>, d: &[T; 6]) {
 /// Pose parameters at an iterate; a step that leaves the parameterisation
 /// means the iteration diverged.
 #[inline(always)]
-fn lambda_at<T: Real>(p: &Pose<T>, it: u8) -> Result<Lambda<T>, Error> {
+pub(crate) fn lambda_at<T: Real>(p: &Pose<T>, it: u8) -> Result<Lambda<T>, Error> {
     p.lambda().map_err(|_| Error::NotConverged {
         arm: None,
         iterations: it,
@@ -124,7 +128,7 @@ fn lambda_at<T: Real>(p: &Pose<T>, it: u8) -> Result<Lambda<T>, Error> {
 /// `res` after `it` iterations: an overflow when `res` is not finite,
 /// non-convergence at the iteration cap.
 #[inline(always)]
-fn check_progress<T: Real>(res: T, it: u8) -> Result<(), Error> {
+pub(crate) fn check_progress<T: Real>(res: T, it: u8) -> Result<(), Error> {
     if !res.is_finite() {
         return Err(Error::Overflow { arm: None });
     }
@@ -165,7 +169,7 @@ fn chain_solution<T: Real>(
     })
 }
 
-fn pose_system_singular<T: Real>(det: T) -> Error {
+pub(crate) fn pose_system_singular<T: Real>(det: T) -> Error {
     Error::SingularJacobian {
         arm: None,
         determinant: det.abs().to_f64(),
@@ -180,7 +184,8 @@ fn forward_first_order<T: Real>(
     let mut len = [T::ZERO; 6];
     let mut mean = T::ZERO;
     for (l, arm) in len.iter_mut().zip(&m.arms) {
-        let d0 = sub(arm.attach, arm.base);
+        let (base, attach) = strut_points(arm);
+        let d0 = sub(attach, base);
         *l = dot(d0, d0).sqrt();
         mean += *l;
     }
@@ -214,9 +219,9 @@ fn forward_first_order<T: Real>(
         let mut jac = [[T::ZERO; 6]; 6];
         let mut rhs = [T::ZERO; 6];
         for i in 0..6 {
-            let arm = &m.arms[i];
-            let moved = add(arm.attach, mul_mv(&rm1, arm.attach));
-            let w = sub(add(t, moved), arm.base);
+            let (base, attach) = strut_points(&m.arms[i]);
+            let moved = add(attach, mul_mv(&rm1, attach));
+            let w = sub(add(t, moved), base);
             let n = scale(w, T::ONE / dot(w, w).sqrt());
             // dr = n · (dt + ω × P') = n · dt + (P' × n) · ω.
             let rot = mul_t(&e, cross(moved, n));
@@ -239,7 +244,7 @@ fn forward_first_order<T: Real>(
 /// further than [`FIRST_ORDER_START_MAX`] (far outside any workspace): the
 /// chain iteration then starts from the neutral pose, as without this start.
 #[inline(always)]
-fn first_order_start<T: Real>(
+pub(crate) fn first_order_start<T: Real>(
     m: &Manipulator<T>,
     act: &Actuators<T>,
     mean_length: T,
@@ -260,8 +265,9 @@ fn first_order_start<T: Real>(
         for i in 0..6 {
             let arm = &m.arms[i];
             rhs[i] = act[i] - first_order_setpoint(arm, t, &rm1);
-            let moved = add(arm.attach, mul_mv(&rm1, arm.attach));
-            let w = sub(add(t, moved), arm.base);
+            let (base, attach) = strut_points(arm);
+            let moved = add(attach, mul_mv(&rm1, attach));
+            let w = sub(add(t, moved), base);
             let n = scale(w, T::ONE / dot(w, w).sqrt());
             let rot = mul_t(&e, cross(moved, n));
             jac[i] = [n[0], n[1], n[2], rot[0], rot[1], rot[2]];

@@ -95,6 +95,10 @@ impl<T: Real> Manipulator<T> {
                     }
                 }
             }
+            Model::BasicDh | Model::ImprovedDh if !self.is_reference_sequence() => {
+                let shift = model.pivot_shift();
+                crate::general::inverse(self, shift, t, &rm1, &lambda.q, actuators, details)?;
+            }
             Model::BasicDh | Model::ImprovedDh => {
                 let shift = model.pivot_shift();
                 // Filled in place: building the array with `array::from_fn`
@@ -179,13 +183,17 @@ impl<T: Real> InverseSolution<T> {
     };
 }
 
-/// |p' − b| − |p − b| with p' = p + Δ, Δ = t + (R − I) p, written as
+/// The change of the strut's length: |p' − b| − |p − b| for an arm with the
+/// actuator at an end; with it inside the arm, the same for the pivots on
+/// either side of it in place of b and p ([`crate::ArmSequence::strut`]);
+/// with p' = p + Δ, Δ = t + (R − I) p, written as
 /// Δ·(Δ + 2(p − b)) / (|p' − b| + |p − b|) so that it has no cancellation
 /// and is exactly 0 at the neutral pose.
 #[inline(always)]
 pub(crate) fn first_order_setpoint<T: Real>(arm: &ArmParams<T>, t: V3<T>, rm1: &[[T; 3]; 3]) -> T {
-    let delta = add(t, mul_mv(rm1, arm.attach));
-    let d0 = sub(arm.attach, arm.base);
+    let (base, attach) = crate::general::strut_points(arm);
+    let delta = add(t, mul_mv(rm1, attach));
+    let d0 = sub(attach, base);
     let d1 = add(d0, delta);
     let two = T::ONE + T::ONE;
     let num = dot(delta, add(delta, [d0[0] * two, d0[1] * two, d0[2] * two]));

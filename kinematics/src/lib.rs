@@ -32,6 +32,7 @@ mod chain;
 mod error;
 mod forward;
 mod free_mirror;
+mod general;
 mod hinge;
 mod inverse;
 mod lanes;
@@ -43,6 +44,7 @@ mod monomials;
 mod pose;
 mod prepared;
 mod real;
+mod sequence;
 
 pub use error::Error;
 pub use forward::{FORWARD_MAX_ITERATIONS, ForwardSolution};
@@ -61,6 +63,7 @@ pub use model::Model;
 pub use pose::Pose;
 pub use prepared::{ArmConstants, PairConstants, Prepared};
 pub use real::Real;
+pub use sequence::{ArmSequence, Joint};
 
 /// Actuator set-points r of arms 1 … 6, m; all zero in the neutral pose.
 pub type Actuators<T = f64> = [T; 6];

@@ -1,20 +1,30 @@
 //! The parameters of the six-arm manipulator: plain data, `const`-constructible.
 
-use crate::{Error, HingeShift, LoadCorrection, MAX_TERMS, Real};
+use crate::{ArmSequence, Error, HingeShift, LoadCorrection, MAX_TERMS, Real};
 
 /// Geometry of one arm, global frame, SI units.
 ///
-/// The arm is the serial chain (paper section 2.6, figure 5)
+/// The arm is the serial chain
+///
+/// T(q) = [R_b, b] · J1(q1) · Tz(l1) · J2(q2) · Tz(l2) · … · J6(q6) · Tz(l6) ·
+///        [R_aᵀ, −R_aᵀ p]
+///
+/// whose end is the mirror frame, with the joints J1 … J6 of `sequence`: the
+/// actuator Tz(r), an x-hinge X(θ), a y-hinge Y(θ) or the torsion link
+/// Rz(θ). q = (r, θ1 … θ5), r the actuator set-point, the angles numbered
+/// in sequence order. For [`ArmSequence::REFERENCE`] (paper section 2.6,
+/// figure 5) that is
 ///
 /// T(q) = [R_b, b] · Tz(r + l1) · X(θ1) · Tz(l2) · Y(θ2) · Tz(l3) · Rz(θ3) ·
-///        Tz(l4) · X(θ4) · Tz(l5) · Y(θ5) · Tz(l6) · [R_aᵀ, −R_aᵀ p]
+///        Tz(l4) · X(θ4) · Tz(l5) · Y(θ5) · Tz(l6) · [R_aᵀ, −R_aᵀ p].
 ///
-/// whose end is the mirror frame; q = (r, θ1 … θ5), r the actuator set-point.
 /// R_a = `frame`, R_b = `base_frame` (equal in the design, so T(0) = I when
 /// `base = attach − (l1 + … + l6) · z`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArmParams<T = f64> {
-    /// b: the base point, where the chain starts (actuator output at r = 0), m.
+    /// b: the base point, where the chain starts: the first joint's position
+    /// at the neutral pose (the actuator output at r = 0 for the reference
+    /// sequence), m.
     pub base: [T; 3],
     /// p: the attachment point on the mirror in the neutral pose, m.
     pub attach: [T; 3],
@@ -26,17 +36,23 @@ pub struct ArmParams<T = f64> {
     /// `frame`. Equal to `frame` unless calibration found a mounting rotation
     /// (R_b = R_a · Rx(mount_rx) · Ry(mount_ry)).
     pub base_frame: [[T; 3]; 3],
-    /// l1 … l6: pivot-to-pivot lengths along the arm, m (l1 from the base
-    /// point to the first hinge pivot, l6 from the last pivot to the
-    /// attachment point; the torsion joint θ3 sits between l3 and l4).
+    /// l1 … l6: joint-to-joint lengths along the arm, m: `lengths[k]` from
+    /// joint k + 1 to joint k + 2 of `sequence` (0-based k), `lengths[5]` from
+    /// joint 6 to the attachment point (reference sequence: l1 from the base
+    /// point to the first hinge pivot; the torsion joint θ3 sits between l3
+    /// and l4).
     pub lengths: [T; 6],
-    /// Pivot shifts of the hinges θ1 (x), θ2 (y), θ4 (x), θ5 (y), used by the
-    /// improved D–H model only.
+    /// Pivot shifts of the four hinges in sequence order (reference
+    /// sequence: θ1 (x), θ2 (y), θ4 (x), θ5 (y)), used by the improved D–H
+    /// model only.
     pub hinges: [HingeShift<T>; 4],
     /// Load-dependent set-point correction Δr(θ1 … θ5), m, added to r by the
     /// improved D–H model (its inverse adds it, its forward subtracts it
     /// before the chain); [`LoadCorrection::NONE`] for the pivot shifts alone.
     pub load_correction: LoadCorrection<T>,
+    /// The order of the joints J1 … J6 ([`ArmSequence::REFERENCE`] for the
+    /// paper's arm, which takes the specialised fast path).
+    pub sequence: ArmSequence,
 }
 
 /// The whole manipulator: six arms, in the paper's order 1 … 6.
@@ -54,12 +70,16 @@ impl<T: Real> ArmParams<T> {
         l[0] + l[1] + l[2] + l[3] + l[4] + l[5]
     }
 
-    /// Checks that every number is finite, the lengths are positive, the
+    /// Checks that the sequence is one actuator, one torsion link, two x- and
+    /// two y-hinges ([`ArmSequence::validate`]), every number is finite, the lengths are positive, the
     /// frames are orthonormal and right-handed (to 1e-9 in f64, 1e-5 in f32),
     /// and each hinge's degree and range are usable. `arm` (1 ..= 6) is only
     /// used in the error.
     pub fn validate(&self, arm: u8) -> Result<(), Error> {
         let bad = |what| Err(Error::InvalidParameter { arm, what });
+        if let Err(what) = self.sequence.validate() {
+            return bad(what);
+        }
         let finite = |v: &[T]| v.iter().all(|x| x.is_finite());
         if !finite(&self.base) {
             return bad("base point is not finite");
@@ -112,6 +132,13 @@ impl<T: Real> ArmParams<T> {
 }
 
 impl<T: Real> Manipulator<T> {
+    /// Whether every arm has [`ArmSequence::REFERENCE`], so that the
+    /// specialised path evaluates it (else every arm takes the general one).
+    #[inline(always)]
+    pub fn is_reference_sequence(&self) -> bool {
+        self.arms.iter().all(|a| a.sequence.is_reference())
+    }
+
     /// [`ArmParams::validate`] for every arm. The kinematics never panics on
     /// invalid parameters (it returns an error or non-physical numbers), but
     /// call this once after building or perturbing parameters to learn why.

@@ -39,9 +39,23 @@ fn inverse_and_forward_do_not_allocate() {
             }
         }
         let _ = m.validate();
+        // the general path of other joint sequences
+        for seq in [STRUT_XY, STRUT_YX, BASE_YX] {
+            let h = with_load_correction(&hexapod(seq));
+            for c in 0..16u32 {
+                let u = core::array::from_fn(|k| if (c >> k) & 1 == 1 { 0.7 } else { -0.7 });
+                for model in [Model::FirstOrder, Model::BasicDh, Model::ImprovedDh] {
+                    if let Ok(s) = h.inverse_with_stats(model, &hexapod_pose(u)) {
+                        ok += h.forward_with_stats(model, &s.actuators).is_ok() as usize;
+                        let _ = h.arms[0].chain_transform(true, &s.joints[0]);
+                    }
+                }
+            }
+            let _ = h.validate();
+        }
     });
 
     assert_eq!(allocations, 0);
-    assert!(ok > 1000, "the calls must actually have run ({ok})");
+    assert!(ok > 1100, "the calls must actually have run ({ok})");
     assert_eq!(results.len(), poses.len() * 3);
 }

@@ -119,6 +119,29 @@ proptest! {
     }
 }
 
+proptest! {
+    /// Arms of other sequences (the general path), valid or not, with
+    /// arbitrary poses and set-points, never panic.
+    #[test]
+    fn any_sequence_never_panics(
+        joints in prop::array::uniform6(0u8..4),
+        v in prop::array::uniform6(any_f64()),
+        u in prop::array::uniform6(-1.0f64..=1.0),
+    ) {
+        use flexfit_kinematics::Joint;
+        let all = [Joint::Actuator, Joint::HingeX, Joint::HingeY, Joint::Torsion];
+        let mut m = with_load_correction(&hexapod(STRUT_YX));
+        m.arms[1].sequence.joints = joints.map(|j| all[j as usize]);
+        let _ = m.validate();
+        check_inverse(&m, &Pose::from_array(v));
+        check_inverse(&m, &hexapod_pose(u));
+        check_forward(&m, &v);
+        if let Ok(s) = hexapod(STRUT_YX).inverse(Model::ImprovedDh, &hexapod_pose(u)) {
+            check_forward(&m, &s);
+        }
+    }
+}
+
 #[test]
 fn far_outside_the_workspace_is_an_error_not_a_panic() {
     let m = reference();

@@ -11,7 +11,7 @@ use flexfit_fitter::hinge::sweep::axis_name;
 use flexfit_fitter::nominal::manipulator::shift;
 use flexfit_fitter::nominal::rounding::DIGITS;
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
-use flexfit_kinematics::{ArmConstants, HingeShift, Prepared};
+use flexfit_kinematics::{ArmConstants, ArmSequence, HingeShift, Prepared};
 use flexfit_reference::geometry::Geometry;
 
 /// Indentation of the rows of a coefficient table nested two arrays deep.
@@ -40,6 +40,8 @@ struct ArmView {
     base_frame: String,
     lengths: String,
     hinges: String,
+    /// The `ArmSequence` literal.
+    sequence: String,
 }
 
 #[derive(Template)]
@@ -191,6 +193,7 @@ fn template(
             base_frame: frame(&a.base_frame)?,
             lengths: list(&a.lengths)?,
             hinges: slot_names.join(", "),
+            sequence: sequence_literal(&a.sequence),
         });
     }
     let max_error = fits.iter().fold(0.0f64, |a, f| a.max(f.max_error));
@@ -241,4 +244,13 @@ fn template(
         fm_inverse_scale: list(&fm.inverse_scale)?,
         arm_constants,
     })
+}
+
+/// `ArmSequence::REFERENCE`, or the literal of another sequence.
+fn sequence_literal(s: &ArmSequence) -> String {
+    if s.is_reference() {
+        return "ArmSequence::REFERENCE".to_string();
+    }
+    let joints: Vec<String> = s.joints.iter().map(|j| format!("Joint::{j:?}")).collect();
+    format!("ArmSequence {{ joints: [{}] }}", joints.join(", "))
 }

@@ -3,7 +3,9 @@
 
 use crate::hinge::fit::HingeFit;
 use crate::hinge::sweep::axis_name;
-use flexfit_kinematics::{ArmParams, HingeShift, LoadCorrection, MAX_TERMS, Manipulator};
+use flexfit_kinematics::{
+    ArmParams, ArmSequence, HingeShift, LoadCorrection, MAX_TERMS, Manipulator,
+};
 use flexfit_reference::geometry::Geometry;
 use nalgebra::{Matrix3, Vector3};
 
@@ -94,6 +96,7 @@ pub fn manipulator(
         lengths,
         hinges,
         load_correction: LoadCorrection::NONE,
+        sequence: ArmSequence::REFERENCE,
     });
     Ok(Manipulator { arms })
 }

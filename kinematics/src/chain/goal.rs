@@ -164,7 +164,7 @@ fn mounted<T: Real>(qm: &M3<T>, rot: &M3<T>) -> M3<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{HingeShift, LoadCorrection};
+    use crate::{ArmSequence, HingeShift, LoadCorrection};
 
     /// An arm along `z` from `base` with the mounting frame turned by `tilt` rad about
     /// x (0: none).
@@ -182,6 +182,7 @@ mod tests {
             lengths,
             hinges: [HingeShift::IDEAL; 4],
             load_correction: LoadCorrection::NONE,
+            sequence: ArmSequence::REFERENCE,
         }
     }
 

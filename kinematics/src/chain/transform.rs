@@ -17,13 +17,18 @@ impl<T: Real> ArmParams<T> {
     ) -> Result<([[T; 3]; 3], [T; 3]), Error> {
         check_finite(joints, &element_names!("joints"))?;
         let th = [joints[1], joints[2], joints[3], joints[4], joints[5]];
-        let ch = eval::<_, false>(
-            self,
-            &hinge_shifts(self, pivot_shift, false),
-            self.length(),
-            joints[0],
-            &Angles::from_angles(th),
-        );
+        let angles = Angles::from_angles(th);
+        let ch = if self.sequence.is_reference() {
+            eval::<_, false>(
+                self,
+                &hinge_shifts(self, pivot_shift, false),
+                self.length(),
+                joints[0],
+                &angles,
+            )
+        } else {
+            crate::general::eval(self, pivot_shift, self.length(), joints[0], &angles).chain
+        };
         // Global rotation R_b Rc R_aᵀ, column j = R_b Rc (row j of R_a).
         let mut rot = [[T::ZERO; 3]; 3];
         for j in 0..3 {

@@ -27,6 +27,7 @@ pub fn manipulator_f32(m: &Manipulator<f64>) -> Manipulator<f32> {
                 degree: a.load_correction.degree,
                 inverse_scale: a.load_correction.inverse_scale as f32,
             },
+            sequence: a.sequence,
         }),
     }
 }

@@ -2,12 +2,16 @@
 // Every test binary, the bench and the example use a different part of it.
 #![allow(dead_code, unused_imports)]
 
-use flexfit_kinematics::{ArmParams, HingeShift, LoadCorrection, MAX_TERMS, Manipulator, Pose};
+use flexfit_kinematics::{
+    ArmParams, ArmSequence, HingeShift, LoadCorrection, MAX_TERMS, Manipulator, Pose,
+};
 
 mod f32_params;
 mod hinges;
+mod sequences;
 pub use f32_params::manipulator_f32;
 pub use hinges::*;
+pub use sequences::*;
 
 /// Azimuths of arms 1 … 6, degrees.
 pub const AZIMUTH_DEG: [f64; 6] = [90.0, 30.0, 210.0, 150.0, 330.0, 270.0];
@@ -47,6 +51,7 @@ pub fn arm(i: usize, hinges: [HingeShift; 4]) -> ArmParams {
         lengths: LENGTHS,
         hinges,
         load_correction: LoadCorrection::NONE,
+        sequence: ArmSequence::REFERENCE,
     }
 }
 
