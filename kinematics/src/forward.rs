@@ -14,12 +14,12 @@
 use crate::chain::{self, Angles, ArmSolver, Neutral, Shift};
 use crate::error::{check_finite, element_names};
 use crate::general::strut_points;
-use crate::inverse::{check_range, estimate, first_order_setpoint, step_limit};
+use crate::inverse::{check_range, estimate, step_limit, strut_setpoint};
 use crate::linalg::{
     Lu, M3, V3, add, cross, dot, max_abs3, max_nan, mul_cols, mul_cols_t, mul_mv, scale, sub,
 };
 use crate::pose::{Lambda, rotation_minus_identity};
-use crate::{Actuators, Error, Joints, Manipulator, Model, Pose, Real};
+use crate::{Actuators, ArmParams, Error, Joints, Manipulator, Model, Pose, Real};
 
 /// Iteration cap of the forward Newton iteration (the workspace needs 3 or 4).
 pub const FORWARD_MAX_ITERATIONS: u8 = 12;
@@ -199,7 +199,8 @@ fn forward_first_order<T: Real>(
         let mut f = [T::ZERO; 6];
         let mut res = T::ZERO;
         for i in 0..6 {
-            let r = first_order_setpoint(&m.arms[i], t, &rm1);
+            let (base, attach) = strut_points(&m.arms[i]);
+            let r = strut_setpoint(base, attach, t, &rm1);
             f[i] = r - act[i];
             res = max_nan(res, f[i].abs() / len[i]);
         }
@@ -237,8 +238,9 @@ fn forward_first_order<T: Real>(
     }
 }
 
-/// [`FIRST_ORDER_START_STEPS`] Newton steps of the first-order model from
-/// the neutral pose, as the start of the chain models' iteration, with its
+/// [`FIRST_ORDER_START_STEPS`] Newton steps of the first-order model (the
+/// struts between `points` of each arm: b and p for the reference sequence,
+/// [`strut_points`] for the general path) from the neutral pose, as the start of the chain models' iteration, with its
 /// Euler parameters. `None` when the set-points are all zero (the neutral
 /// pose is then exact), or a step fails (singular, non-finite) or goes
 /// further than [`FIRST_ORDER_START_MAX`] (far outside any workspace): the
@@ -248,6 +250,7 @@ pub(crate) fn first_order_start<T: Real>(
     m: &Manipulator<T>,
     act: &Actuators<T>,
     mean_length: T,
+    points: impl Fn(&ArmParams<T>) -> (V3<T>, V3<T>),
 ) -> Option<(Pose<T>, Lambda<T>)> {
     if act.iter().all(|&a| a == T::ZERO) {
         return None;
@@ -263,9 +266,8 @@ pub(crate) fn first_order_start<T: Real>(
         let mut jac = [[T::ZERO; 6]; 6];
         let mut rhs = [T::ZERO; 6];
         for i in 0..6 {
-            let arm = &m.arms[i];
-            rhs[i] = act[i] - first_order_setpoint(arm, t, &rm1);
-            let (base, attach) = strut_points(arm);
+            let (base, attach) = points(&m.arms[i]);
+            rhs[i] = act[i] - strut_setpoint(base, attach, t, &rm1);
             let moved = add(attach, mul_mv(&rm1, attach));
             let w = sub(add(t, moved), base);
             let n = scale(w, T::ONE / dot(w, w).sqrt());
@@ -323,7 +325,7 @@ fn forward_dh<T: Real>(
     // a cheap rigid-rod step saves a whole chain iteration. Exactly the
     // neutral start when the set-points are all zero; the neutral start if
     // the rigid-rod steps fail.
-    if let Some((p, lam)) = first_order_start(m, act, mean) {
+    if let Some((p, lam)) = first_order_start(m, act, mean, |a| (a.base, a.attach)) {
         let rm1 = rotation_minus_identity(&lam.q);
         let t = p.translation();
         for i in 0..6 {

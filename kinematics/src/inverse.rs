@@ -34,6 +34,10 @@ impl<T: Real> Manipulator<T> {
     /// the extra information.
     pub fn inverse(&self, model: Model, pose: &Pose<T>) -> Result<Actuators<T>, Error> {
         let mut actuators = [T::ZERO; 6];
+        if !self.is_reference_sequence() {
+            self.inverse_general(model, pose, &mut actuators, None)?;
+            return Ok(actuators);
+        }
         self.inverse_into(model, pose, None, &mut actuators, None)?;
         Ok(actuators)
     }
@@ -42,7 +46,8 @@ impl<T: Real> Manipulator<T> {
     ///
     /// D–H models: per arm, Newton–Raphson on the six chain equations
     /// (position \[m\], orientation \[rad\]) with the analytic Jacobian, started
-    /// from a closed-form ideal-hinge estimate; converged when the position
+    /// from a closed-form ideal-hinge estimate (the general path of other
+    /// arm sequences: from the neutral joints); converged when the position
     /// residual is below [`Real::TOLERANCE`] × arm length and the orientation
     /// residual below [`Real::TOLERANCE`] rad, at most
     /// [`INVERSE_MAX_ITERATIONS`] iterations.
@@ -57,11 +62,41 @@ impl<T: Real> Manipulator<T> {
             joints,
             iterations,
         } = &mut out;
-        self.inverse_into(model, pose, None, actuators, Some((joints, iterations)))?;
+        let details = Some((joints, iterations));
+        if !self.is_reference_sequence() {
+            self.inverse_general(model, pose, actuators, details)?;
+            return Ok(out);
+        }
+        self.inverse_into(model, pose, None, actuators, details)?;
         Ok(out)
     }
 
-    /// [`inverse_with_stats`](Self::inverse_with_stats): the set-points into
+    /// [`inverse_with_stats`](Self::inverse_with_stats) by the general path,
+    /// for a manipulator with an arm of another sequence than
+    /// [`ArmSequence::REFERENCE`](crate::ArmSequence::REFERENCE); out of
+    /// line, so that the specialised path's code is what it is without it.
+    #[inline(never)]
+    #[cold]
+    pub(crate) fn inverse_general(
+        &self,
+        model: Model,
+        pose: &Pose<T>,
+        actuators: &mut Actuators<T>,
+        details: Option<Details<'_, T>>,
+    ) -> Result<(), Error> {
+        pose.check_finite()?;
+        let lambda = pose.lambda()?;
+        let rm1 = rotation_minus_identity(&lambda.q);
+        let t = pose.translation();
+        if model == Model::FirstOrder {
+            return crate::general::first_order(self, t, &rm1, actuators, details);
+        }
+        let shift = model.pivot_shift();
+        crate::general::inverse(self, shift, t, &rm1, &lambda.q, actuators, details)
+    }
+
+    /// [`inverse_with_stats`](Self::inverse_with_stats) by the specialised
+    /// path of the reference sequence: the set-points into
     /// `actuators`, the joints and iteration counts into `details` if wanted
     /// (which must then be zero), with the arms' constants and the
     /// pairs' interleaved coefficients from `prepared` (whose parameters are
@@ -94,10 +129,6 @@ impl<T: Real> Manipulator<T> {
                         joints[i][0] = r;
                     }
                 }
-            }
-            Model::BasicDh | Model::ImprovedDh if !self.is_reference_sequence() => {
-                let shift = model.pivot_shift();
-                crate::general::inverse(self, shift, t, &rm1, &lambda.q, actuators, details)?;
             }
             Model::BasicDh | Model::ImprovedDh => {
                 let shift = model.pivot_shift();
@@ -183,15 +214,26 @@ impl<T: Real> InverseSolution<T> {
     };
 }
 
-/// The change of the strut's length: |p' − b| − |p − b| for an arm with the
-/// actuator at an end; with it inside the arm, the same for the pivots on
-/// either side of it in place of b and p ([`crate::ArmSequence::strut`]);
-/// with p' = p + Δ, Δ = t + (R − I) p, written as
+/// The change of the strut's length |p' − b| − |p − b| (for an arm of the
+/// reference sequence, b and p; the general path's strut:
+/// [`crate::ArmSequence::strut`]), with p' = p + Δ, Δ = t + (R − I) p,
+/// written as
 /// Δ·(Δ + 2(p − b)) / (|p' − b| + |p − b|) so that it has no cancellation
 /// and is exactly 0 at the neutral pose.
 #[inline(always)]
 pub(crate) fn first_order_setpoint<T: Real>(arm: &ArmParams<T>, t: V3<T>, rm1: &[[T; 3]; 3]) -> T {
-    let (base, attach) = crate::general::strut_points(arm);
+    strut_setpoint(arm.base, arm.attach, t, rm1)
+}
+
+/// [`first_order_setpoint`] of the strut from `base` to `attach` (its
+/// neutral end points, m).
+#[inline(always)]
+pub(crate) fn strut_setpoint<T: Real>(
+    base: V3<T>,
+    attach: V3<T>,
+    t: V3<T>,
+    rm1: &[[T; 3]; 3],
+) -> T {
     let delta = add(t, mul_mv(rm1, attach));
     let d0 = sub(attach, base);
     let d1 = add(d0, delta);

@@ -71,13 +71,13 @@ impl<T: Real> ArmParams<T> {
     }
 
     /// Checks that the sequence is one actuator, one torsion link, two x- and
-    /// two y-hinges ([`ArmSequence::validate`]), every number is finite, the lengths are positive, the
+    /// two y-hinges ([`ArmSequence::defect`]), every number is finite, the lengths are positive, the
     /// frames are orthonormal and right-handed (to 1e-9 in f64, 1e-5 in f32),
     /// and each hinge's degree and range are usable. `arm` (1 ..= 6) is only
     /// used in the error.
     pub fn validate(&self, arm: u8) -> Result<(), Error> {
         let bad = |what| Err(Error::InvalidParameter { arm, what });
-        if let Err(what) = self.sequence.validate() {
+        if let Some(what) = self.sequence.defect() {
             return bad(what);
         }
         let finite = |v: &[T]| v.iter().all(|x| x.is_finite());

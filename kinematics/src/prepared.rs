@@ -186,6 +186,10 @@ pub struct Prepared<T = f64> {
     /// The coefficients of each arm pair, from `manipulator`
     /// ([`PairConstants::all`]).
     pub pairs: [PairConstants<T>; 3],
+    /// Whether every arm has the reference sequence
+    /// ([`Manipulator::is_reference_sequence`]), so that the specialised path
+    /// evaluates it with these constants; decided once, here.
+    pub specialised: bool,
 }
 
 impl<T: Real> Prepared<T> {
@@ -195,6 +199,7 @@ impl<T: Real> Prepared<T> {
             manipulator: *manipulator,
             arms: core::array::from_fn(|i| ArmConstants::of(&manipulator.arms[i])),
             pairs: PairConstants::all(manipulator),
+            specialised: manipulator.is_reference_sequence(),
         }
     }
 
@@ -205,19 +210,37 @@ impl<T: Real> Prepared<T> {
     }
 
     /// [`Manipulator::inverse`] of the parameters, bit for bit.
+    ///
+    /// The constants serve the specialised path of the reference arm
+    /// sequence; a manipulator with another sequence takes the general path,
+    /// which needs none (the same as [`Manipulator::inverse`]).
     pub fn inverse(&self, model: Model, pose: &Pose<T>) -> Result<Actuators<T>, Error> {
+        if !self.specialised {
+            return self.manipulator.inverse(model, pose);
+        }
+        self.inverse_specialised(model, pose)
+    }
+
+    /// [`inverse`](Self::inverse) by the specialised path, its own function
+    /// so that its code does not depend on the general path's.
+    #[inline(never)]
+    fn inverse_specialised(&self, model: Model, pose: &Pose<T>) -> Result<Actuators<T>, Error> {
         let mut actuators = [T::ZERO; 6];
         self.manipulator
             .inverse_into(model, pose, Some(self), &mut actuators, None)?;
         Ok(actuators)
     }
 
-    /// [`Manipulator::inverse_with_stats`] of the parameters, bit for bit.
+    /// [`Manipulator::inverse_with_stats`] of the parameters, bit for bit
+    /// (for another arm sequence than the reference, the general path).
     pub fn inverse_with_stats(
         &self,
         model: Model,
         pose: &Pose<T>,
     ) -> Result<InverseSolution<T>, Error> {
+        if !self.specialised {
+            return self.manipulator.inverse_with_stats(model, pose);
+        }
         let mut out = InverseSolution::ZERO;
         let InverseSolution {
             actuators,

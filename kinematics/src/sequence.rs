@@ -31,7 +31,7 @@ impl Joint {
 /// The joints J1 … J6 of an arm in chain order: the chain in the arm's base
 /// frame is `J1(q1) · Tz(l1) · J2(q2) · Tz(l2) · … · J6(q6) · Tz(l6)`.
 ///
-/// A valid sequence ([`validate`](Self::validate)) has exactly one
+/// A valid sequence (no [`defect`](Self::defect)) has exactly one
 /// [`Joint::Actuator`], one [`Joint::Torsion`], two [`Joint::HingeX`] and two
 /// [`Joint::HingeY`]. The rotational joints are numbered θ1 … θ5 in sequence
 /// order, the hinges 0 … 3 in sequence order (the slots of
@@ -70,9 +70,11 @@ impl ArmSequence {
         true
     }
 
-    /// `Err` with what is wrong unless the joints are a permutation of
-    /// {actuator, hinge(x), hinge(x), hinge(y), hinge(y), torsion link}.
-    pub const fn validate(&self) -> Result<(), &'static str> {
+    /// What is wrong with the joints, or `None` when they are a permutation
+    /// of {actuator, hinge(x), hinge(x), hinge(y), hinge(y), torsion link}
+    /// ([`ArmParams::validate`](crate::ArmParams::validate) reports it as an
+    /// error).
+    pub const fn defect(&self) -> Option<&'static str> {
         let mut count = [0u8; 4];
         let mut k = 0;
         while k < 6 {
@@ -80,15 +82,15 @@ impl ArmSequence {
             k += 1;
         }
         if count[Joint::Actuator as usize] != 1 {
-            return Err("the sequence needs exactly one actuator");
+            return Some("the sequence needs exactly one actuator");
         }
         if count[Joint::Torsion as usize] != 1 {
-            return Err("the sequence needs exactly one torsion link");
+            return Some("the sequence needs exactly one torsion link");
         }
         if count[Joint::HingeX as usize] != 2 || count[Joint::HingeY as usize] != 2 {
-            return Err("the sequence needs exactly two x-hinges and two y-hinges");
+            return Some("the sequence needs exactly two x-hinges and two y-hinges");
         }
-        Ok(())
+        None
     }
 
     /// Index (0 … 5) of the actuator in the sequence (6 if there is none).
@@ -187,7 +189,7 @@ mod tests {
     #[test]
     fn the_reference_is_valid_and_numbered_as_the_paper() {
         let s = ArmSequence::REFERENCE;
-        assert!(s.validate().is_ok() && s.is_reference());
+        assert!(s.defect().is_none() && s.is_reference());
         assert_eq!(s.actuator(), 0);
         assert_eq!(
             s.rotational(),
@@ -208,7 +210,7 @@ mod tests {
         let s = ArmSequence {
             joints: [HingeY, HingeX, Torsion, Actuator, HingeY, HingeX],
         };
-        assert!(s.validate().is_ok() && !s.is_reference());
+        assert!(s.defect().is_none() && !s.is_reference());
         assert_eq!(s.actuator(), 3);
         assert_eq!(s.strut(), (1, 4));
         assert_eq!(s.hinge_axes(), [1, 0, 1, 0]);
@@ -223,7 +225,7 @@ mod tests {
             [Actuator, HingeX, HingeY, HingeY, HingeX, HingeY],
             [Actuator, HingeX, HingeX, Torsion, HingeX, HingeY],
         ] {
-            assert!(ArmSequence { joints }.validate().is_err());
+            assert!(ArmSequence { joints }.defect().is_some());
         }
     }
 }

@@ -59,6 +59,8 @@ struct LibTemplate {
     max_error: String,
     hinges: Vec<HingeView>,
     arms: Vec<ArmView>,
+    /// `Prepared::specialised` of the manipulator.
+    specialised: bool,
     ls_degree: usize,
     ls_terms: usize,
     ls_samples: usize,
@@ -197,7 +199,8 @@ fn template(
         });
     }
     let max_error = fits.iter().fold(0.0f64, |a, f| a.max(f.max_error));
-    let arm_constants = Prepared::new(&nominal.manipulator)
+    let prepared = Prepared::new(&nominal.manipulator);
+    let arm_constants = prepared
         .arms
         .iter()
         .map(constants_literal)
@@ -215,6 +218,7 @@ fn template(
         max_error: lit(max_error)?,
         hinges,
         arms,
+        specialised: prepared.specialised,
         ls_degree: ls.degree,
         ls_terms: ls.terms(),
         ls_samples: load.samples,

@@ -18,6 +18,9 @@ use crate::{Actuators, Error, ForwardSolution, Manipulator, Pose, Real};
 /// rest. Started one rigid-strut Newton step off the neutral pose with the
 /// neutral joint angles. With a load correction the chain's r is the
 /// set-point minus Δr(θ), and its gradient enters the linearisation.
+// Out of line, so that the specialised path's code is what it is without it.
+#[inline(never)]
+#[cold]
 pub(crate) fn forward<T: Real>(
     m: &Manipulator<T>,
     pivot_shift: bool,
@@ -32,7 +35,7 @@ pub(crate) fn forward<T: Real>(
     let loaded = |i: usize| pivot_shift && m.arms[i].load_correction.degree > 0;
     let mut angles = [Angles::<T>::zero(); 6];
     let mut pose = Pose::NEUTRAL;
-    if let Some((p, _)) = first_order_start(m, act, mean) {
+    if let Some((p, _)) = first_order_start(m, act, mean, super::strut_points) {
         pose = p;
     }
     let mut it = 0u8;

@@ -1,8 +1,8 @@
 //! Inverse kinematics of arms of any sequence, one arm at a time.
 
-use super::{check_range, eval, factor, jacobian};
+use super::{check_range, eval, factor, jacobian, strut_points};
 use crate::chain::{Angles, Goal, Neutral, goal, residual};
-use crate::inverse::{Details, INVERSE_MAX_ITERATIONS};
+use crate::inverse::{Details, INVERSE_MAX_ITERATIONS, strut_setpoint};
 use crate::linalg::{M3, V3, max_abs3, max_nan};
 use crate::{Actuators, ArmParams, Error, Manipulator, Real};
 
@@ -39,6 +39,31 @@ pub(crate) fn inverse<T: Real>(
         if let Some((joints, its)) = details.as_mut() {
             joints[i] = [r, th[0], th[1], th[2], th[3], th[4]];
             its[i] = iterations;
+        }
+    }
+    Ok(())
+}
+
+/// The first-order model of every arm of `m`: the change of its strut's
+/// length ([`strut_points`]), pose as for [`inverse`].
+pub(crate) fn first_order<T: Real>(
+    m: &Manipulator<T>,
+    t: V3<T>,
+    rm1: &M3<T>,
+    actuators: &mut Actuators<T>,
+    mut details: Option<Details<'_, T>>,
+) -> Result<(), Error> {
+    for (i, arm) in m.arms.iter().enumerate() {
+        let (base, attach) = strut_points(arm);
+        let r = strut_setpoint(base, attach, t, rm1);
+        if !r.is_finite() {
+            return Err(Error::Overflow {
+                arm: Some(i as u8 + 1),
+            });
+        }
+        actuators[i] = r;
+        if let Some((joints, _)) = details.as_mut() {
+            joints[i][0] = r;
         }
     }
     Ok(())

@@ -13,7 +13,7 @@ mod forward;
 mod inverse;
 
 pub(crate) use forward::forward;
-pub(crate) use inverse::inverse;
+pub(crate) use inverse::{first_order, inverse};
 
 use crate::chain::{Angles, Chain};
 use crate::linalg::{Lu, V3, add, axpy, cross, mul_cols, sub};
@@ -88,12 +88,13 @@ pub(crate) fn eval<T: Real>(
                     _ => 2,
                 };
                 if ax < 2 {
-                    if let Some(hinge) = arm.hinges.get(h) {
-                        if pivot_shift && !hinge.is_ideal() {
-                            let (e, de) = hinge.eval(a.th[n]);
-                            o = add(o, mul_cols(&rot, e));
-                            dshift[n] = mul_cols(&rot, de);
-                        }
+                    if let Some(hinge) = arm.hinges.get(h)
+                        && pivot_shift
+                        && !hinge.is_ideal()
+                    {
+                        let (e, de) = hinge.eval(a.th[n]);
+                        o = add(o, mul_cols(&rot, e));
+                        dshift[n] = mul_cols(&rot, de);
                     }
                     h += 1;
                 }
