@@ -60,6 +60,14 @@ pub enum LoadCorrectionError {
         /// The cause.
         source: flexfit_kinematics::Error,
     },
+    /// The arms are built differently, so one correction cannot serve them all.
+    #[error(
+        "load correction: arm {arm}'s sequence differs from arm 1's; a correction per kind of arm is not fitted yet (give every arm the same `[arm] sequence`, or use a model without the load correction)"
+    )]
+    ArmsDiffer {
+        /// The first arm (1..=6) whose layout is not arm 1's.
+        arm: usize,
+    },
     /// The least-squares problem has no unique solution (too few distinct samples).
     #[error("load correction: the sample poses do not determine the {0} coefficients")]
     Underdetermined(usize),
@@ -192,6 +200,10 @@ pub fn fit_geometry(
     geometry: &Geometry,
     improved: &Manipulator,
 ) -> Result<LoadCorrectionFit, LoadCorrectionError> {
+    let layouts = geometry.arm_layouts();
+    if let Some(i) = layouts.iter().position(|l| *l != layouts[0]) {
+        return Err(LoadCorrectionError::ArmsDiffer { arm: i + 1 });
+    }
     let s = samples(geometry, improved, &sample_poses(geometry))?;
     let shift = fit(&s, LOAD_CORRECTION_DEGREE)?;
     let mut max_residual: f64 = 0.0;

@@ -4,9 +4,9 @@
 use crate::hinge::fit::HingeFit;
 use crate::hinge::sweep::axis_name;
 use flexfit_kinematics::{
-    ArmParams, ArmSequence, HingeShift, LoadCorrection, MAX_TERMS, Manipulator,
+    ArmParams, ArmSequence, HingeShift, Joint, LoadCorrection, MAX_TERMS, Manipulator,
 };
-use flexfit_reference::geometry::Geometry;
+use flexfit_reference::geometry::{ArmLayout, Geometry, HingeAxis, JointKind};
 use nalgebra::{Matrix3, Vector3};
 
 /// Why parameters cannot be built.
@@ -67,16 +67,28 @@ pub fn shift(fit: &HingeFit) -> Result<HingeShift, ParamsError> {
     })
 }
 
-/// The manipulator of `geometry`; with `fits` the hinges carry their pivot shifts
-/// (improved D-H), without them they are ideal.
-pub fn manipulator(
-    geometry: &Geometry,
-    fits: Option<&[HingeFit]>,
-) -> Result<Manipulator, ParamsError> {
-    let lengths = geometry.chain_lengths();
+/// The kinematic joint of a layout joint.
+fn joint(kind: &JointKind) -> Joint {
+    match kind {
+        JointKind::Actuator => Joint::Actuator,
+        JointKind::Hinge {
+            axis: HingeAxis::X,
+            ..
+        } => Joint::HingeX,
+        JointKind::Hinge {
+            axis: HingeAxis::Y,
+            ..
+        } => Joint::HingeY,
+        JointKind::TorsionLink => Joint::Torsion,
+    }
+}
+
+/// The pivot shifts of an arm's four hinges (in sequence order) from `fits`, ideal
+/// without them.
+fn arm_hinges(layout: &ArmLayout, fits: Option<&[HingeFit]>) -> Result<[HingeShift; 4], ParamsError> {
     let mut hinges = [HingeShift::IDEAL; 4];
     if let Some(fits) = fits {
-        for (slot, h) in geometry.arm_hinges().iter().enumerate() {
+        for (slot, h) in layout.hinges.iter().enumerate() {
             let axis = axis_name(h.axis);
             let fit = fits
                 .iter()
@@ -88,15 +100,43 @@ pub fn manipulator(
             hinges[slot] = shift(fit)?;
         }
     }
-    let arms = geometry.arms().each_ref().map(|a| ArmParams {
-        base: array(&a.base),
-        attach: array(&a.attachment),
-        frame: columns(&a.rotation),
-        base_frame: columns(&a.base_rotation),
-        lengths,
-        hinges,
-        load_correction: LoadCorrection::NONE,
-        sequence: ArmSequence::REFERENCE,
+    Ok(hinges)
+}
+
+/// The manipulator of `geometry`, each arm from its own layout (sequence, chain lengths,
+/// hinges); with `fits` the hinges carry their pivot shifts (improved D-H), without them
+/// they are ideal.
+///
+/// The chain starts at the arm's first joint: the base point b_i moved by l0 along the
+/// base frame's z (l0 = 0 with the actuator first, so such arms start at b_i exactly).
+pub fn manipulator(
+    geometry: &Geometry,
+    fits: Option<&[HingeFit]>,
+) -> Result<Manipulator, ParamsError> {
+    let layouts = geometry.arm_layouts();
+    let hinges = layouts
+        .iter()
+        .map(|layout| arm_hinges(layout, fits))
+        .collect::<Result<Vec<_>, _>>()?;
+    let arms = std::array::from_fn(|i| {
+        let (a, layout) = (&geometry.arms()[i], &layouts[i]);
+        let base = if layout.l0 == 0.0 {
+            a.base
+        } else {
+            a.base + a.base_rotation.column(2) * layout.l0
+        };
+        ArmParams {
+            base: array(&base),
+            attach: array(&a.attachment),
+            frame: columns(&a.rotation),
+            base_frame: columns(&a.base_rotation),
+            lengths: layout.chain_lengths(),
+            hinges: hinges[i],
+            load_correction: LoadCorrection::NONE,
+            sequence: ArmSequence {
+                joints: layout.joints.each_ref().map(|j| joint(&j.kind)),
+            },
+        }
     });
     Ok(Manipulator { arms })
 }

@@ -233,20 +233,6 @@ pub enum NominalError {
     /// The free mirror's pose shift could not be fitted.
     #[error(transparent)]
     FreeMirror(#[from] FreeMirrorError),
-    /// The geometry's arms are not the reference topology, for which alone the
-    /// kinematic models are wired so far.
-    #[error(
-        "arm {arm} is `{joints}`: the kinematic models are built only for arms of the reference \
-         topology `actuator hinge(x) hinge(y) torsion_link hinge(x) hinge(y)` so far; the \
-         reference solver (`flexfit_reference::mechanism`) handles this geometry, the nominal \
-         models do not yet"
-    )]
-    UnsupportedTopology {
-        /// The first such arm, 1..=6.
-        arm: usize,
-        /// Its joints in chain order, in words.
-        joints: String,
-    },
     /// A fitting thread panicked (a bug).
     #[error("the {0} fit panicked")]
     Panicked(&'static str),
@@ -268,9 +254,6 @@ pub fn build(
     generated: Option<&GeneratedConstants>,
     show_progress: bool,
 ) -> Result<Nominal, NominalError> {
-    if let Some((arm, joints)) = geometry.non_reference_arm() {
-        return Err(NominalError::UnsupportedTopology { arm, joints });
-    }
     let matching = generated.filter(|g| g.geometry_hash == file_hash);
     let use_generated = match constants {
         Constants::Fit => false,
