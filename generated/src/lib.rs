@@ -20,9 +20,9 @@
 #![forbid(unsafe_code)]
 
 pub use flexfit_kinematics::{
-    Actuators, ArmConstants, ArmParams, Error, FREE_MIRROR_TERMS, ForwardSolution, FreeMirror,
-    HingeShift, InverseSolution, LOAD_CORRECTION_TERMS, LoadCorrection, MAX_TERMS, Manipulator,
-    Model, PairConstants, Pose, Prepared,
+    Actuators, ArmConstants, ArmParams, ArmSequence, Error, FREE_MIRROR_TERMS, ForwardSolution,
+    FreeMirror, HingeShift, InverseSolution, Joint, LOAD_CORRECTION_TERMS, LoadCorrection,
+    MAX_TERMS, Manipulator, Model, PairConstants, Pose, Prepared,
 };
 
 /// FNV-1a 64 hash of the geometry file this crate was generated from.
@@ -478,8 +478,8 @@ pub const FREE_MIRROR: FreeMirror = FreeMirror {
 };
 
 /// The manipulator: six arms in the paper's order; base and attachment points (m), arm
-/// frames as columns (x, y, z), pivot-to-pivot lengths l1 … l6 (m) and the pivot shifts
-/// of the hinges θ1, θ2, θ4, θ5.
+/// frames as columns (x, y, z), joint-to-joint lengths l1 … l6 (m), the pivot shifts
+/// of the four hinges in sequence order and the joint sequence.
 pub const MANIPULATOR: Manipulator = Manipulator {
     arms: [
         ArmParams {
@@ -497,6 +497,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
             load_correction: LOAD_CORRECTION,
+            sequence: ArmSequence::REFERENCE,
         },
         ArmParams {
             base: [0.058650635094610964, -0.05158587988004845, 0.0],
@@ -521,6 +522,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
             load_correction: LOAD_CORRECTION,
+            sequence: ArmSequence::REFERENCE,
         },
         ArmParams {
             base: [-0.021650635094610966, -0.0125, -0.074],
@@ -545,6 +547,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
             load_correction: LOAD_CORRECTION,
+            sequence: ArmSequence::REFERENCE,
         },
         ArmParams {
             base: [0.015349364905389032, 0.07658587988004845, 0.0],
@@ -569,6 +572,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
             load_correction: LOAD_CORRECTION,
+            sequence: ArmSequence::REFERENCE,
         },
         ArmParams {
             base: [0.021650635094610966, -0.0125, -0.074],
@@ -593,6 +597,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
             load_correction: LOAD_CORRECTION,
+            sequence: ArmSequence::REFERENCE,
         },
         ArmParams {
             base: [-0.074, -0.025, 0.0],
@@ -609,6 +614,7 @@ pub const MANIPULATOR: Manipulator = Manipulator {
             ],
             hinges: [HINGE_TFCH_X, HINGE_TFCH_Y, HINGE_TFCH_X, HINGE_TFCH_Y],
             load_correction: LOAD_CORRECTION,
+            sequence: ArmSequence::REFERENCE,
         },
     ],
 };
@@ -676,6 +682,7 @@ pub const PREPARED: Prepared = Prepared {
         },
     ],
     pairs: PairConstants::all(&MANIPULATOR),
+    specialised: true,
 };
 
 /// Inverse kinematics with the improved D-H model and its load correction: the six actuator set-points (m) that
