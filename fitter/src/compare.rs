@@ -119,6 +119,9 @@ pub struct Comparison {
     pub reference_time_per_pose: f64,
     /// Largest estimated discretisation error of the reference over the grid.
     pub reference_discretisation_error: f64,
+    /// Flexible members of the full flexure model: every hinge's leaves and the torsion
+    /// link, over the six arms (78 for the reference design).
+    pub reference_members: usize,
     /// Per model.
     pub models: Vec<ModelErrors>,
 }
@@ -235,8 +238,29 @@ pub fn compare(
         stroke,
         reference_time_per_pose,
         reference_discretisation_error: disc,
+        reference_members: members(geometry),
         models,
     })
+}
+
+/// The flexible members of `geometry`'s full flexure model: per arm its hinges' leaves
+/// and its torsion link.
+fn members(geometry: &Geometry) -> usize {
+    geometry
+        .arm_layouts()
+        .iter()
+        .map(|l| {
+            1 + l
+                .hinges
+                .iter()
+                .map(|h| {
+                    geometry
+                        .hinge(&h.name)
+                        .map_or(0, |spec| flexfit_reference::hinge::leaves(spec).len())
+                })
+                .sum::<usize>()
+        })
+        .sum()
 }
 
 /// The standard rows of the comparison: first-order, basic D-H, improved D-H (pivot

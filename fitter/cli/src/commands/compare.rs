@@ -113,8 +113,9 @@ pub fn table(c: &Comparison, timings: bool) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{} poses; reference: full flexure model (78 members), discretisation error ≤ {:.1e}",
+        "{} poses; reference: full flexure model ({} members), discretisation error ≤ {:.1e}",
         c.poses.len(),
+        c.reference_members,
         c.reference_discretisation_error
     );
     let _ = writeln!(
