@@ -1,6 +1,7 @@
 //! SVG plots: a hinge's pivot shift ε(θ) with its fit and the fit residual
-//! (`flexfit fit --plot DIR`), and a model's set-point error over the xy plane of the
-//! workspace (`flexfit compare --plot DIR`).
+//! (`flexfit fit --plot DIR`), a model's set-point error over the xy plane of the
+//! workspace (`flexfit compare --plot DIR`), and a calibration's residuals, singular
+//! values and estimates ([`calibration`], `flexfit calibrate --plot DIR`).
 //!
 //! The plots are for people, so they use µm, nm and degrees; the data behind them stay SI.
 
@@ -8,6 +9,8 @@ use crate::compare::{Comparison, ModelErrors};
 use crate::hinge::fit::HingeFit;
 use crate::hinge::sweep::Sweep;
 use plotters::prelude::*;
+
+pub mod calibration;
 
 /// Width and height of a plot, pixels.
 pub const PLOT_SIZE: (u32, u32) = (1000, 1000);
@@ -40,6 +43,14 @@ pub enum PlotError {
     DrawComparison {
         /// Model name.
         model: String,
+        /// plotters' message.
+        message: String,
+    },
+    /// plotters failed while drawing a calibration plot.
+    #[error("drawing the calibration plot of the {plot}: {message}")]
+    DrawCalibration {
+        /// Which plot.
+        plot: &'static str,
         /// plotters' message.
         message: String,
     },

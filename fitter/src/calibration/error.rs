@@ -56,4 +56,14 @@ pub enum CalibrationError {
         /// 1-based pose / measurement row.
         row: usize,
     },
+    /// The readings averaged per pose do not fit the measurements.
+    #[error(
+        "{counts} counts of averaged readings for {poses} poses, or a count of 0: give one count ≥ 1 per pose"
+    )]
+    Samples {
+        /// Counts given.
+        counts: usize,
+        /// Poses.
+        poses: usize,
+    },
 }

@@ -41,6 +41,10 @@ pub struct Identification<'a> {
     /// The measurements.
     pub measurements: &'a [Measurement],
     measured: Vec<[f64; 6]>,
+    /// Readings averaged into each measurement (empty: one each).
+    samples: Vec<usize>,
+    /// Relative weight of each pose's equations (empty: 1 each).
+    pose_weights: Vec<f64>,
 }
 
 impl<'a> Identification<'a> {
@@ -74,7 +78,50 @@ impl<'a> Identification<'a> {
             selection,
             measurements,
             measured,
+            samples: Vec::new(),
+            pose_weights: Vec::new(),
         })
+    }
+
+    /// The problem with `samples[i]` readings averaged into measurement i (its PSD
+    /// readings are their mean): the PSD part of the pose's noise covariance is divided
+    /// by N_i (the readings are independent; the encoders read the same N_i times, so
+    /// their quantisation is not), and the pose's equations weigh N_i / N̄ (N̄ the mean
+    /// of the N_i): the inverse of its PSD noise variance, relative, so that a file with
+    /// the same N for every pose has the weights of one with single readings. Refuses
+    /// counts of another length than the measurements or a count of 0.
+    pub fn with_samples(mut self, samples: &[usize]) -> Result<Self, CalibrationError> {
+        if samples.len() != self.measurements.len() || samples.contains(&0) {
+            return Err(CalibrationError::Samples {
+                counts: samples.len(),
+                poses: self.measurements.len(),
+            });
+        }
+        let mean = samples.iter().sum::<usize>() as f64 / samples.len().max(1) as f64;
+        self.pose_weights = samples.iter().map(|&n| n as f64 / mean).collect();
+        self.samples = samples.to_vec();
+        Ok(self)
+    }
+
+    /// Readings averaged into measurement `i` (0-based; 1 unless [`Identification::with_samples`]).
+    pub fn samples(&self, i: usize) -> usize {
+        self.samples.get(i).copied().unwrap_or(1)
+    }
+
+    /// The relative weight of pose `i`'s equations (0-based; 1 unless
+    /// [`Identification::with_samples`]): its rows of W Φ D and W ε are multiplied by
+    /// its square root.
+    pub fn pose_weight(&self, i: usize) -> f64 {
+        self.pose_weights.get(i).copied().unwrap_or(1.0)
+    }
+
+    /// √(pose weight) of equation row `r` of this problem's layout.
+    pub(crate) fn row_scale(&self, r: usize) -> f64 {
+        if self.pose_weights.is_empty() {
+            1.0
+        } else {
+            self.pose_weight(r / self.rows_per_pose()).sqrt()
+        }
     }
 
     /// Which set-up: the layout of the equations.
@@ -168,18 +215,29 @@ impl<'a> Identification<'a> {
         eps.iter()
             .enumerate()
             .map(|(i, e)| {
-                if kind.is_translation(i % m) {
+                let v = if kind.is_translation(i % m) {
                     w.translation * e
                 } else {
                     *e
-                }
+                };
+                v * self.row_scale(i)
             })
             .collect()
     }
 
-    /// W Φ D of this problem's layout.
+    /// W Φ D of this problem's layout, each pose's rows scaled by √(its weight)
+    /// ([`Identification::pose_weight`]).
     pub fn weighted(&self, phi: &Mat<f64>, weights: &Weights) -> Mat<f64> {
-        weighted(phi, self.kind(), &self.selection, weights)
+        let mut out = weighted(phi, self.kind(), &self.selection, weights);
+        if !self.pose_weights.is_empty() {
+            for i in 0..out.nrows() {
+                let f = self.row_scale(i);
+                for j in 0..out.ncols() {
+                    out[(i, j)] *= f;
+                }
+            }
+        }
+        out
     }
 
     pub(crate) fn unscale(&self, theta_w: &[f64], w: &Weights) -> Vec<f64> {

@@ -9,7 +9,10 @@
 //!
 //! C_i = J_r diag(σ²) J_rᵀ + J_q (res² / 12) J_qᵀ,
 //!
-//! both Jacobians by central differences. The real noise is taken to be s² C_i with an
+//! both Jacobians by central differences. A measurement averaged from N readings at
+//! rest ([`Identification::with_samples`]) has the PSD term divided by N: its readings'
+//! noise is independent, while the encoders read the same N times, so their
+//! quantisation is one error, not averaged. The real noise is taken to be s² C_i with an
 //! unknown scale s² (a real set-up's sensors are rarely what their data sheet says),
 //! estimated from the residual. The four (six) rows of a pose are correlated through
 //! C_i (x and b share the readings x1, x2: about −0.8 for the reference set-up).
@@ -76,6 +79,7 @@ impl Identification<'_> {
                 let row = i + 1;
                 let mut c = Mat::<f64>::zeros(m, m);
                 let r0 = meas.all_readings();
+                let averaged = self.samples(i) as f64;
                 for k in 0..readings {
                     let (mut up, mut down) = (r0, r0);
                     up[k] += STEP;
@@ -89,7 +93,7 @@ impl Identification<'_> {
                             .map_err(|source| CalibrationError::Measure { row, source })?,
                     );
                     let g: Vec<f64> = (0..m).map(|j| (a[j] - b[j]) / (2.0 * STEP)).collect();
-                    add_outer(&mut c, &g, sigma[k] * sigma[k]);
+                    add_outer(&mut c, &g, sigma[k] * sigma[k] / averaged);
                 }
                 if res > 0.0 {
                     for k in 0..6 {
@@ -144,12 +148,14 @@ pub(crate) fn uncertainty(
     let m = problem.rows_per_pose();
     let d = problem.selection.len();
     let kind = problem.kind();
+    // the row weights of W, with the pose weights of averaged readings
     let w_row = |r: usize| {
-        if kind.is_translation(r % m) {
+        let w = if kind.is_translation(r % m) {
             weights.translation
         } else {
             1.0
-        }
+        };
+        w * problem.row_scale(r)
     };
     let rw = |r: usize| {
         row_weights

@@ -5,7 +5,9 @@
 use super::kin::read_poses;
 use crate::error::CliError;
 use crate::input::errors_file::read_errors;
-use crate::input::meas_file::{MAX_MEASUREMENTS, format_measurements};
+use crate::input::meas_file::{
+    MAX_MEASUREMENTS, format_measurements, format_measurements_with_ids,
+};
 use crate::model::{ModelArg, NominalArgs, build_model, measurement_setup, read_geometry};
 use crate::output::{check_not_an_input, write_atomic};
 use flexfit_fitter::calibration::setup::{Setup, SetupKind};
@@ -49,7 +51,13 @@ pub enum TrajectoryArg {
     /// The paper's 20 poses: the corners of the 5 × 5 mm task space, at each the neutral
     /// orientation and ±45 mrad about x and about y.
     Paper,
+    /// The paper's 20 poses, each followed by a return to the origin (the neutral pose):
+    /// 40 poses, the paper's return-to-origin test of repeatability.
+    PaperReturns,
 }
+
+/// Most readings `--repeat` takes of one pose.
+pub const MAX_REPEAT: usize = 1000;
 
 /// `flexfit simulate --errors ERRORS.toml --out MEAS.csv [options]`.
 #[derive(Debug, clap::Args)]
@@ -63,9 +71,15 @@ pub struct Args {
     /// --trajectory paper].
     #[arg(long, value_name = "FILE.csv")]
     poses: Option<PathBuf>,
-    /// A built-in pose set.
+    /// A built-in pose set [default: paper].
     #[arg(long, value_enum)]
     trajectory: Option<TrajectoryArg>,
+    /// Readings per pose (1 … 1000): each pose's row is written N times in a row with
+    /// independent PSD noise and the same encoder readings (a sensor sampled at rest),
+    /// and a last column `pose_id` (the pose's number) groups them; `flexfit calibrate`
+    /// averages them.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    repeat: usize,
     /// Seed of the noise generator.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -102,7 +116,7 @@ struct PoseSet {
 }
 
 impl PoseSet {
-    fn read(path: Option<&Path>) -> Result<PoseSet, CliError> {
+    fn read(path: Option<&Path>, trajectory: Option<TrajectoryArg>) -> Result<PoseSet, CliError> {
         Ok(match path {
             Some(path) => {
                 let rows = read_poses(path, MAX_MEASUREMENTS)?;
@@ -112,12 +126,38 @@ impl PoseSet {
                     source: path.display().to_string(),
                 }
             }
-            None => PoseSet {
-                poses: paper_trajectory(PAPER_HALF, PAPER_ANGLE),
-                lines: None,
-                source: "the paper trajectory".to_string(),
+            None => match trajectory.unwrap_or(TrajectoryArg::Paper) {
+                TrajectoryArg::Paper => PoseSet {
+                    poses: paper_trajectory(PAPER_HALF, PAPER_ANGLE),
+                    lines: None,
+                    source: "the paper trajectory".to_string(),
+                },
+                TrajectoryArg::PaperReturns => PoseSet {
+                    poses: paper_trajectory(PAPER_HALF, PAPER_ANGLE)
+                        .into_iter()
+                        .flat_map(|p| [p, Pose::NEUTRAL])
+                        .collect(),
+                    lines: None,
+                    source: "the paper trajectory with returns to the origin".to_string(),
+                },
             },
         })
+    }
+
+    /// Every pose `n` times in a row, with the pose number (1-based) of each row.
+    fn repeated(self, n: usize) -> (PoseSet, Vec<i64>) {
+        let ids = (1..=self.poses.len() as i64)
+            .flat_map(|i| std::iter::repeat_n(i, n))
+            .collect();
+        let each = |v: &[Pose]| v.iter().flat_map(|p| std::iter::repeat_n(*p, n)).collect();
+        let set = PoseSet {
+            poses: each(&self.poses),
+            lines: self
+                .lines
+                .map(|l| l.iter().flat_map(|x| std::iter::repeat_n(*x, n)).collect()),
+            source: self.source,
+        };
+        (set, ids)
     }
 
     /// Where pose `row` (1-based) is: its file and line, or the trajectory's pose.
@@ -169,8 +209,21 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let mut inputs: Vec<&Path> = vec![&args.errors, &g.path];
     inputs.extend(args.poses.as_deref());
     check_not_an_input(&args.out, "--out", &inputs)?;
+    if !(1..=MAX_REPEAT).contains(&args.repeat) {
+        return Err(CliError::fail(format!(
+            "--repeat {}: readings per pose, 1 … {MAX_REPEAT}",
+            args.repeat
+        )));
+    }
     let errors = read_errors(&args.errors)?;
-    let poses = PoseSet::read(args.poses.as_deref())?;
+    let (poses, ids) = PoseSet::read(args.poses.as_deref(), args.trajectory)?.repeated(args.repeat);
+    if poses.poses.len() > MAX_MEASUREMENTS {
+        return Err(CliError::fail(format!(
+            "--repeat {}: {} rows, more than a measurement file holds ({MAX_MEASUREMENTS})",
+            args.repeat,
+            poses.poses.len()
+        )));
+    }
     let spec = measurement_setup(&g)?;
     let setup = Setup::from_spec(spec).with_kind(args.setup.kind());
     let (kind, constants) = args.nominal.resolve()?;
@@ -216,17 +269,31 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     .map_err(|e| locate(e, &place))?;
     write_atomic(
         &args.out,
-        format_measurements(&measurements).as_bytes(),
+        if args.repeat > 1 {
+            format_measurements_with_ids(&measurements, Some(&ids))
+        } else {
+            format_measurements(&measurements)
+        }
+        .as_bytes(),
         "--out",
         &inputs,
     )?;
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "wrote {} measurements of {} to {}",
+        "wrote {} measurements of {} to {}{}",
         measurements.len(),
         poses.source,
-        args.out.display()
+        args.out.display(),
+        if args.repeat > 1 {
+            format!(
+                " ({} readings of each of {} poses, column pose_id)",
+                args.repeat,
+                measurements.len() / args.repeat
+            )
+        } else {
+            String::new()
+        }
     );
     let _ = writeln!(
         o,

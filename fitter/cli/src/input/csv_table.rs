@@ -1,7 +1,8 @@
 //! The command line's CSV tables (pose and set-point batches, measurement files): a
-//! header of exactly the expected columns, then rows of finite numbers, read as a
-//! stream in linear time and bounded memory, with errors that name the file, the line
-//! (the header is line 1) and the column.
+//! header of exactly the expected columns (or, for a table of [`Columns`], of named
+//! columns in any order), then rows of finite numbers, read as a stream in linear time
+//! and bounded memory, with errors that name the file, the line (the header is line 1)
+//! and the column.
 //!
 //! Lines end with LF or CRLF; a UTF-8 byte-order mark, blank lines, white space around
 //! fields and quoted fields are accepted. Fields are split by `csv_core` line by line,
@@ -19,11 +20,33 @@ pub const MAX_LINE_BYTES: usize = 65_536;
 /// Most fields a line may have before it is reported as having too many.
 const MAX_FIELDS: usize = 256;
 
+/// The columns a table matched by header name may have: every `required` one, any of
+/// the `optional` ones, in any order, nothing else, none twice. The values of the
+/// `integers` columns are integers (written without a fraction or exponent).
+#[derive(Debug, Clone, Copy)]
+pub struct Columns<'a> {
+    /// Columns every file has.
+    pub required: &'a [&'a str],
+    /// Columns a file may have.
+    pub optional: &'a [&'a str],
+    /// Columns (of the two above) whose values are integers.
+    pub integers: &'a [&'a str],
+}
+
+/// Largest integer a column of [`Columns::integers`] may hold: integers up to 2⁵³ are
+/// exact as `f64`, which carries them in a row.
+pub const MAX_INTEGER: i64 = 1 << 53;
+
 /// A CSV table being read row by row.
 pub struct Table<R> {
     reader: R,
     file: String,
+    /// The columns in the file's order (the expected ones for an exact header).
     columns: Vec<String>,
+    /// Whether each column of `columns` holds integers.
+    integer: Vec<bool>,
+    /// For a table matched by name: its allowed columns.
+    named: Option<(Vec<String>, Vec<String>, Vec<String>)>,
     /// The last line read (1-based).
     line: u64,
     /// A row read ahead (the first one, read by [`Table::from_reader`]).
@@ -48,6 +71,21 @@ impl Table<BufReader<File>> {
         }
         Table::from_reader(BufReader::new(f), &file, columns)
     }
+
+    /// Opens the table at `path` whose header names its columns in any order
+    /// ([`Columns`]), and checks that it has at least one row; [`Table::columns`] gives
+    /// the file's order, in which every row is.
+    pub fn open_named(path: &Path, columns: Columns) -> Result<Self, CliError> {
+        let file = path.display().to_string();
+        let f =
+            File::open(path).map_err(|e| CliError::fail(format!("{file}: cannot read: {e}")))?;
+        if f.metadata().is_ok_and(|m| m.is_dir()) {
+            return Err(CliError::fail(format!(
+                "{file}: is a directory, expected a CSV file"
+            )));
+        }
+        Table::from_reader_named(BufReader::new(f), &file, columns)
+    }
 }
 
 impl<R: BufRead> Table<R> {
@@ -55,10 +93,37 @@ impl<R: BufRead> Table<R> {
     /// `columns` and reads its first row ahead, so that a file without rows is an
     /// error before any work is done.
     pub fn from_reader(reader: R, file: &str, columns: &[&str]) -> Result<Self, CliError> {
+        Table::start(reader, file, columns, None)
+    }
+
+    /// [`Table::from_reader`] for a header of named columns in any order ([`Columns`]).
+    pub fn from_reader_named(reader: R, file: &str, columns: Columns) -> Result<Self, CliError> {
+        let own = |v: &[&str]| v.iter().map(|c| c.to_string()).collect::<Vec<_>>();
+        let named = (
+            own(columns.required),
+            own(columns.optional),
+            own(columns.integers),
+        );
+        Table::start(reader, file, columns.required, Some(named))
+    }
+
+    /// The columns in the file's order (those of each row).
+    pub fn columns(&self) -> &[String] {
+        &self.columns
+    }
+
+    fn start(
+        reader: R,
+        file: &str,
+        columns: &[&str],
+        named: Option<(Vec<String>, Vec<String>, Vec<String>)>,
+    ) -> Result<Self, CliError> {
         let mut t = Table {
             reader,
             file: file.to_string(),
             columns: columns.iter().map(|c| c.to_string()).collect(),
+            integer: vec![false; columns.len()],
+            named,
             line: 0,
             ahead: None,
             parser: csv_core::Reader::new(),
@@ -197,6 +262,46 @@ impl<R: BufRead> Table<R> {
         let got: Vec<String> = (0..count)
             .map(|k| self.field(k, &format!("{}", k + 1)).map(str::to_string))
             .collect::<Result<_, _>>()?;
+        if let Some((required, optional, integers)) = &self.named {
+            let listing = || {
+                let mut s = format!("the columns are {}", required.join(","));
+                if !optional.is_empty() {
+                    s += &format!(" and optionally {}", optional.join(", "));
+                }
+                s + " (SI units, in any order)"
+            };
+            for (k, name) in got.iter().enumerate() {
+                if !required.contains(name) && !optional.contains(name) {
+                    return Err(CliError::fail(format!(
+                        "{}: line {}, column {}: unknown column `{}`; {}",
+                        self.file,
+                        self.line,
+                        k + 1,
+                        shorten(name),
+                        listing()
+                    )));
+                }
+                if got[..k].contains(name) {
+                    return Err(CliError::fail(format!(
+                        "{}: line {}, column {}: `{name}` a second time; each column once",
+                        self.file,
+                        self.line,
+                        k + 1
+                    )));
+                }
+            }
+            if let Some(missing) = required.iter().find(|c| !got.contains(c)) {
+                return Err(CliError::fail(format!(
+                    "{}: line {}: column `{missing}` is missing; {}",
+                    self.file,
+                    self.line,
+                    listing()
+                )));
+            }
+            self.integer = got.iter().map(|c| integers.contains(c)).collect();
+            self.columns = got;
+            return Ok(());
+        }
         if got != self.columns {
             let n = self.columns.len();
             let why = match self.columns.iter().zip(&got).position(|(a, b)| a != b) {
@@ -246,7 +351,12 @@ impl<R: BufRead> Table<R> {
         let mut row = Vec::with_capacity(n);
         for (k, name) in self.columns.iter().enumerate() {
             let field = self.field(k, name)?;
-            row.push(parse_number(field).map_err(|why| {
+            let parse = if self.integer[k] {
+                parse_integer
+            } else {
+                parse_number
+            };
+            row.push(parse(field).map_err(|why| {
                 CliError::fail(format!(
                     "{}: line {}, column `{name}`: {why}",
                     self.file, self.line
@@ -267,6 +377,24 @@ pub fn parse_number(field: &str) -> Result<f64, String> {
         Ok(v) if v.is_finite() => Ok(v),
         Ok(_) => Err(format!("`{field}` is not finite")),
         Err(_) => Err(format!("`{}` is not a number", shorten(field))),
+    }
+}
+
+/// One integer of at most [`MAX_INTEGER`] in magnitude (digits with an optional sign),
+/// as `f64` (exact), or why not.
+pub fn parse_integer(field: &str) -> Result<f64, String> {
+    if field.is_empty() {
+        return Err("empty field, expected an integer".into());
+    }
+    match field.parse::<i64>() {
+        Ok(v) if v.unsigned_abs() <= MAX_INTEGER as u64 => Ok(v as f64),
+        Ok(_) => Err(format!(
+            "`{field}` is beyond ±2^53, the largest integer this column holds"
+        )),
+        Err(_) => Err(format!(
+            "`{}` is not an integer (digits with an optional sign)",
+            shorten(field)
+        )),
     }
 }
 
@@ -343,5 +471,54 @@ mod tests {
             .unwrap()
             .collect(2);
         assert!(message(r).contains("line 4: more than 2 rows"));
+    }
+
+    fn named(text: &str) -> Result<(Vec<String>, Vec<(u64, Vec<f64>)>), CliError> {
+        let t = Table::from_reader_named(
+            text.as_bytes(),
+            "n.csv",
+            Columns {
+                required: &["a", "b"],
+                optional: &["id", "t"],
+                integers: &["id"],
+            },
+        )?;
+        let columns = t.columns().to_vec();
+        Ok((columns, t.collect(usize::MAX)?))
+    }
+
+    fn named_message(text: &str) -> String {
+        match named(text) {
+            Err(CliError::Fail(m)) => m,
+            other => panic!("expected an error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn named_columns_in_any_order_with_integers() {
+        let (columns, rows) = named("t, b,id,a\n0.5,2,-7,1\n").unwrap();
+        assert_eq!(columns, ["t", "b", "id", "a"]);
+        assert_eq!(rows, vec![(2, vec![0.5, 2.0, -7.0, 1.0])]);
+        // the largest integer kept exact, one more refused
+        let (_, rows) = named("a,b,id\n1,2,9007199254740992\n").unwrap();
+        assert_eq!(rows[0].1[2], 9_007_199_254_740_992.0);
+        assert!(
+            named_message("a,b,id\n1,2,9007199254740993\n").contains("beyond ±2^53"),
+            "{}",
+            named_message("a,b,id\n1,2,9007199254740993\n")
+        );
+        assert!(named_message("a,b,id\n1,2,-9223372036854775808\n").contains("beyond"));
+        assert_eq!(
+            named_message("a,b,id\n1,2,3.0\n"),
+            "n.csv: line 2, column `id`: `3.0` is not an integer (digits with an optional sign)"
+        );
+        assert_eq!(
+            named_message("a,b,c\n1,2,3\n"),
+            "n.csv: line 1, column 3: unknown column `c`; the columns are a,b and \
+             optionally id, t (SI units, in any order)"
+        );
+        assert!(named_message("b,t\n1,2\n").contains("line 1: column `a` is missing"));
+        assert!(named_message("a,b,a\n1,2,3\n").contains("column 3: `a` a second time"));
+        assert!(named_message("b,a\n1\n").contains("line 2: 1 fields, expected 2 (b,a)"));
     }
 }

@@ -2,11 +2,13 @@
 //! measurement file (paper sections 4–5) and optionally write the calibrated geometry.
 
 mod calibrated_geometry;
+mod plots;
 mod report;
 
 use super::simulate::{SetupArg, locate};
 use crate::error::CliError;
-use crate::input::meas_file::{has_third_sensor, read_measurements};
+use crate::input::meas_file::{has_third_sensor, read_rows};
+use crate::input::repeated_readings::{ReadingsSummary, average};
 use crate::model::{NominalArgs, build_model, measurement_setup, read_geometry};
 use crate::output::{check_not_an_input, emit};
 use calibrated_geometry::write_calibrated;
@@ -55,24 +57,47 @@ pub struct Args {
     /// else two-psd]; two-psd on a six-DOF file ignores PSD 3.
     #[arg(long, value_enum)]
     setup: Option<SetupArg>,
+    /// Write SVG plots into this folder (created if needed): the residual of every pose
+    /// before and after calibration, the singular values with the chosen rank, and each
+    /// estimate with its 95 % interval.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
     #[command(flatten)]
     nominal: NominalArgs,
 }
 
-/// The measurements of a file with the line of each.
+/// The poses of a file (repeated readings averaged) with the first line of each.
 struct MeasFile {
     path: PathBuf,
     measurements: Vec<Measurement>,
     lines: Vec<u64>,
+    /// Readings averaged into each pose.
+    samples: Vec<usize>,
+    /// How its rows became poses, for the report.
+    readings: ReadingsSummary,
 }
 
 impl MeasFile {
-    fn read(path: &Path, half_size: f64) -> Result<MeasFile, CliError> {
-        let (measurements, lines) = read_measurements(path, half_size)?;
+    fn read(path: &Path, setup: &Setup) -> Result<MeasFile, CliError> {
+        let rows = read_rows(path, setup.half_size)?;
+        let poses = average(&path.display().to_string(), &rows)?;
+        let third = setup.third.map_or(0.0, |t| t.noise);
+        let sigma = [
+            setup.noise[0],
+            setup.noise[0],
+            setup.noise[1],
+            setup.noise[1],
+            third,
+            third,
+        ];
+        let channels = if setup.third.is_some() { 6 } else { 4 };
+        let readings = poses.summary(rows.len(), poses.within_scale(sigma, channels));
         Ok(MeasFile {
             path: path.to_path_buf(),
-            measurements,
-            lines,
+            measurements: poses.measurements,
+            lines: poses.lines,
+            samples: poses.samples,
+            readings,
         })
     }
 
@@ -93,6 +118,15 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         let mut inputs: Vec<&Path> = vec![&args.measurements, &g.path];
         inputs.extend(args.validate.as_deref());
         check_not_an_input(o, "--out", &inputs)?;
+    }
+    if let Some(dir) = &args.plot {
+        let mut inputs: Vec<&Path> = vec![&args.measurements, &g.path];
+        inputs.extend(args.validate.as_deref());
+        inputs.extend(args.out.as_deref());
+        check_not_an_input(dir, "--plot", &inputs)?;
+        for name in plots::FILES {
+            check_not_an_input(&dir.join(name), "--plot", &inputs)?;
+        }
     }
     let spec = measurement_setup(&g)?;
     let file = args.measurements.display().to_string();
@@ -123,9 +157,9 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let keys: Vec<&str> = args.params.split(',').collect();
     let selection =
         Selection::from_keys(&keys).map_err(|e| CliError::fail(format!("--params: {e}")))?;
-    let meas = MeasFile::read(&args.measurements, setup.half_size)?;
+    let meas = MeasFile::read(&args.measurements, &setup)?;
     let held = match &args.validate {
-        Some(p) => Some(MeasFile::read(p, setup.half_size)?),
+        Some(p) => Some(MeasFile::read(p, &setup)?),
         None => None,
     };
     let d = selection.len();
@@ -151,10 +185,12 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let (model_kind, constants) = args.nominal.resolve()?;
     let nominal = build_model(&g, model_kind, constants)?;
     let problem = Identification::new(&nominal, setup, selection.clone(), &meas.measurements)
+        .and_then(|p| p.with_samples(&meas.samples))
         .map_err(|e| locate(e, &|row| meas.place(row)))?;
     let check = match &held {
         Some(h) => Some(
             Identification::new(&nominal, setup, selection.clone(), &h.measurements)
+                .and_then(|p| p.with_samples(&h.samples))
                 .map_err(|e| locate(e, &|row| h.place(row)))?,
         ),
         None => None,
@@ -184,6 +220,9 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
             &inputs,
         )?;
     }
+    if let Some(dir) = &args.plot {
+        plots::write(dir, &problem, &outcome, &selection, &meas.lines)?;
+    }
     let context = Context {
         file,
         geometry: g.path.display().to_string(),
@@ -192,6 +231,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         lines: meas.lines.clone(),
         model_name: args.nominal.model.name(),
         forced_rank: args.rank.is_some(),
+        readings: meas.readings.clone(),
     };
     let report = Report::new(&outcome, &nominal, &selection, kind, context);
     if args.json {

@@ -26,6 +26,8 @@ pub struct Context {
     pub model_name: &'static str,
     /// Whether `--rank` fixed the rank.
     pub forced_rank: bool,
+    /// How the file's rows became poses (repeated readings averaged).
+    pub readings: crate::input::repeated_readings::ReadingsSummary,
 }
 
 /// One value per ERRORS.toml key: a number, or six for the per-arm keys.
@@ -254,6 +256,8 @@ pub struct Report<'a> {
     identifiable: &'a [Identified],
     combinations: &'a [Combination],
     poses: usize,
+    /// How the rows of the file became the poses (repeated readings averaged).
+    readings: crate::input::repeated_readings::ReadingsSummary,
     model: ModelJson,
     time: f64,
     #[serde(skip)]
@@ -386,6 +390,7 @@ impl<'a> Report<'a> {
             identifiable: &cal.identified,
             combinations: &outcome.small,
             poses: context.lines.len(),
+            readings: context.readings.clone(),
             model: ModelJson {
                 name: context.model_name,
                 load_shift: nominal.sources.load_correction.name(),
@@ -478,4 +483,4 @@ impl Report<'_> {
 }
 
 mod table;
-pub use table::{combination_text, motion_text};
+pub use table::{combination_text, motion_text, unit};

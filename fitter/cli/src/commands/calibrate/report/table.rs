@@ -9,7 +9,7 @@ use flexfit_fitter::calibration::{ErrorId, ErrorKind, ErrorStats, Selection, ZcS
 use std::fmt::Write as _;
 
 /// (unit label, factor from SI) of a parameter in the printed tables.
-fn unit(id: ErrorId) -> (&'static str, f64) {
+pub fn unit(id: ErrorId) -> (&'static str, f64) {
     match id.kind() {
         ErrorKind::Dz | ErrorKind::Length => ("µm", 1e6),
         ErrorKind::Angle | ErrorKind::Mount => ("µrad", 1e6),
@@ -101,6 +101,22 @@ impl output::Report for Report<'_> {
                 .join(", ")
         );
         let _ = writeln!(o, "model: {}", self.model.description);
+        let r = &ctx.readings;
+        if r.averaged_rows > 0 {
+            let _ = writeln!(
+                o,
+                "readings: {} rows; {} of them averaged into {} poses (at most {} readings a pose, grouped by {}), each weighted by its number of readings{}",
+                r.rows,
+                r.averaged_rows,
+                r.averaged_poses,
+                r.max_per_pose,
+                r.grouped_by,
+                r.within_noise_scale.map_or(String::new(), |s| format!(
+                    "; their spread at rest is {s:.3} × the [measurement] noise ({:.0} degrees of freedom)",
+                    r.within_dof
+                ))
+            );
+        }
         let _ = writeln!(
             o,
             "\nweights (chosen to minimise the condition number of W Φ D):"
