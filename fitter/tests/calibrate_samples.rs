@@ -5,7 +5,7 @@
 mod common;
 use common::{improved, measure_improved, paper_sized_errors, two_psd};
 use flexfit_fitter::calibration::{
-    CalibrationError, Identification, Options, Selection, Weights, paper_trajectory,
+    CalibrationError, Identification, Options, Selection, optimal_weights, paper_trajectory,
 };
 
 #[test]
@@ -30,14 +30,22 @@ fn a_pose_of_three_readings_weighs_as_the_pose_three_times() {
     assert_eq!(weighted.pose_weight(0), 1.0 / 1.1);
     assert_eq!((weighted.samples(4), weighted.samples(0)), (3, 1));
     // fixed weights: the same weighted least squares up to the global factor 1.1,
-    // which the solution does not see
+    // which the solution does not see; both converged to 1e-10 of the expected errors,
+    // so they agree to 1e-9 of them
     let options = Options {
-        weights: Some(Weights::expected(&selection)),
+        weights: Some(optimal_weights(
+            &repeated.jacobian(&Default::default(), 0.01).unwrap(),
+            repeated.kind(),
+            &selection,
+        )),
         rank: Some(8),
+        max_iterations: 100,
         ..Options::default()
     };
     let a = weighted.calibrate(&Default::default(), &options).unwrap();
     let b = repeated.calibrate(&Default::default(), &options).unwrap();
+    // converged: the last update below 1e-10 of each expected error
+    assert!(a.converged && b.converged);
     for id in &selection.0 {
         let (x, y) = (id.get(&a.estimate), id.get(&b.estimate));
         assert!(
