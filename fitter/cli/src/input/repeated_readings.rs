@@ -88,15 +88,15 @@ pub fn average(file: &str, rows: &[MeasRow]) -> Result<Averaged, CliError> {
                 g.1 += 1;
             }
         } else {
-            if let Some(id) = row.pose_id {
-                if let Some(end) = seen.get(&id) {
-                    return Err(CliError::fail(format!(
-                        "{file}: line {}, column `pose_id`: pose_id {id} again after other \
-                         poses (its rows end on line {end}); the rows of one pose_id are \
-                         consecutive: give a return to a pose a new pose_id",
-                        row.line
-                    )));
-                }
+            if let Some(id) = row.pose_id
+                && let Some(end) = seen.get(&id)
+            {
+                return Err(CliError::fail(format!(
+                    "{file}: line {}, column `pose_id`: pose_id {id} again after other \
+                     poses (its rows end on line {end}); the rows of one pose_id are \
+                     consecutive: give a return to a pose a new pose_id",
+                    row.line
+                )));
             }
             groups.push((k, 1));
         }
@@ -151,7 +151,7 @@ impl Averaged {
     /// independent of the residual's estimate. `None` without repeated readings or with
     /// a zero noise in `sigma`.
     pub fn within_scale(&self, sigma: [f64; 6], channels: usize) -> Option<(f64, f64)> {
-        if sigma[..channels].iter().any(|s| !(*s > 0.0)) {
+        if sigma[..channels].iter().any(|s| s.is_nan() || *s <= 0.0) {
             return None;
         }
         let dof: usize = self.samples.iter().map(|n| (n - 1) * channels).sum();
