@@ -473,7 +473,10 @@ mod tests {
         assert!(message(r).contains("line 4: more than 2 rows"));
     }
 
-    fn named(text: &str) -> Result<(Vec<String>, Vec<(u64, Vec<f64>)>), CliError> {
+    /// A table's columns and rows.
+    type Named = (Vec<String>, Vec<(u64, Vec<f64>)>);
+
+    fn named(text: &str) -> Result<Named, CliError> {
         let t = Table::from_reader_named(
             text.as_bytes(),
             "n.csv",

@@ -124,14 +124,19 @@ pub fn read_rows(path: &Path, half_size: f64) -> Result<Vec<MeasRow>, CliError> 
     let mut out = Vec::with_capacity(rows.len());
     for (line, r) in rows {
         let v = |k: usize| r[index[k]];
-        for k in 12..index.len() {
+        for (k, name) in MEAS_COLUMNS_SIX_DOF
+            .iter()
+            .enumerate()
+            .take(index.len())
+            .skip(12)
+        {
             if v(k).abs() > half_size {
                 return Err(CliError::fail(format!(
                     "{}: line {line}, column `{}`: the reading {:e} m is outside PSD {}'s \
                      active area (±{half_size:e} m): the spot was off the sensor; drop the \
                      row or measure the pose again",
                     path.display(),
-                    MEAS_COLUMNS_SIX_DOF[k],
+                    name,
                     v(k),
                     (k - 12) / 2 + 1
                 )));
