@@ -1,7 +1,8 @@
 //! Calls one kinematics function N times over 64 workspace poses of the
 //! reference design, for instruction counting with callgrind:
-//! `count <first|basic|improved|forward>[6][L][P] <N>` (6: degree-6 fits, L: with a
-//! load correction, P: the inverse through `Prepared`); the difference of two runs
+//! `count <first|basic|improved|forward>[6][L][P][Y] <N>` (6: degree-6 fits, L: with a
+//! load correction, P: the inverse through `Prepared`, Y: every arm with hinge(y)
+//! before hinge(x), which takes the general path); the difference of two runs
 //! with different N is the cost of the extra calls.
 
 use flexfit_kinematics::{
@@ -107,6 +108,10 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let what = args.next().unwrap_or_default();
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(640);
+    // a trailing Y gives every arm hinge(y) before hinge(x) (actuator, y, x,
+    // torsion link, y, x): the general path on the same layout
+    let general = what.ends_with('Y');
+    let what = what.trim_end_matches('Y');
     let prepared = what.ends_with('P');
     let what = what.trim_end_matches('P');
     // a trailing L adds a degree-4 load correction of realistic size
@@ -131,6 +136,15 @@ fn main() {
         }
     }
     let what = what.trim_end_matches('6');
+    if general {
+        use flexfit_kinematics::Joint::{Actuator, HingeX, HingeY, Torsion};
+        for a in &mut m.arms {
+            a.sequence = ArmSequence {
+                joints: [Actuator, HingeY, HingeX, Torsion, HingeY, HingeX],
+            };
+            a.hinges = [a.hinges[1], a.hinges[0], a.hinges[3], a.hinges[2]];
+        }
+    }
     let poses = poses();
     let p = Prepared::new(&m);
     let setpoints: Vec<_> = poses
