@@ -45,7 +45,7 @@ fn lengths(seq: &ArmSequence, total: f64) -> [f64; 6] {
 /// in pairs; z along the strut, x horizontal.
 pub fn hexapod_arm(i: usize, seq: ArmSequence) -> ArmParams {
     let pair = (i / 2) as f64 * 120f64.to_radians();
-    let side = if i % 2 == 0 { -1.0 } else { 1.0 };
+    let side = if i & 1 == 0 { -1.0 } else { 1.0 };
     let (sb, cb) = (pair + side * 12f64.to_radians()).sin_cos();
     let (st, ct) = (pair + side * 48f64.to_radians()).sin_cos();
     let base = [45e-3 * cb, 45e-3 * sb, -75e-3];
