@@ -93,7 +93,11 @@ fn cross_spring_sweep_shows_a_parasitic_rotation_the_tfch_does_not() {
             worst_stress = worst_stress.max(s.stress);
         }
         let t = tfch.solve_at(theta).unwrap();
-        assert!(t.parasitic.iter().all(|p| p.abs() < 1e-12), "{:?}", t.parasitic);
+        assert!(
+            t.parasitic.iter().all(|p| p.abs() < 1e-12),
+            "{:?}",
+            t.parasitic
+        );
     }
     eprintln!(
         "cross-spring sweep over ±{range} rad: parasitic rotation about y {:.3e} rad, about z {:.3e} rad; centre shift |x| {:.3e} m, |y| {:.3e} m, |z| {:.3e} m; peak leaf stress {:.1} MPa",

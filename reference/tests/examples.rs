@@ -31,7 +31,11 @@ fn hexapod_inverse_solves_at_neutral_and_at_a_workspace_corner() {
     let r = inv.solve(&[0.0; 6]).unwrap();
     // the as-built arm is in equilibrium at zero travel with every joint at rest
     for i in 0..6 {
-        assert!(r.joints[i].iter().all(|q| q.abs() < 1e-13), "{:?}", r.joints[i]);
+        assert!(
+            r.joints[i].iter().all(|q| q.abs() < 1e-13),
+            "{:?}",
+            r.joints[i]
+        );
     }
     let pose = corner(&g);
     let r = inv.solve(&pose).unwrap();

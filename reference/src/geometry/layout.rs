@@ -113,13 +113,11 @@ fn screw(joint: &ArmJoint, scale: f64) -> Vector6<f64> {
         JointKind::Actuator => Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
         // ω = e_x at (0, 0, z): v = z e_z × e_x = z e_y
         JointKind::Hinge {
-            axis: HingeAxis::X,
-            ..
+            axis: HingeAxis::X, ..
         } => Vector6::new(1.0, 0.0, 0.0, 0.0, z, 0.0),
         // ω = e_y: v = z e_z × e_y = −z e_x
         JointKind::Hinge {
-            axis: HingeAxis::Y,
-            ..
+            axis: HingeAxis::Y, ..
         } => Vector6::new(0.0, 1.0, 0.0, -z, 0.0, 0.0),
         JointKind::TorsionLink => Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
     }
@@ -317,7 +315,9 @@ pub(super) fn arm_layout(
     else {
         return Err(issue(
             seq_path,
-            format!("{arm}: internal layout error: independent joints but not four hinges and a torsion link"),
+            format!(
+                "{arm}: internal layout error: independent joints but not four hinges and a torsion link"
+            ),
         ));
     };
     let Ok(joints) = <[ArmJoint; 6]>::try_from(joints) else {
@@ -330,7 +330,11 @@ pub(super) fn arm_layout(
     let mut hinge_thetas = [0usize; 4];
     let mut torsion_theta = 0;
     let mut next_hinge = 0;
-    for (theta, j) in joints.iter().filter(|j| j.kind != JointKind::Actuator).enumerate() {
+    for (theta, j) in joints
+        .iter()
+        .filter(|j| j.kind != JointKind::Actuator)
+        .enumerate()
+    {
         match j.kind {
             JointKind::TorsionLink => torsion_theta = theta,
             _ => {
@@ -399,9 +403,27 @@ fn check_independent(
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let of = |pred: &dyn Fn(&JointKind) -> bool| joints.iter().filter(|j| pred(&j.kind)).collect::<Vec<_>>();
-    let xs = of(&|k| matches!(k, JointKind::Hinge { axis: HingeAxis::X, .. }));
-    let ys = of(&|k| matches!(k, JointKind::Hinge { axis: HingeAxis::Y, .. }));
+    let of = |pred: &dyn Fn(&JointKind) -> bool| {
+        joints.iter().filter(|j| pred(&j.kind)).collect::<Vec<_>>()
+    };
+    let xs = of(&|k| {
+        matches!(
+            k,
+            JointKind::Hinge {
+                axis: HingeAxis::X,
+                ..
+            }
+        )
+    });
+    let ys = of(&|k| {
+        matches!(
+            k,
+            JointKind::Hinge {
+                axis: HingeAxis::Y,
+                ..
+            }
+        )
+    });
     let ts = of(&|k| *k == JointKind::TorsionLink);
     let head = format!(
         "{arm}: the six joint screws are dependent at the neutral pose (condition {condition:.1e} < {MIN_SCREW_CONDITION:e}), so the arm is singular"

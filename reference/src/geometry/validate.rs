@@ -83,7 +83,9 @@ fn check_hinges_used(spec: &GeometrySpec, layouts: &[ArmLayout]) -> Result<(), I
         {
             return Err(issue(
                 &[Seg::key("hinge"), Seg::key(name)],
-                format!("hinge type `{name}` is not used by [arm] sequence or any [[arms]] sequence; remove it"),
+                format!(
+                    "hinge type `{name}` is not used by [arm] sequence or any [[arms]] sequence; remove it"
+                ),
             ));
         }
     }

@@ -70,10 +70,7 @@ pub(crate) fn check_keys(spec: &HingeSpec) -> Result<(), KeyIssue> {
 fn required(value: Option<f64>, key: &'static str, kind: HingeType) -> Result<f64, KeyIssue> {
     value.ok_or_else(|| KeyIssue {
         key,
-        message: format!(
-            "a hinge of type `{}` needs `{key}` (m)",
-            kind.name()
-        ),
+        message: format!("a hinge of type `{}` needs `{key}` (m)", kind.name()),
     })
 }
 

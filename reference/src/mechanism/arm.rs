@@ -54,9 +54,7 @@ pub(super) fn ground_values(g: &Geometry, i: usize) -> [f64; 6] {
     let arm = &g.arms()[i];
     let t = arm.base - arm.base_nominal;
     let turn = arm.base_rotation * arm.rotation.transpose();
-    let q = nalgebra::UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
-        turn,
-    ));
+    let q = nalgebra::UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(turn));
     let psi = rotation::log(&q);
     [t.x, t.y, t.z, psi.x, psi.y, psi.z]
 }
@@ -134,12 +132,12 @@ pub(super) fn add_arm(
                     arm: n,
                     name: name.clone(),
                 })?;
-                let material = g.hinge_material(name).ok_or_else(|| {
-                    MechanismError::UnknownHinge {
-                        arm: n,
-                        name: name.clone(),
-                    }
-                })?;
+                let material =
+                    g.hinge_material(name)
+                        .ok_or_else(|| MechanismError::UnknownHinge {
+                            arm: n,
+                            name: name.clone(),
+                        })?;
                 let rot = r * h.rotation();
                 for leaf in spec.leaves() {
                     let id = add_leaf(structure, current, to, &leaf, material, &rot, |p| {

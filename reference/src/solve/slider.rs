@@ -118,7 +118,8 @@ impl Solver {
             let terms = |pa: &BodyPose, pb: &BodyPose, f: &[f64; 6]| {
                 let mut t = self.slider_terms(k, pa, pb, f, travel);
                 for (offset, axes) in [(6, &la.axes), (12, &lb.axes)] {
-                    let v = axes.transpose() * Vector3::new(t[offset], t[offset + 1], t[offset + 2]);
+                    let v =
+                        axes.transpose() * Vector3::new(t[offset], t[offset + 1], t[offset + 2]);
                     t[offset..offset + 3].copy_from_slice(v.as_slice());
                 }
                 t
@@ -181,7 +182,11 @@ impl Solver {
             for j in 0..6 {
                 let mut fp = f;
                 fp[j] += if j < 3 { fs } else { fs * ls };
-                push_column(start + j, &terms(&state.bodies[a], &state.bodies[b], &fp), 1.0);
+                push_column(
+                    start + j,
+                    &terms(&state.bodies[a], &state.bodies[b], &fp),
+                    1.0,
+                );
             }
         }
         out

@@ -323,7 +323,11 @@ fn wrong_topology() {
             "",
             "arm.sequence",
             Some("sequence = ["),
-            &["4 rotational joints", "fewer than six DOF", "not supported yet"],
+            &[
+                "4 rotational joints",
+                "fewer than six DOF",
+                "not supported yet",
+            ],
         ),
         // an unknown hinge type, and an unused one
         (

@@ -143,11 +143,18 @@ fn per_arm_sequences_override_the_shared_one() {
     assert_eq!(l.joints[2].z, l.torsion.start_z);
     assert_eq!(g.arm_layout(2), g.arm_layout(0));
     // its errors name the arm's own key path
-    let bad = edit(&t, "axis = \"x\" },\n    { kind = \"spacer\", length = 5.0e-3 },\n    { kind = \"actuator\" }", "axis = \"y\" },\n    { kind = \"spacer\", length = 5.0e-3 },\n    { kind = \"actuator\" }");
+    let bad = edit(
+        &t,
+        "axis = \"x\" },\n    { kind = \"spacer\", length = 5.0e-3 },\n    { kind = \"actuator\" }",
+        "axis = \"y\" },\n    { kind = \"spacer\", length = 5.0e-3 },\n    { kind = \"actuator\" }",
+    );
     let msg = assert_error(&bad, "arms[3].sequence[10].axis", None);
     assert!(msg.contains("arm 4") && msg.contains("3 y-hinges"), "{msg}");
     // and the round trip keeps it
-    assert_eq!(Geometry::from_str(&g.to_toml_string(), "rt.toml").unwrap(), g);
+    assert_eq!(
+        Geometry::from_str(&g.to_toml_string(), "rt.toml").unwrap(),
+        g
+    );
 }
 
 #[test]
@@ -158,8 +165,15 @@ fn actuator_and_dependency_errors_name_the_element() {
         TFCH1,
         &format!("    {{ kind = \"actuator\" }},\n    {{ kind = \"actuator\" }},\n{TFCH1}"),
     );
-    let msg = assert_error(&two, "arm.sequence[2]", Some(line_of(&two, TFCH1.trim()) - 1));
-    assert!(msg.contains("a second actuator") && msg.contains("exactly one"), "{msg}");
+    let msg = assert_error(
+        &two,
+        "arm.sequence[2]",
+        Some(line_of(&two, TFCH1.trim()) - 1),
+    );
+    assert!(
+        msg.contains("a second actuator") && msg.contains("exactly one"),
+        "{msg}"
+    );
     assert_refusals(&[
         (
             "{ kind = \"torsion_link\" }",
@@ -219,7 +233,11 @@ fn hinge_types_take_their_own_keys() {
         ),
     ]);
     // a cross-spring without its width
-    let t = edit(&text, "[hinge.tfch]", "[hinge.tfch]\ntype = \"cross_spring\"");
+    let t = edit(
+        &text,
+        "[hinge.tfch]",
+        "[hinge.tfch]\ntype = \"cross_spring\"",
+    );
     let t = edit(&t, "centre_width = 1.0e-2", "");
     let t = edit(&t, "outer_width = 5.0e-3", "width = -1.0e-3");
     let msg = assert_error(&t, "hinge.tfch.width", Some(line_of(&t, "width = -1.0e-3")));
