@@ -84,11 +84,11 @@ fn cross_spring_sweep_shows_a_parasitic_rotation_the_tfch_does_not() {
         let theta = range * k as f64 / 10.0;
         for th in [theta, -theta] {
             let s = cs.solve_at(th).unwrap();
-            for j in 0..2 {
-                worst[j] = worst[j].max(s.parasitic[j].abs());
+            for (w, p) in worst.iter_mut().zip(s.parasitic) {
+                *w = w.max(p.abs());
             }
-            for j in 0..3 {
-                worst_eps[j] = worst_eps[j].max(s.eps[j].abs());
+            for (w, e) in worst_eps.iter_mut().zip(s.eps) {
+                *w = w.max(e.abs());
             }
             worst_stress = worst_stress.max(s.stress);
         }

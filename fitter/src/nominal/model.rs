@@ -519,16 +519,16 @@ mod tests {
     fn build_refuses_arms_that_are_not_the_reference_topology() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../geometry/hexapod.toml");
         let file = GeometryFile::read(&path).unwrap();
-        let err = build(
+        let Err(err) = build(
             &file.geometry,
             file.hash,
             ModelKind::FirstOrder,
             Constants::Fit,
             None,
             false,
-        )
-        .err()
-        .expect("the hexapod's strut actuators are not wired yet");
+        ) else {
+            panic!("the hexapod's strut actuators are not wired yet")
+        };
         let msg = err.to_string();
         assert!(
             matches!(err, NominalError::UnsupportedTopology { arm: 1, .. })
