@@ -84,16 +84,20 @@ fn cross_spring_sweep_shows_a_parasitic_rotation_the_tfch_does_not() {
         let theta = range * k as f64 / 10.0;
         for th in [theta, -theta] {
             let s = cs.solve_at(th).unwrap();
-            for j in 0..2 {
-                worst[j] = worst[j].max(s.parasitic[j].abs());
+            for (w, p) in worst.iter_mut().zip(s.parasitic) {
+                *w = w.max(p.abs());
             }
-            for j in 0..3 {
-                worst_eps[j] = worst_eps[j].max(s.eps[j].abs());
+            for (w, e) in worst_eps.iter_mut().zip(s.eps) {
+                *w = w.max(e.abs());
             }
             worst_stress = worst_stress.max(s.stress);
         }
         let t = tfch.solve_at(theta).unwrap();
-        assert!(t.parasitic.iter().all(|p| p.abs() < 1e-12), "{:?}", t.parasitic);
+        assert!(
+            t.parasitic.iter().all(|p| p.abs() < 1e-12),
+            "{:?}",
+            t.parasitic
+        );
     }
     eprintln!(
         "cross-spring sweep over ±{range} rad: parasitic rotation about y {:.3e} rad, about z {:.3e} rad; centre shift |x| {:.3e} m, |y| {:.3e} m, |z| {:.3e} m; peak leaf stress {:.1} MPa",
