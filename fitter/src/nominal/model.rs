@@ -498,25 +498,47 @@ mod tests {
     use flexfit_reference::geometry::GeometryFile;
     use std::path::Path;
 
+    /// The hexapod's struts, as its file lays them out (pivots at 5, 13, 31 (actuator),
+    /// 49, 67, 75 mm of an 80 mm strut), become chains starting at the base pivot.
     #[test]
-    fn build_refuses_arms_that_are_not_the_reference_topology() {
+    fn the_hexapods_struts_become_chains_from_their_first_pivot() {
+        use flexfit_kinematics::Joint;
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../geometry/hexapod.toml");
         let file = GeometryFile::read(&path).unwrap();
-        let Err(err) = build(
+        let nominal = build(
             &file.geometry,
             file.hash,
-            ModelKind::FirstOrder,
+            ModelKind::BasicDh,
             Constants::Fit,
             None,
             false,
-        ) else {
-            panic!("the hexapod's strut actuators are not wired yet")
-        };
-        let msg = err.to_string();
-        assert!(
-            matches!(err, NominalError::UnsupportedTopology { arm: 1, .. })
-                && msg.contains("hinge(x) hinge(y) actuator torsion_link hinge(x) hinge(y)"),
-            "{msg}"
-        );
+        )
+        .unwrap();
+        let expected = [8e-3, 18e-3, 18e-3, 18e-3, 8e-3, 5e-3];
+        for (i, arm) in nominal.manipulator.arms.iter().enumerate() {
+            assert_eq!(
+                arm.sequence.joints,
+                [
+                    Joint::HingeX,
+                    Joint::HingeY,
+                    Joint::Actuator,
+                    Joint::Torsion,
+                    Joint::HingeX,
+                    Joint::HingeY
+                ]
+            );
+            for k in 0..6 {
+                assert!((arm.lengths[k] - expected[k]).abs() < 1e-15, "arm {i} l{k}");
+            }
+            // the first pivot lies 75 mm below the attachment point along the strut
+            let z = arm.base_frame[2];
+            for k in 0..3 {
+                let b = arm.attach[k] - 75e-3 * z[k];
+                assert!((arm.base[k] - b).abs() < 1e-15, "arm {i} base");
+            }
+        }
+        // the neutral pose needs no actuator travel
+        let r = nominal.inverse(&flexfit_kinematics::Pose::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0));
+        assert!(r.unwrap().iter().all(|v| v.abs() < 1e-15));
     }
 }
