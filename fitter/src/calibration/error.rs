@@ -24,7 +24,9 @@ pub enum CalibrationError {
         source: MeasureError,
     },
     /// A parameter key is not known.
-    #[error("unknown parameter '{0}' (known: dz, dl1, dl2, dphiz1, dphiz2, mount_rx, mount_ry)")]
+    #[error(
+        "unknown parameter '{0}' (known: dz, dl1, dl2, dphiz1, dphiz2, mount_rx, mount_ry, psd1_scale, psd2_scale, setup_x, setup_y, setup_rx, setup_ry, setup_rz, backlash)"
+    )]
     UnknownParameter(String),
     /// No parameters selected.
     #[error("no parameters selected")]

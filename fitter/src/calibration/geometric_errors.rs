@@ -1,7 +1,7 @@
 //! The geometric errors a calibration estimates, and which of them it estimates.
 
 use super::CalibrationError;
-use super::setup::Setup;
+use super::setup::{Setup, SetupFrame};
 use flexfit_kinematics::Manipulator;
 use flexfit_reference::geometry::{Geometry, GeometryError};
 use serde::{Deserialize, Serialize};
@@ -14,6 +14,16 @@ pub const EXPECTED_DL: f64 = 1e-3;
 pub const EXPECTED_DPHI: f64 = 8.5e-3;
 /// Expected error of a mounting rotation, rad.
 pub const EXPECTED_MOUNT: f64 = 1e-3;
+/// Expected relative scale error of a PSD axis (dimensionless): 1 %, the size the
+/// paper's separate experiment found.
+pub const EXPECTED_SCALE: f64 = 1e-2;
+/// Expected offset of the set-up frame along x or y, m.
+pub const EXPECTED_SETUP_SHIFT: f64 = 5e-4;
+/// Expected rotation of the set-up frame about x, y or z, rad.
+pub const EXPECTED_SETUP_ROTATION: f64 = 5e-3;
+/// Expected lost motion of an actuator, m (the paper's hysteresis was about 20 µm in
+/// differences of readings).
+pub const EXPECTED_BACKLASH: f64 = 1e-5;
 
 /// One identifiable parameter; arm indices are 0-based (arm `i + 1`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -32,6 +42,22 @@ pub enum ErrorId {
     MountRx(usize),
     /// Rotation of arm i's actuator mounting about its local y, rad.
     MountRy(usize),
+    /// Relative scale error of PSD 1's axis k (0: x, 1: y), dimensionless.
+    Psd1Scale(usize),
+    /// Relative scale error of PSD 2's axis k (0: x, 1: y), dimensionless.
+    Psd2Scale(usize),
+    /// Offset of the set-up frame along the global x, m.
+    SetupX,
+    /// Offset of the set-up frame along the global y, m.
+    SetupY,
+    /// Rotation of the set-up frame about the global x (applied first), rad.
+    SetupRx,
+    /// Rotation of the set-up frame about the global y, rad.
+    SetupRy,
+    /// Rotation of the set-up frame about the global z (applied last), rad.
+    SetupRz,
+    /// Lost motion b_i of arm i's actuator along its axis, m.
+    Backlash(usize),
 }
 
 /// Kinds of parameters sharing one column weight.
@@ -45,6 +71,14 @@ pub enum ErrorKind {
     Angle,
     /// Mounting rotations.
     Mount,
+    /// PSD scale errors.
+    Scale,
+    /// Offsets of the set-up frame.
+    SetupShift,
+    /// Rotations of the set-up frame.
+    SetupRotation,
+    /// Lost motion of the actuators.
+    Backlash,
 }
 
 impl ErrorId {
@@ -58,6 +92,10 @@ impl ErrorId {
             ErrorId::Dphiz2 => "dphiz2".into(),
             ErrorId::MountRx(i) => format!("mount_rx[{}]", i + 1),
             ErrorId::MountRy(i) => format!("mount_ry[{}]", i + 1),
+            ErrorId::Psd1Scale(k) => format!("psd1_scale[{}]", AXES[*k]),
+            ErrorId::Psd2Scale(k) => format!("psd2_scale[{}]", AXES[*k]),
+            ErrorId::Backlash(i) => format!("backlash[{}]", i + 1),
+            other => other.key().into(),
         }
     }
 
@@ -71,6 +109,14 @@ impl ErrorId {
             ErrorId::Dphiz2 => "dphiz2",
             ErrorId::MountRx(_) => "mount_rx",
             ErrorId::MountRy(_) => "mount_ry",
+            ErrorId::Psd1Scale(_) => "psd1_scale",
+            ErrorId::Psd2Scale(_) => "psd2_scale",
+            ErrorId::SetupX => "setup_x",
+            ErrorId::SetupY => "setup_y",
+            ErrorId::SetupRx => "setup_rx",
+            ErrorId::SetupRy => "setup_ry",
+            ErrorId::SetupRz => "setup_rz",
+            ErrorId::Backlash(_) => "backlash",
         }
     }
 
@@ -81,6 +127,10 @@ impl ErrorId {
             ErrorKind::Length => EXPECTED_DL,
             ErrorKind::Angle => EXPECTED_DPHI,
             ErrorKind::Mount => EXPECTED_MOUNT,
+            ErrorKind::Scale => EXPECTED_SCALE,
+            ErrorKind::SetupShift => EXPECTED_SETUP_SHIFT,
+            ErrorKind::SetupRotation => EXPECTED_SETUP_ROTATION,
+            ErrorKind::Backlash => EXPECTED_BACKLASH,
         }
     }
 
@@ -91,20 +141,17 @@ impl ErrorId {
             ErrorId::Dl1 | ErrorId::Dl2 => ErrorKind::Length,
             ErrorId::Dphiz1 | ErrorId::Dphiz2 => ErrorKind::Angle,
             ErrorId::MountRx(_) | ErrorId::MountRy(_) => ErrorKind::Mount,
+            ErrorId::Psd1Scale(_) | ErrorId::Psd2Scale(_) => ErrorKind::Scale,
+            ErrorId::SetupX | ErrorId::SetupY => ErrorKind::SetupShift,
+            ErrorId::SetupRx | ErrorId::SetupRy | ErrorId::SetupRz => ErrorKind::SetupRotation,
+            ErrorId::Backlash(_) => ErrorKind::Backlash,
         }
     }
 
     /// Its value in `p`.
     pub fn get(&self, p: &GeometricErrors) -> f64 {
-        match *self {
-            ErrorId::Dz(i) => p.dz[i],
-            ErrorId::Dl1 => p.dl1,
-            ErrorId::Dl2 => p.dl2,
-            ErrorId::Dphiz1 => p.dphiz1,
-            ErrorId::Dphiz2 => p.dphiz2,
-            ErrorId::MountRx(i) => p.mount_rx[i],
-            ErrorId::MountRy(i) => p.mount_ry[i],
-        }
+        let mut copy = *p;
+        *self.get_mut(&mut copy)
     }
 
     /// A mutable reference to its value in `p`.
@@ -117,6 +164,14 @@ impl ErrorId {
             ErrorId::Dphiz2 => &mut p.dphiz2,
             ErrorId::MountRx(i) => &mut p.mount_rx[i],
             ErrorId::MountRy(i) => &mut p.mount_ry[i],
+            ErrorId::Psd1Scale(k) => &mut p.psd1_scale[k],
+            ErrorId::Psd2Scale(k) => &mut p.psd2_scale[k],
+            ErrorId::SetupX => &mut p.setup_x,
+            ErrorId::SetupY => &mut p.setup_y,
+            ErrorId::SetupRx => &mut p.setup_rx,
+            ErrorId::SetupRy => &mut p.setup_ry,
+            ErrorId::SetupRz => &mut p.setup_rz,
+            ErrorId::Backlash(i) => &mut p.backlash[i],
         }
     }
 }
@@ -139,7 +194,28 @@ pub struct GeometricErrors {
     pub mount_rx: [f64; 6],
     /// Mounting rotations about each arm's local y, rad.
     pub mount_ry: [f64; 6],
+    /// Relative scale errors [sx, sy] of PSD 1's axes: reading = (1 + s) · true offset.
+    pub psd1_scale: [f64; 2],
+    /// Relative scale errors [sx, sy] of PSD 2's axes.
+    pub psd2_scale: [f64; 2],
+    /// Offset of the set-up frame (beam splitter and PSDs) along the global x, m.
+    pub setup_x: f64,
+    /// Offset of the set-up frame along the global y, m.
+    pub setup_y: f64,
+    /// Rotation of the set-up frame about the global x, rad (R = Rz · Ry · Rx about
+    /// the global origin, then the offset).
+    pub setup_rx: f64,
+    /// Rotation of the set-up frame about the global y, rad.
+    pub setup_ry: f64,
+    /// Rotation of the set-up frame about the global z, rad.
+    pub setup_rz: f64,
+    /// Lost motion b_i of each actuator, m: the output is at r − b_i after the actuator
+    /// last moved toward +r, at r + b_i after it last moved toward −r.
+    pub backlash: [f64; 6],
 }
+
+/// Names of a PSD's two axes, for the parameter names.
+const AXES: [&str; 2] = ["x", "y"];
 
 fn rx(t: f64) -> [[f64; 3]; 3] {
     let (s, c) = t.sin_cos();
@@ -193,9 +269,22 @@ impl GeometricErrors {
         Geometry::new(spec)
     }
 
-    /// `setup` with the set-up errors applied.
+    /// `setup` with the set-up errors applied: Δl, Δφz, the PSD scale errors and the
+    /// set-up frame.
     pub fn apply_setup(&self, setup: &Setup) -> Setup {
-        setup.with_errors([self.dl1, self.dl2], [self.dphiz1, self.dphiz2])
+        let mut s = setup.with_errors([self.dl1, self.dl2], [self.dphiz1, self.dphiz2]);
+        for k in 0..2 {
+            s.scale[0][k] += self.psd1_scale[k];
+            s.scale[1][k] += self.psd2_scale[k];
+        }
+        s.frame = SetupFrame {
+            x: s.frame.x + self.setup_x,
+            y: s.frame.y + self.setup_y,
+            rx: s.frame.rx + self.setup_rx,
+            ry: s.frame.ry + self.setup_ry,
+            rz: s.frame.rz + self.setup_rz,
+        };
+        s
     }
 }
 
@@ -212,7 +301,9 @@ impl Selection {
     }
 
     /// From ERRORS.toml keys (`dz`, `dl1`, `dl2`, `dphiz1`, `dphiz2`, `mount_rx`,
-    /// `mount_ry`; an array key selects all six arms).
+    /// `mount_ry`, `psd1_scale`, `psd2_scale`, `setup_x`, `setup_y`, `setup_rx`,
+    /// `setup_ry`, `setup_rz`, `backlash`; an array key selects all its entries: six
+    /// arms, or a PSD's two axes).
     pub fn from_keys<S: AsRef<str>>(keys: &[S]) -> Result<Selection, CalibrationError> {
         let mut v = Vec::new();
         for k in keys {
@@ -224,6 +315,14 @@ impl Selection {
                 "dphiz2" => v.push(ErrorId::Dphiz2),
                 "mount_rx" => v.extend((0..6).map(ErrorId::MountRx)),
                 "mount_ry" => v.extend((0..6).map(ErrorId::MountRy)),
+                "psd1_scale" => v.extend((0..2).map(ErrorId::Psd1Scale)),
+                "psd2_scale" => v.extend((0..2).map(ErrorId::Psd2Scale)),
+                "setup_x" => v.push(ErrorId::SetupX),
+                "setup_y" => v.push(ErrorId::SetupY),
+                "setup_rx" => v.push(ErrorId::SetupRx),
+                "setup_ry" => v.push(ErrorId::SetupRy),
+                "setup_rz" => v.push(ErrorId::SetupRz),
+                "backlash" => v.extend((0..6).map(ErrorId::Backlash)),
                 other => {
                     return Err(CalibrationError::UnknownParameter(other.to_string()));
                 }

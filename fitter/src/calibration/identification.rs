@@ -1,6 +1,7 @@
 //! The identification problem: nominal model, set-up, selection and measurements; its
 //! prediction, residual and Jacobian.
 
+use super::backlash::{Direction, approach_directions, output_positions};
 use super::setup::{Setup, SetupKind};
 use super::{
     CalibrationError, Decomposition, ErrorStats, GeometricErrors, Measurement, Selection, Weights,
@@ -41,6 +42,7 @@ pub struct Identification<'a> {
     /// The measurements.
     pub measurements: &'a [Measurement],
     measured: Vec<[f64; 6]>,
+    directions: Vec<[Direction; 6]>,
 }
 
 impl<'a> Identification<'a> {
@@ -74,7 +76,15 @@ impl<'a> Identification<'a> {
             selection,
             measurements,
             measured,
+            directions: approach_directions(measurements.iter().map(|m| &m.setpoints)),
         })
+    }
+
+    /// Each arm's approach direction at each measurement, from the order of the rows
+    /// ([`approach_directions`] of the recorded set-points): what the lost motion
+    /// (`backlash`) acts by.
+    pub fn directions(&self) -> &[[Direction; 6]] {
+        &self.directions
     }
 
     /// Which set-up: the layout of the equations.
@@ -102,7 +112,7 @@ impl<'a> Identification<'a> {
         self.measurements
             .iter()
             .enumerate()
-            .map(|(i, meas)| model.predict(i + 1, &meas.setpoints))
+            .map(|(i, meas)| model.predict(i + 1, &meas.setpoints, &self.directions[i]))
             .collect()
     }
 
@@ -114,6 +124,7 @@ impl<'a> Identification<'a> {
             t.half_size = f64::INFINITY;
         }
         Predictor {
+            backlash: p.backlash,
             manipulator: p.apply(&self.nominal.manipulator),
             nominal: self.nominal,
             true_setup: setup,
@@ -264,6 +275,8 @@ impl<'a> Identification<'a> {
 /// The nominal model with a set of errors applied: what it predicts the set-up measures.
 pub(crate) struct Predictor<'a> {
     manipulator: Manipulator,
+    /// The actuators' lost motion, m.
+    backlash: [f64; 6],
     nominal: &'a Nominal,
     /// The set-up with the errors, PSDs unbounded.
     true_setup: Setup,
@@ -273,11 +286,17 @@ pub(crate) struct Predictor<'a> {
 
 impl Predictor<'_> {
     /// The measured coordinates (x, y, a, b, z, c) predicted for the set-points `q` (m)
-    /// of measurement `row` (1-based, for messages).
-    pub(crate) fn predict(&self, row: usize, q: &[f64; 6]) -> Result<[f64; 6], CalibrationError> {
+    /// of measurement `row` (1-based, for messages), approached from `dir`.
+    pub(crate) fn predict(
+        &self,
+        row: usize,
+        q: &[f64; 6],
+        dir: &[Direction; 6],
+    ) -> Result<[f64; 6], CalibrationError> {
+        let q = output_positions(q, dir, &self.backlash);
         let mut pose = self
             .manipulator
-            .forward(self.nominal.model(), q)
+            .forward(self.nominal.model(), &q)
             .map_err(|e| kin_err(row, "model forward kinematics", e))?;
         if let Some(f) = &self.nominal.free_mirror {
             pose = f

@@ -45,12 +45,15 @@
 // read more plainly than zipped iterators.
 #![allow(clippy::needless_range_loop)]
 
+mod aliasing;
+pub mod backlash;
 mod cross_validation;
 mod error;
 mod geometric_errors;
 mod identification;
 mod iteration;
 mod planning;
+mod repeatability;
 pub mod procedure;
 mod robust;
 pub mod setup;
@@ -60,12 +63,14 @@ mod svd;
 pub mod uncertainty;
 mod weights;
 
+pub use aliasing::*;
 pub use cross_validation::*;
 pub use error::*;
 pub use geometric_errors::*;
 pub use identification::*;
 pub use iteration::*;
 pub use planning::*;
+pub use repeatability::*;
 pub use robust::*;
 pub use simulation::*;
 pub use statistics::*;

@@ -1,7 +1,9 @@
 //! Choice of calibration poses maximising the identification Jacobian's smallest
 //! singular value or determinant.
 
-use super::{CalibrationError, Decomposition, GeometricErrors, Identification, Weights};
+use super::{CalibrationError, Decomposition, GeometricErrors, Identification, Weights, kin_err};
+use crate::nominal::Nominal;
+use flexfit_kinematics::Pose;
 use faer::Mat;
 use serde::Serialize;
 
@@ -188,4 +190,38 @@ impl Identification<'_> {
             .map(|i| Mat::from_fn(m, d, |r, c| phi[(m * i + r, c)]))
             .collect())
     }
+}
+
+/// Set-point distance of the approach poses of [`both_directions`], m: five times the
+/// expected lost motion, so that every actuator's last move before the pose is a real
+/// move in the intended direction, and small enough to keep the spot where it was.
+pub const APPROACH_STEP: f64 = 50e-6;
+
+/// Each pose visited from both directions, for the lost motion (backlash) of every
+/// arm: for each pose p of `poses`, with `nominal`'s set-points q, the poses of q − δ
+/// (every actuator below), p, of q + δ (every actuator above), and p again, δ = `step`
+/// (m). With these in this order every arm reaches each p once from below and once from
+/// above. A pose whose kinematics fail is an error naming it (1-based).
+pub fn both_directions(
+    nominal: &Nominal,
+    poses: &[Pose],
+    step: f64,
+) -> Result<Vec<Pose>, CalibrationError> {
+    let mut out = Vec::with_capacity(4 * poses.len());
+    for (i, p) in poses.iter().enumerate() {
+        let row = i + 1;
+        let q = nominal
+            .inverse(p)
+            .map_err(|e| kin_err(row, "nominal inverse kinematics", e))?;
+        for sign in [-1.0, 1.0] {
+            let approach = q.map(|v| v + sign * step);
+            out.push(
+                nominal
+                    .forward(&approach)
+                    .map_err(|e| kin_err(row, "the approach pose's forward kinematics", e))?,
+            );
+            out.push(*p);
+        }
+    }
+    Ok(out)
 }

@@ -5,8 +5,8 @@
 
 use super::{
     Calibration, CalibrationError, Combination, Decomposition, ErrorStats, GeometricErrors,
-    Identification, Observability, Options, RankPoint, Robust, Weights, choose_rank, median_abs,
-    observability, optimal_weights, t_quantile_95,
+    Identification, Observability, Options, RankPoint, Robust, Weights, choose_rank, is_alias,
+    median_abs, observability, optimal_weights, t_quantile_95,
 };
 
 /// Huber's tuning constant (95 % efficiency for Gaussian errors).
@@ -186,6 +186,9 @@ pub struct Outcome {
     pub outliers: Vec<Outlier>,
     /// The time of the calibration itself (weights to statistics), s.
     pub seconds: f64,
+    /// Combinations the poses cannot determine because parameters alias each other
+    /// exactly (below the numerical rank): the estimate has no component along them.
+    pub aliased: Vec<Combination>,
 }
 
 /// Runs the procedure on `problem`, checking the rank on `check` when given (else by
@@ -212,12 +215,19 @@ pub fn run(
         .iter()
         .filter(|&&v| v > defaults.rank_rtol * dec0.s[0] && v > MIN_SENSITIVITY)
         .count();
-    if numerical_rank < d {
+    let undetermined: Vec<Combination> = (numerical_rank..d)
+        .map(|j| problem.combination(&dec0, j, &weights, &initial))
+        .collect();
+    // parameters aliasing each other exactly leave the rest identifiable: it is
+    // estimated and the report names them; a pose set that cannot determine the
+    // parameters is refused
+    if !undetermined
+        .iter()
+        .all(|c| is_alias(c, &problem.selection))
+    {
         return Err(ProcedureError::Undetermined {
             numerical_rank,
-            combinations: (numerical_rank..d)
-                .map(|j| problem.combination(&dec0, j, &weights, &initial))
-                .collect(),
+            combinations: undetermined,
         });
     }
     // With reweighting, the rank is chosen on the reweighted equations: the weights of
@@ -254,7 +264,7 @@ pub fn run(
     let ranks: Vec<usize> = match (request.rank, held_out) {
         (Some(k), _) => vec![k],
         (None, HeldOut::None) => vec![numerical_rank],
-        (None, _) => (1..=d).collect(),
+        (None, _) => (1..=numerical_rank).collect(),
     };
     let (points, skipped) = scan(problem, check, held_out, &initial, &options, &ranks)?;
     let chosen = match request.rank {
@@ -384,6 +394,7 @@ pub fn run(
         interval,
         outliers,
         seconds: started.elapsed().as_secs_f64(),
+        aliased: undetermined,
     })
 }
 

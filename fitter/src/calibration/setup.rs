@@ -17,6 +17,19 @@
 //! A spot with |u| or |v| beyond the half side of the active area is an error
 //! ([`MeasureError::OffSensor`]), never a number.
 //!
+//! # Errors of a real set-up
+//! A PSD axis may not read at its specified scale: it reads (1 + s) u, (1 + s) v
+//! ([`Setup::scale`]; a scaled reading beyond the active area is
+//! [`MeasureError::ScaledOffSensor`]). The set-up as a whole (beam splitter and the
+//! PSDs) may sit off the manipulator's frame ([`Setup::frame`], [`SetupFrame`]): its
+//! points are at R p + o with R = Rz · Ry · Rx about the global origin and o = (x, y, 0).
+//! The beam is then expressed in set-up coordinates, (Rᵀ (s − o), Rᵀ d), before the
+//! spots are found; the unfolding of the beam splitter is unchanged, since a splitter
+//! moving rigidly with the PSDs moves PSD 1's mirror image rigidly with them. To first
+//! order x, y, rx, ry shift the measured pose by a constant, rz adds to φz1 and φz2
+//! alike (and shifts both PSDs' centres by rz × p_L), and a z offset would equal
+//! Δl1 = Δl2 exactly.
+//!
 //! # Reconstruction (eq. 12)
 //! With the *nominal* set-up (l1, l2, φz1, φz2) the readings are turned back into
 //! offsets (ΔX_k, ΔY_k) (undo the mirror and the rotation; with φ = 0 this is
@@ -104,6 +117,22 @@ pub enum MeasureError {
         psd: u8,
         /// The noisy reading, m.
         reading: [f64; 2],
+        /// Half side of the active area, m.
+        half_size: f64,
+    },
+    /// A PSD's scale error takes its reading beyond its active area (the spot itself
+    /// is on it).
+    #[error(
+        "the scale error (1 + {:.4e}, 1 + {:.4e}) of PSD {psd} puts its reading ({:.6e}, {:.6e}) m beyond its active area ±{half_size:.3e} m: a real sensor reports no such reading; keep the poses further inside (plan-poses --margin) or check psd{psd}_scale",
+        scale[0], scale[1], reading[0], reading[1]
+    )]
+    ScaledOffSensor {
+        /// 1 or 2.
+        psd: u8,
+        /// The scaled reading along the PSD's axes (before PSD 1's mirroring), m.
+        reading: [f64; 2],
+        /// The relative scale errors [sx, sy].
+        scale: [f64; 2],
         /// Half side of the active area, m.
         half_size: f64,
     },
@@ -219,6 +248,62 @@ pub struct Setup {
     pub encoder_resolution: f64,
     /// The third sensor of the six-DOF set-up; `None`: the paper's two PSDs.
     pub third: Option<ThirdSensor>,
+    /// Relative scale errors [[sx, sy] of PSD 1, [sx, sy] of PSD 2]: each reads
+    /// (1 + s) × the spot's true offset along its axis (zero nominally).
+    pub scale: [[f64; 2]; 2],
+    /// Where the set-up frame (beam splitter and all PSDs) is relative to the
+    /// manipulator's; the lasers stay on the mirror (zero nominally).
+    pub frame: SetupFrame,
+}
+
+/// The set-up frame relative to the manipulator's: rotated about the global origin by
+/// R = Rz(rz) · Ry(ry) · Rx(rx), then offset by (x, y, 0); a point p of the set-up is at
+/// R p + (x, y, 0). A z offset is not a parameter: it equals Δl1 = Δl2 exactly.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SetupFrame {
+    /// Offset along the global x, m.
+    pub x: f64,
+    /// Offset along the global y, m.
+    pub y: f64,
+    /// Rotation about the global x (applied first), rad.
+    pub rx: f64,
+    /// Rotation about the global y, rad.
+    pub ry: f64,
+    /// Rotation about the global z (applied last), rad.
+    pub rz: f64,
+}
+
+impl SetupFrame {
+    /// Whether this is the manipulator's frame itself.
+    pub fn is_identity(&self) -> bool {
+        *self == SetupFrame::default()
+    }
+
+    /// R = Rz · Ry · Rx, row-major.
+    pub fn rotation(&self) -> [[f64; 3]; 3] {
+        let (sx, cx) = self.rx.sin_cos();
+        let (sy, cy) = self.ry.sin_cos();
+        let (sz, cz) = self.rz.sin_cos();
+        [
+            [cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
+            [sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx],
+            [-sy, cy * sx, cy * cx],
+        ]
+    }
+
+    /// A beam (start `s`, direction `d`, global frame) in set-up coordinates:
+    /// (Rᵀ (s − o), Rᵀ d) with o = (x, y, 0).
+    pub fn to_local(&self, s: [f64; 3], d: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+        if self.is_identity() {
+            return (s, d);
+        }
+        let r = self.rotation();
+        let rel = [s[0] - self.x, s[1] - self.y, s[2]];
+        let t = |v: [f64; 3]| -> [f64; 3] {
+            std::array::from_fn(|j| r[0][j] * v[0] + r[1][j] * v[1] + r[2][j] * v[2])
+        };
+        (t(rel), t(d))
+    }
 }
 
 impl Setup {
@@ -232,6 +317,8 @@ impl Setup {
             noise: [spec.noise_psd1, spec.noise_psd2],
             encoder_resolution: spec.encoder_resolution,
             third: None,
+            scale: [[0.0; 2]; 2],
+            frame: SetupFrame::default(),
         }
     }
 
@@ -289,6 +376,7 @@ impl Setup {
             s[i] = p[i] + r[i][0] * pl[0] + r[i][1] * pl[1] + r[i][2] * pl[2];
             d[i] = r[i][2];
         }
+        let (s, d) = self.frame.to_local(s, d);
         if !(d[2] > 1e-6) {
             return Err(MeasureError::BeamAway { pose: p, dz: d[2] });
         }
@@ -308,8 +396,17 @@ impl Setup {
                     half_size: self.half_size,
                 });
             }
-            out[2 * k] = if k == 0 { -u } else { u };
-            out[2 * k + 1] = v;
+            let read = [(1.0 + self.scale[k][0]) * u, (1.0 + self.scale[k][1]) * v];
+            if !(read[0].abs() <= self.half_size && read[1].abs() <= self.half_size) {
+                return Err(MeasureError::ScaledOffSensor {
+                    psd: k as u8 + 1,
+                    reading: read,
+                    scale: self.scale[k],
+                    half_size: self.half_size,
+                });
+            }
+            out[2 * k] = if k == 0 { -read[0] } else { read[0] };
+            out[2 * k + 1] = read[1];
         }
         Ok(out)
     }
@@ -331,6 +428,7 @@ impl Setup {
             s[i] = p[i] + r[i][0] * pl[0] + r[i][1] * pl[1] + r[i][2] * pl[2];
             d[i] = r[i][0];
         }
+        let (s, d) = self.frame.to_local(s, d);
         if !(d[0] > 1e-6) {
             return Err(MeasureError::BeamAway { pose: p, dz: d[0] });
         }

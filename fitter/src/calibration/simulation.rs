@@ -1,6 +1,7 @@
 //! Simulated measurements: the nominal model commands, a truth model with injected
 //! errors moves, the set-up with its own errors and noise reads.
 
+use super::backlash::{approach_directions, output_positions};
 use super::setup::{MeasureError, Setup};
 use super::{CalibrationError, GeometricErrors};
 use crate::nominal::Nominal;
@@ -69,7 +70,10 @@ pub(crate) fn kin_err(row: usize, what: &str, e: impl std::fmt::Display) -> Cali
 /// Simulated measurements: set-points from `nominal`'s inverse of each commanded pose
 /// (of its held pose when `nominal` has a free mirror), the attained pose from `truth`
 /// at those set-points (e.g. the forward kinematics of a model with injected errors),
-/// readings from `setup` with `errors`' set-up errors plus Gaussian noise. A reading
+/// readings from `setup` with `errors`' set-up errors plus Gaussian noise. The poses
+/// are visited in their order, so the actuators' lost motion (`errors.backlash`) moves
+/// the outputs by −b_i or +b_i by the direction each arm last moved
+/// ([`approach_directions`] of the commanded set-points). A reading
 /// off its PSD, noise-free or noisy, is an error naming the pose: a real PSD does not
 /// report it. With noise on, the recorded set-points
 /// are the encoder readings: the commanded ones quantised to the encoder resolution.
@@ -89,11 +93,19 @@ pub fn simulate(
     let mut rng3 = noise.map(|n| crate::random::seeded(n.seed ^ 0x5053_4433_5053_4433));
     let scale = noise.map_or(0.0, |n| n.scale);
     let mut out = Vec::with_capacity(poses.len());
+    let mut setpoints = Vec::with_capacity(poses.len());
     for (i, pose) in poses.iter().enumerate() {
         let row = i + 1;
-        let q = nominal
-            .inverse(pose)
-            .map_err(|e| kin_err(row, "nominal inverse kinematics", e))?;
+        setpoints.push(
+            nominal
+                .inverse(pose)
+                .map_err(|e| kin_err(row, "nominal inverse kinematics", e))?,
+        );
+    }
+    // the rows are the order of the moves: each arm's lost motion follows its direction
+    let directions = approach_directions(&setpoints);
+    for (i, (pose, q)) in poses.iter().zip(setpoints).enumerate() {
+        let row = i + 1;
         // The actuators reach the commanded set-points; their encoders report them
         // quantised, which is what the measurement records (a uniform error of ±res/2).
         let mut recorded = q;
@@ -102,7 +114,9 @@ pub fn simulate(
                 *v = (*v / setup.encoder_resolution).round() * setup.encoder_resolution;
             }
         }
-        let attained = truth(&q).map_err(|e| kin_err(row, "true forward kinematics", e))?;
+        let output = output_positions(&q, &directions[i], &errors.backlash);
+        let attained =
+            truth(&output).map_err(|e| kin_err(row, "true forward kinematics", e))?;
         let mut readings = true_setup
             .readings(&attained)
             .map_err(|source| CalibrationError::Measure { row, source })?;

@@ -96,7 +96,11 @@ impl Identification<'_> {
                         let (mut up, mut down) = (meas.setpoints, meas.setpoints);
                         up[k] += STEP;
                         down[k] -= STEP;
-                        let (a, b) = (model.predict(row, &up)?, model.predict(row, &down)?);
+                        let dir = &self.directions()[i];
+                        let (a, b) = (
+                            model.predict(row, &up, dir)?,
+                            model.predict(row, &down, dir)?,
+                        );
                         let g: Vec<f64> = (0..m).map(|j| (a[j] - b[j]) / (2.0 * STEP)).collect();
                         add_outer(&mut c, &g, res * res / 12.0);
                     }

@@ -11,8 +11,8 @@ use crate::output::{Report, emit, write_atomic};
 use flexfit_fitter::calibration::setup::{Setup, SetupKind};
 use flexfit_fitter::calibration::{
     CalibrationError, Decomposition, GeometricErrors, Identification, Measurement, Observability,
-    Options, PlanCriterion, Selection, observability, optimal_weights, paper_trajectory,
-    plan_poses,
+    APPROACH_STEP, Options, PlanCriterion, Selection, both_directions, observability,
+    optimal_weights, paper_trajectory, plan_poses,
 };
 use flexfit_fitter::nominal::Nominal;
 use flexfit_kinematics::Pose;
@@ -66,6 +66,11 @@ pub struct Args {
     /// stay on PSD 3, and z, c are measured).
     #[arg(long, value_enum, default_value_t = SetupArg::TwoPsd)]
     setup: SetupArg,
+    /// Visit each chosen pose from both directions (for `--params …,backlash`): write
+    /// before each pose an approach pose whose set-points are all 50 µm below it, then
+    /// the pose, an approach pose 50 µm above, and the pose again (4 rows per pose).
+    #[arg(long)]
+    both_directions: bool,
     #[command(flatten)]
     nominal: NominalArgs,
 }
@@ -100,6 +105,10 @@ struct Planned {
     weights: WeightsJson,
     paper: PaperJson,
     time: f64,
+    /// With `--both-directions`: the poses in the order written (approach poses
+    /// included).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    visits: Option<Vec<[f64; 6]>>,
     #[serde(skip)]
     margin: f64,
     #[serde(skip)]
@@ -240,10 +249,25 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let own_phi = own.jacobian(&p0, step).map_err(err)?;
     let own_w = optimal_weights(&own_phi, kind, &selection);
     let own_dec = Decomposition::of(&own.weighted(&own_phi, &own_w)).map_err(err)?;
+    let visits = if args.both_directions {
+        let v = both_directions(&nominal, &chosen, APPROACH_STEP).map_err(err)?;
+        // the approach poses are measured too: their spots must stay on the sensors
+        let kept = nominal_measurements(&nominal, &setup, &v, 0.0);
+        if kept.len() != v.len() {
+            return Err(CliError::fail(format!(
+                "--both-directions: {} of the approach poses take the spot off a PSD; use a \
+                 larger --margin",
+                v.len() - kept.len()
+            )));
+        }
+        Some(v)
+    } else {
+        None
+    };
     let elapsed = started.elapsed().as_secs_f64();
     if let Some(path) = &args.out {
         let mut s = String::from("x,y,z,a,b,c\n");
-        for p in &chosen {
+        for p in visits.as_ref().unwrap_or(&chosen) {
             let v = p.to_array();
             let _ = writeln!(
                 s,
@@ -282,6 +306,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
             singular_values: paper_dec.s,
         },
         time: elapsed,
+        visits: visits.map(|v| v.iter().map(|p| p.to_array()).collect()),
         margin: args.margin,
         kind,
         out: args.out.clone(),
@@ -363,6 +388,15 @@ impl Report for Planned {
             "plan with its own optimal weights: condition number {:.3}",
             self.condition_number_own_weights
         );
+        if let Some(v) = &self.visits {
+            let _ = writeln!(
+                o,
+                "both directions: each pose after an approach pose with every set-point {} µm below it and again after one {} µm above ({} rows)",
+                APPROACH_STEP * 1e6,
+                APPROACH_STEP * 1e6,
+                v.len()
+            );
+        }
         if let Some(out) = &self.out {
             let _ = writeln!(o, "wrote the poses to {}", out.display());
         }

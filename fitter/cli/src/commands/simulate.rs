@@ -56,7 +56,9 @@ pub enum TrajectoryArg {
 #[command(group(clap::ArgGroup::new("pose_set").args(["poses", "trajectory"])))]
 pub struct Args {
     /// ERRORS.toml: any of dz (6, m), dl1, dl2 (m), dphiz1, dphiz2 (rad), mount_rx,
-    /// mount_ry (6 each, rad); all optional.
+    /// mount_ry (6 each, rad), psd1_scale, psd2_scale (2 each), setup_x, setup_y (m),
+    /// setup_rx, setup_ry, setup_rz (rad), backlash (6, m; the rows are the order of
+    /// the moves); all optional.
     #[arg(long, value_name = "ERRORS.toml")]
     errors: PathBuf,
     /// Commanded poses: header `x,y,z,a,b,c`, m and rad, at most 100000 rows [default:

@@ -1,5 +1,7 @@
 //! ERRORS.toml: geometric errors to inject into a simulation (every key optional, SI
-//! units).
+//! units): the manipulator's (`dz`, `mount_rx`, `mount_ry`, the actuators' lost motion
+//! `backlash`) and the set-up's (`dl1`, `dl2`, `dphiz1`, `dphiz2`, the PSD scale errors
+//! `psd1_scale`, `psd2_scale`, the set-up frame `setup_x` … `setup_rz`).
 
 use crate::error::CliError;
 use crate::model::read_bounded;
@@ -23,7 +25,7 @@ pub fn read_errors(path: &Path) -> Result<GeometricErrors, CliError> {
             .map(|s| format!(":{}", Location::of_offset(&text, s.start)))
             .unwrap_or_default();
         CliError::fail(format!(
-            "{file}{at}: {} (keys: dz, dl1, dl2, dphiz1, dphiz2, mount_rx, mount_ry; SI units)",
+            "{file}{at}: {} (keys: dz, dl1, dl2, dphiz1, dphiz2, mount_rx, mount_ry, psd1_scale, psd2_scale, setup_x, setup_y, setup_rx, setup_ry, setup_rz, backlash; SI units)",
             e.message().trim()
         ))
     })?;
@@ -32,6 +34,11 @@ pub fn read_errors(path: &Path) -> Result<GeometricErrors, CliError> {
         ("dl2", p.dl2),
         ("dphiz1", p.dphiz1),
         ("dphiz2", p.dphiz2),
+        ("setup_x", p.setup_x),
+        ("setup_y", p.setup_y),
+        ("setup_rx", p.setup_rx),
+        ("setup_ry", p.setup_ry),
+        ("setup_rz", p.setup_rz),
     ];
     for (key, v) in scalars {
         if !v.is_finite() {
@@ -39,15 +46,28 @@ pub fn read_errors(path: &Path) -> Result<GeometricErrors, CliError> {
         }
     }
     for (key, a) in [
-        ("dz", p.dz),
-        ("mount_rx", p.mount_rx),
-        ("mount_ry", p.mount_ry),
+        ("dz", &p.dz[..]),
+        ("mount_rx", &p.mount_rx[..]),
+        ("mount_ry", &p.mount_ry[..]),
+        ("backlash", &p.backlash[..]),
+        ("psd1_scale", &p.psd1_scale[..]),
+        ("psd2_scale", &p.psd2_scale[..]),
     ] {
         if let Some(i) = a.iter().position(|v| !v.is_finite()) {
             return Err(CliError::fail(format!(
                 "{file}: {key}[{}] = {} is not finite",
                 i + 1,
                 a[i]
+            )));
+        }
+    }
+    // a scale of −100 % or less would turn the reading over or off
+    for (key, a) in [("psd1_scale", p.psd1_scale), ("psd2_scale", p.psd2_scale)] {
+        if let Some(k) = a.iter().position(|v| *v <= -1.0) {
+            return Err(CliError::fail(format!(
+                "{file}: {key}[{}] = {} must be greater than −1 (the reading is (1 + s) × the offset)",
+                k + 1,
+                a[k]
             )));
         }
     }

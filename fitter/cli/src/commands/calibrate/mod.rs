@@ -13,7 +13,7 @@ use calibrated_geometry::write_calibrated;
 use flexfit_fitter::calibration::procedure::{Poses, ProcedureError, Request, run as procedure};
 use flexfit_fitter::calibration::setup::{Setup, SetupKind};
 use flexfit_fitter::calibration::{Identification, Measurement, Selection};
-use report::{Context, Report, combination_text, motion_text};
+use report::{Context, Report, approach_warnings, combination_text, findings, motion_text};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -159,6 +159,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         ),
         None => None,
     };
+    let approach = approach_warnings(&problem);
     let request = Request {
         rank: args.rank,
         robust: args.robust,
@@ -167,7 +168,17 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         ProcedureError::Undetermined {
             numerical_rank,
             combinations,
-        } => undetermined(&file, n, d, kind, &selection, numerical_rank, &combinations),
+        } => undetermined(
+            &file,
+            n,
+            d,
+            kind,
+            &selection,
+            numerical_rank,
+            &combinations,
+            &initial_aliases(&problem),
+            &approach,
+        ),
         ProcedureError::Calibration { poses, source } => match (poses, &held) {
             (Poses::HeldOut, Some(h)) => locate(source, &|row| h.place(row)),
             _ => locate(source, &|row| meas.place(row)),
@@ -192,6 +203,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         lines: meas.lines.clone(),
         model_name: args.nominal.model.name(),
         forced_rank: args.rank.is_some(),
+        findings: findings(&problem, &outcome),
     };
     let report = Report::new(&outcome, &nominal, &selection, kind, context);
     if args.json {
@@ -203,7 +215,22 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     emit(&report, args.json, out)
 }
 
-/// The message of a pose set that cannot identify the parameters.
+/// The aliases at the nominal parameters, with the weights that minimise the condition
+/// number there (empty if the kinematics fail).
+fn initial_aliases(problem: &Identification) -> Vec<flexfit_fitter::calibration::Alias> {
+    let p0 = flexfit_fitter::calibration::GeometricErrors::default();
+    let step = flexfit_fitter::calibration::Options::default().step_factor;
+    let Ok(phi) = problem.jacobian(&p0, step) else {
+        return Vec::new();
+    };
+    let weights =
+        flexfit_fitter::calibration::optimal_weights(&phi, problem.kind(), &problem.selection);
+    problem.aliases(&p0, &weights, step).unwrap_or_default()
+}
+
+/// The message of a pose set that cannot identify the parameters; `approach`: the arms
+/// whose lost motion needs both approach directions.
+#[allow(clippy::too_many_arguments)]
 fn undetermined(
     file: &str,
     poses: usize,
@@ -212,7 +239,14 @@ fn undetermined(
     selection: &Selection,
     numerical_rank: usize,
     combinations: &[flexfit_fitter::calibration::Combination],
+    aliases: &[flexfit_fitter::calibration::Alias],
+    approach: &[String],
 ) -> CliError {
+    let aliases: String = aliases
+        .iter()
+        .map(|a| format!("; {}", a.text(selection)))
+        .chain(approach.iter().map(|w| format!("; {w}")))
+        .collect();
     let combos: Vec<String> = combinations
         .iter()
         .map(|c| {
@@ -239,7 +273,7 @@ fn undetermined(
          the identification Jacobian has rank {numerical_rank}; not determined (in \
          units of each parameter's expected error): {}. Add poses that excite them \
          (e.g. rotations about x and y at several positions) or leave them out with \
-         --params{hint}",
+         --params{hint}{aliases}",
         kind.name(),
         combos.join("; ")
     ))

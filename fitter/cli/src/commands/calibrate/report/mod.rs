@@ -26,6 +26,8 @@ pub struct Context {
     pub model_name: &'static str,
     /// Whether `--rank` fixed the rank.
     pub forced_rank: bool,
+    /// Aliases, approach directions and repeatability.
+    pub findings: Findings,
 }
 
 /// One value per ERRORS.toml key: a number, or six for the per-arm keys.
@@ -33,6 +35,7 @@ pub struct Context {
 #[serde(untagged)]
 enum PerKey<T> {
     One(T),
+    PerAxis([T; 2]),
     PerArm([T; 6]),
 }
 
@@ -58,6 +61,14 @@ fn param_map<T>(selection: &Selection, f: impl Fn(ErrorId) -> T) -> ParamMap<T> 
                 "dz" => PerKey::PerArm(std::array::from_fn(|i| f(ErrorId::Dz(i)))),
                 "mount_rx" => PerKey::PerArm(std::array::from_fn(|i| f(ErrorId::MountRx(i)))),
                 "mount_ry" => PerKey::PerArm(std::array::from_fn(|i| f(ErrorId::MountRy(i)))),
+                "backlash" => PerKey::PerArm(std::array::from_fn(|i| f(ErrorId::Backlash(i)))),
+                "psd1_scale" => PerKey::PerAxis(std::array::from_fn(|k| f(ErrorId::Psd1Scale(k)))),
+                "psd2_scale" => PerKey::PerAxis(std::array::from_fn(|k| f(ErrorId::Psd2Scale(k)))),
+                "setup_x" => PerKey::One(f(ErrorId::SetupX)),
+                "setup_y" => PerKey::One(f(ErrorId::SetupY)),
+                "setup_rx" => PerKey::One(f(ErrorId::SetupRx)),
+                "setup_ry" => PerKey::One(f(ErrorId::SetupRy)),
+                "setup_rz" => PerKey::One(f(ErrorId::SetupRz)),
                 "dl1" => PerKey::One(f(ErrorId::Dl1)),
                 "dl2" => PerKey::One(f(ErrorId::Dl2)),
                 "dphiz1" => PerKey::One(f(ErrorId::Dphiz1)),
@@ -256,6 +267,8 @@ pub struct Report<'a> {
     poses: usize,
     model: ModelJson,
     time: f64,
+    #[serde(flatten)]
+    findings: Findings,
     #[serde(skip)]
     outcome: &'a Outcome,
     #[serde(skip)]
@@ -272,6 +285,10 @@ fn kind_name(k: ErrorKind) -> &'static str {
         ErrorKind::Length => "length",
         ErrorKind::Angle => "angle",
         ErrorKind::Mount => "mount",
+        ErrorKind::Scale => "scale",
+        ErrorKind::SetupShift => "setup_shift",
+        ErrorKind::SetupRotation => "setup_rotation",
+        ErrorKind::Backlash => "backlash",
     }
 }
 
@@ -282,8 +299,10 @@ impl<'a> Report<'a> {
         nominal: &Nominal,
         selection: &'a Selection,
         kind: SetupKind,
-        context: Context,
+        mut context: Context,
     ) -> Report<'a> {
+        let findings = std::mem::take(&mut context.findings);
+        let aliased = findings::aliased_ids(outcome, selection);
         let cal = &outcome.calibration;
         let line = |pose: usize| context.lines.get(pose).copied().unwrap_or(0);
         let flagged = |robust: bool| -> Vec<Flagged> {
@@ -306,11 +325,15 @@ impl<'a> Report<'a> {
                 outcome
                     .interval
                     .as_ref()
+                    .filter(|_| !aliased.contains(&id))
                     .map(|i| [id.get(&i.low), id.get(&i.high)])
             }),
             noise_scale: cal.noise_scale,
             dof: outcome.dof,
-            notes: notes(outcome, &context),
+            notes: notes(outcome, &context)
+                .into_iter()
+                .chain(findings.notes.iter().cloned())
+                .collect(),
             setup: kind.name(),
             measured: kind.coordinates(),
             singular_values: &outcome.decomposition.s,
@@ -395,6 +418,7 @@ impl<'a> Report<'a> {
                 description: nominal.description(),
             },
             time: outcome.seconds,
+            findings,
             outcome,
             selection,
             kind,
@@ -464,6 +488,7 @@ fn method(outcome: &Outcome, context: &Context) -> String {
 impl Report<'_> {
     /// One line per pose whose residual stands out without robust reweighting.
     pub fn warning_lines(&self) -> Vec<String> {
+        let approach = self.findings.warning_lines(&self.context.file);
         self.warnings
             .iter()
             .map(|f| {
@@ -473,9 +498,12 @@ impl Report<'_> {
                     self.context.file, f.line, f.standardized
                 )
             })
+            .chain(approach)
             .collect()
     }
 }
 
+mod findings;
 mod table;
+pub use findings::{Findings, approach_warnings, findings};
 pub use table::{combination_text, motion_text};

@@ -12,7 +12,9 @@ use std::fmt::Write as _;
 fn unit(id: ErrorId) -> (&'static str, f64) {
     match id.kind() {
         ErrorKind::Dz | ErrorKind::Length => ("µm", 1e6),
-        ErrorKind::Angle | ErrorKind::Mount => ("µrad", 1e6),
+        ErrorKind::Angle | ErrorKind::Mount | ErrorKind::SetupRotation => ("µrad", 1e6),
+        ErrorKind::SetupShift | ErrorKind::Backlash => ("µm", 1e6),
+        ErrorKind::Scale => ("ppm", 1e6),
     }
 }
 
@@ -152,6 +154,9 @@ impl output::Report for Report<'_> {
             }
             o.push('\n');
         }
+        for a in self.findings.alias_texts() {
+            let _ = writeln!(o, "  alias: {a}");
+        }
         let _ = writeln!(
             o,
             "\nerror norm against the number of singular values kept (RMS of W ε; held out: {method}):"
@@ -279,6 +284,9 @@ impl output::Report for Report<'_> {
         }
         residual_lines(&mut o, "\nresidual on the calibration poses", fit);
         residual_lines(&mut o, &format!("held out ({method})"), &oc.held_stats);
+        for l in self.findings.repeatability_lines() {
+            let _ = writeln!(o, "{l}");
+        }
         if let (Some(r), Some(j)) = (&oc.robust, &self.robust) {
             let _ = writeln!(
                 o,
