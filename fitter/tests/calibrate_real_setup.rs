@@ -11,8 +11,8 @@ use flexfit_fitter::calibration::backlash::{approach_directions, output_position
 use flexfit_fitter::calibration::procedure::{ProcedureError, Request, run};
 use flexfit_fitter::calibration::setup::{SetupFrame, SetupKind};
 use flexfit_fitter::calibration::{
-    ErrorId, GeometricErrors, Identification, Measurement, Options, Selection,
-    optimal_weights, paper_trajectory, repeatability,
+    ErrorId, GeometricErrors, Identification, Measurement, Options, Selection, optimal_weights,
+    paper_trajectory, repeatability,
 };
 use flexfit_kinematics::Pose;
 use nalgebra::{Rotation3, Vector3};
@@ -99,8 +99,10 @@ fn a_scale_error_that_takes_the_reading_off_the_sensor_is_an_error() {
 fn calibrate<'a>(
     meas: &'a [Measurement],
     keys: &[&str],
-) -> (Identification<'a>, Result<flexfit_fitter::calibration::procedure::Outcome, ProcedureError>)
-{
+) -> (
+    Identification<'a>,
+    Result<flexfit_fitter::calibration::procedure::Outcome, ProcedureError>,
+) {
     let sel = Selection::from_keys(keys).unwrap();
     let problem = Identification::new(improved(), two_psd(), sel, meas).unwrap();
     let outcome = run(&problem, None, &Request::default());
@@ -120,7 +122,12 @@ fn psd_scale_errors_are_recovered_exactly_without_noise() {
     let est = outcome.calibration.estimate;
     for id in &problem.selection.0 {
         let err = (id.get(&est) - id.get(&errors)).abs() / id.expected();
-        eprintln!("{}: {:.6e} (injected {:.6e})", id.name(), id.get(&est), id.get(&errors));
+        eprintln!(
+            "{}: {:.6e} (injected {:.6e})",
+            id.name(),
+            id.get(&est),
+            id.get(&errors)
+        );
         assert!(err < 1e-7, "{}: {err:e}", id.name());
     }
 }
@@ -137,8 +144,7 @@ fn set_up_frame_errors_alias_actuator_offsets_and_psd_rotations() {
     };
     let meas = exact(&errors, &poses());
     let keys = [
-        "dz", "dl1", "dphiz1", "dphiz2", "setup_x", "setup_y", "setup_rx", "setup_ry",
-        "setup_rz",
+        "dz", "dl1", "dphiz1", "dphiz2", "setup_x", "setup_y", "setup_rx", "setup_ry", "setup_rz",
     ];
     let (problem, outcome) = calibrate(&meas, &keys);
     let outcome = outcome.unwrap();
@@ -152,7 +158,9 @@ fn set_up_frame_errors_alias_actuator_offsets_and_psd_rotations() {
     assert_eq!(outcome.numerical_rank, keys.len() + 5 - 1);
     assert_eq!(outcome.aliased.len(), 1);
     let cal = &outcome.calibration;
-    let found = problem.aliases(&cal.estimate, &cal.weights, step()).unwrap();
+    let found = problem
+        .aliases(&cal.estimate, &cal.weights, step())
+        .unwrap();
     for a in &found {
         eprintln!("{}", a.text(&problem.selection));
     }
@@ -187,13 +195,20 @@ fn set_up_frame_errors_alias_actuator_offsets_and_psd_rotations() {
         })
         .collect();
     let held_meas = exact(&errors, &held);
-    let check = Identification::new(improved(), two_psd(), problem.selection.clone(), &held_meas)
-        .unwrap();
+    let check =
+        Identification::new(improved(), two_psd(), problem.selection.clone(), &held_meas).unwrap();
     let eps = check.residual(&outcome.calibration.estimate).unwrap();
     let (xy, ab) = eps.chunks(4).fold((0.0f64, 0.0f64), |(a, b), e| {
-        (a.max(e[0].abs()).max(e[1].abs()), b.max(e[2].abs()).max(e[3].abs()))
+        (
+            a.max(e[0].abs()).max(e[1].abs()),
+            b.max(e[2].abs()).max(e[3].abs()),
+        )
     });
-    eprintln!("held out: max x, y {:.3} µm, a, b {:.3} µrad", xy * 1e6, ab * 1e6);
+    eprintln!(
+        "held out: max x, y {:.3} µm, a, b {:.3} µrad",
+        xy * 1e6,
+        ab * 1e6
+    );
     assert!(xy < 5e-6 && ab < 50e-6);
 }
 
@@ -208,7 +223,10 @@ fn lost_motion_is_recovered_from_return_to_origin_poses() {
     let meas = exact(&errors, &poses);
     // the spread at the origin, written out: each row's measured pose from the truth
     // at the output positions its approach directions give
-    let setpoints: Vec<[f64; 6]> = poses.iter().map(|p| improved().inverse(p).unwrap()).collect();
+    let setpoints: Vec<[f64; 6]> = poses
+        .iter()
+        .map(|p| improved().inverse(p).unwrap())
+        .collect();
     let dirs = approach_directions(&setpoints);
     let truth = errors.apply(&improved().manipulator);
     let setup = two_psd();
@@ -244,7 +262,12 @@ fn lost_motion_is_recovered_from_return_to_origin_poses() {
     assert_eq!(r.poses.len(), 1);
     assert!((r.max_xy - want_xy).abs() < 1e-12 && (r.max_ab - want_ab).abs() < 1e-10);
     // 10 µm of play on every arm: tens of µm and about a milliradian
-    assert!(r.max_xy > 1e-5 && r.max_ab > 3e-4, "{} {}", r.max_xy, r.max_ab);
+    assert!(
+        r.max_xy > 1e-5 && r.max_ab > 3e-4,
+        "{} {}",
+        r.max_xy,
+        r.max_ab
+    );
     // estimated with the rest: exact
     let (problem, outcome) = calibrate(&meas, &["dz", "dl1", "dphiz2", "backlash"]);
     let outcome = outcome.unwrap();

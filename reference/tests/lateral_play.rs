@@ -22,7 +22,10 @@ fn set_point_with_lateral_offset(offset: f64) -> f64 {
     spec.arms[0].base = Some(std::array::from_fn(|k| p[k] - l * z[k] + offset * x[k]));
     let g = Geometry::new(spec).expect("the geometry with arm 1's base offset");
     let mut inverse = Inverse::new(&g, SolverOptions::default()).expect("the inverse analysis");
-    inverse.solve(&[0.0; 6]).expect("the neutral pose").actuators[0]
+    inverse
+        .solve(&[0.0; 6])
+        .expect("the neutral pose")
+        .actuators[0]
 }
 
 /// The pivot-to-pivot length of the rigid link that a displacement along x_1 tilts
@@ -99,8 +102,14 @@ fn lateral_play_of_an_inclined_arm_changes_the_length_by_delta_tan_beta() {
         rigid_link_change(lp, s0, s0 + delta) * 1e6
     );
     // first order in δ: opposite offsets, opposite changes of the size δ · tan β
-    assert!((up / first_order - 1.0).abs() < 0.05, "{up} vs {first_order}");
-    assert!((-down / first_order - 1.0).abs() < 0.05, "{down} vs {first_order}");
+    assert!(
+        (up / first_order - 1.0).abs() < 0.05,
+        "{up} vs {first_order}"
+    );
+    assert!(
+        (-down / first_order - 1.0).abs() < 0.05,
+        "{down} vs {first_order}"
+    );
     // still far below the paper's 20 µm: under a micrometre for β ≈ 40 mrad
     assert!(up.abs() < 1e-6);
 }

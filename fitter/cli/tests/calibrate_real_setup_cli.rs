@@ -94,7 +94,10 @@ fn num(v: &Value) -> f64 {
 
 /// The validation's (after calibration) max x, y and a, b errors.
 fn held_out(v: &Value) -> (f64, f64) {
-    (num(&v["validation"]["max_xy"]), num(&v["validation"]["max_ab"]))
+    (
+        num(&v["validation"]["max_xy"]),
+        num(&v["validation"]["max_ab"]),
+    )
 }
 
 #[test]
@@ -196,7 +199,10 @@ fn set_up_frame_errors_are_named_as_aliases_and_the_measured_pose_is_predicted()
 #[test]
 fn lost_motion_shows_in_the_repeatability_and_is_recovered_when_modelled() {
     let dir = TempDir::new("backlash");
-    let errors = dir.file("errors.toml", &format!("{PAPER}backlash = [1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\n"));
+    let errors = dir.file(
+        "errors.toml",
+        &format!("{PAPER}backlash = [1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\n"),
+    );
     let poses = dir.file("returns.csv", &returns_csv());
     let held_poses = dir.file("held_poses.csv", &held_out_poses());
     let exact = simulate(&dir, "exact.csv", &errors, &poses, "0");
@@ -226,20 +232,37 @@ fn lost_motion_shows_in_the_repeatability_and_is_recovered_when_modelled() {
         .iter()
         .map(|n| n.as_str().unwrap())
         .collect();
-    assert!(notes.iter().any(|n| n.contains("repeatability bounds the accuracy")));
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("repeatability bounds the accuracy"))
+    );
     assert!(notes.iter().any(|n| n.contains("hysteresis")));
     let (xy0, ab0) = held_out(&v);
-    eprintln!("not modelled: held-out {:.3} µm, {:.2} µrad", xy0 * 1e6, ab0 * 1e6);
+    eprintln!(
+        "not modelled: held-out {:.3} µm, {:.2} µrad",
+        xy0 * 1e6,
+        ab0 * 1e6
+    );
     // modelled, noise on
     let v = calibrate(&meas, &held, "dz,dl1,dphiz2,backlash");
     let b: Vec<f64> = (0..6).map(|i| num(&v["estimate"]["backlash"][i])).collect();
     let sd: Vec<f64> = (0..6).map(|i| num(&v["std"]["backlash"][i])).collect();
-    eprintln!("backlash {:?} ± {:?} µm", b.iter().map(|x| x * 1e6).collect::<Vec<_>>(), sd.iter().map(|x| x * 1e6).collect::<Vec<_>>());
+    eprintln!(
+        "backlash {:?} ± {:?} µm",
+        b.iter().map(|x| x * 1e6).collect::<Vec<_>>(),
+        sd.iter().map(|x| x * 1e6).collect::<Vec<_>>()
+    );
     for (i, x) in b.iter().enumerate() {
         assert!((x - 1e-5).abs() < 2e-6, "backlash[{}] = {x}", i + 1);
     }
     let (xy, ab) = held_out(&v);
-    eprintln!("modelled: held-out {:.3} µm, {:.2} µrad, rank {}", xy * 1e6, ab * 1e6, v["rank"]);
+    eprintln!(
+        "modelled: held-out {:.3} µm, {:.2} µrad, rank {}",
+        xy * 1e6,
+        ab * 1e6,
+        v["rank"]
+    );
     assert!(xy <= GOAL_XY && ab <= GOAL_AB);
     assert!(v["approach_warnings"].as_array().unwrap().is_empty());
     assert!(
@@ -272,7 +295,10 @@ fn a_scale_error_that_takes_a_reading_off_the_sensor_is_exit_2_naming_the_pose()
 #[test]
 fn lost_motion_approached_from_one_side_is_exit_2_naming_the_arm() {
     let dir = TempDir::new("one-sided");
-    let errors = dir.file("errors.toml", "backlash = [1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\n");
+    let errors = dir.file(
+        "errors.toml",
+        "backlash = [1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\n",
+    );
     let mut poses = String::from("x,y,z,a,b,c\n");
     for k in 1..=10 {
         poses.push_str(&format!("0,0,{:?},0,0,0\n", 2e-5 * k as f64));
@@ -280,7 +306,10 @@ fn lost_motion_approached_from_one_side_is_exit_2_naming_the_arm() {
     let poses = dir.file("rising.csv", &poses);
     let meas = dir.path("meas.csv");
     flexfit(&common::exact_args(s(&errors), s(&poses), s(&meas), &[]));
-    let e = fails(&calibrate_args(s(&meas), &["--params", "dz,backlash", "--setup", "two-psd"]));
+    let e = fails(&calibrate_args(
+        s(&meas),
+        &["--params", "dz,backlash", "--setup", "two-psd"],
+    ));
     assert!(e.contains("arm 1 is approached from one side only"), "{e}");
     assert!(e.contains("backlash[1]"), "{e}");
 }
@@ -308,12 +337,21 @@ fn plan_poses_both_directions_lets_the_lost_motion_be_estimated() {
         assert_ne!(block[0], block[1]);
         assert_ne!(block[2], block[1]);
     }
-    let errors = dir.file("errors.toml", &format!("{PAPER}backlash = [1e-5, 2e-5, 5e-6, 1e-5, 1.5e-5, 8e-6]\n"));
+    let errors = dir.file(
+        "errors.toml",
+        &format!("{PAPER}backlash = [1e-5, 2e-5, 5e-6, 1e-5, 1.5e-5, 8e-6]\n"),
+    );
     let meas = dir.path("meas.csv");
     flexfit(&common::exact_args(s(&errors), s(&plan), s(&meas), &[]));
     let out = flexfit(&calibrate_args(
         s(&meas),
-        &["--params", "dz,dl1,dphiz2,backlash", "--json", "--rank", "14"],
+        &[
+            "--params",
+            "dz,dl1,dphiz2,backlash",
+            "--json",
+            "--rank",
+            "14",
+        ],
     ));
     let v: Value = serde_json::from_str(&out).unwrap();
     assert!(v["approach_warnings"].as_array().unwrap().is_empty());

@@ -12,8 +12,8 @@
 //! how well it is told apart. ρ below [`ALIAS_RESIDUAL`] is an alias.
 
 use super::{
-    CalibrationError, Combination, Decomposition, ErrorId, ErrorKind, GeometricErrors, Identification,
-    Selection, Weights,
+    CalibrationError, Combination, Decomposition, ErrorId, ErrorKind, GeometricErrors,
+    Identification, Selection, Weights,
 };
 use faer::Mat;
 use serde::Serialize;
@@ -84,6 +84,48 @@ pub fn may_alias(id: ErrorId) -> bool {
         id.kind(),
         ErrorKind::SetupShift | ErrorKind::SetupRotation | ErrorKind::Scale | ErrorKind::Backlash
     )
+}
+
+/// Whether the undetermined combinations `undetermined` of the weighted Jacobian
+/// `phi_w` (columns in selection order) come from parameters of the set-up aliasing the
+/// others exactly, rather than from poses that cannot determine them: the other
+/// parameters' columns alone have full rank (singular values above `rtol` × the largest
+/// and above `floor`), every undetermined combination [`is_alias`], and none involves a
+/// lost motion (an arm approached from one side only, which other poses cure).
+pub fn only_set_up_aliases(
+    selection: &Selection,
+    phi_w: &Mat<f64>,
+    undetermined: &[Combination],
+    rtol: f64,
+    floor: f64,
+) -> bool {
+    let base: Vec<usize> = (0..selection.len())
+        .filter(|&j| !may_alias(selection.0[j]))
+        .collect();
+    let full = base.is_empty()
+        || Decomposition::of(&Mat::from_fn(phi_w.nrows(), base.len(), |i, k| {
+            phi_w[(i, base[k])]
+        }))
+        .is_ok_and(|d| {
+            d.s.iter()
+                .filter(|&&v| v > rtol * d.s[0] && v > floor)
+                .count()
+                == base.len()
+        });
+    let backlash = |c: &Combination| {
+        c.parameters.iter().any(|(n, v)| {
+            selection
+                .0
+                .iter()
+                .find(|id| id.name() == *n)
+                .is_some_and(|id| {
+                    id.kind() == ErrorKind::Backlash && (v / id.expected()).abs() >= NEGLIGIBLE
+                })
+        })
+    };
+    full && undetermined
+        .iter()
+        .all(|c| is_alias(c, selection) && !backlash(c))
 }
 
 /// Whether the combination `c` (of an undetermined singular value) involves a parameter

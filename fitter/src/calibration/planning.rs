@@ -3,8 +3,8 @@
 
 use super::{CalibrationError, Decomposition, GeometricErrors, Identification, Weights, kin_err};
 use crate::nominal::Nominal;
-use flexfit_kinematics::Pose;
 use faer::Mat;
+use flexfit_kinematics::Pose;
 use serde::Serialize;
 
 /// What [`plan_poses`] maximises.

@@ -5,8 +5,8 @@
 
 use super::{
     Calibration, CalibrationError, Combination, Decomposition, ErrorStats, GeometricErrors,
-    Identification, Observability, Options, RankPoint, Robust, Weights, choose_rank, is_alias,
-    median_abs, observability, optimal_weights, t_quantile_95,
+    Identification, Observability, Options, RankPoint, Robust, Weights, choose_rank, median_abs,
+    observability, only_set_up_aliases, optimal_weights, t_quantile_95,
 };
 
 /// Huber's tuning constant (95 % efficiency for Gaussian errors).
@@ -221,10 +221,13 @@ pub fn run(
     // parameters aliasing each other exactly leave the rest identifiable: it is
     // estimated and the report names them; a pose set that cannot determine the
     // parameters is refused
-    if !undetermined
-        .iter()
-        .all(|c| is_alias(c, &problem.selection))
-    {
+    if !only_set_up_aliases(
+        &problem.selection,
+        &problem.weighted(&phi0, &weights),
+        &undetermined,
+        defaults.rank_rtol,
+        MIN_SENSITIVITY,
+    ) {
         return Err(ProcedureError::Undetermined {
             numerical_rank,
             combinations: undetermined,

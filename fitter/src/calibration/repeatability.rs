@@ -52,9 +52,11 @@ pub struct Repeatability {
 fn spread(rows: &[usize], values: &[[f64; 6]], n: usize) -> Vec<f64> {
     (0..n)
         .map(|k| {
-            let (lo, hi) = rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &r| {
-                (l.min(values[r][k]), h.max(values[r][k]))
-            });
+            let (lo, hi) = rows
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &r| {
+                    (l.min(values[r][k]), h.max(values[r][k]))
+                });
             hi - lo
         })
         .collect()

@@ -115,8 +115,7 @@ pub fn simulate(
             }
         }
         let output = output_positions(&q, &directions[i], &errors.backlash);
-        let attained =
-            truth(&output).map_err(|e| kin_err(row, "true forward kinematics", e))?;
+        let attained = truth(&output).map_err(|e| kin_err(row, "true forward kinematics", e))?;
         let mut readings = true_setup
             .readings(&attained)
             .map_err(|source| CalibrationError::Measure { row, source })?;

@@ -10,8 +10,8 @@ use crate::model::{NominalArgs, build_model, measurement_setup, read_geometry};
 use crate::output::{Report, emit, write_atomic};
 use flexfit_fitter::calibration::setup::{Setup, SetupKind};
 use flexfit_fitter::calibration::{
-    CalibrationError, Decomposition, GeometricErrors, Identification, Measurement, Observability,
-    APPROACH_STEP, Options, PlanCriterion, Selection, both_directions, observability,
+    APPROACH_STEP, CalibrationError, Decomposition, GeometricErrors, Identification, Measurement,
+    Observability, Options, PlanCriterion, Selection, both_directions, observability,
     optimal_weights, paper_trajectory, plan_poses,
 };
 use flexfit_fitter::nominal::Nominal;

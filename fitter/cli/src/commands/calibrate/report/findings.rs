@@ -169,9 +169,9 @@ pub fn aliased_ids(outcome: &Outcome, selection: &Selection) -> Vec<ErrorId> {
                             .map(|i| (v / i.expected()).abs())
                     })
                     .fold(0.0, f64::max);
-                c.parameters.iter().any(|(n, v)| {
-                    *n == id.name() && (v / id.expected()).abs() >= 0.05 * big
-                })
+                c.parameters
+                    .iter()
+                    .any(|(n, v)| *n == id.name() && (v / id.expected()).abs() >= 0.05 * big)
             })
         })
         .collect()
@@ -199,7 +199,11 @@ pub fn findings(problem: &Identification, outcome: &Outcome) -> Findings {
              parameters): only the identifiable part is estimated (no component along the \
              undetermined combination{}), so their estimates and std are not the true values \
              one by one and their intervals are left out (null)",
-            aliased.iter().map(|i| i.name()).collect::<Vec<_>>().join(", "),
+            aliased
+                .iter()
+                .map(|i| i.name())
+                .collect::<Vec<_>>()
+                .join(", "),
             outcome.numerical_rank,
             selection.len(),
             if outcome.aliased.len() == 1 { "" } else { "s" }
