@@ -167,7 +167,7 @@ impl Identification<'_> {
         for &j in &checked {
             let col: Vec<f64> = (0..n).map(|i| phi[(i, j)]).collect();
             let norm = col.iter().map(|v| v * v).sum::<f64>().sqrt();
-            if !(norm > 0.0) {
+            if norm.is_nan() || norm <= 0.0 {
                 continue;
             }
             let x = dec.solve(&col, rank);
