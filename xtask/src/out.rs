@@ -128,7 +128,10 @@ mod tests {
             default_name(Path::new("My Design.v2.toml")),
             "flexfit-generated-my-design-v2"
         );
-        assert_eq!(default_name(Path::new("-.toml")), "flexfit-generated-geometry");
+        assert_eq!(
+            default_name(Path::new("-.toml")),
+            "flexfit-generated-geometry"
+        );
     }
 
     #[test]
@@ -157,7 +160,10 @@ mod tests {
         );
         assert!(text.starts_with(MARK));
         let value: toml::Table = text.parse().unwrap();
-        assert_eq!(value["package"]["name"].as_str(), Some("flexfit-generated-x"));
+        assert_eq!(
+            value["package"]["name"].as_str(),
+            Some("flexfit-generated-x")
+        );
         assert_eq!(value["package"]["edition"].as_str(), Some("2024"));
         assert_eq!(
             value["dependencies"]["flexfit-kinematics"]["path"].as_str(),

@@ -185,7 +185,10 @@ fn replace(target: &Path, code: &str) -> Result<(), String> {
     let mut tmp = tempfile::Builder::new()
         .prefix(&format!(
             ".{}.",
-            target.file_name().map(|n| n.to_string_lossy()).unwrap_or_default()
+            target
+                .file_name()
+                .map(|n| n.to_string_lossy())
+                .unwrap_or_default()
         ))
         .suffix(".tmp")
         .tempfile_in(dir)

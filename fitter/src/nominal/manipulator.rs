@@ -72,12 +72,10 @@ fn joint(kind: &JointKind) -> Joint {
     match kind {
         JointKind::Actuator => Joint::Actuator,
         JointKind::Hinge {
-            axis: HingeAxis::X,
-            ..
+            axis: HingeAxis::X, ..
         } => Joint::HingeX,
         JointKind::Hinge {
-            axis: HingeAxis::Y,
-            ..
+            axis: HingeAxis::Y, ..
         } => Joint::HingeY,
         JointKind::TorsionLink => Joint::Torsion,
     }
@@ -85,7 +83,10 @@ fn joint(kind: &JointKind) -> Joint {
 
 /// The pivot shifts of an arm's four hinges (in sequence order) from `fits`, ideal
 /// without them.
-fn arm_hinges(layout: &ArmLayout, fits: Option<&[HingeFit]>) -> Result<[HingeShift; 4], ParamsError> {
+fn arm_hinges(
+    layout: &ArmLayout,
+    fits: Option<&[HingeFit]>,
+) -> Result<[HingeShift; 4], ParamsError> {
     let mut hinges = [HingeShift::IDEAL; 4];
     if let Some(fits) = fits {
         for (slot, h) in layout.hinges.iter().enumerate() {
