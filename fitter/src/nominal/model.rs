@@ -527,14 +527,13 @@ mod tests {
                     Joint::HingeY
                 ]
             );
-            for k in 0..6 {
-                assert!((arm.lengths[k] - expected[k]).abs() < 1e-15, "arm {i} l{k}");
+            for (k, (l, e)) in arm.lengths.iter().zip(expected).enumerate() {
+                assert!((l - e).abs() < 1e-15, "arm {i} l{}", k + 1);
             }
             // the first pivot lies 75 mm below the attachment point along the strut
             let z = arm.base_frame[2];
-            for k in 0..3 {
-                let b = arm.attach[k] - 75e-3 * z[k];
-                assert!((arm.base[k] - b).abs() < 1e-15, "arm {i} base");
+            for ((b, p), z) in arm.base.iter().zip(arm.attach).zip(z) {
+                assert!((b - (p - 75e-3 * z)).abs() < 1e-15, "arm {i} base");
             }
         }
         // the neutral pose needs no actuator travel
