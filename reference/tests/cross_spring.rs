@@ -17,7 +17,7 @@
 
 mod common;
 
-use common::reference;
+use common::{assert_midpoint_crossing, reference};
 use flexfit_reference::geometry::{Geometry, HingeAxis};
 use flexfit_reference::hinge::HingeModel;
 use flexfit_reference::solve::SolverOptions;
@@ -34,23 +34,7 @@ fn midpoint_cross_spring_has_stiffness_2ei_over_l_and_the_haringx_shift() {
     let spec = g.hinge("cs").unwrap();
     let e = g.material().youngs_modulus;
     let ei = e * spec.width.unwrap() * spec.thickness.powi(3) / 12.0;
-    let l = spec.leaf_length();
-    let mut hinge = HingeModel::build(&g, "cs", HingeAxis::X, SolverOptions::default()).unwrap();
-    let theta = 0.01;
-    let s = hinge.solve_at(theta).unwrap();
-    let k = s.moment / theta;
-    assert!(
-        (k / (2.0 * ei / l) - 1.0).abs() < 2e-3,
-        "stiffness {k} vs 2EI/L {}",
-        2.0 * ei / l
-    );
-    let shift = l * theta * theta / (6.0 * 2f64.sqrt());
-    assert!(
-        (s.eps[2] / shift - 1.0).abs() < 2e-3,
-        "shift {} vs {shift}",
-        s.eps[2]
-    );
-    assert!(s.eps[1].abs() < 0.01 * s.eps[2].abs());
+    assert_midpoint_crossing(&g, "cs", ei);
 }
 
 #[test]

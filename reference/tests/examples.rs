@@ -6,7 +6,7 @@
 mod common;
 
 use flexfit_reference::geometry::Geometry;
-use flexfit_reference::mechanism::{Forward, Inverse};
+use flexfit_reference::mechanism::{Inverse, InverseResult};
 use flexfit_reference::solve::SolverOptions;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -16,6 +16,14 @@ fn example(name: &str) -> Geometry {
         .join("../geometry")
         .join(name);
     Geometry::from_path(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The largest |θ| of any hinge of any arm, rad (the joints after the actuator's r).
+fn largest_hinge_angle(r: &InverseResult) -> f64 {
+    r.joints
+        .iter()
+        .flat_map(|q| q[1..].iter())
+        .fold(0.0f64, |a, t| a.max(t.abs()))
 }
 
 fn corner(g: &Geometry) -> [f64; 6] {
@@ -39,11 +47,7 @@ fn hexapod_inverse_solves_at_neutral_and_at_a_workspace_corner() {
     }
     let pose = corner(&g);
     let r = inv.solve(&pose).unwrap();
-    let most = r
-        .joints
-        .iter()
-        .flat_map(|q| q[1..].iter())
-        .fold(0.0f64, |a, t| a.max(t.abs()));
+    let most = largest_hinge_angle(&r);
     eprintln!(
         "hexapod at the corner {pose:?}: set-points {:?} m; joints (r, θ1…θ5) {:?}; largest hinge angle {:.4} rad ({:.2} deg); peak leaf stress {:.1} MPa; {:?}",
         r.actuators,
@@ -95,14 +99,7 @@ fn hexapod_forward_of_the_inverse_returns_the_pose() {
     // platform's reaction. The bound catches a broken slider, not that physics.
     let g = example("hexapod.toml");
     let pose = corner(&g).map(|v| 0.5 * v);
-    let r = Inverse::new(&g, SolverOptions::default())
-        .unwrap()
-        .solve(&pose)
-        .unwrap();
-    let f = Forward::new(&g, SolverOptions::default())
-        .unwrap()
-        .solve(&r.actuators)
-        .unwrap();
+    let (r, f) = common::inverse_then_forward(&g, &pose);
     let err: Vec<f64> = (0..6).map(|k| f.pose[k] - pose[k]).collect();
     eprintln!("hexapod forward(inverse(pose)) - pose: {err:?} (m, rad)");
     for k in 0..3 {
@@ -129,11 +126,7 @@ fn cross_spring_inverse_solves_at_neutral_and_at_a_workspace_corner() {
     assert_eq!(r.actuators, [0.0; 6]);
     let pose = corner(&g);
     let r = inv.solve(&pose).unwrap();
-    let most = r
-        .joints
-        .iter()
-        .flat_map(|q| q[1..].iter())
-        .fold(0.0f64, |a, t| a.max(t.abs()));
+    let most = largest_hinge_angle(&r);
     eprintln!(
         "cross-spring at the corner {pose:?}: set-points {:?} m; largest hinge angle {most:.4} rad; peak leaf stress {:.1} MPa",
         r.actuators,

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::reference;
+use common::{assert_midpoint_crossing, reference};
 use flexfit_reference::geometry::{Geometry, HingeAxis};
 use flexfit_reference::hinge::HingeModel;
 use flexfit_reference::solve::SolverOptions;
@@ -23,24 +23,7 @@ fn midpoint_crossing_has_stiffness_2ei_over_l_and_shifts_by_l_theta2_over_6_root
     let e = g.material().youngs_modulus;
     // one diagonal: the 10 mm centre leaf, or the two 5 mm outer leaves
     let ei = e * spec.centre_width.unwrap() * spec.thickness.powi(3) / 12.0;
-    let l = spec.leaf_length();
-    let mut hinge = HingeModel::build(&g, "tfch", HingeAxis::X, SolverOptions::default()).unwrap();
-    let theta = 0.01;
-    let s = hinge.solve_at(theta).unwrap();
-    let k = s.moment / theta;
-    assert!(
-        (k / (2.0 * ei / l) - 1.0).abs() < 2e-3,
-        "stiffness {k} vs 2EI/L {}",
-        2.0 * ei / l
-    );
-    let shift = l * theta * theta / (6.0 * 2f64.sqrt());
-    assert!(
-        (s.eps[2] / shift - 1.0).abs() < 2e-3,
-        "shift {} vs {shift}",
-        s.eps[2]
-    );
-    // along the symmetry axis (the arm axis z): the lateral part is third order
-    assert!(s.eps[1].abs() < 0.01 * s.eps[2].abs());
+    let s = assert_midpoint_crossing(&g, "tfch", ei);
     // mirror symmetry about the hinge mid-plane: no out-of-plane motion, no parasitic rotation
     assert!(s.eps[0].abs() < 1e-15);
     assert!(

@@ -4,7 +4,7 @@ mod common;
 
 use common::{REFERENCE_GEOMETRY, reference};
 use flexfit_reference::geometry::Geometry;
-use flexfit_reference::mechanism::{Forward, Inverse, InverseResult};
+use flexfit_reference::mechanism::{Inverse, InverseResult};
 use flexfit_reference::solve::SolverOptions;
 
 /// The set-points of `a` and `b` agree to `tolerance` (m), arm by arm.
@@ -83,14 +83,7 @@ fn forward_analysis_recovers_the_pose_up_to_the_mirror_reaction_of_the_inverse()
     // physics, which the comparison with the kinematic models quantifies.
     let g = reference();
     let pose = [2.5e-3, 2.5e-3, -5e-4, -45e-3, 45e-3, -1e-2];
-    let r = Inverse::new(&g, SolverOptions::default())
-        .unwrap()
-        .solve(&pose)
-        .unwrap();
-    let f = Forward::new(&g, SolverOptions::default())
-        .unwrap()
-        .solve(&r.actuators)
-        .unwrap();
+    let (_, f) = common::inverse_then_forward(&g, &pose);
     for k in 0..3 {
         assert!((f.pose[k] - pose[k]).abs() < 2e-7, "{k}: {:?}", f.pose);
         assert!(

@@ -61,31 +61,30 @@ impl Table<BufReader<File>> {
     /// Opens the table at `path` and checks its header against `columns` and that it
     /// has at least one row.
     pub fn open(path: &Path, columns: &[&str]) -> Result<Self, CliError> {
-        let file = path.display().to_string();
-        let f =
-            File::open(path).map_err(|e| CliError::fail(format!("{file}: cannot read: {e}")))?;
-        if f.metadata().is_ok_and(|m| m.is_dir()) {
-            return Err(CliError::fail(format!(
-                "{file}: is a directory, expected a CSV file"
-            )));
-        }
-        Table::from_reader(BufReader::new(f), &file, columns)
+        let (f, file) = open_file(path)?;
+        Table::from_reader(f, &file, columns)
     }
 
     /// Opens the table at `path` whose header names its columns in any order
     /// ([`Columns`]), and checks that it has at least one row; [`Table::columns`] gives
     /// the file's order, in which every row is.
     pub fn open_named(path: &Path, columns: Columns) -> Result<Self, CliError> {
-        let file = path.display().to_string();
-        let f =
-            File::open(path).map_err(|e| CliError::fail(format!("{file}: cannot read: {e}")))?;
-        if f.metadata().is_ok_and(|m| m.is_dir()) {
-            return Err(CliError::fail(format!(
-                "{file}: is a directory, expected a CSV file"
-            )));
-        }
-        Table::from_reader_named(BufReader::new(f), &file, columns)
+        let (f, file) = open_file(path)?;
+        Table::from_reader_named(f, &file, columns)
     }
+}
+
+/// The file at `path`, buffered, with its name for messages; a directory is refused by
+/// name rather than failing later with an operating-system read error.
+fn open_file(path: &Path) -> Result<(BufReader<File>, String), CliError> {
+    let file = path.display().to_string();
+    let f = File::open(path).map_err(|e| CliError::fail(format!("{file}: cannot read: {e}")))?;
+    if f.metadata().is_ok_and(|m| m.is_dir()) {
+        return Err(CliError::fail(format!(
+            "{file}: is a directory, expected a CSV file"
+        )));
+    }
+    Ok((BufReader::new(f), file))
 }
 
 impl<R: BufRead> Table<R> {

@@ -157,21 +157,6 @@ pub fn read_rows(path: &Path, half_size: f64) -> Result<Vec<MeasRow>, CliError> 
     Ok(out)
 }
 
-/// Reads a measurement file row by row ([`read_rows`]), one measurement per row, with
-/// the 1-based line of each; repeated readings are not averaged (that is
-/// [`super::repeated_readings::average`]). For readers that need every row as it is.
-#[allow(dead_code)]
-pub fn read_measurements(
-    path: &Path,
-    half_size: f64,
-) -> Result<(Vec<Measurement>, Vec<u64>), CliError> {
-    let rows = read_rows(path, half_size)?;
-    Ok((
-        rows.iter().map(|r| r.measurement).collect(),
-        rows.iter().map(|r| r.line).collect(),
-    ))
-}
-
 /// The measurement file's text (numbers in shortest round-trip form); with PSD 3's
 /// columns when the (first) measurement has its readings.
 pub fn format_measurements(measurements: &[Measurement]) -> String {
