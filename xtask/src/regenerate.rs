@@ -103,7 +103,13 @@ pub fn run(geometry: Option<&Path>, check: bool, dest: &Destination) -> Result<S
     let code = rustfmt(&render(&g.geometry, g.hash, &shown, &flag)?)?;
     let Some((dir, name)) = out else {
         let target = root.join("generated/src/lib.rs");
-        return write_or_check(&[(target, code)], check, &shown, &flag);
+        let c = crate::capi::render(&g.geometry, g.hash, &shown, &flag)?;
+        let files = [
+            (target, code),
+            (root.join("generated/capi/src/constants_f32.rs"), rustfmt(&c.constants_f32)?),
+            (root.join("generated/include/flexfit.h"), c.header),
+        ];
+        return write_or_check(&files, check, &shown, &flag);
     };
     let kinematics = root.join("kinematics");
     let kinematics = kinematics.canonicalize().unwrap_or(kinematics);
