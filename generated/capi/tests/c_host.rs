@@ -20,21 +20,29 @@ const CXX_FLAGS: &[&str] = &["-std=c++11", "-Wall", "-Wextra", "-pedantic", "-We
 /// --print native-static-libs`).
 const NATIVE_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
 
-/// `libflexfit_capi.a` of this build (cargo writes it to the profile folder, the parent
-/// of the test binary's `deps/`).
+/// `libflexfit_capi.a` of this build: cargo writes it into the test binary's `deps/`
+/// folder when it builds the library for the tests (both crate types at once), with the
+/// unit's hash in its name; the newest one is the one just built (an older one with
+/// another hash is a stale build of other features).
 fn host_library() -> PathBuf {
     let exe = std::env::current_exe().expect("test binary");
-    let profile = exe
-        .parent()
-        .and_then(Path::parent)
-        .expect("profile folder");
-    let lib = profile.join("libflexfit_capi.a");
-    assert!(
-        lib.is_file(),
-        "{} is missing: cargo builds it with the tests of flexfit-capi",
-        lib.display()
-    );
-    lib
+    let deps = exe.parent().expect("deps folder");
+    let newest = std::fs::read_dir(deps)
+        .expect("deps folder")
+        .filter_map(Result::ok)
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.starts_with("libflexfit_capi-") && name.ends_with(".a")
+        })
+        .filter_map(|e| Some((e.metadata().ok()?.modified().ok()?, e.path())))
+        .max();
+    match newest {
+        Some((_, path)) => path,
+        None => panic!(
+            "no libflexfit_capi-*.a in {}: cargo builds it with the tests of flexfit-capi",
+            deps.display()
+        ),
+    }
 }
 
 fn has(tool: &str) -> bool {
