@@ -330,11 +330,7 @@ fn constants(
 fn summary(nominal: &Nominal, fits: &[HingeFit]) -> Vec<String> {
     let mut out = vec![];
     for f in fits {
-        let degrees: Vec<String> = f
-            .components
-            .iter()
-            .map(|c| c.degree.to_string())
-            .collect();
+        let degrees: Vec<String> = f.components.iter().map(|c| c.degree.to_string()).collect();
         out.push(format!(
             "hinge {} about {}: pivot-shift degrees (x, y, z) = ({}), over {:.3} .. {:.3} rad, \
              max fit error {:.3} nm",
@@ -433,7 +429,15 @@ mod tests {
 
     #[test]
     fn f32_literals_parse_back_to_the_nearest_f32() {
-        for v in [0.0, -0.0, 0.074, 1.0 / 3.0, -1.85844181641e-9, 1e-40, 3.4e38] {
+        for v in [
+            0.0,
+            -0.0,
+            0.074,
+            1.0 / 3.0,
+            -1.85844181641e-9,
+            1e-40,
+            3.4e38,
+        ] {
             let s = list32(&[v]).unwrap();
             let back: f32 = s.parse().unwrap();
             assert_eq!(back.to_bits(), (v as f32).to_bits(), "{v:e} → {s}");
@@ -456,7 +460,11 @@ mod tests {
         values.sort_unstable();
         values.dedup();
         assert_eq!(values.len(), STATUSES.len());
-        assert!(STATUSES.iter().all(|s| (s.value == 0) == (s.name == "FLEXFIT_OK")));
+        assert!(
+            STATUSES
+                .iter()
+                .all(|s| (s.value == 0) == (s.name == "FLEXFIT_OK"))
+        );
         assert!(STATUSES.iter().all(|s| s.value <= 0));
     }
 

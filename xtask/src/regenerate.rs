@@ -106,7 +106,10 @@ pub fn run(geometry: Option<&Path>, check: bool, dest: &Destination) -> Result<S
         let c = crate::capi::render(&g.geometry, g.hash, &shown, &flag)?;
         let files = [
             (target, code),
-            (root.join("generated/capi/src/constants_f32.rs"), rustfmt(&c.constants_f32)?),
+            (
+                root.join("generated/capi/src/constants_f32.rs"),
+                rustfmt(&c.constants_f32)?,
+            ),
             (root.join("generated/include/flexfit.h"), c.header),
         ];
         return write_or_check(&files, check, &shown, &flag);

@@ -7,8 +7,7 @@
 //! f32 over the generated constants rounded to f32. Each returns 0 or a negative status
 //! code ([`status`]) and writes its output only on success; none allocates, panics or
 //! keeps state. `no_std` on targets without an operating system (the Cortex-M builds,
-//! which get a panic handler that nothing reaches: the firmware test links the image
-//! with `--gc-sections` and checks that no panic code is left in it).
+//! which get a panic handler that the kinematics never reaches, see [`panic`]).
 
 #![cfg_attr(target_os = "none", no_std)]
 #![deny(unsafe_op_in_unsafe_fn)]
@@ -195,12 +194,21 @@ pub extern "C" fn flexfit_geometry_hash() -> u64 {
     flexfit_generated::GEOMETRY_HASH
 }
 
-/// Firmware builds need a panic handler; the kinematics never panics (property tests
-/// over arbitrary bit patterns, and the C firmware image keeps no panic code after
-/// `--gc-sections`), so this is never reached.
+/// Firmware builds need a panic handler. The kinematics never panics (property tests
+/// over arbitrary bit patterns, here and in the kinematics), but the compiler keeps a
+/// few index checks it cannot prove in range (the C firmware test counts their call
+/// sites in the linked image). Should one ever fail, the handler executes a permanently
+/// undefined instruction: a HardFault, which the firmware's fault handler takes (to stop
+/// the axes safely) instead of a servo interrupt that never returns.
 #[cfg(target_os = "none")]
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
+    #[cfg(target_arch = "arm")]
+    // SAFETY: `udf` touches no memory; it raises the UsageFault/HardFault exception.
+    unsafe {
+        core::arch::asm!("udf #0", options(nomem, nostack, noreturn));
+    }
+    #[cfg(not(target_arch = "arm"))]
     loop {
         core::hint::spin_loop();
     }

@@ -14,11 +14,26 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// Warnings are errors: the header and the shared sources must compile cleanly.
-const C_FLAGS: &[&str] = &["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-O2"];
+const C_FLAGS: &[&str] = &[
+    "-std=c99",
+    "-Wall",
+    "-Wextra",
+    "-pedantic",
+    "-Werror",
+    "-O2",
+];
 const CXX_FLAGS: &[&str] = &["-std=c++11", "-Wall", "-Wextra", "-pedantic", "-Werror"];
 /// What a Rust static library for Linux needs from the C library (`cargo rustc
 /// --print native-static-libs`).
-const NATIVE_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
+const NATIVE_LIBS: &[&str] = &[
+    "-lgcc_s",
+    "-lutil",
+    "-lrt",
+    "-lpthread",
+    "-lm",
+    "-ldl",
+    "-lc",
+];
 
 /// `libflexfit_capi.a` of this build: cargo writes it into the test binary's `deps/`
 /// folder when it builds the library for the tests (both crate types at once), with the

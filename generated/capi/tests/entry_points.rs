@@ -25,8 +25,14 @@ const F64: [(&str, F64Fn); 4] = [
 const F32: [(&str, F32Fn); 4] = [
     ("flexfit_inverse_f32", flexfit_inverse_f32),
     ("flexfit_forward_f32", flexfit_forward_f32),
-    ("flexfit_inverse_free_mirror_f32", flexfit_inverse_free_mirror_f32),
-    ("flexfit_forward_free_mirror_f32", flexfit_forward_free_mirror_f32),
+    (
+        "flexfit_inverse_free_mirror_f32",
+        flexfit_inverse_free_mirror_f32,
+    ),
+    (
+        "flexfit_forward_free_mirror_f32",
+        flexfit_forward_free_mirror_f32,
+    ),
 ];
 
 /// A NaN with a payload no computation produces: marks an output slot as unwritten.
@@ -87,7 +93,8 @@ fn status_codes_keep_their_values_and_the_header_has_the_same() {
         .iter()
         .map(|(n, v)| (n.to_str().unwrap().to_owned(), *v))
         .collect();
-    let stable_owned: Vec<(String, i32)> = stable.iter().map(|(n, v)| (n.to_string(), *v)).collect();
+    let stable_owned: Vec<(String, i32)> =
+        stable.iter().map(|(n, v)| (n.to_string(), *v)).collect();
     assert_eq!(lib, stable_owned);
     let defines = header_defines();
     let in_header: Vec<(String, i32)> = defines
@@ -107,7 +114,10 @@ fn status_codes_keep_their_values_and_the_header_has_the_same() {
         assert_eq!(got.to_str().unwrap(), name);
     }
     for value in [1, -11, -99, i32::MIN] {
-        assert_eq!(status::name(value).to_str().unwrap(), "FLEXFIT_UNKNOWN_STATUS");
+        assert_eq!(
+            status::name(value).to_str().unwrap(),
+            "FLEXFIT_UNKNOWN_STATUS"
+        );
     }
 }
 
@@ -123,9 +133,18 @@ fn hash_and_version_are_the_generated_crates() {
         defines["FLEXFIT_VERSION"],
         format!("\"{}\"", env!("CARGO_PKG_VERSION"))
     );
-    assert_eq!(defines["FLEXFIT_VERSION_MAJOR"], env!("CARGO_PKG_VERSION_MAJOR"));
-    assert_eq!(defines["FLEXFIT_VERSION_MINOR"], env!("CARGO_PKG_VERSION_MINOR"));
-    assert_eq!(defines["FLEXFIT_VERSION_PATCH"], env!("CARGO_PKG_VERSION_PATCH"));
+    assert_eq!(
+        defines["FLEXFIT_VERSION_MAJOR"],
+        env!("CARGO_PKG_VERSION_MAJOR")
+    );
+    assert_eq!(
+        defines["FLEXFIT_VERSION_MINOR"],
+        env!("CARGO_PKG_VERSION_MINOR")
+    );
+    assert_eq!(
+        defines["FLEXFIT_VERSION_PATCH"],
+        env!("CARGO_PKG_VERSION_PATCH")
+    );
 }
 
 #[test]
@@ -168,9 +187,21 @@ fn null_pointers_give_their_code_and_write_nothing() {
         let mut out = [MARK64; 6];
         // SAFETY: null pointers are part of the contract; the others are valid.
         unsafe {
-            assert_eq!(f(std::ptr::null(), out.as_mut_ptr()), FLEXFIT_ERR_NULL_POINTER, "{name}");
-            assert_eq!(f(zero64.as_ptr(), std::ptr::null_mut()), FLEXFIT_ERR_NULL_POINTER, "{name}");
-            assert_eq!(f(std::ptr::null(), std::ptr::null_mut()), FLEXFIT_ERR_NULL_POINTER, "{name}");
+            assert_eq!(
+                f(std::ptr::null(), out.as_mut_ptr()),
+                FLEXFIT_ERR_NULL_POINTER,
+                "{name}"
+            );
+            assert_eq!(
+                f(zero64.as_ptr(), std::ptr::null_mut()),
+                FLEXFIT_ERR_NULL_POINTER,
+                "{name}"
+            );
+            assert_eq!(
+                f(std::ptr::null(), std::ptr::null_mut()),
+                FLEXFIT_ERR_NULL_POINTER,
+                "{name}"
+            );
         }
         assert!(untouched64(&out), "{name}");
     }
@@ -178,8 +209,16 @@ fn null_pointers_give_their_code_and_write_nothing() {
         let mut out = [MARK32; 6];
         // SAFETY: as above.
         unsafe {
-            assert_eq!(f(std::ptr::null(), out.as_mut_ptr()), FLEXFIT_ERR_NULL_POINTER, "{name}");
-            assert_eq!(f(zero32.as_ptr(), std::ptr::null_mut()), FLEXFIT_ERR_NULL_POINTER, "{name}");
+            assert_eq!(
+                f(std::ptr::null(), out.as_mut_ptr()),
+                FLEXFIT_ERR_NULL_POINTER,
+                "{name}"
+            );
+            assert_eq!(
+                f(zero32.as_ptr(), std::ptr::null_mut()),
+                FLEXFIT_ERR_NULL_POINTER,
+                "{name}"
+            );
         }
         assert!(untouched32(&out), "{name}");
     }
@@ -242,33 +281,63 @@ fn errors_give_their_kinds_code_and_leave_the_output_untouched() {
             }
         }
     }
-    assert!(seen.len() >= 3, "the table's bad inputs give several kinds: {seen:?}");
+    assert!(
+        seen.len() >= 3,
+        "the table's bad inputs give several kinds: {seen:?}"
+    );
 }
 
 #[test]
 fn status_of_names_each_kinematics_error_kind() {
     let cases = [
         (Error::NotFinite { what: "pose.x" }, FLEXFIT_ERR_NOT_FINITE),
-        (Error::NotRepresentable { sum_of_squares: 2.0 }, FLEXFIT_ERR_NOT_REPRESENTABLE),
+        (
+            Error::NotRepresentable {
+                sum_of_squares: 2.0,
+            },
+            FLEXFIT_ERR_NOT_REPRESENTABLE,
+        ),
         (Error::NotARotation, FLEXFIT_ERR_NOT_A_ROTATION),
         (
-            Error::FreeMirrorNotConverged { iterations: 8, change: 1.0 },
+            Error::FreeMirrorNotConverged {
+                iterations: 8,
+                change: 1.0,
+            },
             FLEXFIT_ERR_FREE_MIRROR_NOT_CONVERGED,
         ),
         (
-            Error::NotConverged { arm: Some(1), iterations: 8, residual: 1.0 },
+            Error::NotConverged {
+                arm: Some(1),
+                iterations: 8,
+                residual: 1.0,
+            },
             FLEXFIT_ERR_NOT_CONVERGED,
         ),
         (
-            Error::SingularJacobian { arm: None, determinant: 0.0, threshold: 1e-16 },
+            Error::SingularJacobian {
+                arm: None,
+                determinant: 0.0,
+                threshold: 1e-16,
+            },
             FLEXFIT_ERR_SINGULAR_JACOBIAN,
         ),
         (
-            Error::OutsideFittedRange { arm: 1, joint: 1, angle: 1.0, range: [-0.3, 0.3] },
+            Error::OutsideFittedRange {
+                arm: 1,
+                joint: 1,
+                angle: 1.0,
+                range: [-0.3, 0.3],
+            },
             FLEXFIT_ERR_OUTSIDE_FITTED_RANGE,
         ),
         (Error::Overflow { arm: None }, FLEXFIT_ERR_OVERFLOW),
-        (Error::InvalidParameter { arm: 1, what: "lengths" }, FLEXFIT_ERR_INVALID_PARAMETER),
+        (
+            Error::InvalidParameter {
+                arm: 1,
+                what: "lengths",
+            },
+            FLEXFIT_ERR_INVALID_PARAMETER,
+        ),
     ];
     for (e, code) in cases {
         assert_eq!(status_of(&e), code, "{e:?}");
@@ -286,14 +355,19 @@ fn results_are_the_rust_functions_bit_for_bit_and_in_place_works() {
         let p32 = p.map(|v| v as f32);
         let (s, inv) = call64(flexfit_inverse, *p);
         assert_eq!(s, FLEXFIT_OK);
-        assert_eq!(inv.map(f64::to_bits), flexfit_generated::inverse(&pose).unwrap().map(f64::to_bits));
+        assert_eq!(
+            inv.map(f64::to_bits),
+            flexfit_generated::inverse(&pose).unwrap().map(f64::to_bits)
+        );
         let (s, ifm) = call64(flexfit_inverse_free_mirror, *p);
         assert_eq!(s, FLEXFIT_OK);
         let want = flexfit_generated::inverse_free_mirror(&pose).unwrap();
         assert_eq!(ifm.map(f64::to_bits), want.map(f64::to_bits));
         let (s, inv32) = call32(flexfit_inverse_f32, p32);
         assert_eq!(s, FLEXFIT_OK);
-        let want = m32.inverse(Model::ImprovedDh, &Pose::from_array(p32)).unwrap();
+        let want = m32
+            .inverse(Model::ImprovedDh, &Pose::from_array(p32))
+            .unwrap();
         assert_eq!(inv32.map(f32::to_bits), want.map(f32::to_bits));
         let (s, ifm32) = call32(flexfit_inverse_free_mirror_f32, p32);
         assert_eq!(s, FLEXFIT_OK);
@@ -308,11 +382,17 @@ fn results_are_the_rust_functions_bit_for_bit_and_in_place_works() {
         let mut both = *p;
         // SAFETY: one array of six doubles, read in full before it is written.
         let s = unsafe { flexfit_inverse(both.as_ptr(), both.as_mut_ptr()) };
-        assert_eq!((s, both.map(f64::to_bits)), (FLEXFIT_OK, inv.map(f64::to_bits)));
+        assert_eq!(
+            (s, both.map(f64::to_bits)),
+            (FLEXFIT_OK, inv.map(f64::to_bits))
+        );
     }
     // the f32 entry points compute the f64 ones' function: within the kinematics' own
     // f32 bound (kinematics/tests/f32.rs: 5e-8 m in the set-points)
-    assert!(worst_inv < 5e-8 && worst_ifm < 5e-8, "{worst_inv:e} {worst_ifm:e}");
+    assert!(
+        worst_inv < 5e-8 && worst_ifm < 5e-8,
+        "{worst_inv:e} {worst_ifm:e}"
+    );
     let mut worst_fwd = [0.0f64; 2];
     for a in &t.setpoints[..t.workspace_setpoints] {
         let a32 = a.map(|v| v as f32);
@@ -329,7 +409,9 @@ fn results_are_the_rust_functions_bit_for_bit_and_in_place_works() {
             }
         }
         let (_, p) = call64(flexfit_forward_free_mirror, *a);
-        let want = flexfit_generated::forward_free_mirror(a).unwrap().to_array();
+        let want = flexfit_generated::forward_free_mirror(a)
+            .unwrap()
+            .to_array();
         assert_eq!(p.map(f64::to_bits), want.map(f64::to_bits));
         let (_, p32) = call32(flexfit_forward_f32, a32);
         let want = m32.forward(Model::ImprovedDh, &a32).unwrap().to_array();

@@ -99,22 +99,32 @@ pub fn expected(t: &Table) -> Results {
         let pose = Pose::from_array(*p);
         let pose32 = Pose::from_array(p.map(|v| v as f32));
         put("inv64", i, line64(flexfit_generated::inverse(&pose)));
-        put("ifm64", i, line64(flexfit_generated::inverse_free_mirror(&pose)));
+        put(
+            "ifm64",
+            i,
+            line64(flexfit_generated::inverse_free_mirror(&pose)),
+        );
         put("inv32", i, line32(m32.inverse(model, &pose32)));
-        let ifm32 = fm32
-            .held_pose(&pose32)
-            .and_then(|h| m32.inverse(model, &h));
+        let ifm32 = fm32.held_pose(&pose32).and_then(|h| m32.inverse(model, &h));
         put("ifm32", i, line32(ifm32));
     }
     for (i, a) in t.setpoints.iter().enumerate() {
         let a32 = a.map(|v| v as f32);
-        put("fwd64", i, line64(flexfit_generated::forward(a).map(|p| p.to_array())));
+        put(
+            "fwd64",
+            i,
+            line64(flexfit_generated::forward(a).map(|p| p.to_array())),
+        );
         put(
             "ffm64",
             i,
             line64(flexfit_generated::forward_free_mirror(a).map(|p| p.to_array())),
         );
-        put("fwd32", i, line32(m32.forward(model, &a32).map(|p| p.to_array())));
+        put(
+            "fwd32",
+            i,
+            line32(m32.forward(model, &a32).map(|p| p.to_array())),
+        );
         let ffm32 = m32
             .forward(model, &a32)
             .and_then(|p| fm32.free_pose(&p))
@@ -191,8 +201,14 @@ pub fn parse(stdout: &str) -> Run {
 /// Every expected result is in the run, bit for bit, and nothing else; the run's hash
 /// check and contract checks passed. Returns (numbers, errors) compared.
 pub fn compare(label: &str, expected: &Results, run: &Run) -> (usize, usize) {
-    assert_eq!(run.hash, "ok", "{label}: flexfit_geometry_hash() != FLEXFIT_GEOMETRY_HASH");
-    assert_eq!(run.contract_failures, "0", "{label}: contract checks failed");
+    assert_eq!(
+        run.hash, "ok",
+        "{label}: flexfit_geometry_hash() != FLEXFIT_GEOMETRY_HASH"
+    );
+    assert_eq!(
+        run.contract_failures, "0",
+        "{label}: contract checks failed"
+    );
     assert!(run.ended, "{label}: the program did not finish");
     let mut mismatches = vec![];
     let (mut numbers, mut errors) = (0, 0);
