@@ -4,7 +4,6 @@
 //! `0x4693b71122d2057c`) rounded to f32, each f64 to the nearest f32, for the `_f32`
 //! entry points: nothing is converted at run time. SI units as in the f64 crate.
 
-#[allow(unused_imports)]
 use flexfit_kinematics::{
     ArmParams, ArmSequence, FreeMirror, HingeShift, LoadCorrection, Manipulator,
 };
