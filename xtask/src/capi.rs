@@ -365,6 +365,9 @@ fn summary(nominal: &Nominal, fits: &[HingeFit]) -> Vec<String> {
 
 /// The C interface's files for `geometry`, whose file's bytes hash to `hash`; `shown`
 /// names the file, `flag` is the `--geometry …` part of the command.
+///
+/// Builds the model itself (a second fit besides `render::render`'s, since that one
+/// keeps its model to itself); [`render_model`] takes one already built.
 pub fn render(geometry: &Geometry, hash: u64, shown: &str, flag: &str) -> Result<Files, String> {
     let nominal = build(
         geometry,
@@ -375,6 +378,12 @@ pub fn render(geometry: &Geometry, hash: u64, shown: &str, flag: &str) -> Result
         false,
     )
     .map_err(|e| format!("{shown}: {e}"))?;
+    render_model(&nominal, shown, flag)
+}
+
+/// The C interface's files for a model built with `ModelKind::ImprovedDhLoadFree` and
+/// everything fitted now (as the generated crate's).
+pub fn render_model(nominal: &Nominal, shown: &str, flag: &str) -> Result<Files, String> {
     let missing = |what: &str| format!("{shown}: the model has no {what} fitted now");
     let fits = nominal
         .fits
@@ -400,7 +409,7 @@ pub fn render(geometry: &Geometry, hash: u64, shown: &str, flag: &str) -> Result
         version_major: part(),
         version_minor: part(),
         version_patch: part(),
-        summary: summary(&nominal, fits),
+        summary: summary(nominal, fits),
         statuses: STATUSES
             .iter()
             .map(|s| StatusView {
