@@ -10,9 +10,8 @@
 
 use askama::Template;
 use flexfit_fitter::hinge::fit::HingeFit;
-use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
+use flexfit_fitter::nominal::Nominal;
 use flexfit_kinematics::{ArmSequence, FreeMirror, HingeShift, LoadCorrection, Manipulator};
-use flexfit_reference::geometry::Geometry;
 
 /// Numbers per row of an f32 coefficient table (`-1.2345678e-10`, 14 characters, stays
 /// under rustfmt's 100 columns nested two arrays deep).
@@ -361,24 +360,6 @@ fn summary(nominal: &Nominal, fits: &[HingeFit]) -> Vec<String> {
         ));
     }
     out
-}
-
-/// The C interface's files for `geometry`, whose file's bytes hash to `hash`; `shown`
-/// names the file, `flag` is the `--geometry …` part of the command.
-///
-/// Builds the model itself (a second fit besides `render::render`'s, since that one
-/// keeps its model to itself); [`render_model`] takes one already built.
-pub fn render(geometry: &Geometry, hash: u64, shown: &str, flag: &str) -> Result<Files, String> {
-    let nominal = build(
-        geometry,
-        hash,
-        ModelKind::ImprovedDhLoadFree,
-        Constants::Fit,
-        None,
-        false,
-    )
-    .map_err(|e| format!("{shown}: {e}"))?;
-    render_model(&nominal, shown, flag)
 }
 
 /// The C interface's files for a model built with `ModelKind::ImprovedDhLoadFree` and

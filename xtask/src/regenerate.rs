@@ -8,7 +8,7 @@
 //! at worst an ignored `.lib.rs.*.tmp`).
 
 use crate::out;
-use crate::render::render;
+use crate::render;
 use flexfit_reference::geometry::GeometryFile;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -100,10 +100,11 @@ pub fn run(geometry: Option<&Path>, check: bool, dest: &Destination) -> Result<S
         }
     };
     let g = GeometryFile::read(&path).map_err(|e| e.to_string())?;
-    let code = rustfmt(&render(&g.geometry, g.hash, &shown, &flag)?)?;
+    let nominal = render::model(&g.geometry, g.hash, &shown)?;
+    let code = rustfmt(&render::render_model(&g.geometry, &nominal, &shown, &flag)?)?;
     let Some((dir, name)) = out else {
         let target = root.join("generated/src/lib.rs");
-        let c = crate::capi::render(&g.geometry, g.hash, &shown, &flag)?;
+        let c = crate::capi::render_model(&nominal, &shown, &flag)?;
         let files = [
             (target, code),
             (

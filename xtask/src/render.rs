@@ -135,11 +135,11 @@ fn frame(f: &[[f64; 3]; 3]) -> Result<String, String> {
         .join(", "))
 }
 
-/// The generated crate's `lib.rs` (before rustfmt) for `geometry`, whose file's bytes
-/// hash to `hash`; `shown` names the file in the header, `flag` is the `--geometry …`
-/// part of the command that regenerates it.
-pub fn render(geometry: &Geometry, hash: u64, shown: &str, flag: &str) -> Result<String, String> {
-    let nominal = build(
+/// The model every generated file is rendered from: the improved D-H model with the
+/// load correction and the free mirror, everything fitted now. Built once per
+/// regeneration and shared by the Rust crate and the C interface.
+pub fn model(geometry: &Geometry, hash: u64, shown: &str) -> Result<Nominal, String> {
+    build(
         geometry,
         hash,
         ModelKind::ImprovedDhLoadFree,
@@ -147,8 +147,19 @@ pub fn render(geometry: &Geometry, hash: u64, shown: &str, flag: &str) -> Result
         None,
         false,
     )
-    .map_err(|e| format!("{shown}: {e}"))?;
-    template(geometry, &nominal, shown, flag)?
+    .map_err(|e| format!("{shown}: {e}"))
+}
+
+/// The generated crate's `lib.rs` (before rustfmt) for `geometry` and its model built by
+/// [`model`]; `shown` names the file in the header, `flag` is the `--geometry …` part of
+/// the command that regenerates it.
+pub fn render_model(
+    geometry: &Geometry,
+    nominal: &Nominal,
+    shown: &str,
+    flag: &str,
+) -> Result<String, String> {
+    template(geometry, nominal, shown, flag)?
         .render()
         .map_err(|e| format!("template: {e}"))
 }
