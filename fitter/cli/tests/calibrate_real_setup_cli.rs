@@ -6,7 +6,9 @@
 
 mod common;
 
-use common::{TempDir, calibrate_args, fails, ok as flexfit, pattern_csv, s, simulate_args};
+use common::{
+    TempDir, calibrate_args, fails, held_out_poses, ok as flexfit, pattern_csv, s, simulate_args,
+};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -23,22 +25,6 @@ const MODEL: &str = "improved-dh+load+free";
 /// Goals on the noise-free held-out poses.
 const GOAL_XY: f64 = 5e-6;
 const GOAL_AB: f64 = 50e-6;
-
-/// Held-out poses, none a calibration pose: a 3 × 3 grid of ±1.5 mm with mixed
-/// rotations about both axes (18 poses).
-fn held_out_poses() -> String {
-    let mut s = String::from("x,y,z,a,b,c\n");
-    for (i, x) in [-1.5e-3, 0.0, 1.5e-3].iter().enumerate() {
-        for (j, y) in [-1.5e-3, 0.0, 1.5e-3].iter().enumerate() {
-            let k = (3 * i + j) as f64;
-            let a = 0.025 * ((k * 0.7).sin());
-            let b = 0.025 * ((k * 1.3).cos());
-            s.push_str(&format!("{x:?},{y:?},1e-4,{a:?},{b:?},0\n"));
-            s.push_str(&format!("{x:?},{y:?},-1e-4,{b:?},{:?},0\n", -a));
-        }
-    }
-    s
-}
 
 /// The paper's pattern (±2 mm, ±30 mrad) with a return to the origin after each pose.
 fn returns_csv() -> String {

@@ -9,7 +9,9 @@
 
 mod common;
 
-use common::{GEOMETRY, calibrate_args, ok as flexfit, pattern_csv, s, simulate_args};
+use common::{
+    GEOMETRY, calibrate_args, held_out_poses, ok as flexfit, pattern_csv, s, simulate_args,
+};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -44,22 +46,6 @@ fn injected(name: &str) -> f64 {
 /// (they tilt the mirror by up to ~10 mrad).
 fn calibration_poses() -> String {
     pattern_csv(2e-3, 0.03)
-}
-
-/// Held-out poses, none of them a calibration pose: a 3 × 3 grid of ±1.5 mm with mixed
-/// rotations about both axes (and a little z), 18 poses.
-fn held_out_poses() -> String {
-    let mut s = String::from("x,y,z,a,b,c\n");
-    for (i, x) in [-1.5e-3, 0.0, 1.5e-3].iter().enumerate() {
-        for (j, y) in [-1.5e-3, 0.0, 1.5e-3].iter().enumerate() {
-            let k = (3 * i + j) as f64;
-            let a = 0.025 * ((k * 0.7).sin());
-            let b = 0.025 * ((k * 1.3).cos());
-            s.push_str(&format!("{x:?},{y:?},1e-4,{a:?},{b:?},0\n"));
-            s.push_str(&format!("{x:?},{y:?},-1e-4,{b:?},{:?},0\n", -a));
-        }
-    }
-    s
 }
 
 /// The calibrated model: the one whose prediction is the free mirror's pose.

@@ -8,6 +8,17 @@ use std::process::{Command, Output};
 /// The reference geometry file.
 pub const GEOMETRY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../geometry/reference.toml");
 
+/// The example design `geometry/hexapod.toml` (a flexure Gough–Stewart hexapod, the
+/// actuators inside its struts).
+pub const HEXAPOD: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../geometry/hexapod.toml");
+
+/// The example design `geometry/cross-spring.toml` (the reference mount with two-leaf
+/// cross-spring pivots).
+pub const CROSS_SPRING: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../geometry/cross-spring.toml"
+);
+
 /// Runs the binary with `args`.
 pub fn flexfit(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_flexfit"))
@@ -143,6 +154,29 @@ pub fn pattern_csv(half: f64, angle: f64) -> String {
         s.push('\n');
     }
     s
+}
+
+/// Held-out poses, none of them a pattern pose: a 3 × 3 grid of ±`half` m in x, y, each
+/// at z = +`z` with rotations (a, b) = `angle` · (sin 0.7k, cos 1.3k) rad and at z = −`z`
+/// with (b, −a), k = 0 … 8 along the grid (18 poses, c = 0).
+pub fn held_out_csv(half: f64, angle: f64, z: f64) -> String {
+    let mut s = String::from("x,y,z,a,b,c\n");
+    for (i, x) in [-half, 0.0, half].iter().enumerate() {
+        for (j, y) in [-half, 0.0, half].iter().enumerate() {
+            let k = (3 * i + j) as f64;
+            let a = angle * ((k * 0.7).sin());
+            let b = angle * ((k * 1.3).cos());
+            s.push_str(&format!("{x:?},{y:?},{z:?},{a:?},{b:?},0\n"));
+            s.push_str(&format!("{x:?},{y:?},{:?},{b:?},{:?},0\n", -z, -a));
+        }
+    }
+    s
+}
+
+/// The held-out poses of the reference geometry's calibration tests: the grid of
+/// [`held_out_csv`] at ±1.5 mm, 25 mrad, z = ±0.1 mm.
+pub fn held_out_poses() -> String {
+    held_out_csv(1.5e-3, 0.025, 1e-4)
 }
 
 /// `text` parsed as JSON.
