@@ -1,19 +1,22 @@
 //! Link script for cortex-m-rt (memory.x) and the test table.
 //!
-//! The table of inputs is written by the host test (`tests/tests/firmware.rs`) and named
-//! by `FLEXFIT_FIRMWARE_TABLE`; it is copied into OUT_DIR and `include!`d. Without the
-//! variable (e.g. `cargo clippy` on this crate) the table is empty.
+//! The table of inputs is written by the host tests (`tests/tests/firmware_harness`) and
+//! named by `FLEXFIT_FIRMWARE_TABLE`; it is copied into OUT_DIR and `include!`d. Without
+//! the variable (e.g. `cargo clippy` on this crate) the table is empty.
+//!
+//! memory.x is compiled into this script rather than read from the package folder, so
+//! that a manifest elsewhere can build these sources with this script (the firmware of
+//! a crate written by `cargo xtask regenerate --out`); a change of memory.x rebuilds the
+//! script and so reruns it.
 
 use std::path::PathBuf;
 use std::{env, fs};
 
 fn main() {
     let out = PathBuf::from(env::var_os("OUT_DIR").expect("OUT_DIR"));
-    let dir = PathBuf::from(env::var_os("CARGO_MANIFEST_DIR").expect("CARGO_MANIFEST_DIR"));
 
-    fs::copy(dir.join("memory.x"), out.join("memory.x")).expect("copy memory.x");
+    fs::write(out.join("memory.x"), include_str!("memory.x")).expect("write memory.x");
     println!("cargo:rustc-link-search={}", out.display());
-    println!("cargo:rerun-if-changed=memory.x");
     // link.x (from cortex-m-rt) INCLUDEs memory.x; set here rather than in a
     // .cargo/config.toml so that `cargo build --manifest-path` from anywhere works.
     println!("cargo:rustc-link-arg-bins=-Tlink.x");

@@ -7,7 +7,8 @@
 //! `ticks TAG INDEX N` gives the SysTick ticks (processor clock) the call took; under
 //! QEMU's `-icount shift=0` one instruction is 1 ns of virtual time, so these convert
 //! to instruction counts (the `calibrate` lines give ticks for known instruction
-//! counts). Ends with `end` and a semihosting exit, so QEMU terminates.
+//! counts). A line `geometry_hash H` names the generated crate it was built with (its
+//! `GEOMETRY_HASH`). Ends with `end` and a semihosting exit, so QEMU terminates.
 
 #![no_std]
 #![no_main]
@@ -123,6 +124,8 @@ fn main() -> ! {
         table::POSES.len(),
         table::SETPOINTS.len()
     );
+    // which crate this image was built with: the host checks it is the one it evaluates
+    let _ = writeln!(out, "geometry_hash {:016x}", flexfit_generated::GEOMETRY_HASH);
 
     // Instructions per tick: an empty measurement and two known loops.
     for n in [0u32, 1_000, 100_000] {
