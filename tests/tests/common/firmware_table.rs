@@ -1,10 +1,10 @@
-//! The table of inputs of the firmware tests, one copy for the Rust image's test
-//! (`tests/tests/firmware.rs`) and the C interface's tests (`generated/capi/tests/`),
+//! The table of inputs of the firmware tests, one copy for the Rust images' tests
+//! (`tests/tests/firmware_harness`) and the C interface's tests (`generated/capi/tests/`),
 //! which include this file with `#[path]`: deterministic (a grid, the workspace corners,
 //! SplitMix64 points, bad inputs; set-points are the host's `inverse` of the poses).
 //! Needs nothing but `std` and `flexfit_generated`.
 
-/// Half ranges of the workspace (x, y, z in m; a, b, c in rad).
+/// Half ranges of the reference design's workspace (x, y, z in m; a, b, c in rad).
 pub const LIMITS: [f64; 6] = [2.5e-3, 2.5e-3, 5e-4, 45e-3, 45e-3, 10e-3];
 
 /// SplitMix64 (Steele, Lea, Flood 2014): a fixed, platform-independent sequence.
@@ -25,29 +25,29 @@ impl SplitMix64 {
     }
 }
 
-/// Poses in the workspace: neutral, the 12 single-axis extremes, the 64 corners and 48
-/// pseudo-random points.
-pub fn workspace_poses() -> Vec<[f64; 6]> {
+/// Poses in the workspace of half ranges `limits` (x, y, z in m; a, b, c in rad):
+/// neutral, the 12 single-axis extremes, the 64 corners and `random` pseudo-random points.
+pub fn workspace_poses(limits: &[f64; 6], random: usize) -> Vec<[f64; 6]> {
     let mut out = vec![[0.0; 6]];
     for k in 0..6 {
         for s in [-1.0, 1.0] {
             let mut p = [0.0; 6];
-            p[k] = s * LIMITS[k];
+            p[k] = s * limits[k];
             out.push(p);
         }
     }
     for corner in 0..64u32 {
         out.push(std::array::from_fn(|k| {
             if corner >> k & 1 == 1 {
-                LIMITS[k]
+                limits[k]
             } else {
-                -LIMITS[k]
+                -limits[k]
             }
         }));
     }
     let mut rng = SplitMix64(0x000f_1e8f_17f1_4e00);
-    for _ in 0..48 {
-        out.push(std::array::from_fn(|k| LIMITS[k] * rng.symmetric()));
+    for _ in 0..random {
+        out.push(std::array::from_fn(|k| limits[k] * rng.symmetric()));
     }
     out
 }
@@ -83,16 +83,23 @@ pub struct Table {
     pub workspace_setpoints: usize,
 }
 
-/// The table: the workspace poses and the bad inputs; set-points are the host's
-/// `inverse` of the workspace poses, the bad inputs and one more.
-pub fn table() -> Table {
-    let mut poses = workspace_poses();
+/// The table of a crate whose workspace has half ranges `limits`, with `random`
+/// pseudo-random poses: the workspace poses and the bad inputs; set-points are the
+/// crate's `inverse` of the workspace poses (on the host), the bad inputs and one more.
+/// `label` names the crate when a workspace pose does not solve.
+pub fn table_of<E: std::fmt::Debug>(
+    limits: &[f64; 6],
+    random: usize,
+    inverse: &dyn Fn(&flexfit_generated::Pose) -> Result<[f64; 6], E>,
+    label: &str,
+) -> Table {
+    let mut poses = workspace_poses(limits, random);
     let workspace_poses = poses.len();
     let mut setpoints: Vec<[f64; 6]> = poses
         .iter()
         .map(|p| {
-            flexfit_generated::inverse(&flexfit_generated::Pose::from_array(*p))
-                .expect("workspace pose")
+            inverse(&flexfit_generated::Pose::from_array(*p))
+                .unwrap_or_else(|e| panic!("{label}: workspace pose {p:?}: {e:?}"))
         })
         .collect();
     let workspace_setpoints = setpoints.len();
@@ -105,4 +112,14 @@ pub fn table() -> Table {
         workspace_poses,
         workspace_setpoints,
     }
+}
+
+/// The committed crate's table: the reference workspace, 48 pseudo-random poses.
+pub fn table() -> Table {
+    table_of(
+        &LIMITS,
+        48,
+        &flexfit_generated::inverse,
+        "flexfit-generated",
+    )
 }

@@ -18,8 +18,14 @@
 // each test binary uses its own subset
 #![allow(dead_code)]
 
+#[path = "../common/firmware_table.rs"]
+mod firmware_table;
 #[path = "../../firmware/src/shared.rs"]
 pub mod shared;
+
+// each test binary uses its own subset of the table's pieces
+#[allow(unused_imports)]
+pub use firmware_table::{Table, bad_inputs, table_of, workspace_poses};
 
 use flexfit_generated::{Actuators, Error, Manipulator, Model, Pose};
 use std::collections::BTreeMap;
@@ -32,23 +38,6 @@ use std::time::{Duration, Instant};
 pub const TARGET: &str = "thumbv7em-none-eabihf";
 pub const QEMU: &str = "qemu-system-arm";
 const QEMU_TIMEOUT: Duration = Duration::from_secs(60);
-
-/// SplitMix64 (Steele, Lea, Flood 2014): a fixed, platform-independent sequence.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [−1, 1) (exact: 53 random bits times a power of two).
-    fn symmetric(&mut self) -> f64 {
-        (self.next() >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0
-    }
-}
 
 /// A crate's `inverse` as the host evaluates it: set-points (m) of a pose (m, rad).
 pub type InverseFn = Box<dyn Fn(&Pose) -> Result<Actuators, Error>>;
@@ -74,82 +63,14 @@ pub struct Design {
     pub forward: ForwardFn,
 }
 
-/// Poses in the workspace: neutral, the 12 single-axis extremes, the 64 corners and
-/// `random` pseudo-random points.
-pub fn workspace_poses(limits: &[f64; 6], random: usize) -> Vec<[f64; 6]> {
-    let mut out = vec![[0.0; 6]];
-    for k in 0..6 {
-        for s in [-1.0, 1.0] {
-            let mut p = [0.0; 6];
-            p[k] = s * limits[k];
-            out.push(p);
-        }
-    }
-    for corner in 0..64u32 {
-        out.push(std::array::from_fn(|k| {
-            if corner >> k & 1 == 1 {
-                limits[k]
-            } else {
-                -limits[k]
-            }
-        }));
-    }
-    let mut rng = SplitMix64(0x000f_1e8f_17f1_4e00);
-    for _ in 0..random {
-        out.push(std::array::from_fn(|k| limits[k] * rng.symmetric()));
-    }
-    out
-}
-
-/// Inputs that must fail (or at least not panic) the same way on both sides.
-pub fn bad_inputs() -> Vec<[f64; 6]> {
-    let z = 0.0;
-    vec![
-        [f64::NAN, z, z, z, z, z],
-        [z, z, z, z, z, f64::INFINITY],
-        [z, z, f64::NEG_INFINITY, z, z, z],
-        [1e300, z, z, z, z, z],
-        [z, z, z, -1e300, z, z],
-        [f64::MAX; 6],
-        [1.0, z, z, z, z, z],
-        [0.02, -0.02, 0.01, z, z, z],
-        [z, z, z, 3.0, 3.0, 3.0],
-        [z, z, z, 0.5, z, z],
-        [5e-324; 6],
-        [-0.0; 6],
-    ]
-}
-
-/// The firmware's inputs.
-pub struct Table {
-    pub poses: Vec<[f64; 6]>,
-    pub setpoints: Vec<[f64; 6]>,
-    /// How many leading entries of each list are inside the workspace.
-    pub workspace_poses: usize,
-    pub workspace_setpoints: usize,
-}
-
 /// The table of `design`: its workspace poses and their set-points, then bad inputs.
 pub fn table(design: &Design) -> Table {
-    let mut poses = workspace_poses(&design.limits, design.random_poses);
-    let workspace_poses = poses.len();
-    let mut setpoints: Vec<[f64; 6]> = poses
-        .iter()
-        .map(|p| {
-            (design.inverse)(&Pose::from_array(*p))
-                .unwrap_or_else(|e| panic!("{}: workspace pose {p:?}: {e:?}", design.label))
-        })
-        .collect();
-    let workspace_setpoints = setpoints.len();
-    poses.extend(bad_inputs());
-    setpoints.extend(bad_inputs());
-    setpoints.push([1e-3, -1e-3, 1e-3, -1e-3, 1e-3, -1e-3]);
-    Table {
-        poses,
-        setpoints,
-        workspace_poses,
-        workspace_setpoints,
-    }
+    table_of(
+        &design.limits,
+        design.random_poses,
+        &design.inverse,
+        &design.label,
+    )
 }
 
 /// The table as Rust source for the firmware (`include!`d from its OUT_DIR).
