@@ -22,7 +22,7 @@
 pub use flexfit_kinematics::{
     Actuators, ArmConstants, ArmParams, ArmSequence, Error, FREE_MIRROR_TERMS, ForwardSolution,
     FreeMirror, HingeShift, InverseSolution, Joint, LOAD_CORRECTION_TERMS, LoadCorrection,
-    MAX_TERMS, Manipulator, Model, PairConstants, Pose, Prepared,
+    MAX_TERMS, Manipulator, Model, PairConstants, ParasiticRotation, Pose, Prepared,
 };
 
 /// FNV-1a 64 hash of the geometry file this crate was generated from.
@@ -60,6 +60,7 @@ pub const HINGE_TFCH_X: HingeShift = HingeShift {
     ],
     degree: 6,
     range: [-0.3490658503988659, 0.3490658503988659],
+    parasitic: ParasiticRotation::NONE,
 };
 
 /// Pivot shift ε(θ) of hinge `tfch` about the arm's y axis: per component
@@ -88,6 +89,7 @@ pub const HINGE_TFCH_Y: HingeShift = HingeShift {
     ],
     degree: 6,
     range: [-0.3490658503988659, 0.3490658503988659],
+    parasitic: ParasiticRotation::NONE,
 };
 
 /// Load correction of the set-points Δr(θ1 … θ5) of every arm, m: what the hinges'
@@ -683,6 +685,7 @@ pub const PREPARED: Prepared = Prepared {
     ],
     pairs: PairConstants::all(&MANIPULATOR),
     specialised: true,
+    parasitic: false,
 };
 
 /// Inverse kinematics with the improved D-H model and its load correction: the six actuator set-points (m) that

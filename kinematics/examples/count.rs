@@ -32,6 +32,7 @@ fn reference() -> Manipulator {
         coefficients: c,
         degree: 3,
         range: [-0.35, 0.35],
+        ..HingeShift::IDEAL
     };
     let hinges = [hinge(x), hinge(y), hinge(x), hinge(y)];
     let azimuth: [f64; 6] = [90.0, 30.0, 210.0, 150.0, 330.0, 270.0];
@@ -81,6 +82,7 @@ fn reference6() -> Manipulator {
         coefficients: c,
         degree: 6,
         range: [-0.35, 0.35],
+        ..HingeShift::IDEAL
     };
     let mut m = reference();
     for arm in &mut m.arms {

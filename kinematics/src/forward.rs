@@ -63,7 +63,7 @@ impl<T: Real> Manipulator<T> {
         check_finite(actuators, &element_names!("actuators"))?;
         match model {
             Model::FirstOrder => forward_first_order(self, actuators),
-            Model::BasicDh | Model::ImprovedDh if !self.is_reference_sequence() => {
+            Model::BasicDh | Model::ImprovedDh if !self.takes_specialised_path(model) => {
                 crate::general::forward(self, model.pivot_shift(), actuators)
             }
             Model::BasicDh => forward_dh(self, false, actuators),
@@ -144,21 +144,24 @@ pub(crate) fn check_progress<T: Real>(res: T, it: u8) -> Result<(), Error> {
 
 /// The chain models' solution: `pose` after `it` iterations with every arm's
 /// set-point and `angles`; the improved model (`pivot_shift`) also checks that
-/// each hinge angle lies in its fitted range.
+/// each hinge angle lies in its fitted range with `check` (the specialised
+/// path's hinges at the reference sequence's places, or the general path's in
+/// sequence order).
 #[inline(always)]
-fn chain_solution<T: Real>(
+pub(crate) fn chain_solution<T: Real>(
     m: &Manipulator<T>,
     pivot_shift: bool,
     act: &Actuators<T>,
     angles: &[Angles<T>; 6],
     pose: Pose<T>,
     it: u8,
+    check: impl Fn(&ArmParams<T>, &[T; 5], u8) -> Result<(), Error>,
 ) -> Result<ForwardSolution<T>, Error> {
     let mut joints = [[T::ZERO; 6]; 6];
     for i in 0..6 {
         let a = &angles[i].th;
         if pivot_shift {
-            check_range(&m.arms[i], a, i as u8 + 1)?;
+            check(&m.arms[i], a, i as u8 + 1)?;
         }
         joints[i] = [act[i], a[0], a[1], a[2], a[3], a[4]];
     }
@@ -412,7 +415,7 @@ fn forward_dh<T: Real>(
             resid[i] = d;
         }
         if res <= T::TOLERANCE {
-            return chain_solution(m, pivot_shift, act, &angles, pose, it);
+            return chain_solution(m, pivot_shift, act, &angles, pose, it, check_range);
         }
         check_progress(res, it)?;
         for (i, lu) in lus.iter().enumerate() {
@@ -472,7 +475,7 @@ fn forward_dh<T: Real>(
         }
         if converged {
             lambda_at(&pose, it)?;
-            return chain_solution(m, pivot_shift, act, &angles, pose, it);
+            return chain_solution(m, pivot_shift, act, &angles, pose, it, check_range);
         }
     }
 }

@@ -1,4 +1,5 @@
-//! Pivot shift of a flexure hinge (paper section 2.7, eq. 11).
+//! Pivot shift of a flexure hinge (paper section 2.7, eq. 11) and its
+//! parasitic rotation.
 
 use crate::Real;
 use crate::lanes::Num;
@@ -16,6 +17,11 @@ pub const MAX_TERMS: usize = 16;
 /// the arm's local axes x, y, z as they are just before the hinge; a fit made
 /// in a hinge's own frame must be rotated into them (for a y-hinge that is the
 /// hinge frame turned by Rz(+90°): ε_arm = (−ε_hinge,y, ε_hinge,x, ε_hinge,z)).
+///
+/// A hinge that is not symmetric (a two-leaf cross-spring pivot) also turns
+/// a little about the other two axes; with a [`parasitic`](Self::parasitic)
+/// rotation the joint is `Trans(ε(θ)) · Rot(θ) · R_par(φ(θ))`
+/// ([`ParasiticRotation`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HingeShift<T = f64> {
     /// `coefficients[k][i]` is the coefficient of θ^i in ε_k, k = 0, 1, 2 for
@@ -28,6 +34,91 @@ pub struct HingeShift<T = f64> {
     /// `[θ_min, θ_max]`, rad: the range the polynomials were fitted over. The
     /// improved model rejects solutions with the angle outside it.
     pub range: [T; 2],
+    /// The parasitic rotation φ(θ) that comes with the hinge's rotation,
+    /// [`ParasiticRotation::NONE`] for a symmetric hinge (a TFCH). Evaluated
+    /// by the improved model only, over the same `range`.
+    pub parasitic: ParasiticRotation<T>,
+}
+
+/// Parasitic rotation φ(θ) of a flexure hinge: the rotation of the moving
+/// body about the two axes other than the hinge's, as polynomials in the hinge
+/// angle θ \[rad\].
+///
+/// The hinge sweep holds the rotation-vector component ψ_k of the moving
+/// clamp's rotation R = exp(\[ψ\]) about the hinge axis k at θ and records the
+/// other two components. The joint is written `Trans(ε(θ)) · Rot_k(θ) ·
+/// Rot_a(φ_a(θ)) · Rot_b(φ_b(θ))`, (a, b) the two other axes in increasing
+/// order (x-hinge: y, z; y-hinge: x, z): the fitter obtains φ_a, φ_b as the
+/// Cardan angles of Rot_k(θ)ᵀ · R, so the joint reproduces the swept pose up
+/// to the Cardan decomposition's remainder about the hinge axis (a few nrad at
+/// 15° for a cross-spring pivot with a 0.3 mrad parasitic rotation, which the
+/// chain absorbs in θ). All rotations act about the shifted pivot, in the
+/// frame just before the joint turned by the preceding factors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParasiticRotation<T = f64> {
+    /// `coefficients[j][i]` is the coefficient of θ^i in φ_a (j = 0) and φ_b
+    /// (j = 1), rad / rad^i; `[j][0]` is normally 0.
+    pub coefficients: [[T; MAX_TERMS]; 2],
+    /// Highest power evaluated, ≤ `MAX_TERMS − 1` (larger values are treated
+    /// as `MAX_TERMS − 1`); coefficients above it are ignored.
+    pub degree: usize,
+}
+
+impl<T: Real> ParasiticRotation<T> {
+    /// No parasitic rotation: φ ≡ 0.
+    pub const NONE: Self = ParasiticRotation {
+        coefficients: [[T::ZERO; MAX_TERMS]; 2],
+        degree: 0,
+    };
+
+    /// Whether φ ≡ 0: every coefficient up to the degree is ±0 (a NaN is
+    /// not), so that the joint is the pivot shift's alone.
+    #[inline(always)]
+    pub fn is_none(&self) -> bool {
+        let n = self.top();
+        let mut off = 0u64;
+        for c in &self.coefficients {
+            for &v in &c[..=n] {
+                off |= bits(v);
+            }
+        }
+        off == 0
+    }
+
+    /// (φ_a, φ_b) \[rad\] at the angle `theta` \[rad\].
+    pub fn rotation(&self, theta: T) -> [T; 2] {
+        self.eval(theta).0
+    }
+
+    /// (dφ_a/dθ, dφ_b/dθ), rad/rad, at the angle `theta` \[rad\].
+    pub fn rotation_derivative(&self, theta: T) -> [T; 2] {
+        self.eval(theta).1
+    }
+
+    #[inline(always)]
+    fn top(&self) -> usize {
+        if self.degree < MAX_TERMS {
+            self.degree
+        } else {
+            MAX_TERMS - 1
+        }
+    }
+
+    /// (φ, dφ/dθ) by Horner's scheme, value and derivative together.
+    #[inline(always)]
+    pub(crate) fn eval(&self, theta: T) -> ([T; 2], [T; 2]) {
+        let n = self.top();
+        let c = &self.coefficients;
+        let mut v = [c[0][n], c[1][n]];
+        let mut d = [T::ZERO; 2];
+        for i in (0..n).rev() {
+            for k in 0..2 {
+                d[k] = d[k] * theta + v[k];
+                v[k] = v[k] * theta + c[k][i];
+            }
+        }
+        (v, d)
+    }
 }
 
 impl<T: Real> HingeShift<T> {
@@ -36,6 +127,7 @@ impl<T: Real> HingeShift<T> {
         coefficients: [[T::ZERO; MAX_TERMS]; 3],
         degree: 0,
         range: [T::NEG_INFINITY, T::INFINITY],
+        parasitic: ParasiticRotation::NONE,
     };
 
     /// ε(θ), m, at the angle `theta` \[rad\].

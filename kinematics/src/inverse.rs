@@ -34,7 +34,7 @@ impl<T: Real> Manipulator<T> {
     /// the extra information.
     pub fn inverse(&self, model: Model, pose: &Pose<T>) -> Result<Actuators<T>, Error> {
         let mut actuators = [T::ZERO; 6];
-        if !self.is_reference_sequence() {
+        if !self.takes_specialised_path(model) {
             self.inverse_general(model, pose, &mut actuators, None)?;
             return Ok(actuators);
         }
@@ -63,7 +63,7 @@ impl<T: Real> Manipulator<T> {
             iterations,
         } = &mut out;
         let details = Some((joints, iterations));
-        if !self.is_reference_sequence() {
+        if !self.takes_specialised_path(model) {
             self.inverse_general(model, pose, actuators, details)?;
             return Ok(out);
         }

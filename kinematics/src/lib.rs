@@ -52,7 +52,7 @@ pub use free_mirror::{
     FREE_MIRROR_MAX_DEGREE, FREE_MIRROR_MAX_ITERATIONS, FREE_MIRROR_TERMS, FreeMirror,
     free_mirror_terms,
 };
-pub use hinge::{HingeShift, MAX_TERMS};
+pub use hinge::{HingeShift, MAX_TERMS, ParasiticRotation};
 pub use inverse::{INVERSE_MAX_ITERATIONS, InverseSolution};
 pub use lanes::P2;
 pub use load_correction::{

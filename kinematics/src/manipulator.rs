@@ -1,6 +1,6 @@
 //! The parameters of the six-arm manipulator: plain data, `const`-constructible.
 
-use crate::{ArmSequence, Error, HingeShift, LoadCorrection, MAX_TERMS, Real};
+use crate::{ArmSequence, Error, HingeShift, LoadCorrection, MAX_TERMS, Model, Real};
 
 /// Geometry of one arm, global frame, SI units.
 ///
@@ -119,6 +119,12 @@ impl<T: Real> ArmParams<T> {
             if !(h.range[0] <= h.range[1]) {
                 return bad("a hinge range is empty or NaN (need range[0] ≤ range[1])");
             }
+            if h.parasitic.degree >= MAX_TERMS {
+                return bad("a hinge's parasitic-rotation degree is ≥ MAX_TERMS");
+            }
+            if !h.parasitic.coefficients.iter().all(|c| finite(c)) {
+                return bad("a hinge's parasitic-rotation coefficient is not finite");
+            }
         }
         let s = &self.load_correction;
         if s.degree > crate::LOAD_CORRECTION_MAX_DEGREE {
@@ -137,6 +143,26 @@ impl<T: Real> Manipulator<T> {
     #[inline(always)]
     pub fn is_reference_sequence(&self) -> bool {
         self.arms.iter().all(|a| a.sequence.is_reference())
+    }
+
+    /// Whether a hinge of any arm has a parasitic rotation
+    /// ([`ParasiticRotation::is_none`](crate::ParasiticRotation::is_none) is
+    /// false for it).
+    #[inline(always)]
+    pub fn has_parasitic_rotation(&self) -> bool {
+        self.arms
+            .iter()
+            .any(|a| a.hinges.iter().any(|h| !h.parasitic.is_none()))
+    }
+
+    /// Whether `model` takes the specialised path: every arm has
+    /// [`ArmSequence::REFERENCE`] and, for the improved D–H model, no hinge
+    /// has a parasitic rotation (which only the general path evaluates; the
+    /// other models ignore it). Otherwise every arm takes the general path.
+    #[inline(always)]
+    pub fn takes_specialised_path(&self, model: Model) -> bool {
+        self.is_reference_sequence()
+            && !(model.pivot_shift() && self.has_parasitic_rotation())
     }
 
     /// [`ArmParams::validate`] for every arm. The kinematics never panics on

@@ -11,7 +11,8 @@ pub enum Model {
     /// The D–H chain with ideal hinges, ε ≡ 0 (paper section 2.6).
     BasicDh,
     /// The D–H chain with pivot-shifting hinges `Trans(ε(θ)) · Rot(θ)` (paper
-    /// section 2.7), plus each arm's load-dependent set-point correction
+    /// section 2.7), times `R_par(φ(θ))` for a hinge with a
+    /// [`ParasiticRotation`](crate::ParasiticRotation), plus each arm's load-dependent set-point correction
     /// ([`LoadCorrection`](crate::LoadCorrection), beyond the paper) when its parameters
     /// carry one. Solutions whose hinge angles leave a hinge's fitted range
     /// are rejected.

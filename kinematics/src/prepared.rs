@@ -190,6 +190,10 @@ pub struct Prepared<T = f64> {
     /// ([`Manipulator::is_reference_sequence`]), so that the specialised path
     /// evaluates it with these constants; decided once, here.
     pub specialised: bool,
+    /// Whether a hinge has a parasitic rotation
+    /// ([`Manipulator::has_parasitic_rotation`]), which sends the improved
+    /// D–H model to the general path ([`Manipulator::takes_specialised_path`]).
+    pub parasitic: bool,
 }
 
 impl<T: Real> Prepared<T> {
@@ -200,6 +204,7 @@ impl<T: Real> Prepared<T> {
             arms: core::array::from_fn(|i| ArmConstants::of(&manipulator.arms[i])),
             pairs: PairConstants::all(manipulator),
             specialised: manipulator.is_reference_sequence(),
+            parasitic: manipulator.has_parasitic_rotation(),
         }
     }
 
@@ -212,13 +217,20 @@ impl<T: Real> Prepared<T> {
     /// [`Manipulator::inverse`] of the parameters, bit for bit.
     ///
     /// The constants serve the specialised path of the reference arm
-    /// sequence; a manipulator with another sequence takes the general path,
-    /// which needs none (the same as [`Manipulator::inverse`]).
+    /// sequence; a manipulator with another sequence, or the improved model
+    /// of one with a parasitic rotation, takes the general path, which needs
+    /// none (the same as [`Manipulator::inverse`]).
     pub fn inverse(&self, model: Model, pose: &Pose<T>) -> Result<Actuators<T>, Error> {
-        if !self.specialised {
+        if !self.takes_specialised_path(model) {
             return self.manipulator.inverse(model, pose);
         }
         self.inverse_specialised(model, pose)
+    }
+
+    /// [`Manipulator::takes_specialised_path`] from the flags decided once.
+    #[inline(always)]
+    fn takes_specialised_path(&self, model: Model) -> bool {
+        self.specialised && !(model.pivot_shift() && self.parasitic)
     }
 
     /// [`inverse`](Self::inverse) by the specialised path, its own function
@@ -238,7 +250,7 @@ impl<T: Real> Prepared<T> {
         model: Model,
         pose: &Pose<T>,
     ) -> Result<InverseSolution<T>, Error> {
-        if !self.specialised {
+        if !self.takes_specialised_path(model) {
             return self.manipulator.inverse_with_stats(model, pose);
         }
         let mut out = InverseSolution::ZERO;

@@ -18,6 +18,9 @@ use flexfit_reference::geometry::Geometry;
 const NESTED: &str = "            ";
 /// Indentation of the rows of a flat coefficient table.
 const FLAT: &str = "        ";
+/// Indentation of the rows of a coefficient table nested three deep (a hinge's
+/// parasitic rotation).
+const PARASITIC: &str = "                ";
 
 struct HingeView {
     name: String,
@@ -31,6 +34,19 @@ struct HingeView {
     degree: usize,
     range_lo: String,
     range_hi: String,
+    /// The parasitic rotation, for a hinge that has one.
+    parasitic: Option<ParasiticView>,
+}
+
+struct ParasiticView {
+    /// "y, z" or "x, z".
+    axes: String,
+    degrees: String,
+    max_urad: String,
+    max_error_nrad: String,
+    /// Per component φ_a, φ_b: the rows of its coefficient array.
+    coefficients: Vec<String>,
+    degree: usize,
 }
 
 struct ArmView {
@@ -61,6 +77,8 @@ struct LibTemplate {
     arms: Vec<ArmView>,
     /// `Prepared::specialised` of the manipulator.
     specialised: bool,
+    /// `Prepared::parasitic` of the manipulator.
+    parasitic: bool,
     ls_degree: usize,
     ls_terms: usize,
     ls_samples: usize,
@@ -89,7 +107,29 @@ fn hinge_view(fit: &HingeFit, hs: &HingeShift) -> Result<HingeView, String> {
         .components
         .iter()
         .fold(0.0f64, |a, c| a.max(c.rms_error));
+    let parasitic = match &fit.parasitic {
+        Some(p) => Some(ParasiticView {
+            axes: p.axes.join(", "),
+            degrees: p
+                .components
+                .iter()
+                .map(|c| c.degree.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            max_urad: format!("{:.1}", p.max_rotation * 1e6),
+            max_error_nrad: format!("{:.3}", p.max_error * 1e9),
+            coefficients: hs
+                .parasitic
+                .coefficients
+                .iter()
+                .map(|c| rows(c, PARASITIC))
+                .collect::<Result<Vec<_>, _>>()?,
+            degree: hs.parasitic.degree,
+        }),
+        None => None,
+    };
     Ok(HingeView {
+        parasitic,
         name: fit.name.clone(),
         axis: fit.axis.clone(),
         const_name: const_name(&fit.name, &fit.axis),
@@ -219,6 +259,7 @@ fn template(
         hinges,
         arms,
         specialised: prepared.specialised,
+        parasitic: prepared.parasitic,
         ls_degree: ls.degree,
         ls_terms: ls.terms(),
         ls_samples: load.samples,

@@ -1,6 +1,8 @@
 //! Pivot-shift fits of every distinct hinge: the three components of ε(θ) of a sweep,
-//! each a constrained polynomial in θ (see [`crate::hinge::polynomial`]).
+//! each a constrained polynomial in θ (see [`crate::hinge::polynomial`]), and its
+//! parasitic rotation when it has one ([`crate::hinge::parasitic`]).
 
+use crate::hinge::parasitic::{PARASITIC_LEVER, ParasiticFit, fit_parasitic};
 use crate::hinge::polynomial::{FitError, FitOptions, Objective, Parity, PolyFit, fit_auto};
 use crate::hinge::sweep::Sweep;
 use flexfit_reference::geometry::Geometry;
@@ -24,6 +26,11 @@ pub struct HingeFit {
     pub segments: Vec<usize>,
     /// Estimated discretisation error of the sweep.
     pub discretisation_error: f64,
+    /// The parasitic rotation about the other two axes, fitted to `max_error` /
+    /// [`PARASITIC_LEVER`] rad; absent for a hinge whose sweep stays within that (a
+    /// symmetric hinge, a TFCH, has none), and then not written to JSON.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parasitic: Option<ParasiticFit>,
 }
 
 /// How the parity of each component is chosen.
@@ -39,12 +46,14 @@ pub enum ParityChoice {
 
 /// Why a hinge could not be fitted.
 #[derive(Debug, Clone, thiserror::Error)]
-#[error("hinge '{name}' about {axis}, component ε_{component}: {source}")]
+#[error("hinge '{name}' about {axis}, component {quantity}_{component}: {source}")]
 pub struct HingeFitError {
     /// Hinge type.
     pub name: String,
     /// Axis.
     pub axis: String,
+    /// What was fitted: "ε" (the pivot shift) or "φ" (the parasitic rotation).
+    pub quantity: &'static str,
     /// Component (x, y or z).
     pub component: char,
     /// Cause.
@@ -84,6 +93,7 @@ pub fn fit_sweep(
         let fit = fit_auto(&theta, &values, &opts).map_err(|source| HingeFitError {
             name: sweep.name.clone(),
             axis: sweep.axis.clone(),
+            quantity: "ε",
             component: c,
             source,
         })?;
@@ -95,6 +105,24 @@ pub fn fit_sweep(
         theta.first().copied().unwrap_or(0.0),
         theta.last().copied().unwrap_or(0.0),
     );
+    let parasitic = fit_parasitic(
+        sweep,
+        objective,
+        parity == ParityChoice::Geometry,
+        max_error / PARASITIC_LEVER,
+        max_degree,
+    )
+    .map_err(|(j, source)| HingeFitError {
+        name: sweep.name.clone(),
+        axis: sweep.axis.clone(),
+        quantity: "φ",
+        component: match (sweep.axis.as_str(), j) {
+            ("x", 0) => 'y',
+            (_, 0) => 'x',
+            _ => 'z',
+        },
+        source,
+    })?;
     Ok(HingeFit {
         name: sweep.name.clone(),
         axis: sweep.axis.clone(),
@@ -103,6 +131,7 @@ pub fn fit_sweep(
         max_error,
         segments: sweep.segments.clone(),
         discretisation_error: sweep.discretisation_error,
+        parasitic,
     })
 }
 

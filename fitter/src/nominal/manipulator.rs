@@ -2,9 +2,11 @@
 //! `cargo xtask regenerate` bakes into the generated crate.
 
 use crate::hinge::fit::HingeFit;
+use crate::hinge::polynomial::PolyFit;
 use crate::hinge::sweep::axis_name;
 use flexfit_kinematics::{
     ArmParams, ArmSequence, HingeShift, Joint, LoadCorrection, MAX_TERMS, Manipulator,
+    ParasiticRotation,
 };
 use flexfit_reference::geometry::{ArmLayout, Geometry, HingeAxis, JointKind};
 use nalgebra::{Matrix3, Vector3};
@@ -44,9 +46,35 @@ fn array(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
-/// The pivot shift of one fitted hinge, in the arm axes before the joint.
+/// The pivot shift of one fitted hinge, in the arm axes before the joint, with its
+/// parasitic rotation if the fit has one ([`ParasiticRotation::NONE`] otherwise).
 pub fn shift(fit: &HingeFit) -> Result<HingeShift, ParamsError> {
-    let degree = fit.components.iter().map(|c| c.degree).max().unwrap_or(0);
+    let (coefficients, degree) = table::<3>(fit, &fit.components)?;
+    let parasitic = match &fit.parasitic {
+        Some(p) => {
+            let (coefficients, degree) = table::<2>(fit, &p.components)?;
+            ParasiticRotation {
+                coefficients,
+                degree,
+            }
+        }
+        None => ParasiticRotation::NONE,
+    };
+    Ok(HingeShift {
+        coefficients,
+        degree,
+        range: [fit.range.0, fit.range.1],
+        parasitic,
+    })
+}
+
+/// The coefficients of `components` in the kinematics' fixed capacity, with their
+/// highest degree.
+fn table<const N: usize>(
+    fit: &HingeFit,
+    components: &[PolyFit; N],
+) -> Result<([[f64; MAX_TERMS]; N], usize), ParamsError> {
+    let degree = components.iter().map(|c| c.degree).max().unwrap_or(0);
     if degree >= MAX_TERMS {
         return Err(ParamsError::DegreeTooHigh {
             name: fit.name.clone(),
@@ -54,17 +82,13 @@ pub fn shift(fit: &HingeFit) -> Result<HingeShift, ParamsError> {
             max: MAX_TERMS - 1,
         });
     }
-    let mut coefficients = [[0.0; MAX_TERMS]; 3];
-    for (k, c) in fit.components.iter().enumerate() {
+    let mut out = [[0.0; MAX_TERMS]; N];
+    for (k, c) in components.iter().enumerate() {
         for (i, v) in c.coefficients.iter().enumerate() {
-            coefficients[k][i] = *v;
+            out[k][i] = *v;
         }
     }
-    Ok(HingeShift {
-        coefficients,
-        degree,
-        range: [fit.range.0, fit.range.1],
-    })
+    Ok((out, degree))
 }
 
 /// The kinematic joint of a layout joint.

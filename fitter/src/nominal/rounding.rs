@@ -22,7 +22,8 @@ pub fn round(v: f64) -> f64 {
 /// `fit` with its polynomial coefficients rounded.
 pub fn round_hinge_fit(fit: &HingeFit) -> HingeFit {
     let mut f = fit.clone();
-    for c in f.components.iter_mut() {
+    let parasitic = f.parasitic.iter_mut().flat_map(|p| p.components.iter_mut());
+    for c in f.components.iter_mut().chain(parasitic) {
         for v in c.coefficients.iter_mut() {
             *v = round(*v);
         }

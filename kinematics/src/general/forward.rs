@@ -4,7 +4,8 @@ use super::inverse::residual_norm;
 use super::{check_range, eval, factor, jacobian};
 use crate::chain::{Angles, Neutral, goal, residual};
 use crate::forward::{
-    advance, check_progress, first_order_start, lambda_at, mul_t, omega_map, pose_system_singular,
+    advance, chain_solution, check_progress, first_order_start, lambda_at, mul_t, omega_map,
+    pose_system_singular,
 };
 use crate::linalg::{Lu, add, cross, dot, max_nan, mul_cols, mul_cols_t, mul_mv};
 use crate::pose::rotation_minus_identity;
@@ -83,7 +84,7 @@ pub(crate) fn forward<T: Real>(
             lus[i] = Some(lu);
         }
         if res <= T::TOLERANCE {
-            return solution(m, pivot_shift, act, &angles, pose, it);
+            return chain_solution(m, pivot_shift, act, &angles, pose, it, check_range);
         }
         check_progress(res, it)?;
         for (i, lu) in lus.iter().enumerate() {
@@ -124,29 +125,4 @@ pub(crate) fn forward<T: Real>(
         advance(&mut pose, &dp);
         it += 1;
     }
-}
-
-/// The solution at `pose` after `it` iterations; the improved model checks
-/// every hinge angle against its fitted range.
-fn solution<T: Real>(
-    m: &Manipulator<T>,
-    pivot_shift: bool,
-    act: &Actuators<T>,
-    angles: &[Angles<T>; 6],
-    pose: Pose<T>,
-    it: u8,
-) -> Result<ForwardSolution<T>, Error> {
-    let mut joints = [[T::ZERO; 6]; 6];
-    for i in 0..6 {
-        let a = &angles[i].th;
-        if pivot_shift {
-            check_range(&m.arms[i], a, i as u8 + 1)?;
-        }
-        joints[i] = [act[i], a[0], a[1], a[2], a[3], a[4]];
-    }
-    Ok(ForwardSolution {
-        pose,
-        joints,
-        iterations: it,
-    })
 }

@@ -43,6 +43,29 @@ fn turn<T: Real>(rot: &mut [V3<T>; 3], axis: usize, s: T, c: T) {
     rot[j] = sub(scale(cj, c), scale(ci, s));
 }
 
+/// Turns the frame `rot` (just after a hinge's Rot_axis(θ)) by its
+/// parasitic rotation Rot_a(φ_a) · Rot_b(φ_b), (a, b) the other two axes in
+/// increasing order ([`crate::ParasiticRotation`]), and returns the joint's
+/// angular velocity per unit θ: the hinge axis `w` (global) plus dφ_a/dθ
+/// about the frame's a axis after Rot_axis(θ) and dφ_b/dθ about its b axis
+/// after Rot_a(φ_a) (the derivative of the product R_0 · Rot_axis(θ) ·
+/// Rot_a(φ_a(θ)) · Rot_b(φ_b(θ)), factor by factor).
+#[inline(always)]
+fn turn_parasitic<T: Real>(
+    rot: &mut [V3<T>; 3],
+    axis: usize,
+    w: V3<T>,
+    phi: [T; 2],
+    dphi: [T; 2],
+) -> V3<T> {
+    let (a, b) = if axis == 0 { (1, 2) } else { (0, 2) };
+    let w = axpy(w, rot[a], dphi[0]);
+    turn(rot, a, phi[0].sin(), phi[0].cos());
+    let w = axpy(w, rot[b], dphi[1]);
+    turn(rot, b, phi[1].sin(), phi[1].cos());
+    w
+}
+
 #[inline(always)]
 fn scale<T: Real>(v: V3<T>, s: T) -> V3<T> {
     [v[0] * s, v[1] * s, v[2] * s]
@@ -50,8 +73,13 @@ fn scale<T: Real>(v: V3<T>, s: T) -> V3<T> {
 
 /// Evaluates `arm`'s chain, whatever its sequence, at the set-point `r`
 /// \[m\] and the angles `a` (θ1 … θ5 in sequence order), local base frame;
-/// `pivot_shift` selects the improved D–H hinges `Trans(ε(θ)) · Rot(θ)`
-/// (ε in the frame just before the hinge). `length` is L = l1 + … + l6.
+/// `pivot_shift` selects the improved D–H hinges `Trans(ε(θ)) · Rot(θ) ·
+/// R_par(φ(θ))` (ε in the frame just before the hinge, R_par the parasitic
+/// rotation of [`crate::ParasiticRotation`], about the shifted pivot).
+/// `length` is L = l1 + … + l6. The chain's `axis` of a hinge with a
+/// parasitic rotation is its angular velocity per unit θ, no longer a unit
+/// vector (the axis plus the parasitic rates, [`turn_parasitic`]), which is
+/// what the [`jacobian`] needs.
 ///
 /// An invalid sequence (not one actuator and five rotational joints) is
 /// evaluated as far as it goes: missing joints keep zero axes, which makes
@@ -87,20 +115,28 @@ pub(crate) fn eval<T: Real>(
                     Joint::HingeY => 1,
                     _ => 2,
                 };
+                let mut parasitic = None;
                 if ax < 2 {
                     if let Some(hinge) = arm.hinges.get(h)
                         && pivot_shift
-                        && !hinge.is_ideal()
                     {
-                        let (e, de) = hinge.eval(a.th[n]);
-                        o = add(o, mul_cols(&rot, e));
-                        dshift[n] = mul_cols(&rot, de);
+                        if !hinge.is_ideal() {
+                            let (e, de) = hinge.eval(a.th[n]);
+                            o = add(o, mul_cols(&rot, e));
+                            dshift[n] = mul_cols(&rot, de);
+                        }
+                        if !hinge.parasitic.is_none() {
+                            parasitic = Some(hinge.parasitic.eval(a.th[n]));
+                        }
                     }
                     h += 1;
                 }
                 axis[n] = rot[ax];
                 pivot[n] = o;
                 turn(&mut rot, ax, a.s[n], a.c[n]);
+                if let Some((phi, dphi)) = parasitic {
+                    axis[n] = turn_parasitic(&mut rot, ax, axis[n], phi, dphi);
+                }
                 n += 1;
             }
             _ => {}
@@ -200,3 +236,6 @@ pub(crate) fn check_range<T: Real>(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests;

@@ -21,6 +21,12 @@ pub fn manipulator_f32(m: &Manipulator<f64>) -> Manipulator<f32> {
                 coefficients: h.coefficients.map(|c| c.map(|x| x as f32)),
                 degree: h.degree,
                 range: h.range.map(|x| x as f32),
+                parasitic: {
+                    let mut p = HingeShift::<f32>::IDEAL.parasitic;
+                    p.coefficients = h.parasitic.coefficients.map(|c| c.map(|x| x as f32));
+                    p.degree = h.parasitic.degree;
+                    p
+                },
             }),
             load_correction: LoadCorrection {
                 coefficients: a.load_correction.coefficients.map(|x| x as f32),

@@ -21,6 +21,7 @@ pub fn x_hinge() -> HingeShift<f64> {
         coefficients: c,
         degree: 3,
         range: [-0.35, 0.35],
+        ..HingeShift::IDEAL
     }
 }
 
@@ -38,6 +39,7 @@ pub fn tfch_x() -> HingeShift<f64> {
         coefficients: c,
         degree: 6,
         range: [-0.35, 0.35],
+        ..HingeShift::IDEAL
     }
 }
 
