@@ -161,8 +161,7 @@ impl<T: Real> Manipulator<T> {
     /// other models ignore it). Otherwise every arm takes the general path.
     #[inline(always)]
     pub fn takes_specialised_path(&self, model: Model) -> bool {
-        self.is_reference_sequence()
-            && !(model.pivot_shift() && self.has_parasitic_rotation())
+        self.is_reference_sequence() && !(model.pivot_shift() && self.has_parasitic_rotation())
     }
 
     /// [`ArmParams::validate`] for every arm. The kinematics never panics on

@@ -143,7 +143,11 @@ pub fn fit_parasitic(
         components.push(fit_auto(&theta, &values, &opts).map_err(|e| (j, e))?);
     }
     let components: [PolyFit; 2] = components.try_into().expect("two components");
-    let axes = if sweep.axis == "x" { ["y", "z"] } else { ["x", "z"] };
+    let axes = if sweep.axis == "x" {
+        ["y", "z"]
+    } else {
+        ["x", "z"]
+    };
     Ok(Some(ParasiticFit {
         axes: axes.map(String::from),
         max_error: components.iter().fold(0.0f64, |a, c| a.max(c.max_error)),
