@@ -158,3 +158,109 @@ pub fn fit_parasitic(
         axis_remainder: angles.iter().fold(0.0f64, |a, v| a.max(v[2].abs())),
     }))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use flexfit_reference::hinge::HingeSample;
+
+    fn sweep(axis: &str, parasitic: impl Fn(f64) -> [f64; 2]) -> Sweep {
+        let thetas = crate::hinge::sweep::angles(0.26, 41);
+        Sweep {
+            name: "cs".into(),
+            axis: axis.into(),
+            leaf_length: 0.0134,
+            samples: thetas
+                .iter()
+                .map(|&theta| HingeSample {
+                    theta,
+                    eps: [0.0; 3],
+                    parasitic: parasitic(theta),
+                    moment: 0.0,
+                    stress: 0.0,
+                })
+                .collect(),
+            discretisation_error: 0.0,
+            segments: vec![],
+        }
+    }
+
+    /// Rot_k(θ) Rot_k(δ) Rot_a(φ_a) Rot_b(φ_b), composed here with nalgebra's axis-angle
+    /// rotations, is the sweep's exp(ψ) to round-off.
+    #[test]
+    fn the_cardan_angles_rebuild_the_swept_rotation() {
+        for axis in ["x", "y"] {
+            let s = sweep(axis, |t| [2e-4 * t, -4.8e-3 * t * t - 0.07 * t.powi(4)]);
+            let (k, others) = if axis == "x" {
+                (0, [1, 2])
+            } else {
+                (1, [0, 2])
+            };
+            let unit = |i: usize| Vector3::ith_axis(i);
+            for (sample, [a, b, d]) in s.samples.iter().zip(cardan_angles(&s)) {
+                let mut psi = Vector3::zeros();
+                psi[k] = sample.theta;
+                psi[others[0]] = sample.parasitic[0];
+                psi[others[1]] = sample.parasitic[1];
+                let truth = Rotation3::new(psi);
+                let rebuilt = Rotation3::from_axis_angle(&unit(k), sample.theta + d)
+                    * Rotation3::from_axis_angle(&unit(others[0]), a)
+                    * Rotation3::from_axis_angle(&unit(others[1]), b);
+                let off = (truth.matrix() - rebuilt.matrix()).amax();
+                assert!(off < 1e-15, "{axis} θ = {}: {off:e}", sample.theta);
+                // the remainder about the hinge axis is second order in the rotation
+                assert!(d.abs() < 1e-7, "{d:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_symmetric_hinge_gets_none_and_a_skewed_one_is_fitted_with_its_parity() {
+        let none = sweep("x", |_| [3e-13, -2e-12]);
+        assert_eq!(
+            fit_parasitic(&none, Objective::L2, true, 1e-8, 12).unwrap(),
+            None
+        );
+        let s = sweep("x", |t| [0.0, -4.8e-3 * t * t - 0.07 * t.powi(4)]);
+        let f = fit_parasitic(&s, Objective::L2, true, 1e-8, 12)
+            .unwrap()
+            .expect("fitted");
+        assert_eq!(f.axes, ["y", "z"].map(String::from));
+        // φ_y of Rx(θ)ᵀ exp(θ x + φ_z z) is odd (≈ θ φ_z / 2, from the first commutator
+        // term of the BCH series), φ_z even
+        assert_eq!(f.components[0].parity, Parity::Odd);
+        assert_eq!(f.components[1].parity, Parity::Even);
+        assert!(f.max_error <= 1e-8);
+        let angles = cardan_angles(&s);
+        for (sample, a) in s.samples.iter().zip(&angles) {
+            for j in 0..2 {
+                let e = (f.components[j].eval(sample.theta) - a[j]).abs();
+                assert!(e <= 1e-8, "{e:e}");
+            }
+        }
+        // at the end of the range φ_y is θ φ_z / 2 to a few per cent
+        let (t, a) = (s.samples[40].theta, angles[40]);
+        let phi_z = -4.8e-3 * t * t - 0.07 * t.powi(4);
+        assert!((a[0] - 0.5 * t * phi_z).abs() < 0.05 * (0.5 * t * phi_z).abs());
+    }
+
+    #[test]
+    fn parity_needs_a_mirrored_grid() {
+        assert_eq!(
+            data_parity(&[-1.0, 0.0, 1.0], &[2.0, 0.0, 2.0], 1e-12),
+            Parity::Even
+        );
+        assert_eq!(
+            data_parity(&[-1.0, 0.0, 1.0], &[-2.0, 0.0, 2.0], 1e-12),
+            Parity::Odd
+        );
+        assert_eq!(
+            data_parity(&[-1.0, 0.0, 1.0], &[1.0, 0.0, 2.0], 1e-12),
+            Parity::Any
+        );
+        assert_eq!(
+            data_parity(&[-1.0, 0.0, 0.9], &[2.0, 0.0, 2.0], 1e-12),
+            Parity::Any
+        );
+    }
+}
