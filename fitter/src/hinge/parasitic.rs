@@ -233,8 +233,8 @@ mod tests {
         assert!(f.max_error <= 1e-8);
         let angles = cardan_angles(&s);
         for (sample, a) in s.samples.iter().zip(&angles) {
-            for j in 0..2 {
-                let e = (f.components[j].eval(sample.theta) - a[j]).abs();
+            for (c, v) in f.components.iter().zip(a) {
+                let e = (c.eval(sample.theta) - v).abs();
                 assert!(e <= 1e-8, "{e:e}");
             }
         }
