@@ -115,6 +115,14 @@ struct HingeConst {
     coefficients: Vec<String>,
     degree: usize,
     range: String,
+    /// Its parasitic rotation, for a hinge that has one.
+    parasitic: Option<ParasiticConst>,
+}
+
+/// A hinge's parasitic rotation φ_a(θ), φ_b(θ) rounded to f32.
+struct ParasiticConst {
+    coefficients: Vec<String>,
+    degree: usize,
 }
 
 struct LoadConst {
@@ -257,6 +265,19 @@ fn hinge_const(i: usize, h: &HingeShift) -> Result<HingeConst, String> {
             .collect::<Result<_, _>>()?,
         degree: h.degree,
         range: list32(&h.range)?,
+        parasitic: if h.parasitic.is_none() {
+            None
+        } else {
+            Some(ParasiticConst {
+                coefficients: h
+                    .parasitic
+                    .coefficients
+                    .iter()
+                    .map(|c| rows32(c, "                "))
+                    .collect::<Result<_, _>>()?,
+                degree: h.parasitic.degree,
+            })
+        },
     })
 }
 

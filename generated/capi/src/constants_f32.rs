@@ -5,7 +5,7 @@
 //! entry points: nothing is converted at run time. SI units as in the f64 crate.
 
 use flexfit_kinematics::{
-    ArmParams, ArmSequence, FreeMirror, HingeShift, LoadCorrection, Manipulator,
+    ArmParams, ArmSequence, FreeMirror, HingeShift, LoadCorrection, Manipulator, ParasiticRotation,
 };
 
 /// FNV-1a 64 hash of the geometry file these constants were generated from.
@@ -37,6 +37,7 @@ pub const HINGE_1: HingeShift<f32> = HingeShift {
     ],
     degree: 6,
     range: [-0.34906584, 0.34906584],
+    parasitic: ParasiticRotation::NONE,
 };
 
 /// Pivot shift ε(θ) of a hinge type: per component (x, y, z) the monomial coefficients
@@ -65,6 +66,7 @@ pub const HINGE_2: HingeShift<f32> = HingeShift {
     ],
     degree: 6,
     range: [-0.34906584, 0.34906584],
+    parasitic: ParasiticRotation::NONE,
 };
 
 /// Load correction of the set-points Δr(θ1 … θ5), m (monomials of θ · inverse_scale).
