@@ -365,11 +365,11 @@ fn forward_dh<T: Real>(
             for (i, arm) in m.arms.iter().enumerate() {
                 let s = &arm.load_correction;
                 corr[i] = if it == 1 {
-                    let (d, g) = s.correction_and_gradient(&angles[i].th);
+                    let (d, g) = s.set_point_correction_and_gradient(&angles[i].th, act[i]);
                     grads[i] = g;
                     d
                 } else {
-                    s.correction(&angles[i].th)
+                    s.set_point_correction(&angles[i].th, act[i])
                 };
             }
         }

@@ -175,8 +175,10 @@ impl<T: Real> Manipulator<T> {
                         }
                         let shifts = [&arms[0].load_correction, &arms[1].load_correction];
                         let dr = match interleaved {
-                            Some(pc) => correction_pair_interleaved(shifts, &pc[p], &s.angles.th),
-                            None => correction_pair(shifts, &s.angles.th),
+                            Some(pc) => {
+                                correction_pair_interleaved(shifts, &pc[p], &s.angles.th, s.r)
+                            }
+                            None => correction_pair(shifts, &s.angles.th, s.r),
                         };
                         for l in 0..2 {
                             let i = 2 * p + l;

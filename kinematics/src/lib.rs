@@ -45,6 +45,7 @@ mod pose;
 mod prepared;
 mod real;
 mod sequence;
+mod set_point_polynomial;
 
 pub use error::Error;
 pub use forward::{FORWARD_MAX_ITERATIONS, ForwardSolution};
@@ -56,7 +57,8 @@ pub use hinge::{HingeShift, MAX_TERMS};
 pub use inverse::{INVERSE_MAX_ITERATIONS, InverseSolution};
 pub use lanes::P2;
 pub use load_correction::{
-    LOAD_CORRECTION_MAX_DEGREE, LOAD_CORRECTION_TERMS, LoadCorrection, load_correction_terms,
+    LOAD_CORRECTION_MAX_DEGREE, LOAD_CORRECTION_MAX_DEGREE_SET_POINT, LOAD_CORRECTION_SET_POINT,
+    LOAD_CORRECTION_TERMS, LoadCorrection, load_correction_terms,
 };
 pub use manipulator::{ArmParams, Manipulator};
 pub use model::Model;

@@ -7,20 +7,58 @@
 //! joint angles alone, and so is the set-point error it causes: Δr(θ1 … θ5),
 //! fitted by the fitter (`flexfit_fitter::load_correction`) as a polynomial without
 //! constant term in the scaled angles θ / s.
+//!
+//! With the actuator inside the strut the joints' lever arms depend on the
+//! set-point as well, and the correction is Δr(θ1 … θ5, r): a correction whose
+//! [`degree`](LoadCorrection::degree) carries [`LOAD_CORRECTION_SET_POINT`]
+//! is a polynomial of total degree ≤ [`LOAD_CORRECTION_MAX_DEGREE_SET_POINT`]
+//! in (θ1 … θ5, r) / s, r the chain's set-point (what the improved chain
+//! needs, before the correction). The inverse adds Δr(θ, r) to the chain's r;
+//! the forward solves r_chain = r_set − Δr(θ, r_chain) by a fixed number of
+//! substitutions ([`LoadCorrection::set_point_correction`]).
 
 use crate::Real;
 use crate::lanes::{Num, P2};
 use crate::monomials::monomials_up_to;
+use crate::set_point_polynomial as sp;
 
-/// Highest total degree of the correction polynomial.
+/// Highest total degree of the correction polynomial in the angles alone.
 pub const LOAD_CORRECTION_MAX_DEGREE: usize = 4;
 
 /// Monomials of total degree 1 … [`LOAD_CORRECTION_MAX_DEGREE`] in five variables.
 pub const LOAD_CORRECTION_TERMS: usize = 125;
 
-/// Number of monomials of total degree 1 … `degree` in five variables.
+/// Flag added to [`LoadCorrection::degree`] for a correction that takes the
+/// arm's chain set-point r as a sixth variable besides θ1 … θ5: `degree =
+/// LOAD_CORRECTION_SET_POINT + d` with the total degree d = 1 …
+/// [`LOAD_CORRECTION_MAX_DEGREE_SET_POINT`].
+pub const LOAD_CORRECTION_SET_POINT: usize = 16;
+
+/// Highest total degree of a correction in (θ1 … θ5, r): C(3 + 6, 6) − 1 = 83
+/// monomials, which fit the [`LOAD_CORRECTION_TERMS`] coefficients (degree 4
+/// would need 209).
+pub const LOAD_CORRECTION_MAX_DEGREE_SET_POINT: usize = sp::MAX_DEGREE;
+
+/// Substitutions r_chain ← r_set − Δr(θ, r_chain) of the forward direction,
+/// starting from r_chain = r_set: the error after them is |∂Δr/∂r|³ |Δr|,
+/// below 1e-18 m for any correction with |∂Δr/∂r| < 1e-3 and |Δr| < 1 mm.
+const SET_POINT_SUBSTITUTIONS: usize = 3;
+
+/// Number of monomials of the correction whose [`LoadCorrection::degree`] is
+/// `degree`: of total degree 1 … `degree` in five variables (capped at
+/// [`LOAD_CORRECTION_MAX_DEGREE`]), or, with [`LOAD_CORRECTION_SET_POINT`]
+/// added, of total degree 1 … d in six (capped at
+/// [`LOAD_CORRECTION_MAX_DEGREE_SET_POINT`]).
 pub const fn load_correction_terms(degree: usize) -> usize {
-    monomials_up_to(5, degree, LOAD_CORRECTION_MAX_DEGREE)
+    if degree & LOAD_CORRECTION_SET_POINT != 0 {
+        monomials_up_to(
+            sp::VARIABLES,
+            degree & !LOAD_CORRECTION_SET_POINT,
+            sp::MAX_DEGREE,
+        )
+    } else {
+        monomials_up_to(5, degree, LOAD_CORRECTION_MAX_DEGREE)
+    }
 }
 
 /// The correction Δr(θ) = Σ c_k m_k(θ1/s, …, θ5/s) of one arm, m, over the
@@ -30,10 +68,14 @@ pub struct LoadCorrection<T = f64> {
     /// Coefficient of each monomial, m; those beyond [`terms`](Self::terms)
     /// are ignored.
     pub coefficients: [T; LOAD_CORRECTION_TERMS],
-    /// Total degree, 0 (no correction) … [`LOAD_CORRECTION_MAX_DEGREE`].
+    /// Total degree, 0 (no correction) … [`LOAD_CORRECTION_MAX_DEGREE`] in
+    /// θ1 … θ5; or [`LOAD_CORRECTION_SET_POINT`] + 1 …
+    /// [`LOAD_CORRECTION_MAX_DEGREE_SET_POINT`] for a polynomial in θ1 … θ5
+    /// and the set-point r.
     pub degree: usize,
     /// 1 / s, 1/rad: the angles are scaled by it before the monomials are
-    /// formed (s is the largest angle of the fit's samples).
+    /// formed (s is the largest angle of the fit's samples); the set-point r
+    /// (m) is scaled by the same number, read as 1/m.
     pub inverse_scale: T,
 }
 
@@ -50,13 +92,135 @@ impl<T: Real> LoadCorrection<T> {
         load_correction_terms(self.degree)
     }
 
+    /// Whether the set-point r is a variable ([`LOAD_CORRECTION_SET_POINT`]).
+    #[inline(always)]
+    pub const fn has_set_point(&self) -> bool {
+        self.degree & LOAD_CORRECTION_SET_POINT != 0
+    }
+
+    /// The degree-4 polynomial in the angles alone that the fast paths
+    /// evaluate block by block.
+    #[inline(always)]
+    const fn is_quartic(&self) -> bool {
+        !self.has_set_point() && self.degree >= LOAD_CORRECTION_MAX_DEGREE
+    }
+
+    /// The scaled variables (θ1 … θ5, r) · inverse_scale.
+    #[inline(always)]
+    fn scaled6(&self, angles: &[T; 5], set_point: T) -> [T; 6] {
+        core::array::from_fn(|i| {
+            if i < 5 {
+                angles[i % 5] * self.inverse_scale
+            } else {
+                set_point * self.inverse_scale
+            }
+        })
+    }
+
+    /// The monomials at the joint angles θ1 … θ5 \[rad\] and the chain's
+    /// set-point r \[m\], in coefficient order: [`monomials`](Self::monomials)
+    /// for a correction in the angles alone (r unused), else those of
+    /// (θ, r) · inverse_scale of total degree 1 … d, depth first over
+    /// i ≤ j ≤ k with r the last variable (formed exactly as
+    /// [`correction_at`](Self::correction_at) forms them). Entries beyond
+    /// [`terms`](Self::terms) are left alone.
+    pub fn monomials_at(
+        &self,
+        angles: &[T; 5],
+        set_point: T,
+        out: &mut [T; LOAD_CORRECTION_TERMS],
+    ) {
+        if !self.has_set_point() {
+            return self.monomials(angles, out);
+        }
+        let x = self.scaled6(angles, set_point);
+        sp::monomials(self.degree & !LOAD_CORRECTION_SET_POINT, &x, out);
+    }
+
+    /// Δr, m, at the joint angles θ1 … θ5 \[rad\] and the chain's set-point r
+    /// \[m\] (the improved chain's, before the correction): bit for bit
+    /// [`correction`](Self::correction) for a correction in the angles alone;
+    /// exactly 0 with [`NONE`](Self::NONE) or at θ = 0, r = 0.
+    pub fn correction_at(&self, angles: &[T; 5], set_point: T) -> T {
+        if !self.has_set_point() {
+            return self.correction(angles);
+        }
+        let x = self.scaled6(angles, set_point);
+        sp::value(
+            self.degree & !LOAD_CORRECTION_SET_POINT,
+            |k| self.coefficients[k % LOAD_CORRECTION_TERMS],
+            &x,
+        )
+    }
+
+    /// Δr (m) at (θ \[rad\], r \[m\]) as [`correction_at`](Self::correction_at)
+    /// (the same bits), with ∂Δr/∂θ1 … ∂Δr/∂θ5 (m/rad) and ∂Δr/∂r
+    /// (dimensionless; 0 for a correction in the angles alone).
+    pub fn correction_and_gradient_at(&self, angles: &[T; 5], set_point: T) -> (T, [T; 5], T) {
+        if !self.has_set_point() {
+            let (v, g) = self.correction_and_gradient(angles);
+            return (v, g, T::ZERO);
+        }
+        let x = self.scaled6(angles, set_point);
+        let (v, g) = sp::value_and_gradient(
+            self.degree & !LOAD_CORRECTION_SET_POINT,
+            |k| self.coefficients[k % LOAD_CORRECTION_TERMS],
+            &x,
+        );
+        let s = self.inverse_scale;
+        (
+            v,
+            [g[0] * s, g[1] * s, g[2] * s, g[3] * s, g[4] * s],
+            g[5] * s,
+        )
+    }
+
+    /// The forward direction: the Δr (m) with r_chain = `set_point` − Δr
+    /// and Δr = Δr(θ, r_chain) at the joint angles θ \[rad\], for the actuator
+    /// at `set_point` \[m\]. Bit for bit [`correction`](Self::correction) for a
+    /// correction in the angles alone; else from a fixed number of
+    /// substitutions starting at r_chain = `set_point`.
+    pub fn set_point_correction(&self, angles: &[T; 5], set_point: T) -> T {
+        if !self.has_set_point() {
+            return self.correction(angles);
+        }
+        let mut dr = T::ZERO;
+        for _ in 0..SET_POINT_SUBSTITUTIONS {
+            dr = self.correction_at(angles, set_point - dr);
+        }
+        dr
+    }
+
+    /// [`set_point_correction`](Self::set_point_correction) (the same bits)
+    /// with its gradient ∂Δr/∂θ1 … ∂Δr/∂θ5 at a fixed set-point, m/rad:
+    /// ∇_θΔr / (1 + ∂Δr/∂r) at r_chain. Bit for bit
+    /// [`correction_and_gradient`](Self::correction_and_gradient) for a
+    /// correction in the angles alone.
+    pub fn set_point_correction_and_gradient(&self, angles: &[T; 5], set_point: T) -> (T, [T; 5]) {
+        if !self.has_set_point() {
+            return self.correction_and_gradient(angles);
+        }
+        let mut dr = T::ZERO;
+        for _ in 0..SET_POINT_SUBSTITUTIONS - 1 {
+            dr = self.correction_at(angles, set_point - dr);
+        }
+        let (v, g, dr_dr) = self.correction_and_gradient_at(angles, set_point - dr);
+        let k = T::ONE / (T::ONE + dr_dr);
+        (v, g.map(|d| d * k))
+    }
+
     /// The monomials of the scaled angles x = θ · `inverse_scale` in
     /// coefficient order: depth first over i ≤ j ≤ k ≤ l, i.e. x_i, then
     /// x_i x_i, x_i x_i x_i, x_i x_i x_i x_i, x_i x_i x_i x_{i+1}, …, then
     /// x_i x_{i+1}, … (formed exactly as [`correction`](Self::correction)
     /// forms them); entries beyond
-    /// [`terms`](Self::terms) are left alone.
+    /// [`terms`](Self::terms) are left alone. For a correction with the
+    /// set-point ([`has_set_point`](Self::has_set_point)), those of
+    /// [`monomials_at`](Self::monomials_at) at r = 0.
     pub fn monomials(&self, angles: &[T; 5], out: &mut [T; LOAD_CORRECTION_TERMS]) {
+        if self.has_set_point() {
+            return self.monomials_at(angles, T::ZERO, out);
+        }
         let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
         let b = basis(&x);
         for (n, (_, (p, q))) in factor_list(self.degree.min(LOAD_CORRECTION_MAX_DEGREE)).enumerate()
@@ -68,12 +232,17 @@ impl<T: Real> LoadCorrection<T> {
     }
 
     /// Δr, m, at the joint angles θ1 … θ5 \[rad\]; exactly 0 with
-    /// [`NONE`](Self::NONE) or at θ = 0.
+    /// [`NONE`](Self::NONE) or at θ = 0. A correction with the set-point
+    /// ([`has_set_point`](Self::has_set_point)) is evaluated at r = 0 here:
+    /// use [`correction_at`](Self::correction_at) for it.
     pub fn correction(&self, angles: &[T; 5]) -> T {
         if self.degree == 0 {
             return T::ZERO;
         }
         let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
+        if self.has_set_point() {
+            return self.correction_at(angles, T::ZERO);
+        }
         if self.degree >= LOAD_CORRECTION_MAX_DEGREE {
             return quartic::<T, false>(
                 &|k| self.coefficients[k % LOAD_CORRECTION_TERMS],
@@ -87,12 +256,17 @@ impl<T: Real> LoadCorrection<T> {
     }
 
     /// Δr (m) and its gradient ∂Δr/∂θ1 … ∂Δr/∂θ5 (m/rad) at `angles`
-    /// \[rad\]; the value is bit for bit [`correction`](Self::correction)'s.
+    /// \[rad\]; the value is bit for bit [`correction`](Self::correction)'s
+    /// (at r = 0 for a correction with the set-point).
     pub fn correction_and_gradient(&self, angles: &[T; 5]) -> (T, [T; 5]) {
         if self.degree == 0 {
             return (T::ZERO, [T::ZERO; 5]);
         }
         let x: [T; 5] = core::array::from_fn(|i| angles[i] * self.inverse_scale);
+        if self.has_set_point() {
+            let (v, g, _) = self.correction_and_gradient_at(angles, T::ZERO);
+            return (v, g);
+        }
         if self.degree >= LOAD_CORRECTION_MAX_DEGREE {
             let mut g = [T::ZERO; 5];
             let v = quartic::<T, true>(
@@ -115,15 +289,17 @@ impl<T: Real> LoadCorrection<T> {
     }
 }
 
-/// Δr (m) of two arms at their joint angles θ1 … θ5 \[rad\], one per lane:
-/// lane for lane bit for bit [`LoadCorrection::correction`], with the degree-4
-/// polynomials of both arms evaluated side by side.
+/// Δr (m) of two arms at their joint angles θ1 … θ5 \[rad\] and chain
+/// set-points r \[m\], one per lane: lane for lane bit for bit
+/// [`LoadCorrection::correction_at`], with the degree-4 polynomials in the
+/// angles alone of both arms evaluated side by side.
 // Out of line: inlined into the inverse solver, its 250 coefficient pairs
 // compete with the solver's state for registers and it spills more.
 #[inline(never)]
 pub(crate) fn correction_pair<T: Real>(
     shifts: [&LoadCorrection<T>; 2],
     angles: &[P2<T>; 5],
+    set_points: P2<T>,
 ) -> P2<T> {
     let [a, b] = shifts;
     let c = |k: usize| {
@@ -134,7 +310,7 @@ pub(crate) fn correction_pair<T: Real>(
         return dr;
     }
     P2(core::array::from_fn(|l| {
-        shifts[l].correction(&angles.map(|v| v.0[l]))
+        shifts[l].correction_at(&angles.map(|v| v.0[l]), set_points.0[l])
     }))
 }
 
@@ -146,16 +322,18 @@ pub(crate) fn correction_pair_interleaved<T: Real>(
     shifts: [&LoadCorrection<T>; 2],
     interleaved: &crate::PairConstants<T>,
     angles: &[P2<T>; 5],
+    set_points: P2<T>,
 ) -> P2<T> {
     let c = |k: usize| interleaved.load_correction[k % LOAD_CORRECTION_TERMS];
     if let Some(dr) = quartic_pair(shifts, angles, c) {
         return dr;
     }
-    correction_pair(shifts, angles)
+    correction_pair(shifts, angles, set_points)
 }
 
 /// Both arms' degree-4 polynomials side by side, with the coefficient pair
-/// `c(k)` of monomial k; `None` unless both arms have one (of degree ≥ 4).
+/// `c(k)` of monomial k; `None` unless both arms have one (of degree ≥ 4, in
+/// the angles alone).
 #[inline(always)]
 fn quartic_pair<T: Real>(
     shifts: [&LoadCorrection<T>; 2],
@@ -163,7 +341,7 @@ fn quartic_pair<T: Real>(
     c: impl Fn(usize) -> P2<T>,
 ) -> Option<P2<T>> {
     let [a, b] = shifts;
-    if a.degree >= LOAD_CORRECTION_MAX_DEGREE && b.degree >= LOAD_CORRECTION_MAX_DEGREE {
+    if a.is_quartic() && b.is_quartic() {
         let s = P2([a.inverse_scale, b.inverse_scale]);
         let x: [P2<T>; 5] = core::array::from_fn(|i| angles[i] * s);
         return Some(quartic::<_, false>(&c, &x, &mut [P2::splat(T::ZERO); 5]));
@@ -488,7 +666,7 @@ mod tests {
             (a, LoadCorrection::NONE),
             (LoadCorrection { degree: 2, ..b }, a),
         ] {
-            let p = correction_pair([&x, &y], &angles);
+            let p = correction_pair([&x, &y], &angles, P2([1e-3, -2e-3]));
             assert_eq!(p.0[0].to_bits(), x.correction(&ta).to_bits());
             assert_eq!(p.0[1].to_bits(), y.correction(&tb).to_bits());
         }

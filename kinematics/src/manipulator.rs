@@ -121,7 +121,14 @@ impl<T: Real> ArmParams<T> {
             }
         }
         let s = &self.load_correction;
-        if s.degree > crate::LOAD_CORRECTION_MAX_DEGREE {
+        let d = s.degree & !crate::LOAD_CORRECTION_SET_POINT;
+        if s.has_set_point() {
+            if d == 0 || d > crate::LOAD_CORRECTION_MAX_DEGREE_SET_POINT {
+                return bad(
+                    "a load correction with the set-point needs a degree of 1 … LOAD_CORRECTION_MAX_DEGREE_SET_POINT",
+                );
+            }
+        } else if s.degree > crate::LOAD_CORRECTION_MAX_DEGREE {
             return bad("the load-correction degree is above LOAD_CORRECTION_MAX_DEGREE");
         }
         if !s.coefficients.iter().all(|c| c.is_finite()) || !s.inverse_scale.is_finite() {

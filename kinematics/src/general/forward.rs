@@ -54,7 +54,9 @@ pub(crate) fn forward<T: Real>(
             let (arm, n) = (&m.arms[i], &neutral[i]);
             let g = goal(arm, n, t, &rm1, &lam.q);
             let (r, grad) = if loaded(i) {
-                let (dr, grad) = arm.load_correction.correction_and_gradient(&angles[i].th);
+                let (dr, grad) = arm
+                    .load_correction
+                    .set_point_correction_and_gradient(&angles[i].th, act[i]);
                 (act[i] - dr, Some(grad))
             } else {
                 (act[i], None)

@@ -29,7 +29,7 @@ pub(crate) fn inverse<T: Real>(
         if pivot_shift {
             check_range(arm, &th, no)?;
             if arm.load_correction.degree > 0 {
-                r += arm.load_correction.correction(&th);
+                r += arm.load_correction.correction_at(&th, r);
                 if !r.is_finite() {
                     return Err(Error::Overflow { arm: Some(no) });
                 }
