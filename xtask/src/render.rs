@@ -11,7 +11,9 @@ use flexfit_fitter::hinge::sweep::axis_name;
 use flexfit_fitter::nominal::manipulator::shift;
 use flexfit_fitter::nominal::rounding::DIGITS;
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
-use flexfit_kinematics::{ArmConstants, ArmSequence, HingeShift, Prepared};
+use flexfit_kinematics::{
+    ArmConstants, ArmSequence, HingeShift, LOAD_CORRECTION_SET_POINT, LoadCorrection, Prepared,
+};
 use flexfit_reference::geometry::Geometry;
 
 /// Indentation of the rows of a coefficient table nested two arrays deep.
@@ -40,8 +42,51 @@ struct ArmView {
     base_frame: String,
     lengths: String,
     hinges: String,
+    /// The name of its kind's `LoadCorrection` constant.
+    load_correction: String,
     /// The `ArmSequence` literal.
     sequence: String,
+}
+
+/// The load correction of a kind of arm other than arm 1's.
+struct KindView {
+    const_name: String,
+    /// The arms, 1-based, comma-separated.
+    arms: String,
+    arguments: &'static str,
+    scaled: &'static str,
+    variables: &'static str,
+    total_degree: usize,
+    terms: usize,
+    samples: usize,
+    max_correction_nm: String,
+    max_residual_nm: String,
+    rms_residual_nm: String,
+    coefficients: String,
+    degree: usize,
+    inverse_scale: String,
+}
+
+/// How the header and the doc comments name a correction's variables: (arguments of
+/// Δr, what is scaled, the variables in words).
+fn variables_of(c: &LoadCorrection) -> (&'static str, &'static str, &'static str) {
+    if c.has_set_point() {
+        ("θ1 … θ5, r", "(θ, r)", "θ1 … θ5 and the set-point r")
+    } else {
+        ("θ1 … θ5", "θ", "θ1 … θ5")
+    }
+}
+
+/// The total degree of a correction (its `degree` without the set-point flag).
+fn total_degree(c: &LoadCorrection) -> usize {
+    c.degree & !LOAD_CORRECTION_SET_POINT
+}
+
+fn arm_list(arms: &[usize]) -> String {
+    arms.iter()
+        .map(|a| (a + 1).to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 #[derive(Template)]
@@ -62,6 +107,16 @@ struct LibTemplate {
     /// `Prepared::specialised` of the manipulator.
     specialised: bool,
     ls_degree: usize,
+    ls_total_degree: usize,
+    ls_variables: &'static str,
+    ls_arguments: &'static str,
+    ls_scaled: &'static str,
+    /// "every arm", or the arms of arm 1's kind when there are several kinds.
+    ls_whose: String,
+    /// Empty, or " of arms …" when there are several kinds.
+    ls_whose_header: String,
+    /// The corrections of the other kinds of arm (none when every arm is of one kind).
+    ls_kinds: Vec<KindView>,
     ls_terms: usize,
     ls_samples: usize,
     ls_max_correction_nm: String,
@@ -181,6 +236,64 @@ fn template(
         .iter()
         .map(|f| hinge_view(f, &shift(f).map_err(|e| e.to_string())?))
         .collect::<Result<Vec<_>, _>>()?;
+    // kind k ≥ 1 of arm is `LOAD_CORRECTION_{k + 1}`
+    let kind_name = |k: usize| {
+        if k == 0 {
+            "LOAD_CORRECTION".to_string()
+        } else {
+            format!("LOAD_CORRECTION_{}", k + 1)
+        }
+    };
+    let mut arm_kind = [0usize; 6];
+    for (k, kind) in load.kinds.iter().enumerate() {
+        for &a in &kind.arms {
+            if let Some(slot) = arm_kind.get_mut(a) {
+                *slot = k;
+            }
+        }
+    }
+    let mut ls_kinds = vec![];
+    for (k, kind) in load.kinds.iter().enumerate().skip(1) {
+        let c = &kind.correction;
+        let (arguments, scaled, variables) = variables_of(c);
+        ls_kinds.push(KindView {
+            const_name: kind_name(k),
+            arms: arm_list(&kind.arms),
+            arguments,
+            scaled,
+            variables,
+            total_degree: total_degree(c),
+            terms: c.terms(),
+            samples: kind.samples,
+            max_correction_nm: format!("{:.1}", kind.max_correction * 1e9),
+            max_residual_nm: format!("{:.2}", kind.max_residual * 1e9),
+            rms_residual_nm: format!("{:.2}", kind.rms_residual * 1e9),
+            coefficients: rows(&c.coefficients, FLAT)?,
+            degree: c.degree,
+            inverse_scale: lit(c.inverse_scale)?,
+        });
+    }
+    // arm 1's kind: the aggregate is its own when every arm is of that kind
+    let (ls_samples, ls_max_correction, ls_max_residual, ls_rms_residual) = match load.kinds.first()
+    {
+        Some(k) if load.kinds.len() > 1 => {
+            (k.samples, k.max_correction, k.max_residual, k.rms_residual)
+        }
+        _ => (
+            load.samples,
+            load.max_correction,
+            load.max_residual,
+            load.rms_residual,
+        ),
+    };
+    let (ls_whose, ls_whose_header) = match load.kinds.first() {
+        Some(k) if load.kinds.len() > 1 => {
+            let arms = arm_list(&k.arms);
+            (format!("arms {arms}"), format!(" of arms {arms}"))
+        }
+        _ => ("every arm".to_string(), String::new()),
+    };
+    let (ls_arguments, ls_scaled, ls_variables) = variables_of(ls);
     let mut arms = vec![];
     for (i, a) in nominal.manipulator.arms.iter().enumerate() {
         let slot_names: Vec<String> = geometry
@@ -195,6 +308,7 @@ fn template(
             base_frame: frame(&a.base_frame)?,
             lengths: list(&a.lengths)?,
             hinges: slot_names.join(", "),
+            load_correction: kind_name(arm_kind[i]),
             sequence: sequence_literal(&a.sequence),
         });
     }
@@ -220,11 +334,18 @@ fn template(
         arms,
         specialised: prepared.specialised,
         ls_degree: ls.degree,
+        ls_total_degree: total_degree(ls),
+        ls_variables,
+        ls_arguments,
+        ls_scaled,
+        ls_whose,
+        ls_whose_header,
+        ls_kinds,
         ls_terms: ls.terms(),
-        ls_samples: load.samples,
-        ls_max_correction_nm: format!("{:.1}", load.max_correction * 1e9),
-        ls_max_residual_nm: format!("{:.2}", load.max_residual * 1e9),
-        ls_rms_residual_nm: format!("{:.2}", load.rms_residual * 1e9),
+        ls_samples,
+        ls_max_correction_nm: format!("{:.1}", ls_max_correction * 1e9),
+        ls_max_residual_nm: format!("{:.2}", ls_max_residual * 1e9),
+        ls_rms_residual_nm: format!("{:.2}", ls_rms_residual * 1e9),
         ls_coefficients: rows(&ls.coefficients, FLAT)?,
         ls_inverse_scale: lit(ls.inverse_scale)?,
         fm_degree: fm.degree,

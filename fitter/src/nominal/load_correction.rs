@@ -4,19 +4,26 @@
 //! Inside an arm every hinge carries that wrench (dominated by the torsion link's torque
 //! k₃θ₃), and at large angles the hinges answer it nonlinearly (they shorten
 //! quadratically in the twisting moment; see [`crate::diagnostics::elastic`], which isolates this).
-//! The wrench is a function of the joint angles alone (J_armᵀ W = τ(θ)), so the
-//! resulting set-point error is too: Δr(θ1 … θ5), the same function for every arm of a
-//! geometry (the arms differ only in where they are mounted, and there is no gravity).
+//! The wrench is a function of the arm's joints (J_armᵀ W = τ(θ)), so the resulting
+//! set-point error is too. With the actuator first the lever arms do not depend on the
+//! set-point (the slider carries the whole chain), and the error is Δr(θ1 … θ5); with
+//! the actuator inside the strut they change with r, and it is Δr(θ1 … θ5, r). The
+//! function is the same for every arm of one kind ([`arm_kinds`]: arms of one kind
+//! differ only in where they are mounted, and there is no gravity), so one correction
+//! is fitted per kind, from that kind's arms' samples, and each arm gets its kind's.
 //!
-//! This module fits Δr as a polynomial in the five joint angles (no constant term, so
-//! the neutral pose stays exact) by least squares on samples of the full flexure model:
+//! This module fits Δr as a polynomial in the arm's joint variables (no constant term,
+//! so the neutral pose stays exact) by least squares on samples of the full flexure model:
 //! Δr = r_reference − r_improved at the joints of the improved D-H inverse kinematics,
 //! for poses spread over a box 10 % larger than the workspace (so that the workspace's
 //! corners are interpolated, not extrapolated). The comparison grid of `flexfit compare`
 //! is not among the samples, so the comparison stays an honest check.
 
 use faer::Mat;
-use flexfit_kinematics::{LOAD_CORRECTION_TERMS, LoadCorrection, Manipulator, Model, Pose};
+use flexfit_kinematics::{
+    LOAD_CORRECTION_MAX_DEGREE_SET_POINT, LOAD_CORRECTION_SET_POINT, LOAD_CORRECTION_TERMS,
+    LoadCorrection, Manipulator, Model, Pose,
+};
 use flexfit_reference::geometry::Geometry;
 use flexfit_reference::mechanism::{Inverse, MechanismError};
 use flexfit_reference::solve::SolverOptions;
@@ -31,14 +38,65 @@ pub const SAMPLE_POSES: usize = 400;
 /// Seed of the sample poses (fixed: regeneration is deterministic).
 pub const SAMPLE_SEED: u64 = 0x5eed_10ad;
 
-/// One sample: an arm's improved D-H joint angles θ1 … θ5 (rad) and the set-point
-/// correction Δr (m) the full flexure model needs there.
+/// One sample: an arm's improved D-H joints (θ1 … θ5 in rad, the set-point r in m)
+/// and the set-point correction Δr (m) the full flexure model needs there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
+    /// The arm, 0-based (arm 1 is 0).
+    pub arm: usize,
     /// θ1 … θ5, rad.
     pub angles: [f64; 5],
+    /// r_improved: the improved chain's set-point, before the correction, m.
+    pub set_point: f64,
     /// r_reference − r_improved, m.
     pub correction: f64,
+}
+
+/// The variables a kind of arm's correction is a polynomial in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variables {
+    /// θ1 … θ5: the actuator is the arm's first joint.
+    Angles,
+    /// θ1 … θ5 and the set-point r: the actuator is inside the strut, so the joints'
+    /// lever arms depend on r.
+    AnglesAndSetPoint,
+}
+
+impl Variables {
+    /// The variables of an arm whose actuator is joint `actuator` (0-based) of its chain.
+    pub fn of_actuator(actuator: usize) -> Self {
+        if actuator == 0 {
+            Variables::Angles
+        } else {
+            Variables::AnglesAndSetPoint
+        }
+    }
+}
+
+/// The kind of each arm: arms 1 … 6 (indices 0 … 5) numbered by kind in order of first
+/// appearance, so arm 1 is of kind 0. Two arms are of one kind when their layouts
+/// ([`flexfit_reference::geometry::ArmLayout`]) are equal: the same joints in the same
+/// order (the actuator's place, each hinge's type and axis, the torsion link), the same
+/// element positions along the arm (so the same chain lengths, hinge clamps and
+/// torsion-link placement). Their placement (attachment point, frames, base point and
+/// the mounting offsets `dz`, `mount_rx`, `mount_ry`) may differ: the correction is a
+/// function of the arm's own joints, which the placement does not enter. Element
+/// properties (hinge types, the torsion link, the material) are the geometry's, shared
+/// by every arm that names them.
+pub fn arm_kinds(geometry: &Geometry) -> [usize; 6] {
+    let layouts = geometry.arm_layouts();
+    let mut kinds = [0; 6];
+    let mut first: Vec<usize> = Vec::new();
+    for (i, layout) in layouts.iter().enumerate() {
+        kinds[i] = match first.iter().position(|&f| layouts[f] == *layout) {
+            Some(k) => k,
+            None => {
+                first.push(i);
+                first.len() - 1
+            }
+        };
+    }
+    kinds
 }
 
 /// Why the correction cannot be fitted.
@@ -59,14 +117,6 @@ pub enum LoadCorrectionError {
         pose: [f64; 6],
         /// The cause.
         source: flexfit_kinematics::Error,
-    },
-    /// The arms are built differently, so one correction cannot serve them all.
-    #[error(
-        "load correction: arm {arm}'s sequence differs from arm 1's; a correction per kind of arm is not fitted yet (give every arm the same `[arm] sequence`, or use a model without the load correction)"
-    )]
-    ArmsDiffer {
-        /// The first arm (1..=6) whose layout is not arm 1's.
-        arm: usize,
     },
     /// The least-squares problem has no unique solution (too few distinct samples).
     #[error("load correction: the sample poses do not determine the {0} coefficients")]
@@ -130,7 +180,9 @@ pub fn samples(
         for arm in 0..6 {
             let q = model.joints[arm];
             out.push(Sample {
+                arm,
                 angles: [q[1], q[2], q[3], q[4], q[5]],
+                set_point: model.actuators[arm],
                 correction: reference.actuators[arm] - model.actuators[arm],
             });
         }
@@ -138,7 +190,7 @@ pub fn samples(
     Ok(out)
 }
 
-/// Least-squares fit of the correction polynomial of `degree` (1 …
+/// Least-squares fit of the correction polynomial in the angles alone of `degree` (1 …
 /// [`flexfit_kinematics::LOAD_CORRECTION_MAX_DEGREE`]) to `samples`, in angles scaled by
 /// `scale` (rad; the largest |θ| of the samples, so that the monomials are O(1)).
 pub fn fit(samples: &[Sample], degree: usize) -> Result<LoadCorrection, LoadCorrectionError> {
@@ -173,16 +225,76 @@ pub fn fit(samples: &[Sample], degree: usize) -> Result<LoadCorrection, LoadCorr
     Ok(out)
 }
 
+/// Least-squares fit of the correction polynomial in `variables` of total `degree` to
+/// `samples`: [`fit`] for [`Variables::Angles`]; for [`Variables::AnglesAndSetPoint`] a
+/// polynomial of degree 1 … [`LOAD_CORRECTION_MAX_DEGREE_SET_POINT`] in (θ1 … θ5, r) ·
+/// inverse_scale, the scale the largest |θ| of the samples as for [`fit`]. The set-point
+/// columns are small in those units (r/s ≈ 0.05 for a millimetre of travel and 20 mrad
+/// of angle), so every column is scaled to a largest entry of 1 for the solve.
+pub fn fit_in(
+    samples: &[Sample],
+    degree: usize,
+    variables: Variables,
+) -> Result<LoadCorrection, LoadCorrectionError> {
+    if variables == Variables::Angles {
+        return fit(samples, degree);
+    }
+    let scale = samples
+        .iter()
+        .flat_map(|s| s.angles)
+        .fold(0.0f64, |a, t| a.max(t.abs()))
+        .max(f64::MIN_POSITIVE);
+    let mut shape = LoadCorrection::<f64>::NONE;
+    shape.degree =
+        LOAD_CORRECTION_SET_POINT + degree.clamp(1, LOAD_CORRECTION_MAX_DEGREE_SET_POINT);
+    shape.inverse_scale = 1.0 / scale;
+    let n = shape.terms();
+    if samples.len() < 2 * n {
+        return Err(LoadCorrectionError::Underdetermined(n));
+    }
+    let mut a = Mat::<f64>::zeros(samples.len(), n);
+    let mut b = Mat::<f64>::zeros(samples.len(), 1);
+    let mut row = [0.0; LOAD_CORRECTION_TERMS];
+    let mut column_max = vec![0.0f64; n];
+    for (i, s) in samples.iter().enumerate() {
+        shape.monomials_at(&s.angles, s.set_point, &mut row);
+        for j in 0..n {
+            a[(i, j)] = row[j];
+            column_max[j] = column_max[j].max(row[j].abs());
+        }
+        b[(i, 0)] = s.correction * 1e6;
+    }
+    if !column_max.iter().all(|m| *m > 0.0 && m.is_finite()) {
+        // a monomial that vanishes on every sample (r ≡ 0) is not determined
+        return Err(LoadCorrectionError::Underdetermined(n));
+    }
+    for i in 0..samples.len() {
+        for j in 0..n {
+            a[(i, j)] /= column_max[j];
+        }
+    }
+    let x = super::least_squares::solve(&a, &b).ok_or(LoadCorrectionError::Underdetermined(n))?;
+    let mut out = shape;
+    for j in 0..n {
+        out.coefficients[j] = x[(j, 0)] / column_max[j] * 1e-6;
+    }
+    Ok(out)
+}
+
 /// Degree of the correction polynomial used by `cargo xtask regenerate` and `flexfit
 /// compare` (degree 3 leaves 0.34 µm at the workspace corners, degree 4 0.01 µm).
 pub const LOAD_CORRECTION_DEGREE: usize = 4;
 
-/// A fitted correction with its accuracy on its own samples.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoadCorrectionFit {
+/// The correction of one kind of arm with its accuracy on its own samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KindFit {
+    /// The arms of this kind, 0-based, ascending.
+    pub arms: Vec<usize>,
+    /// What the polynomial is in.
+    pub variables: Variables,
     /// The correction.
     pub correction: LoadCorrection,
-    /// Number of samples (6 per sample pose).
+    /// Number of samples (one per sample pose and arm of this kind).
     pub samples: usize,
     /// Largest |Δr_sample − Δr_fit| over the samples, m.
     pub max_residual: f64,
@@ -192,34 +304,110 @@ pub struct LoadCorrectionFit {
     pub max_correction: f64,
 }
 
+/// The fitted corrections of a geometry, one per kind of arm, with their accuracy on
+/// their own samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadCorrectionFit {
+    /// Arm 1's kind's correction: every arm's when the arms are all of one kind.
+    pub correction: LoadCorrection,
+    /// Number of samples over all kinds (6 per sample pose).
+    pub samples: usize,
+    /// Largest |Δr_sample − Δr_fit| over the samples of every kind, m.
+    pub max_residual: f64,
+    /// RMS of Δr_sample − Δr_fit over the samples of every kind, m.
+    pub rms_residual: f64,
+    /// Largest |Δr_sample|, m: what the correction removes.
+    pub max_correction: f64,
+    /// Each kind's fit, in the order of [`arm_kinds`] (kind 0 is arm 1's).
+    pub kinds: Vec<KindFit>,
+}
+
+impl LoadCorrectionFit {
+    /// Each arm's correction: its kind's.
+    pub fn arm_corrections(&self) -> [LoadCorrection; 6] {
+        let mut out = [self.correction; 6];
+        for k in &self.kinds {
+            for &arm in &k.arms {
+                if let Some(slot) = out.get_mut(arm) {
+                    *slot = k.correction;
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Degree of the correction polynomial in (θ1 … θ5, r) of arms with the actuator inside
+/// the strut (the most the kinematics' coefficients hold; the hexapod's samples are fitted
+/// to 0.1 nm).
+pub const LOAD_CORRECTION_DEGREE_SET_POINT: usize = LOAD_CORRECTION_MAX_DEGREE_SET_POINT;
+
 /// Samples `geometry`'s reference at [`sample_poses`] against `improved` (the
-/// manipulator with the pivot shifts of the same geometry, no correction) and fits the
-/// correction of [`LOAD_CORRECTION_DEGREE`]: what `cargo xtask regenerate` and `flexfit
-/// compare` run. About 3 s per 100 sample poses in release.
+/// manipulator with the pivot shifts of the same geometry, no correction) and fits one
+/// correction per kind of arm ([`arm_kinds`]) to that kind's arms' samples: in the
+/// angles of [`LOAD_CORRECTION_DEGREE`] when the actuator is first, in the angles and the
+/// set-point of [`LOAD_CORRECTION_DEGREE_SET_POINT`] when it is inside the strut. What
+/// `cargo xtask regenerate` and `flexfit compare` run. About 3 s per 100 sample poses in
+/// release (the reference analyses; the fits take milliseconds).
 pub fn fit_geometry(
     geometry: &Geometry,
     improved: &Manipulator,
 ) -> Result<LoadCorrectionFit, LoadCorrectionError> {
-    let layouts = geometry.arm_layouts();
-    if let Some(i) = layouts.iter().position(|l| *l != layouts[0]) {
-        return Err(LoadCorrectionError::ArmsDiffer { arm: i + 1 });
-    }
     let s = samples(geometry, improved, &sample_poses(geometry))?;
-    let shift = fit(&s, LOAD_CORRECTION_DEGREE)?;
-    let mut max_residual: f64 = 0.0;
-    let mut sum = 0.0;
-    let mut max_correction: f64 = 0.0;
-    for x in &s {
-        let e = x.correction - shift.correction(&x.angles);
-        max_residual = max_residual.max(e.abs());
-        max_correction = max_correction.max(x.correction.abs());
-        sum += e * e;
+    fit_kinds(geometry, &s)
+}
+
+/// One correction per kind of arm of `geometry` fitted to `samples` (of every arm, as
+/// [`samples`] gives them), as [`fit_geometry`] fits them.
+pub fn fit_kinds(
+    geometry: &Geometry,
+    samples: &[Sample],
+) -> Result<LoadCorrectionFit, LoadCorrectionError> {
+    let kinds = arm_kinds(geometry);
+    let layouts = geometry.arm_layouts();
+    let count = kinds.iter().max().map_or(0, |k| k + 1);
+    let mut out = Vec::with_capacity(count);
+    let mut squares = 0.0;
+    for kind in 0..count {
+        let arms: Vec<usize> = (0..6).filter(|&a| kinds[a] == kind).collect();
+        let variables = Variables::of_actuator(layouts[arms[0]].actuator);
+        let own: Vec<Sample> = samples
+            .iter()
+            .filter(|x| kinds.get(x.arm) == Some(&kind))
+            .copied()
+            .collect();
+        let degree = match variables {
+            Variables::Angles => LOAD_CORRECTION_DEGREE,
+            Variables::AnglesAndSetPoint => LOAD_CORRECTION_DEGREE_SET_POINT,
+        };
+        let correction = fit_in(&own, degree, variables)?;
+        let mut max_residual: f64 = 0.0;
+        let mut sum = 0.0;
+        let mut max_correction: f64 = 0.0;
+        for x in &own {
+            let e = x.correction - correction.correction_at(&x.angles, x.set_point);
+            max_residual = max_residual.max(e.abs());
+            max_correction = max_correction.max(x.correction.abs());
+            sum += e * e;
+        }
+        squares += sum;
+        out.push(KindFit {
+            arms,
+            variables,
+            correction,
+            samples: own.len(),
+            max_residual,
+            rms_residual: (sum / own.len().max(1) as f64).sqrt(),
+            max_correction,
+        });
     }
+    let total: usize = out.iter().map(|k| k.samples).sum();
     Ok(LoadCorrectionFit {
-        correction: shift,
-        samples: s.len(),
-        max_residual,
-        rms_residual: (sum / s.len() as f64).sqrt(),
-        max_correction,
+        correction: out.first().map_or(LoadCorrection::NONE, |k| k.correction),
+        samples: total,
+        max_residual: out.iter().fold(0.0, |m, k| m.max(k.max_residual)),
+        rms_residual: (squares / total.max(1) as f64).sqrt(),
+        max_correction: out.iter().fold(0.0, |m, k| m.max(k.max_correction)),
+        kinds: out,
     })
 }

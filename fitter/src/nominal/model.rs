@@ -359,7 +359,13 @@ fn fit(
     });
     let mut load = load?;
     round_load_correction(&mut load.correction);
-    out.manipulator = with_load_correction(&shifted, &load.correction);
+    for k in &mut load.kinds {
+        round_load_correction(&mut k.correction);
+    }
+    out.manipulator = shifted;
+    for (arm, c) in out.manipulator.arms.iter_mut().zip(load.arm_corrections()) {
+        arm.load_correction = c;
+    }
     out.sources.load_correction = Source::Fitted;
     out.fits.load_correction = Some(load);
     if let Some(free) = free {
@@ -461,8 +467,12 @@ impl Nominal {
             s.push_str("; fitted now (");
             let mut parts = vec!["pivot shifts".to_string()];
             if let Some(f) = &self.fits.load_correction {
+                let kinds = match f.kinds.len() {
+                    0 | 1 => String::new(),
+                    n => format!(" over {n} kinds of arm"),
+                };
                 parts.push(format!(
-                    "load correction: {} samples, max residual {:.2} nm",
+                    "load correction: {} samples{kinds}, max residual {:.2} nm",
                     f.samples,
                     f.max_residual * 1e9
                 ));
