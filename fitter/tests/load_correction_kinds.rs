@@ -83,6 +83,7 @@ fn a_mixed_geometry_gets_one_fit_per_kind_of_arm() {
     }
     let c = fit.arm_corrections();
     assert_eq!(c[0], c[2]);
+    assert!(fit.kinds.iter().all(|k| k.alternative.is_none()));
     assert_eq!(c[3], c[5]);
     assert_ne!(c[0], c[3], "the two kinds have their own fits");
 
@@ -128,8 +129,61 @@ fn a_mixed_geometry_gets_one_fit_per_kind_of_arm() {
     }
 }
 
+/// Least squares of `samples` on every monomial of total degree 1 … 4 in (θ / s_θ, r / s_r),
+/// 209 terms, written here (the kinematics holds at most degree 3 with r): what r could add
+/// at the angles' full degree. Returns the largest residual on `samples` and on `held`, m.
+fn degree_four_with_r(samples: &[Sample], held: &[Sample]) -> (f64, f64) {
+    let s_th = samples
+        .iter()
+        .flat_map(|s| s.angles)
+        .fold(0.0f64, |a, t| a.max(t.abs()));
+    let s_r = samples.iter().fold(0.0f64, |a, s| a.max(s.set_point.abs()));
+    let mut exponents: Vec<[u32; 6]> = vec![];
+    for d in 1..=4u32 {
+        let mut e = [0u32; 6];
+        fn rec(v: usize, left: u32, e: &mut [u32; 6], out: &mut Vec<[u32; 6]>) {
+            if v == 5 {
+                e[5] = left;
+                out.push(*e);
+                return;
+            }
+            for k in (0..=left).rev() {
+                e[v] = k;
+                rec(v + 1, left - k, e, out);
+            }
+        }
+        rec(0, d, &mut e, &mut exponents);
+    }
+    assert_eq!(exponents.len(), 209);
+    let row = |s: &Sample| -> Vec<f64> {
+        let x: [f64; 6] = std::array::from_fn(|i| {
+            if i < 5 {
+                s.angles[i] / s_th
+            } else {
+                s.set_point / s_r
+            }
+        });
+        exponents
+            .iter()
+            .map(|e| (0..6).map(|i| x[i].powi(e[i] as i32)).product())
+            .collect()
+    };
+    let n = exponents.len();
+    let a = nalgebra::DMatrix::from_fn(samples.len(), n, |i, j| row(&samples[i])[j]);
+    let b =
+        nalgebra::DVector::from_iterator(samples.len(), samples.iter().map(|s| s.correction * 1e6));
+    let x = a.svd(true, true).solve(&b, 1e-10).expect("the SVD solves");
+    let worst = |set: &[Sample]| {
+        set.iter().fold(0.0f64, |m, s| {
+            let v: f64 = row(s).iter().zip(x.iter()).map(|(m, c)| m * c).sum();
+            m.max((s.correction - v * 1e-6).abs())
+        })
+    };
+    (worst(samples), worst(held))
+}
+
 #[test]
-fn the_hexapods_correction_takes_the_set_point() {
+fn the_hexapods_correction_weighs_the_set_point() {
     let g = load("geometry/hexapod.toml");
     assert_eq!(arm_kinds(&g), [0; 6]);
     let m = improved(&g);
@@ -137,38 +191,46 @@ fn the_hexapods_correction_takes_the_set_point() {
     let fit = fit_kinds(&g, &train).expect("the correction fits");
     assert_eq!(fit.kinds.len(), 1);
     let k = &fit.kinds[0];
-    assert_eq!(k.variables, Variables::AnglesAndSetPoint);
-    assert!(k.correction.has_set_point());
     let held = samples(&g, &m, &held_out_poses(&g, 16)).expect("the held-out poses solve");
-    let with_r = worst(&held, &k.correction);
-    // the same samples fitted in the angles alone, for the comparison
-    let angles4 = fit_in(&train, 4, Variables::Angles).unwrap();
-    let angles3 = fit_in(&train, 3, Variables::Angles).unwrap();
-    let residual = |c: &LoadCorrection| worst(&train, c);
-    let largest = held.iter().fold(0.0f64, |a, s| a.max(s.correction.abs()));
+    // both candidates, each against the held-out reference samples
+    let angles = fit_in(&train, 4, Variables::Angles).unwrap();
+    let with_r = fit_in(&train, 3, Variables::AnglesAndSetPoint).unwrap();
+    assert!(with_r.has_set_point() && !angles.has_set_point());
+    let (angles_train, angles_held) = (worst(&train, &angles), worst(&held, &angles));
+    let (r_train, r_held) = (worst(&train, &with_r), worst(&held, &with_r));
+    let (r4_train, r4_held) = degree_four_with_r(&train, &held);
     let slope = train.iter().fold(0.0f64, |a, s| {
         a.max(
-            k.correction
+            with_r
                 .correction_and_gradient_at(&s.angles, s.set_point)
                 .2
                 .abs(),
         )
     });
+    let largest = held.iter().fold(0.0f64, |a, s| a.max(s.correction.abs()));
     eprintln!(
-        "hexapod: max |∂Δr/∂r| {slope:.2e}; r up to {:.3} mm",
-        train.iter().fold(0.0f64, |a, s| a.max(s.set_point.abs())) * 1e3
-    );
-    eprintln!(
-        "hexapod: |Δr| up to {:.3} nm; residual on the samples / held out: (θ, r) degree 3 {:.4} / {:.4} nm, θ degree 4 {:.4} / {:.4} nm, θ degree 3 {:.4} / {:.4} nm",
+        "hexapod: r up to {:.3} mm, |Δr| up to {:.3} nm, max |∂Δr/∂r| {slope:.2e}; largest residual on the samples / held out: θ degree 4 {:.4} / {:.4} nm, (θ, r) degree 3 {:.4} / {:.4} nm, (θ, r) degree 4 (209 terms, test only) {:.4} / {:.4} nm",
+        train.iter().fold(0.0f64, |a, s| a.max(s.set_point.abs())) * 1e3,
         largest * 1e9,
-        k.max_residual * 1e9,
-        with_r * 1e9,
-        residual(&angles4) * 1e9,
-        worst(&held, &angles4) * 1e9,
-        residual(&angles3) * 1e9,
-        worst(&held, &angles3) * 1e9,
+        angles_train * 1e9,
+        angles_held * 1e9,
+        r_train * 1e9,
+        r_held * 1e9,
+        r4_train * 1e9,
+        r4_held * 1e9,
     );
-    assert!(with_r <= k.max_residual, "{with_r:e}");
-    assert!(with_r < 1e-9, "{with_r:e}");
-    assert!(largest > 10.0 * with_r, "{largest:e} vs {with_r:e}");
+    // each candidate interpolates inside the workspace: no worse than on its samples
+    assert!(angles_held <= angles_train, "{angles_held:e}");
+    assert!(r_held <= r_train, "{r_held:e}");
+    // the kept one is the one with the smaller largest residual, the other recorded
+    let (kept, other) = if r_train < angles_train {
+        (Variables::AnglesAndSetPoint, Variables::Angles)
+    } else {
+        (Variables::Angles, Variables::AnglesAndSetPoint)
+    };
+    assert_eq!(k.variables, kept);
+    assert_eq!(k.alternative.map(|a| a.0), Some(other));
+    assert_eq!(k.max_residual, angles_train.min(r_train));
+    // what the hexapod's correction removes is far larger than what it leaves
+    assert!(largest > 10.0 * angles_held.min(r_held), "{largest:e}");
 }

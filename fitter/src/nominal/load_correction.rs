@@ -294,6 +294,10 @@ pub struct KindFit {
     pub variables: Variables,
     /// The correction.
     pub correction: LoadCorrection,
+    /// For an arm with the actuator inside the strut, the candidate not taken and its
+    /// largest residual on the samples (m): both forms are fitted and the one with the
+    /// smaller largest residual is kept (see [`fit_kinds`]).
+    pub alternative: Option<(Variables, f64)>,
     /// Number of samples (one per sample pose and arm of this kind).
     pub samples: usize,
     /// Largest |Δr_sample − Δr_fit| over the samples, m.
@@ -337,16 +341,15 @@ impl LoadCorrectionFit {
     }
 }
 
-/// Degree of the correction polynomial in (θ1 … θ5, r) of arms with the actuator inside
-/// the strut (the most the kinematics' coefficients hold; the hexapod's samples are fitted
-/// to 0.1 nm).
+/// Degree of the candidate correction polynomial in (θ1 … θ5, r) of arms with the
+/// actuator inside the strut: the most the kinematics' 125 coefficients hold (83 terms;
+/// degree 4 would need 209).
 pub const LOAD_CORRECTION_DEGREE_SET_POINT: usize = LOAD_CORRECTION_MAX_DEGREE_SET_POINT;
 
 /// Samples `geometry`'s reference at [`sample_poses`] against `improved` (the
 /// manipulator with the pivot shifts of the same geometry, no correction) and fits one
-/// correction per kind of arm ([`arm_kinds`]) to that kind's arms' samples: in the
-/// angles of [`LOAD_CORRECTION_DEGREE`] when the actuator is first, in the angles and the
-/// set-point of [`LOAD_CORRECTION_DEGREE_SET_POINT`] when it is inside the strut. What
+/// correction per kind of arm ([`arm_kinds`]) to that kind's arms' samples (see
+/// [`fit_kinds`]). What
 /// `cargo xtask regenerate` and `flexfit compare` run. About 3 s per 100 sample poses in
 /// release (the reference analyses; the fits take milliseconds).
 pub fn fit_geometry(
@@ -358,7 +361,14 @@ pub fn fit_geometry(
 }
 
 /// One correction per kind of arm of `geometry` fitted to `samples` (of every arm, as
-/// [`samples`] gives them), as [`fit_geometry`] fits them.
+/// [`samples`] gives them), as [`fit_geometry`] fits them: with the actuator first, in
+/// the angles of [`LOAD_CORRECTION_DEGREE`]. With the actuator inside the strut both that
+/// and the polynomial in the angles and the set-point of
+/// [`LOAD_CORRECTION_DEGREE_SET_POINT`] are fitted, and the one with the smaller largest
+/// residual on the kind's samples is kept (ties keep the angles alone): within the 125
+/// coefficients the set-point costs the angles' fourth degree, and for the hexapod
+/// (`geometry/hexapod.toml`) that degree matters far more than r (largest residual
+/// 0.11 nm in the angles to degree 4, 9.4 nm in (θ, r) to degree 3).
 pub fn fit_kinds(
     geometry: &Geometry,
     samples: &[Sample],
@@ -370,31 +380,35 @@ pub fn fit_kinds(
     let mut squares = 0.0;
     for kind in 0..count {
         let arms: Vec<usize> = (0..6).filter(|&a| kinds[a] == kind).collect();
-        let variables = Variables::of_actuator(layouts[arms[0]].actuator);
         let own: Vec<Sample> = samples
             .iter()
             .filter(|x| kinds.get(x.arm) == Some(&kind))
             .copied()
             .collect();
-        let degree = match variables {
-            Variables::Angles => LOAD_CORRECTION_DEGREE,
-            Variables::AnglesAndSetPoint => LOAD_CORRECTION_DEGREE_SET_POINT,
-        };
-        let correction = fit_in(&own, degree, variables)?;
-        let mut max_residual: f64 = 0.0;
-        let mut sum = 0.0;
-        let mut max_correction: f64 = 0.0;
-        for x in &own {
-            let e = x.correction - correction.correction_at(&x.angles, x.set_point);
-            max_residual = max_residual.max(e.abs());
-            max_correction = max_correction.max(x.correction.abs());
-            sum += e * e;
+        let angles = fit_in(&own, LOAD_CORRECTION_DEGREE, Variables::Angles)?;
+        let (mut variables, mut correction, mut alternative) = (Variables::Angles, angles, None);
+        let (mut max_residual, mut sum, max_correction) = residuals(&own, &angles);
+        if Variables::of_actuator(layouts[arms[0]].actuator) == Variables::AnglesAndSetPoint {
+            let with_r = fit_in(
+                &own,
+                LOAD_CORRECTION_DEGREE_SET_POINT,
+                Variables::AnglesAndSetPoint,
+            )?;
+            let (r_max, r_sum, _) = residuals(&own, &with_r);
+            if r_max < max_residual {
+                alternative = Some((Variables::Angles, max_residual));
+                (variables, correction) = (Variables::AnglesAndSetPoint, with_r);
+                (max_residual, sum) = (r_max, r_sum);
+            } else {
+                alternative = Some((Variables::AnglesAndSetPoint, r_max));
+            }
         }
         squares += sum;
         out.push(KindFit {
             arms,
             variables,
             correction,
+            alternative,
             samples: own.len(),
             max_residual,
             rms_residual: (sum / own.len().max(1) as f64).sqrt(),
@@ -410,4 +424,19 @@ pub fn fit_kinds(
         max_correction: out.iter().fold(0.0, |m, k| m.max(k.max_correction)),
         kinds: out,
     })
+}
+
+/// (largest |residual|, sum of squared residuals, largest |Δr|) of `c` on `samples`, m
+/// and m².
+fn residuals(samples: &[Sample], c: &LoadCorrection) -> (f64, f64, f64) {
+    let mut max_residual: f64 = 0.0;
+    let mut sum = 0.0;
+    let mut max_correction: f64 = 0.0;
+    for x in samples {
+        let e = x.correction - c.correction_at(&x.angles, x.set_point);
+        max_residual = max_residual.max(e.abs());
+        max_correction = max_correction.max(x.correction.abs());
+        sum += e * e;
+    }
+    (max_residual, sum, max_correction)
 }
