@@ -26,8 +26,9 @@ pub(crate) const TERMS: usize = monomials_up_to(VARIABLES, MAX_DEGREE, MAX_DEGRE
 /// Entries of the basis: 1, six variables, 21 products.
 const BASIS: usize = 1 + VARIABLES + VARIABLES * (VARIABLES + 1) / 2;
 
-// the basis is padded to 32 entries and indexed through `& 31`
-const _: () = assert!(BASIS <= 32);
+// the basis is padded to 32 entries and indexed through `& 31`, and the
+// coefficients live in the 125 of `LoadCorrection`
+const _: () = assert!(BASIS <= 32 && TERMS <= crate::LOAD_CORRECTION_TERMS);
 
 /// Index of q_ij (i ≤ j) in the basis.
 const fn q_index(i: usize, j: usize) -> usize {
@@ -169,7 +170,6 @@ mod tests {
     fn the_sizes_are_the_binomial_counts() {
         assert_eq!(TERMS, 83);
         assert_eq!(BASIS, 28);
-        assert!(TERMS <= crate::LOAD_CORRECTION_TERMS);
         assert_eq!(q_index(5, 5), BASIS - 1);
         assert_eq!(factor_list(1).count(), 6);
         assert_eq!(factor_list(2).count(), 27);

@@ -92,11 +92,11 @@ fn the_monomials_are_the_documented_products() {
     }
 }
 
+/// Δr (m), ∂Δr/∂θ (m/rad) and ∂Δr/∂r at (θ \[rad\], r \[m\]).
+type Explicit = fn(&[f64; 5], f64) -> (f64, [f64; 5], f64);
+
 /// A correction with eight terms, and the same polynomial written out.
-fn sparse() -> (
-    LoadCorrection,
-    impl Fn(&[f64; 5], f64) -> (f64, [f64; 5], f64),
-) {
+fn sparse() -> (LoadCorrection, Explicit) {
     let order = documented_order();
     let mut c = shape();
     let terms: [(&[usize], f64); 8] = [
