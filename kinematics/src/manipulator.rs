@@ -46,9 +46,11 @@ pub struct ArmParams<T = f64> {
     /// sequence: θ1 (x), θ2 (y), θ4 (x), θ5 (y)), used by the improved D–H
     /// model only.
     pub hinges: [HingeShift<T>; 4],
-    /// Load-dependent set-point correction Δr(θ1 … θ5), m, added to r by the
-    /// improved D–H model (its inverse adds it, its forward subtracts it
-    /// before the chain); [`LoadCorrection::NONE`] for the pivot shifts alone.
+    /// Load-dependent set-point correction Δr(θ1 … θ5), or Δr(θ1 … θ5, r)
+    /// for an arm with the actuator inside the strut
+    /// ([`LoadCorrection::has_set_point`]), m, added to r by the improved D–H
+    /// model (its inverse adds it, its forward subtracts it before the chain);
+    /// [`LoadCorrection::NONE`] for the pivot shifts alone.
     pub load_correction: LoadCorrection<T>,
     /// The order of the joints J1 … J6 ([`ArmSequence::REFERENCE`] for the
     /// paper's arm, which takes the specialised fast path).
