@@ -46,9 +46,11 @@ pub struct ArmParams<T = f64> {
     /// sequence: θ1 (x), θ2 (y), θ4 (x), θ5 (y)), used by the improved D–H
     /// model only.
     pub hinges: [HingeShift<T>; 4],
-    /// Load-dependent set-point correction Δr(θ1 … θ5), m, added to r by the
-    /// improved D–H model (its inverse adds it, its forward subtracts it
-    /// before the chain); [`LoadCorrection::NONE`] for the pivot shifts alone.
+    /// Load-dependent set-point correction Δr(θ1 … θ5), or Δr(θ1 … θ5, r)
+    /// for an arm with the actuator inside the strut
+    /// ([`LoadCorrection::has_set_point`]), m, added to r by the improved D–H
+    /// model (its inverse adds it, its forward subtracts it before the chain);
+    /// [`LoadCorrection::NONE`] for the pivot shifts alone.
     pub load_correction: LoadCorrection<T>,
     /// The order of the joints J1 … J6 ([`ArmSequence::REFERENCE`] for the
     /// paper's arm, which takes the specialised fast path).
@@ -127,7 +129,14 @@ impl<T: Real> ArmParams<T> {
             }
         }
         let s = &self.load_correction;
-        if s.degree > crate::LOAD_CORRECTION_MAX_DEGREE {
+        let d = s.degree & !crate::LOAD_CORRECTION_SET_POINT;
+        if s.has_set_point() {
+            if d == 0 || d > crate::LOAD_CORRECTION_MAX_DEGREE_SET_POINT {
+                return bad(
+                    "a load correction with the set-point needs a degree of 1 … LOAD_CORRECTION_MAX_DEGREE_SET_POINT",
+                );
+            }
+        } else if s.degree > crate::LOAD_CORRECTION_MAX_DEGREE {
             return bad("the load-correction degree is above LOAD_CORRECTION_MAX_DEGREE");
         }
         if !s.coefficients.iter().all(|c| c.is_finite()) || !s.inverse_scale.is_finite() {
