@@ -259,6 +259,18 @@ pub fn render_model(
         .map_err(|e| format!("template: {e}"))
 }
 
+/// The names of the pivot-shift constants of arm `i`'s four hinges in chain order: its
+/// own layout's, since an arm with its own `sequence` may use other hinges or axes
+/// than arm 1.
+fn hinge_constant_names(geometry: &Geometry, i: usize) -> Vec<String> {
+    geometry
+        .arm_layout(i)
+        .hinges
+        .iter()
+        .map(|h| const_name(&h.name, axis_name(h.axis)))
+        .collect()
+}
+
 fn template(
     geometry: &Geometry,
     nominal: &Nominal,
@@ -347,11 +359,7 @@ fn template(
     let (ls_arguments, ls_scaled, ls_variables) = variables_of(ls);
     let mut arms = vec![];
     for (i, a) in nominal.manipulator.arms.iter().enumerate() {
-        let slot_names: Vec<String> = geometry
-            .arm_hinges()
-            .iter()
-            .map(|h| const_name(&h.name, axis_name(h.axis)))
-            .collect();
+        let slot_names = hinge_constant_names(geometry, i);
         arms.push(ArmView {
             base: list(&a.base).map_err(|e| format!("arm {}: {e}", i + 1))?,
             attach: list(&a.attach)?,
@@ -430,4 +438,36 @@ fn sequence_literal(s: &ArmSequence) -> String {
     }
     let joints: Vec<String> = s.joints.iter().map(|j| format!("Joint::{j:?}")).collect();
     format!("ArmSequence {{ joints: [{}] }}", joints.join(", "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{axis_name, hinge_constant_names};
+    use flexfit_reference::geometry::Geometry;
+    use std::path::Path;
+
+    #[test]
+    fn every_arm_names_its_own_hinges() {
+        // arms 1–3 of this design have their base joint hinge(y) before hinge(x), arms 4–6
+        // the reference order
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/geometry/mixed-arms.toml");
+        let g = Geometry::from_path(&path).unwrap();
+        let names: Vec<Vec<String>> = (0..6).map(|i| hinge_constant_names(&g, i)).collect();
+        for (i, n) in names.iter().enumerate() {
+            let axes: Vec<&str> = g
+                .arm_layout(i)
+                .hinges
+                .iter()
+                .map(|h| axis_name(h.axis))
+                .collect();
+            let expect = if i < 3 {
+                ["y", "x", "x", "y"]
+            } else {
+                ["x", "y", "x", "y"]
+            };
+            assert_eq!(axes, expect, "arm {}", i + 1);
+            assert_eq!(names[if i < 3 { 0 } else { 3 }], *n, "arm {}", i + 1);
+        }
+        assert_ne!(names[0], names[3]);
+    }
 }
