@@ -54,6 +54,7 @@ mod file;
 mod hash;
 mod keypath;
 mod layout;
+mod mirror;
 mod placement;
 mod spec;
 mod validate;
@@ -69,7 +70,7 @@ pub use layout::{ArmJoint, ArmLayout, JointKind, MIN_SCREW_CONDITION};
 pub use placement::{ArmHinge, ArmPlacement, TorsionPlacement};
 pub use spec::{
     ArmElementKind, ArmElementSpec, ArmLayoutSpec, ArmSpec, FitSpec, GeometrySpec, HingeAxis,
-    HingeSpec, HingeType, Leaf, LeafRole, MaterialSpec, MeasurementSpec, TorsionLinkSpec,
+    HingeSpec, HingeType, Leaf, LeafRole, MaterialSpec, MeasurementSpec, MirrorSpec, TorsionLinkSpec,
     WorkspaceSpec,
 };
 
@@ -385,6 +386,11 @@ impl Geometry {
     /// The measurement set-up (`[measurement]`), if the file has one.
     pub fn measurement(&self) -> Option<&MeasurementSpec> {
         self.spec.measurement.as_ref()
+    }
+
+    /// The `[mirror]` mass properties, if the file gives them.
+    pub fn mirror(&self) -> Option<&MirrorSpec> {
+        self.spec.mirror.as_ref()
     }
 
     /// The geometry as a TOML document that [`Geometry::from_str`] reads back

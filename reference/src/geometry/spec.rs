@@ -35,6 +35,23 @@ pub struct GeometrySpec {
     /// `[measurement]`: the two-PSD measurement set-up (optional).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub measurement: Option<MeasurementSpec>,
+    /// `[mirror]`: the mirror's mass properties (optional; the eigenfrequencies of
+    /// `flexfit design` need it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mirror: Option<MirrorSpec>,
+}
+
+/// `[mirror]`: the rigid mirror's mass properties, for its eigenfrequencies on the arms.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MirrorSpec {
+    /// Mass, kg (> 0).
+    pub mass: f64,
+    /// Centre of mass in the global frame at the neutral pose, m.
+    pub centre_of_mass: [f64; 3],
+    /// Inertia tensor about the centre of mass, global axes, kg m² (rows; symmetric,
+    /// positive definite, its principal moments satisfying the triangle inequality).
+    pub inertia: [[f64; 3]; 3],
 }
 
 /// An isotropic linear-elastic material.
@@ -45,6 +62,13 @@ pub struct MaterialSpec {
     pub youngs_modulus: f64,
     /// Poisson's ratio ν, dimensionless, in (−1, 0.5).
     pub poisson_ratio: f64,
+    /// Density, kg/m³ (optional, > 0): the arms' mass in `flexfit design`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    /// Allowable (von Mises) stress, Pa (optional, > 0): the safety factors of
+    /// `flexfit design`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub allowable_stress: Option<f64>,
 }
 
 impl MaterialSpec {
@@ -237,6 +261,10 @@ pub struct TorsionLinkSpec {
     pub iz: f64,
     /// Torsion constant J, m⁴.
     pub j: f64,
+    /// Torsion modulus W_t, m³ (optional, > 0): the largest shear stress of the section
+    /// is T / W_t under a torque T; without it the link's stress is not assessed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torsion_modulus: Option<f64>,
     /// Material of the link when it differs from `[material]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub material: Option<MaterialSpec>,

@@ -66,6 +66,9 @@ impl Geometry {
         if let Some(m) = &spec.measurement {
             check_measurement(m)?;
         }
+        if let Some(m) = &spec.mirror {
+            super::mirror::check_mirror(m)?;
+        }
         Ok(Geometry {
             spec,
             layouts,
@@ -248,6 +251,12 @@ pub(super) fn check_material(m: &MaterialSpec, at: &[&str]) -> Result<(), Issue>
             format!("Poisson's ratio must lie in (-1, 0.5), got {nu:?}"),
         ));
     }
+    if let Some(rho) = m.density {
+        positive(&sub(&at, "density"), rho, "density (kg/m^3)")?;
+    }
+    if let Some(s) = m.allowable_stress {
+        positive(&sub(&at, "allowable_stress"), s, "allowable stress (Pa)")?;
+    }
     Ok(())
 }
 
@@ -336,6 +345,15 @@ pub(super) fn check_torsion(t: &TorsionLinkSpec) -> Result<(), Issue> {
         "m^4",
     )?;
     size(&sub(&at, "j"), t.j, "torsion constant (m^4)", 4, "m^4")?;
+    if let Some(w) = t.torsion_modulus {
+        size(
+            &sub(&at, "torsion_modulus"),
+            w,
+            "torsion modulus (m^3)",
+            3,
+            "m^3",
+        )?;
+    }
     if let Some(m) = &t.material {
         check_material(m, &["torsion_link", "material"])?;
     }

@@ -20,6 +20,7 @@
 //! mounting frame [R_i', b_i'] and the set-point is the slider's travel.
 
 mod arm;
+mod design;
 
 use crate::geometry::Geometry;
 use crate::hinge::peak_stress;
@@ -29,6 +30,7 @@ use crate::solve::{Report, SolveError, Solver, SolverOptions, State};
 use crate::structure::Actions;
 use crate::structure::{BodyId, Structure, StructureError};
 use arm::{Actuation, ArmBodies, add_arm, ground_values, joints};
+pub use design::{MemberPart, MemberRole};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 

@@ -10,6 +10,7 @@ mod materials;
 mod nodes;
 mod raw;
 mod solver;
+mod stiffness;
 
 use crate::input::{ReadError, read_bounded, utf8};
 use crate::rotation;
@@ -22,6 +23,7 @@ use serde::Serialize;
 use toml::Spanned;
 
 pub use crate::input::MAX_FILE_BYTES;
+pub use stiffness::NodeStiffness;
 
 /// Points closer than this are the same node, m.
 pub const POINT_TOLERANCE: f64 = 1e-12;
@@ -220,6 +222,11 @@ impl Problem {
 
     /// Solves the problem from the undeformed state.
     pub fn solve(&self) -> Result<ProblemSolution, ProblemError> {
+        self.solved().map(|(_, solution)| solution)
+    }
+
+    /// Solves the problem from the undeformed state, keeping the solver at the solution.
+    fn solved(&self) -> Result<(Solver, ProblemSolution), ProblemError> {
         let wrap = |e: SolveError| ProblemError {
             file: self.file.clone(),
             location: String::new(),
@@ -252,7 +259,7 @@ impl Problem {
                 moment: [g[3], g[4], g[5]],
             })
             .collect();
-        Ok(ProblemSolution {
+        let solution = ProblemSolution {
             nodes,
             reactions,
             iterations: report.iterations,
@@ -262,7 +269,8 @@ impl Problem {
                 segments_per_member: report.segments,
                 estimated_error: report.discretisation_error,
             },
-        })
+        };
+        Ok((solver, solution))
     }
 }
 

@@ -20,11 +20,13 @@ mod residual;
 mod slider;
 mod state;
 mod stepping;
+mod stiffness;
 mod tangent;
 
 pub use error::SolveError;
 pub use options::SolverOptions;
 pub use state::{BodyPose, Report, State};
+pub use stiffness::{STIFFNESS_ORDER, StiffnessError};
 
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use layout::{Layout, layout};

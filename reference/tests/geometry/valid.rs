@@ -281,10 +281,14 @@ fn round_trip_is_lossless() {
     spec.hinge.get_mut("tfch").unwrap().material = Some(MaterialSpec {
         youngs_modulus: 193e9,
         poisson_ratio: 0.29,
+        density: None,
+        allowable_stress: None,
     });
     spec.torsion_link.material = Some(MaterialSpec {
         youngs_modulus: 1.0 / 3.0 * 6e11,
         poisson_ratio: 0.3,
+        density: None,
+        allowable_stress: None,
     });
     let m = spec.measurement.as_mut().unwrap();
     m.l1 = 0.015 + 1e-3 / 3.0;
