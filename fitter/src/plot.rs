@@ -1,7 +1,8 @@
 //! SVG plots: a hinge's pivot shift ε(θ) with its fit and the fit residual
 //! (`flexfit fit --plot DIR`), a model's set-point error over the xy plane of the
 //! workspace (`flexfit compare --plot DIR`), and a calibration's residuals, singular
-//! values and estimates ([`calibration`], `flexfit calibrate --plot DIR`).
+//! values and estimates ([`calibration`], `flexfit calibrate --plot DIR`), and the
+//! stress and actuator-force maps of `flexfit design --plot DIR` ([`design`]).
 //!
 //! The plots are for people, so they use µm, nm and degrees; the data behind them stay SI.
 
@@ -11,6 +12,7 @@ use crate::hinge::sweep::Sweep;
 use plotters::prelude::*;
 
 pub mod calibration;
+pub mod design;
 
 /// Width and height of a plot, pixels.
 pub const PLOT_SIZE: (u32, u32) = (1000, 1000);
@@ -43,6 +45,14 @@ pub enum PlotError {
     DrawComparison {
         /// Model name.
         model: String,
+        /// plotters' message.
+        message: String,
+    },
+    /// plotters failed while drawing a plot of `flexfit design`.
+    #[error("drawing the design plot of the {plot}: {message}")]
+    DrawDesign {
+        /// Which plot.
+        plot: &'static str,
         /// plotters' message.
         message: String,
     },

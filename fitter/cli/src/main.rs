@@ -11,7 +11,7 @@ mod model;
 mod output;
 
 use clap::{Parser, Subcommand};
-use commands::{beam, calibrate, compare, fit, hinge, kin, plan, simulate};
+use commands::{beam, calibrate, compare, design, fit, hinge, kin, plan, simulate};
 use error::CliError;
 use std::io::Write;
 
@@ -29,6 +29,14 @@ enum Command {
     Beam(beam::Args),
     /// Compare every kinematic model with the full flexure model on a workspace grid.
     Compare(compare::Args),
+    /// What a designer checks: stiffness, actuator forces, stresses, eigenfrequencies.
+    ///
+    /// From the full flexure model over the comparison grid: the mirror's 6 × 6
+    /// stiffness at its centre with the actuators held (neutral pose and workspace
+    /// corners), each arm's actuation stiffness, the actuator forces, the largest von
+    /// Mises stress per leaf with the safety factor, and the six eigenfrequencies of the
+    /// mirror on massless arms (with a `[mirror]` table).
+    Design(design::Args),
     /// Sweep every distinct three-flexure cross hinge of a geometry over ±range.
     Hinge(hinge::Args),
     /// Sweep and fit the pivot shift ε(θ) of every distinct hinge of a geometry.
@@ -78,6 +86,7 @@ fn run(command: &Command, out: &mut dyn Write) -> Result<(), CliError> {
     match command {
         Command::Beam(a) => beam::run(a, out),
         Command::Compare(a) => compare::run(a, out),
+        Command::Design(a) => design::run(a, out),
         Command::Hinge(a) => hinge::run(a, out),
         Command::Fit(a) => fit::run(a, out),
         Command::Ik(a) => kin::run_ik(a, out),

@@ -1,14 +1,15 @@
-//! `flexfit beam`: the reference solver on a standalone problem file.
+//! `flexfit beam`: the reference solver on a standalone problem file, and optionally the
+//! tangent stiffness at one of its nodes.
 
 use crate::error::CliError;
 use crate::output::{Report, emit};
-use flexfit_reference::problem::{Problem, ProblemSolution};
+use flexfit_reference::problem::{NodeStiffness, Problem, ProblemSolution};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::io::Write;
 use std::path::PathBuf;
 
-/// `flexfit beam PROBLEM.toml [--json]`.
+/// `flexfit beam PROBLEM.toml [--json] [--stiffness X,Y,Z]`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The problem file.
@@ -16,12 +17,38 @@ pub struct Args {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Also report the 6 × 6 tangent stiffness at the node at X,Y,Z (m, its initial
+    /// position) at the loaded equilibrium.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_point)]
+    stiffness: Option<[f64; 3]>,
 }
 
-/// The solution, as the reference solver reports it (SI units).
+/// Parses `X,Y,Z` (m).
+fn parse_point(text: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let values: Vec<f64> = parts
+        .iter()
+        .map(|p| p.parse::<f64>().map_err(|e| format!("`{p}`: {e}")))
+        .collect::<Result<_, _>>()?;
+    match <[f64; 3]>::try_from(values) {
+        Ok(v) if v.iter().all(|c| c.is_finite()) => Ok(v),
+        Ok(_) => Err("the coordinates must be finite".to_owned()),
+        Err(_) => Err(format!(
+            "expected three coordinates X,Y,Z in m, got {}",
+            parts.len()
+        )),
+    }
+}
+
+/// The solution, as the reference solver reports it (SI units), with the stiffness at a
+/// node when asked for.
 #[derive(Serialize)]
-#[serde(transparent)]
-struct Solution(ProblemSolution);
+struct Solution {
+    #[serde(flatten)]
+    solution: ProblemSolution,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stiffness: Option<NodeStiffness>,
+}
 
 /// Reads, solves and reports a problem.
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
@@ -32,13 +59,47 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         )));
     }
     let problem = Problem::from_path(&args.problem).map_err(|e| CliError::fail(e.to_string()))?;
-    let solution = problem.solve().map_err(|e| CliError::fail(e.to_string()))?;
-    emit(&Solution(solution), args.json, out)
+    let fail = |e: flexfit_reference::problem::ProblemError| CliError::fail(e.to_string());
+    let result = match args.stiffness {
+        None => Solution {
+            solution: problem.solve().map_err(fail)?,
+            stiffness: None,
+        },
+        Some(at) => {
+            let (solution, stiffness) = problem.solve_with_stiffness(at).map_err(fail)?;
+            Solution {
+                solution,
+                stiffness: Some(stiffness),
+            }
+        }
+    };
+    emit(&result, args.json, out)
 }
 
 impl Report for Solution {
     fn table(&self) -> String {
-        table(&self.0)
+        let mut out = table(&self.solution);
+        if let Some(k) = &self.stiffness {
+            let _ = writeln!(
+                out,
+                "tangent stiffness at ({}, {}, {}) m, rows force [N] and moment [N m], columns {} [m, rad]:",
+                k.at[0],
+                k.at[1],
+                k.at[2],
+                k.order.join(", ")
+            );
+            for row in &k.matrix {
+                let _ = writeln!(
+                    out,
+                    "  {}",
+                    row.iter()
+                        .map(|v| format!("{v:>14.6e}"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                );
+            }
+        }
+        out
     }
 }
 

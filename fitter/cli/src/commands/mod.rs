@@ -3,6 +3,7 @@
 pub mod beam;
 pub mod calibrate;
 pub mod compare;
+pub mod design;
 pub mod fit;
 pub mod hinge;
 pub mod kin;
