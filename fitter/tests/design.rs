@@ -67,17 +67,13 @@ fn a_rigid_body_on_a_massless_cantilever_has_the_two_by_two_frequencies() {
     // in-plane (x–y) bending: (uy, rz) with K = EIz/L³ [[12, −6L], [−6L, 4L²]] and
     // diag(m, J): det(K − ω² M) = 0, a quadratic in ω²
     let eiz = E * T * W.powi(3) / 12.0;
-    let (k11, k12, k22) = (
-        12.0 * eiz / L.powi(3),
-        -6.0 * eiz / (L * L),
-        4.0 * eiz / L,
-    );
+    let (k11, k12, k22) = (12.0 * eiz / L.powi(3), -6.0 * eiz / (L * L), 4.0 * eiz / L);
     let a = m * j;
     let b = -(k11 * j + k22 * m);
     let c = k11 * k22 - k12 * k12;
     let disc = (b * b - 4.0 * a * c).sqrt();
-    let expected = [(-b - disc) / (2.0 * a), (-b + disc) / (2.0 * a)]
-        .map(|w2: f64| w2.sqrt() / (2.0 * PI));
+    let expected =
+        [(-b - disc) / (2.0 * a), (-b + disc) / (2.0 * a)].map(|w2: f64| w2.sqrt() / (2.0 * PI));
     for f in expected {
         let nearest = found
             .iter()
@@ -118,10 +114,20 @@ fn a_mass_on_six_symmetric_springs_has_the_closed_form_frequencies() {
     let found = modes(&stiffness, &mass_matrix(&mirror), (j / m).sqrt()).unwrap();
     let translation = (2.0 * k / m).sqrt() / (2.0 * PI);
     let rotation = a * (2.0 * k / j).sqrt() / (2.0 * PI);
-    let mut expected = [translation, translation, translation, rotation, rotation, rotation];
+    let mut expected = [
+        translation,
+        translation,
+        translation,
+        rotation,
+        rotation,
+        rotation,
+    ];
     expected.sort_by(f64::total_cmp);
     for (md, f) in found.iter().zip(expected) {
-        println!("spring mode {}: {:.9} Hz against {f:.9} Hz", md.dominant, md.frequency);
+        println!(
+            "spring mode {}: {:.9} Hz against {f:.9} Hz",
+            md.dominant, md.frequency
+        );
         assert!((md.frequency - f).abs() < 1e-12 * f);
     }
 }
@@ -202,5 +208,8 @@ fn the_tfch_rotational_stiffness_is_the_sum_of_ei_over_l_of_its_leaves() {
     assert_eq!(spec.leaves().len(), 3);
     let k = found.iter().find(|h| h.name == "tfch").unwrap().rotational;
     println!("TFCH rotational stiffness: {k:.9e} N m/rad against {expected:.9e} N m/rad");
-    assert!((k - expected).abs() < 1e-7 * expected, "{k} against {expected}");
+    assert!(
+        (k - expected).abs() < 1e-7 * expected,
+        "{k} against {expected}"
+    );
 }

@@ -56,7 +56,11 @@ fn the_tip_stiffness_of_a_straight_cantilever_is_the_closed_form() {
 
 /// Tip displacement and spatial rotation under the dead tip load `w` (force N, moment
 /// N m about the tip), continuing from the solver's last solution.
-fn tip_motion(solver: &mut Solver, tip: usize, w: &[f64; 6]) -> (Vector3<f64>, nalgebra::UnitQuaternion<f64>) {
+fn tip_motion(
+    solver: &mut Solver,
+    tip: usize,
+    w: &[f64; 6],
+) -> (Vector3<f64>, nalgebra::UnitQuaternion<f64>) {
     let mut actions: Actions = solver.structure().zero_actions();
     actions.loads[0] = (
         Vector3::new(w[0], w[1], w[2]),
@@ -74,17 +78,30 @@ fn under_a_large_load_the_tangent_matches_central_differences_of_the_equilibria(
     // P L²/EI = 2 across the weak axis plus an axial pull and a twist: a strongly bent
     // tip, whose tangent is far from the straight one and not symmetric
     let scale = eiy / (L * L);
-    let load = [0.3 * scale, 0.1 * scale, 2.0 * scale, 0.05 * scale * L, 0.0, 0.0];
+    let load = [
+        0.3 * scale,
+        0.1 * scale,
+        2.0 * scale,
+        0.05 * scale * L,
+        0.0,
+        0.0,
+    ];
     let mut solver = Solver::new(structure, SolverOptions::default()).unwrap();
     tip_motion(&mut solver, tip.0, &load);
-    let compliance = solver.compliance_at(tip, Vector3::new(L, 0.0, 0.0)).unwrap();
+    let compliance = solver
+        .compliance_at(tip, Vector3::new(L, 0.0, 0.0))
+        .unwrap();
     let k = solver.stiffness_at(tip, Vector3::new(L, 0.0, 0.0)).unwrap();
     let base = solver.state().clone();
     // central differences: force steps 1e-4 of the force scale, moment steps 1e-4 of
     // the force scale times L (truncation ~1e-8, solver round-off ~1e-8)
     let mut fd = Matrix6::zeros();
     for j in 0..6 {
-        let h = if j < 3 { 1e-4 * scale } else { 1e-4 * scale * L };
+        let h = if j < 3 {
+            1e-4 * scale
+        } else {
+            1e-4 * scale * L
+        };
         let mut plus = load;
         plus[j] += h;
         let mut minus = load;

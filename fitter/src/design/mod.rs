@@ -56,8 +56,9 @@ pub enum DesignError {
 pub struct StiffnessReport {
     /// At the neutral pose.
     pub neutral: PoseStiffness,
-    /// At every pose of the grid whose non-zero coordinates are all at their
-    /// half-ranges (the corners of the translation box and of the rotation grid).
+    /// At every workspace corner of the grid: poses whose coordinates are each 0 or at
+    /// ± the half-range, at least three non-zero (the translation box's 8 corners and
+    /// the rotation grid's poses).
     pub corners: Vec<PoseStiffness>,
     /// How the matrices are computed and how accurate they are.
     pub method: &'static str,
@@ -175,13 +176,15 @@ pub struct Design {
     pub notes: Vec<String>,
 }
 
-/// Whether every non-zero coordinate of `pose` is at its half-range.
+/// Whether `pose` is a workspace corner: every coordinate 0 or at ± its half-range and
+/// at least three of them non-zero (the corners of the translation box, and the poses
+/// of the rotation grid, not the box's edge and face centres).
 fn is_corner(pose: &[f64; 6], half: &[f64; 6]) -> bool {
-    pose.iter().any(|v| *v != 0.0)
-        && pose
-            .iter()
-            .zip(half)
-            .all(|(v, h)| *v == 0.0 || v.abs() == *h)
+    let at_bound = pose
+        .iter()
+        .zip(half)
+        .all(|(v, h)| *v == 0.0 || v.abs() == *h);
+    at_bound && pose.iter().filter(|v| **v != 0.0).count() >= 3
 }
 
 /// The design report of `geometry`.
@@ -259,7 +262,15 @@ pub fn analyse(geometry: &Geometry, options: SolverOptions) -> Result<Design, De
     };
     let actuation_stiffness = actuation(&mut forward, &neutral_setpoints)?;
     let actuator_forces = forces(&per_pose_force, &poses);
-    let stress = stresses(geometry, &forward, &roles, &assessed, &peak, &poses, per_pose_stress);
+    let stress = stresses(
+        geometry,
+        &forward,
+        &roles,
+        &assessed,
+        &peak,
+        &poses,
+        per_pose_stress,
+    );
     let hinges = hinge_stiffness(geometry, options).map_err(DesignError::Hinge)?;
     let mass = masses(geometry, &forward, &roles);
     let mut notes = Vec::new();
@@ -270,7 +281,10 @@ pub fn analyse(geometry: &Geometry, options: SolverOptions) -> Result<Design, De
         Some(mirror) => {
             let k = nalgebra::Matrix6::from_fn(|i, j| neutral.matrix[i][j]);
             let modes = modes::modes(&k, &mass_matrix(mirror), gyration(mirror))?;
-            (Some(modes.iter().map(|m| m.frequency).collect()), Some(modes))
+            (
+                Some(modes.iter().map(|m| m.frequency).collect()),
+                Some(modes),
+            )
         }
         None => {
             notes.push("the eigenfrequencies need the mirror's mass properties: add a `[mirror]` table (mass, centre_of_mass, inertia)".to_owned());
@@ -281,13 +295,15 @@ pub fn analyse(geometry: &Geometry, options: SolverOptions) -> Result<Design, De
         notes.push("the arms' mass needs `density` (kg/m^3) in the materials of the leaves and the torsion link".to_owned());
     }
     if stress.min_safety.is_none() {
-        notes.push("no safety factor: give `allowable_stress` (Pa) in the material tables".to_owned());
+        notes.push(
+            "no safety factor: give `allowable_stress` (Pa) in the material tables".to_owned(),
+        );
     }
     Ok(Design {
         stiffness: StiffnessReport {
             neutral,
             corners,
-            method: "static condensation of the assembled tangent of the full flexure model, member blocks by central differences of the exact shooting map (relative accuracy about 1e-9)",
+            method: "static condensation of the assembled tangent of the full flexure model, member blocks by fourth-order central differences of the exact shooting map (relative accuracy about 1e-9 in bending, 1e-7 in a slender leaf's axial direction)",
         },
         actuation_stiffness,
         actuator_forces,
@@ -391,9 +407,13 @@ fn stresses(
                         Some(*leaf),
                         geometry.hinge_material(name)?,
                     ),
-                    MemberPart::TorsionLink => {
-                        ("torsion_link", None, None, None, geometry.torsion_link_material())
-                    }
+                    MemberPart::TorsionLink => (
+                        "torsion_link",
+                        None,
+                        None,
+                        None,
+                        geometry.torsion_link_material(),
+                    ),
                 };
             let allowable = material.allowable_stress;
             Some(MemberStress {

@@ -11,9 +11,9 @@ use serde::Serialize;
 pub struct Mode {
     /// Eigenfrequency, Hz.
     pub frequency: f64,
-    /// The mode shape (ux, uy, uz, rx, ry, rz) at the mirror centre (m, rad), scaled so
-    /// that its largest component in units of the mirror's radius of gyration (rotations
-    /// times √(tr J / 3m), translations as they are) is 1.
+    /// The mode shape at the mirror centre: (ux, uy, uz) in m and (rx, ry, rz) in rad
+    /// times the mirror's radius of gyration ρ = √(tr J / 3m) (so that all six are
+    /// lengths and compare), scaled so that the largest is 1.
     pub shape: [f64; 6],
     /// The component (ux … rz) that dominates the shape.
     pub dominant: &'static str,
@@ -81,7 +81,7 @@ pub fn modes(
             let s = 1.0 / weighted(big);
             Mode {
                 frequency: eigen.eigenvalues[i].sqrt() / (2.0 * std::f64::consts::PI),
-                shape: std::array::from_fn(|k| phi[k] * s),
+                shape: std::array::from_fn(|k| weighted(k) * s),
                 dominant: NAMES[big],
             }
         })

@@ -55,7 +55,11 @@ pub fn principal(k: &Matrix6<f64>, at: usize) -> Principal {
     Principal {
         values,
         directions,
-        asymmetry: if top > 0.0 { anti.abs().max() / top } else { 0.0 },
+        asymmetry: if top > 0.0 {
+            anti.abs().max() / top
+        } else {
+            0.0
+        },
     }
 }
 

@@ -31,10 +31,12 @@ fn map_svg(
         message: e.to_string(),
     };
     let lo_hi = |k: usize| {
-        points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (xy, _)| {
-            let v = if k == 0 { xy.0 } else { xy.1 } * 1e3;
-            (lo.min(v), hi.max(v))
-        })
+        points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (xy, _)| {
+                let v = if k == 0 { xy.0 } else { xy.1 } * 1e3;
+                (lo.min(v), hi.max(v))
+            })
     };
     let (x_lo, x_hi) = lo_hi(0);
     let (y_lo, y_hi) = lo_hi(1);

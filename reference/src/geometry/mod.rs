@@ -70,8 +70,8 @@ pub use layout::{ArmJoint, ArmLayout, JointKind, MIN_SCREW_CONDITION};
 pub use placement::{ArmHinge, ArmPlacement, TorsionPlacement};
 pub use spec::{
     ArmElementKind, ArmElementSpec, ArmLayoutSpec, ArmSpec, FitSpec, GeometrySpec, HingeAxis,
-    HingeSpec, HingeType, Leaf, LeafRole, MaterialSpec, MeasurementSpec, MirrorSpec, TorsionLinkSpec,
-    WorkspaceSpec,
+    HingeSpec, HingeType, Leaf, LeafRole, MaterialSpec, MeasurementSpec, MirrorSpec,
+    TorsionLinkSpec, WorkspaceSpec,
 };
 
 use keypath::{Seg, display_path, field_named_in, path_at, span_of, syntax_error};

@@ -41,7 +41,11 @@ impl Problem {
             let nearest = self
                 .nodes
                 .iter()
-                .min_by(|a, b| (a.point - point).norm().total_cmp(&(b.point - point).norm()))
+                .min_by(|a, b| {
+                    (a.point - point)
+                        .norm()
+                        .total_cmp(&(b.point - point).norm())
+                })
                 .map(|n| format!("; the nearest node is at {:?} m", <[f64; 3]>::from(n.point)))
                 .unwrap_or_default();
             return Err(whole(format!(

@@ -10,8 +10,8 @@
 //!
 //! The tangent used here is the solver's own with each member's block by fourth-order
 //! central differences of the exact shooting map (the Newton tangent uses forward ones,
-//! which only need to converge): truncation about 1e-12, round-off up to a few 1e-8 in
-//! a slender member's axial response (docs/validation.md gives the measured figures). Sliders'
+//! which only need to converge): truncation about 1e-12, round-off up to about 1e-7 in
+//! a slender leaf's axial response (docs/validation.md gives the measured figures). Sliders'
 //! blocks keep the Newton tangent's forward differences (about 1e-7). Loads on the body enter with their load stiffness (a dead load
 //! at an offset turns with the body). Under load the matrix need not be symmetric and
 //! is not symmetrised.
@@ -37,7 +37,9 @@ pub const STIFFNESS_ORDER: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];
 /// scale of one scaled unit (a load of EI/L² bends a member by its length), so the
 /// truncation error is about step⁴ = 1e-12; a large step keeps the round-off of the
 /// stiff responses small (a leaf's axial extension under a step of the force scale is
-/// only EI/(EA L²) ≈ 5e-6 of its length), about ε / (step · 5e-6) ≈ 4e-8 there.
+/// only EI/(EA L²) ≈ 5e-6 of its length), about ε / (step · 5e-6) ≈ 4e-8 there
+/// (measured: 1.2e-7 on the axial stiffness of a 0.1 mm × 20 mm leaf, 2.5e-10 on every
+/// entry of a 1 mm × 20 mm strip).
 const CENTRAL_STEP: f64 = 1e-3;
 
 /// The fourth-order central difference from the terms at −2h, −h, +h, +2h.
@@ -78,11 +80,7 @@ impl Solver {
         point: Vector3<f64>,
     ) -> Result<Matrix6<f64>, StiffnessError> {
         let b = body.0;
-        let bl = self
-            .layout
-            .bodies
-            .get(b)
-            .ok_or(StiffnessError::NoBody(b))?;
+        let bl = self.layout.bodies.get(b).ok_or(StiffnessError::NoBody(b))?;
         let name = || self.structure.bodies[b].name.clone();
         let (Some(t), RotationDofs::Free(r)) = (free_translation(bl), bl.rotation) else {
             return Err(StiffnessError::Held(name()));

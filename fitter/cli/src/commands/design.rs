@@ -172,6 +172,21 @@ fn table(d: &Design) -> String {
         member(m),
         pose(&m.pose)
     );
+    if let Some(leaf) = d
+        .stress
+        .members
+        .iter()
+        .filter(|m| m.part == "leaf")
+        .max_by(|a, b| a.stress.total_cmp(&b.stress))
+    {
+        let _ = writeln!(
+            out,
+            "  largest in a leaf {:.2} MPa in {} at {}",
+            leaf.stress * 1e-6,
+            member(leaf),
+            pose(&leaf.pose)
+        );
+    }
     if let Some(s) = &d.stress.min_safety {
         let _ = writeln!(
             out,
@@ -211,11 +226,14 @@ fn table(d: &Design) -> String {
         }
     }
     if let Some(modes) = &d.modes {
-        let _ = writeln!(out, "\neigenfrequencies (rigid mirror on massless arms, neutral pose):");
+        let _ = writeln!(
+            out,
+            "\neigenfrequencies (rigid mirror on massless arms, neutral pose):"
+        );
         for (i, md) in modes.iter().enumerate() {
             let _ = writeln!(
                 out,
-                "  {}: {:>10.2} Hz  mostly {}  shape ({})",
+                "  {}: {:>10.2} Hz  mostly {}  shape (u [m], r·ρ [m]) ({})",
                 i + 1,
                 md.frequency,
                 md.dominant,
