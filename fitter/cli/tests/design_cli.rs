@@ -148,7 +148,11 @@ fn beam_stiffness_of_an_unloaded_cantilever_is_the_closed_form() {
     // round-off of its tiny extension under the differencing step: about 1e-7 (measured
     // 1.2e-7; docs/validation.md)
     let axial = E * W * T / L;
-    assert!((m(0, 0) - axial).abs() < 1e-6 * axial, "{} against {axial}", m(0, 0));
+    assert!(
+        (m(0, 0) - axial).abs() < 1e-6 * axial,
+        "{} against {axial}",
+        m(0, 0)
+    );
     for (got, expected) in [
         (m(1, 1), 12.0 * eiz / L.powi(3)),
         (m(2, 2), 12.0 * eiy / L.powi(3)),
