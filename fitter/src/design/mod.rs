@@ -262,15 +262,7 @@ pub fn analyse(geometry: &Geometry, options: SolverOptions) -> Result<Design, De
     };
     let actuation_stiffness = actuation(&mut forward, &neutral_setpoints)?;
     let actuator_forces = forces(&per_pose_force, &poses);
-    let stress = stresses(
-        geometry,
-        &forward,
-        &roles,
-        &assessed,
-        &peak,
-        &poses,
-        per_pose_stress,
-    );
+    let stress = stresses(geometry, &roles, &assessed, &peak, &poses, per_pose_stress);
     let hinges = hinge_stiffness(geometry, options).map_err(DesignError::Hinge)?;
     let mass = masses(geometry, &forward, &roles);
     let mut notes = Vec::new();
@@ -380,17 +372,15 @@ fn forces(per_pose: &[[f64; 6]], poses: &[[f64; 6]]) -> ActuatorForces {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The stress report from each assessed member's peak (stress, grid pose index).
 fn stresses(
     geometry: &Geometry,
-    forward: &Forward,
     roles: &[flexfit_reference::mechanism::MemberRole],
     assessed: &[(usize, Shear)],
     peak: &[(f64, usize)],
     poses: &[[f64; 6]],
     per_pose: Vec<f64>,
 ) -> StressReport {
-    let _ = forward;
     let members: Vec<MemberStress> = assessed
         .iter()
         .zip(peak)
