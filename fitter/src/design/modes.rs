@@ -66,7 +66,7 @@ pub fn modes(
     let mut order: Vec<usize> = (0..6).collect();
     order.sort_by(|&x, &y| eigen.eigenvalues[x].total_cmp(&eigen.eigenvalues[y]));
     let lowest = eigen.eigenvalues[order[0]];
-    if !(lowest > 0.0) {
+    if lowest.is_nan() || lowest <= 0.0 {
         return Err(ModesError::Unstable(lowest));
     }
     const NAMES: [&str; 6] = ["ux", "uy", "uz", "rx", "ry", "rz"];

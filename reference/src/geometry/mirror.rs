@@ -56,7 +56,7 @@ pub(super) fn check_mirror(m: &MirrorSpec) -> Result<(), Issue> {
     let principal = SymmetricEigen::new(tensor).eigenvalues;
     let mut p = [principal[0], principal[1], principal[2]];
     p.sort_by(f64::total_cmp);
-    if !(p[0] > 0.0) {
+    if p[0].is_nan() || p[0] <= 0.0 {
         return Err(issue(
             &path,
             format!(
