@@ -228,7 +228,7 @@ fn lost_motion_is_recovered_from_return_to_origin_poses() {
         .map(|p| improved().inverse(p).unwrap())
         .collect();
     let dirs = approach_directions(&setpoints);
-    let truth = errors.apply(&improved().manipulator);
+    let truth = errors.apply(&improved().manipulator, &improved().chain_offsets);
     let setup = two_psd();
     let true_setup = errors.apply_setup(&setup);
     let measured: Vec<[f64; 6]> = (0..poses.len())

@@ -230,7 +230,15 @@ fn ry(t: f64) -> [[f64; 3]; 3] {
 impl GeometricErrors {
     /// `m` with the manipulator errors applied: b_i += Δz_i z_i (z_i the nominal third
     /// column of `base_frame`), then base_frame ← base_frame · Rx(rx_i) · Ry(ry_i).
-    pub fn apply(&self, m: &Manipulator) -> Manipulator {
+    ///
+    /// `chain_offsets[i]` (m, [`Nominal::chain_offsets`]) is how far along z_i arm i's
+    /// chain starts beyond its base point (l0; 0 with the actuator first). The mount
+    /// rotation turns the frame about the base point, as the geometry file's
+    /// `mount_rx`/`mount_ry` do in the flexure model, so the chain's start turns with
+    /// it: `base` += l0 (z_i′ − z_i).
+    ///
+    /// [`Nominal::chain_offsets`]: crate::nominal::Nominal::chain_offsets
+    pub fn apply(&self, m: &Manipulator, chain_offsets: &[f64; 6]) -> Manipulator {
         let mut out = *m;
         for (i, arm) in out.arms.iter_mut().enumerate() {
             let z = arm.base_frame[2];
@@ -250,6 +258,12 @@ impl GeometricErrors {
                 for j in 0..3 {
                     for row in 0..3 {
                         arm.base_frame[j][row] = (0..3).map(|k| old[k][row] * mm[k][j]).sum();
+                    }
+                }
+                let l0 = chain_offsets[i];
+                if l0 != 0.0 {
+                    for k in 0..3 {
+                        arm.base[k] += l0 * (arm.base_frame[2][k] - z[k]);
                     }
                 }
             }

@@ -172,7 +172,7 @@ impl<'a> Identification<'a> {
         }
         Predictor {
             backlash: p.backlash,
-            manipulator: p.apply(&self.nominal.manipulator),
+            manipulator: p.apply(&self.nominal.manipulator, &self.nominal.chain_offsets),
             nominal: self.nominal,
             true_setup: setup,
             setup: &self.setup,
@@ -285,12 +285,19 @@ impl<'a> Identification<'a> {
         parameters.sort_by(|a, b| b.2.total_cmp(&a.2));
         let motion = (|| {
             let (nominal, model) = (&self.nominal.manipulator, self.nominal.model());
+            let offsets = &self.nominal.chain_offsets;
             let q = nominal.inverse(model, &Pose::NEUTRAL).map_err(|_| ())?;
-            let base = p.apply(nominal).forward(model, &q).map_err(|_| ())?;
+            let base = p
+                .apply(nominal, offsets)
+                .forward(model, &q)
+                .map_err(|_| ())?;
             let moved = self
                 .selection
                 .add(p, &v.iter().map(|c| 10.0 * c).collect::<Vec<_>>());
-            let m = moved.apply(nominal).forward(model, &q).map_err(|_| ())?;
+            let m = moved
+                .apply(nominal, offsets)
+                .forward(model, &q)
+                .map_err(|_| ())?;
             let (a, b) = (m.to_array(), base.to_array());
             Ok::<_, ()>(std::array::from_fn(|k| a[k] - b[k]))
         })()

@@ -201,6 +201,11 @@ pub struct Nominal {
     pub generated_hash: Option<u64>,
     /// What was fitted now.
     pub fits: Fits,
+    /// Per arm, how far along its mount frame's z its chain's first joint lies beyond
+    /// the base point b_i, m (the layout's l0: 0 with the actuator first). The mount
+    /// errors turn the chain about b_i, not about its first joint
+    /// ([`crate::calibration::GeometricErrors::apply`]).
+    pub chain_offsets: [f64; 6],
 }
 
 /// Why a model cannot be built.
@@ -270,7 +275,10 @@ pub fn build(
         },
     };
     match matching {
-        Some(g) if use_generated => Ok(from_generated(kind, g)),
+        Some(g) if use_generated => Ok(Nominal {
+            chain_offsets: chain_offsets(geometry),
+            ..from_generated(kind, g)
+        }),
         _ => {
             let full = fit(
                 geometry,
@@ -286,8 +294,15 @@ pub fn build(
     }
 }
 
+/// [`Nominal::chain_offsets`] of `geometry`.
+fn chain_offsets(geometry: &Geometry) -> [f64; 6] {
+    std::array::from_fn(|i| geometry.arm_layout(i).l0)
+}
+
 /// The nominal model `kind` of the generated crate's constants `generated`, for its
-/// own geometry (no geometry file is needed: the constants are the model).
+/// own geometry (no geometry file is needed: the constants are the model). Its
+/// [`Nominal::chain_offsets`] are 0, which is right for kinematics alone; [`build`] sets
+/// them from the geometry file, as calibration needs.
 pub fn from_generated(kind: ModelKind, generated: &GeneratedConstants) -> Nominal {
     let full = Nominal {
         kind: ModelKind::ImprovedDhLoadFree,
@@ -301,6 +316,7 @@ pub fn from_generated(kind: ModelKind, generated: &GeneratedConstants) -> Nomina
         geometry_hash: generated.geometry_hash,
         generated_hash: Some(generated.geometry_hash),
         fits: Fits::default(),
+        chain_offsets: [0.0; 6],
     };
     full.reduced(kind)
         .expect("the generated crate has every part of every kind")
@@ -330,6 +346,7 @@ fn fit(
         geometry_hash: file_hash,
         generated_hash,
         fits: Fits::default(),
+        chain_offsets: chain_offsets(geometry),
     };
     if !kind.has_pivot_shifts() {
         return Ok(out);

@@ -63,7 +63,7 @@ pub fn simulate_improved(
     noise: Option<Noise>,
 ) -> Result<Vec<Measurement>, CalibrationError> {
     let nominal = improved();
-    let truth_m = errors.apply(&nominal.manipulator);
+    let truth_m = errors.apply(&nominal.manipulator, &nominal.chain_offsets);
     let truth = |q: &[f64; 6]| {
         truth_m
             .forward(nominal.model(), q)

@@ -247,7 +247,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
                 Some(t) => t,
                 None => build_model(&g, truth_kind, truth_constants)?,
             };
-            truth.manipulator = errors.apply(&truth.manipulator);
+            truth.manipulator = errors.apply(&truth.manipulator, &truth.chain_offsets);
             let truth = |q: &[f64; 6]| truth.forward(q).map_err(|e| e.to_string());
             simulate(&nominal, &truth, &setup, &errors, &poses.poses, noise)
         }
