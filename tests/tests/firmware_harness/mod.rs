@@ -20,6 +20,10 @@
 
 #[path = "../common/firmware_table.rs"]
 mod firmware_table;
+#[path = "../common/process.rs"]
+mod process;
+
+pub use process::run_with_timeout;
 #[path = "../../firmware/src/shared.rs"]
 pub mod shared;
 
@@ -30,9 +34,9 @@ pub use firmware_table::{Table, bad_inputs, table_of, workspace_poses};
 use flexfit_generated::{Actuators, Error, Manipulator, Model, Pose};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::io::{Read, Write as _};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 pub const TARGET: &str = "thumbv7em-none-eabihf";
@@ -199,52 +203,6 @@ pub fn may_run(name: &str, missing: &[String]) -> bool {
         "SKIPPED {name}: {why} (set FLEXFIT_REQUIRE_FIRMWARE=1 to make this a failure)\n"
     ));
     false
-}
-
-/// Runs `cmd` with a deadline, killing it when it has not finished by then.
-pub fn run_with_timeout(mut cmd: Command, timeout: Duration) -> Result<Output, String> {
-    let mut child = cmd
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
-    let pipe = |r: Option<Box<dyn Read + Send>>| {
-        let mut r = r.expect("piped");
-        std::thread::spawn(move || {
-            let mut buf = Vec::new();
-            let _ = r.read_to_end(&mut buf);
-            buf
-        })
-    };
-    let stdout = pipe(child.stdout.take().map(|s| Box::new(s) as _));
-    let stderr = pipe(child.stderr.take().map(|s| Box::new(s) as _));
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().map_err(|e| e.to_string())? {
-            break Some(status);
-        }
-        if start.elapsed() > timeout {
-            let _ = child.kill();
-            let _ = child.wait();
-            break None;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    let stdout = stdout.join().unwrap_or_default();
-    let stderr = stderr.join().unwrap_or_default();
-    match status {
-        Some(status) => Ok(Output {
-            status,
-            stdout,
-            stderr,
-        }),
-        None => Err(format!(
-            "{cmd:?} did not finish within {timeout:?} and was killed; its output:\n{}\n{}",
-            String::from_utf8_lossy(&stdout),
-            String::from_utf8_lossy(&stderr)
-        )),
-    }
 }
 
 /// The lines of `Cargo.lock` at `path` naming libm's version(s).

@@ -4,6 +4,12 @@
 
 #[path = "../../../../tests/tests/common/firmware_table.rs"]
 pub mod firmware_table;
+#[path = "../../../../tests/tests/common/process.rs"]
+mod process;
+
+// not every test binary runs a child process
+#[allow(unused_imports)]
+pub use process::run_with_timeout;
 
 // The f64 → f32 rounding of the kinematics crate's own f32 tests and of the Rust
 // firmware test: the expected f32 results come from those parameters, independently of
@@ -18,10 +24,9 @@ pub use flexfit_generated::{ArmParams, HingeShift, LoadCorrection, Manipulator};
 use flexfit_generated::{Error, FreeMirror, MANIPULATOR, Model, Pose};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::io::{Read, Write as _};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Output};
 
 /// The workspace root.
 pub fn workspace_root() -> PathBuf {
@@ -260,52 +265,6 @@ pub fn run_ok(cmd: &mut Command) -> Output {
         String::from_utf8_lossy(&out.stderr)
     );
     out
-}
-
-/// Runs `cmd` with a deadline, killing it when it has not finished by then.
-pub fn run_with_timeout(mut cmd: Command, timeout: Duration) -> Result<Output, String> {
-    let mut child = cmd
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
-    let pipe = |r: Option<Box<dyn Read + Send>>| {
-        let mut r = r.expect("piped");
-        std::thread::spawn(move || {
-            let mut buf = Vec::new();
-            let _ = r.read_to_end(&mut buf);
-            buf
-        })
-    };
-    let stdout = pipe(child.stdout.take().map(|s| Box::new(s) as _));
-    let stderr = pipe(child.stderr.take().map(|s| Box::new(s) as _));
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().map_err(|e| e.to_string())? {
-            break Some(status);
-        }
-        if start.elapsed() > timeout {
-            let _ = child.kill();
-            let _ = child.wait();
-            break None;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    let stdout = stdout.join().unwrap_or_default();
-    let stderr = stderr.join().unwrap_or_default();
-    match status {
-        Some(status) => Ok(Output {
-            status,
-            stdout,
-            stderr,
-        }),
-        None => Err(format!(
-            "{cmd:?} did not finish within {timeout:?} and was killed; its output:\n{}\n{}",
-            String::from_utf8_lossy(&stdout),
-            String::from_utf8_lossy(&stderr)
-        )),
-    }
 }
 
 /// Writes `text` to `path` unless it already holds it (keeps make-style rebuilds quiet).
