@@ -326,14 +326,7 @@ pub fn compare_svg(c: &Comparison, m: &ModelErrors) -> Result<String, PlotError>
         .iter()
         .chain(&rotations)
         .fold(0.0f64, |a, (_, v)| a.max(*v));
-    let colour = |v: f64| {
-        let t = if top > 0.0 {
-            (v / top).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        RGBColor((40.0 + 200.0 * t) as u8, (170.0 - 130.0 * t) as u8, 60)
-    };
+    let colour = |v: f64| heat_colour(v, top);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 800)).into_drawing_area();
@@ -418,4 +411,15 @@ fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
         .border_style(BLACK)
         .draw()
         .map_err(|e| e.to_string())
+}
+
+/// The colour of a value `v` on a map whose largest value is `top`: green at 0 to red
+/// at `top` (shared by the error maps and the design maps).
+pub(crate) fn heat_colour(v: f64, top: f64) -> RGBColor {
+    let t = if top > 0.0 {
+        (v / top).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    RGBColor((40.0 + 200.0 * t) as u8, (170.0 - 130.0 * t) as u8, 60)
 }

@@ -1,7 +1,7 @@
 //! The plots of `flexfit design --plot DIR`: the largest stress and the largest
 //! actuator force over the x, y plane of the comparison grid.
 
-use super::PlotError;
+use super::{PlotError, heat_colour};
 use crate::design::Design;
 use plotters::prelude::*;
 
@@ -43,14 +43,7 @@ fn map_svg(
     let span = (x_hi - x_lo).max(y_hi - y_lo).max(1e-9);
     let pad = 0.2 * span;
     let top = points.iter().fold(0.0f64, |a, (_, v)| a.max(*v));
-    let colour = |v: f64| {
-        let t = if top > 0.0 {
-            (v / top).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        RGBColor((40.0 + 200.0 * t) as u8, (170.0 - 130.0 * t) as u8, 60)
-    };
+    let colour = |v: f64| heat_colour(v, top);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 800)).into_drawing_area();
