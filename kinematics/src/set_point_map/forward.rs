@@ -1,0 +1,128 @@
+//! The set-point map inverted: Newton's method on r(pose) = set-points.
+//!
+//! From the first-order start of the chain models (one rigid-rod Newton step
+//! off the neutral pose), two Newton steps with the map's exact Jacobian (the
+//! struts' rows plus the correction's gradient, forward mode through the
+//! Horner schemes), then chord steps that keep the factorised Jacobian: the
+//! correction's gradient costs about twice its value, and the chord steps
+//! contract the error by ~1e-2 each, so cheap steps beat further Newton steps
+//! (measured: one Newton step then chord steps is the cheapest). Converged
+//! when every set-point is matched to [`Real::TOLERANCE`] × the mean strut
+//! length, or (f64) when a chord step's a-posteriori bound says the pose it
+//! leads to is that close: a linearly converging iteration with the observed
+//! contraction ρ = |δ_k| / |δ_{k−1}| < ½ is within ρ / (1 − ρ) · |δ_k| of its
+//! limit after step k, which saves the verifying evaluation (f32 verifies
+//! every iterate, as the inverse kinematics does).
+
+use super::{Dual, SetPointMap, Six, lane};
+use crate::forward::{advance, first_order_start, mul_t, omega_map};
+use crate::general::strut_points;
+use crate::inverse::strut_setpoint;
+use crate::linalg::{Lu, add, cross, dot, max_nan, mul_mv, scale, sub};
+use crate::pose::rotation_minus_identity;
+use crate::{Actuators, FORWARD_MAX_ITERATIONS, Manipulator, Pose, Real};
+
+/// Newton steps (with a fresh Jacobian) before the chord steps.
+const NEWTON_STEPS: u8 = 1;
+
+/// max(|translation| / `mean`, |rotation|) of a pose step.
+#[inline(always)]
+fn step_norm<T: Real>(d: &[T; 6], mean: T) -> T {
+    let mut t = T::ZERO;
+    let mut r = T::ZERO;
+    for k in 0..3 {
+        t = max_nan(t, d[k].abs());
+        r = max_nan(r, d[k + 3].abs());
+    }
+    max_nan(t / mean, r)
+}
+
+/// The iteration of the module docs; `None` when it does not converge to a
+/// pose inside the map's box.
+pub(super) fn solve<T: Real, const N: usize>(
+    map: &SetPointMap<T, N>,
+    m: &Manipulator<T>,
+    act: &Actuators<T>,
+    correction: impl Fn(&[T; 6]) -> Six<T>,
+    gradient: impl Fn(&[T; 6]) -> Dual<T>,
+) -> Option<Pose<T>> {
+    let mut mean = T::ZERO;
+    for arm in &m.arms {
+        let (base, attach) = strut_points(arm);
+        let d = sub(attach, base);
+        mean += dot(d, d).sqrt();
+    }
+    mean *= T::from_f64(1.0 / 6.0);
+    let mut pose = match first_order_start(m, act, mean, strut_points) {
+        Some((p, _)) => p,
+        None => Pose::NEUTRAL,
+    };
+    let tolerance = T::TOLERANCE * mean;
+    let certify = T::EPSILON.to_f64() < 1e-10;
+    let mut previous: Option<T> = None;
+    let mut lu: Option<Lu<T, 6>> = None;
+    for it in 0..FORWARD_MAX_ITERATIONS {
+        let lam = pose.lambda().ok()?;
+        let rm1 = rotation_minus_identity(&lam.q);
+        let t = pose.translation();
+        let u = map.variables(&pose);
+        let newton = it < NEWTON_STEPS || lu.is_none();
+        let (c, grad) = if newton {
+            let d = gradient(&u);
+            (d.v, Some(d.d))
+        } else {
+            (correction(&u), None)
+        };
+        let mut f = [T::ZERO; 6];
+        let mut res = T::ZERO;
+        for i in 0..6 {
+            let (base, attach) = strut_points(&m.arms[i]);
+            f[i] = strut_setpoint(base, attach, t, &rm1) + lane(&c, i) - act[i];
+            res = max_nan(res, f[i].abs());
+        }
+        if res <= tolerance {
+            return map.contains(&pose).then_some(pose);
+        }
+        if !res.is_finite() {
+            return None;
+        }
+        if let Some(g) = grad {
+            let e = omega_map(&lam);
+            let mut jac = [[T::ZERO; 6]; 6];
+            for i in 0..6 {
+                let (base, attach) = strut_points(&m.arms[i]);
+                let moved = add(attach, mul_mv(&rm1, attach));
+                let w = sub(add(t, moved), base);
+                let n = scale(w, T::ONE / dot(w, w).sqrt());
+                // dr = n · dt + (P' × n) · ω for the strut, plus the
+                // correction's ∂c/∂u_k · ∂u_k/∂pose_k
+                let rot = mul_t(&e, cross(moved, n));
+                let strut = [n[0], n[1], n[2], rot[0], rot[1], rot[2]];
+                for k in 0..6 {
+                    jac[i][k] = strut[k] + lane(&g[k], i) * map.inv_half_range[k];
+                }
+            }
+            let f = Lu::new(jac);
+            if !(f.det.abs() / (mean * mean * mean) >= T::SINGULAR_DET) {
+                return None;
+            }
+            lu = Some(f);
+        }
+        let step = lu.as_ref()?.solve(&f.map(|v| -v));
+        advance(&mut pose, &step);
+        if grad.is_some() {
+            previous = None;
+            continue;
+        }
+        let s = step_norm(&step, mean);
+        if let Some(p) = previous {
+            let rho = s / p;
+            let half = T::from_f64(0.5);
+            if certify && rho < half && s * rho / (T::ONE - rho) <= T::TOLERANCE {
+                return map.contains(&pose).then_some(pose);
+            }
+        }
+        previous = Some(s);
+    }
+    None
+}
