@@ -9,6 +9,7 @@ pub mod load_correction;
 pub mod manipulator;
 mod model;
 pub mod rounding;
+pub mod set_point_map;
 
 pub use model::{
     Constants, Fits, GeneratedConstants, ModelKind, Nominal, NominalError, Source, Sources, build,

@@ -1,0 +1,275 @@
+//! The set-point map of the generated crate: the improved D–H model's
+//! set-points over the workspace box as the first-order strut plus a
+//! polynomial correction (`flexfit_kinematics::SetPointMap`), fitted to the
+//! model's Newton solution and checked against it.
+//!
+//! Samples: the 64 box vertices and uniform random poses (fixed seed), four
+//! per coefficient; least squares by the SVD. Check: 20 000 other random
+//! poses, the box's face centres and the vertices; the map's worst error over
+//! them is its `max_error`. The polynomial's variables are weighted: one whose
+//! half-range is less than half the largest (translations measured in mean
+//! strut lengths, rotations in radians) counts twice in the degree, so it
+//! enters with half the powers. The cheapest candidate (fewest terms) whose
+//! check meets [`SET_POINT_MAP_MAX_ERROR`] is the map; none within
+//! [`SET_POINT_MAP_MAX_TERMS`] means the generated crate solves the model.
+
+use super::least_squares;
+use super::rounding::round;
+use faer::Mat;
+use flexfit_kinematics::{
+    Manipulator, Model, P2, Pose, Prepared, SetPointMap, set_point_map_exponents,
+    set_point_map_terms,
+};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// The worst error the map may have against the model, m: the generated crate
+/// must stay within 30 nm of the full flexure model, and the model itself is
+/// within about 10 nm of it for the reference design.
+pub const SET_POINT_MAP_MAX_ERROR: f64 = 1e-8;
+
+/// The most coefficients per arm a map may have (beyond that it costs as much
+/// as the Newton solution it replaces).
+pub const SET_POINT_MAP_MAX_TERMS: usize = 500;
+
+/// Random check poses.
+const CHECK_POSES: usize = 20_000;
+
+/// A fitted map, or why there is none.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SetPointMapFit {
+    /// 1 / half-range of the box, 1/m and 1/rad.
+    pub inv_half_range: [f64; 6],
+    /// The variables' weights in the degree.
+    pub weights: [u8; 6],
+    /// The weighted degree.
+    pub degree: u8,
+    /// Per coefficient (storage order), the six arms' values, m, rounded to 12
+    /// significant digits.
+    pub coefficients: Vec<[f64; 6]>,
+    /// Worst error over the check poses, m.
+    pub max_error: f64,
+    /// Root-mean-square error over the check poses, m.
+    pub rms_error: f64,
+    /// How many check poses.
+    pub checks: usize,
+}
+
+/// One polynomial tried.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Candidate {
+    /// The variables' weights in the degree.
+    pub weights: [u8; 6],
+    /// The weighted degree.
+    pub degree: u8,
+    /// Coefficients per arm.
+    pub terms: usize,
+    /// Worst error over the check poses, m.
+    pub max_error: f64,
+}
+
+/// What [`fit`] found: the map, if a candidate met the goal, and every
+/// candidate tried, cheapest first (the map's is the last).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Search {
+    /// The cheapest map that meets [`SET_POINT_MAP_MAX_ERROR`].
+    pub map: Option<SetPointMapFit>,
+    /// The candidates tried.
+    pub tried: Vec<Candidate>,
+    /// Why no candidate was tried: the model has no solution somewhere in the box
+    /// (a map must cover all of it), as [`SetPointMapError`] says.
+    pub unreachable: Option<SetPointMapError>,
+}
+
+impl SetPointMapFit {
+    /// The map as the kinematics evaluates it; `None` when `N` is not its
+    /// term count.
+    pub fn to_map<const N: usize>(&self) -> Option<SetPointMap<f64, N>> {
+        if self.coefficients.len() != N {
+            return None;
+        }
+        Some(SetPointMap {
+            inv_half_range: self.inv_half_range,
+            weights: self.weights,
+            degree: self.degree,
+            coefficients: core::array::from_fn(|j| {
+                let c = &self.coefficients[j];
+                [P2([c[0], c[1]]), P2([c[2], c[3]]), P2([c[4], c[5]])]
+            }),
+            max_error: self.max_error,
+        })
+    }
+
+    /// The six corrections at the scaled coordinates `u`, m, term by term
+    /// (the kinematics evaluates the same polynomial by Horner's scheme; the
+    /// two differ by round-off, ~1e-19 m).
+    pub fn correction(&self, u: &[f64; 6]) -> [f64; 6] {
+        let mut out = [0.0; 6];
+        let mut j = 0;
+        set_point_map_exponents(self.weights, self.degree, |e| {
+            let term: f64 = (0..6).map(|k| u[k].powi(e[k] as i32)).product();
+            for (o, c) in out.iter_mut().zip(&self.coefficients[j]) {
+                *o += c * term;
+            }
+            j += 1;
+        });
+        out
+    }
+}
+
+/// Why a map could not be fitted.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SetPointMapError {
+    /// The model failed at a sample pose inside the workspace.
+    #[error(
+        "the improved model has no solution at the workspace pose {pose:?} (m, rad): {error}; the workspace box is larger than the model can reach"
+    )]
+    Model {
+        /// The pose.
+        pose: [f64; 6],
+        /// The kinematics' error.
+        error: String,
+    },
+}
+
+/// The weights of the module docs for the box `half_range` of a manipulator
+/// whose struts are `mean_length` long.
+pub fn weights_for(half_range: [f64; 6], mean_length: f64) -> [u8; 6] {
+    let s: [f64; 6] = core::array::from_fn(|k| {
+        if k < 3 {
+            half_range[k] / mean_length
+        } else {
+            half_range[k]
+        }
+    });
+    let max = s.iter().cloned().fold(0.0, f64::max);
+    s.map(|v| if v < 0.5 * max { 2 } else { 1 })
+}
+
+/// The map of `m`'s improved model over the box `half_range` (x, y, z \[m\],
+/// a, b, c \[rad\]).
+///
+/// When the model has no solution at a sample or check pose there is no map
+/// (`unreachable` says where): the generated crate then solves the model, which
+/// reports the error at that pose.
+pub fn fit(m: &Manipulator, half_range: [f64; 6]) -> Search {
+    match search(m, half_range) {
+        Ok(s) => s,
+        Err(e) => Search {
+            map: None,
+            tried: Vec::new(),
+            unreachable: Some(e),
+        },
+    }
+}
+
+fn search(m: &Manipulator, half_range: [f64; 6]) -> Result<Search, SetPointMapError> {
+    let prepared = Prepared::new(m);
+    let mean = m.arms.iter().map(|a| a.length()).sum::<f64>() / 6.0;
+    let inv_half_range = half_range.map(|h| 1.0 / h);
+    let target = |u: &[f64; 6]| -> Result<([f64; 6], [f64; 6]), SetPointMapError> {
+        let pose = Pose::from_array(core::array::from_fn(|k| u[k] * half_range[k]));
+        let fail = |e: flexfit_kinematics::Error| SetPointMapError::Model {
+            pose: pose.to_array(),
+            error: e.to_string(),
+        };
+        let r = prepared.inverse(Model::ImprovedDh, &pose).map_err(fail)?;
+        let f = m.inverse(Model::FirstOrder, &pose).map_err(fail)?;
+        // the variables as the kinematics forms them
+        let v = core::array::from_fn(|k| pose.to_array()[k] * inv_half_range[k]);
+        Ok((v, core::array::from_fn(|i| r[i] - f[i])))
+    };
+    let vertices: Vec<[f64; 6]> = (0..64)
+        .map(|i| core::array::from_fn(|k| if (i >> k) & 1 == 1 { 1.0 } else { -1.0 }))
+        .collect();
+    let faces: Vec<[f64; 6]> = (0..12)
+        .map(|i| core::array::from_fn(|k| if k == i / 2 { [1.0, -1.0][i % 2] } else { 0.0 }))
+        .collect();
+    let random = |n: usize, seed: u64| -> Vec<[f64; 6]> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..n)
+            .map(|_| core::array::from_fn(|_| rng.random_range(-1.0..=1.0)))
+            .collect()
+    };
+    let check: Vec<_> = vertices
+        .iter()
+        .chain(&faces)
+        .cloned()
+        .chain(random(CHECK_POSES, 0x5e7_9017))
+        .map(|u| target(&u))
+        .collect::<Result<_, _>>()?;
+
+    let w = weights_for(half_range, mean);
+    let mut candidates: Vec<([u8; 6], u8, usize)> = Vec::new();
+    for weights in [w, [1; 6]] {
+        for degree in 1..=flexfit_kinematics::SET_POINT_MAP_MAX_DEGREE {
+            let n = set_point_map_terms(weights, degree);
+            if n <= SET_POINT_MAP_MAX_TERMS
+                && !candidates.iter().any(|c| c.0 == weights && c.1 == degree)
+            {
+                candidates.push((weights, degree, n));
+            }
+        }
+    }
+    candidates.sort_by_key(|c| c.2);
+    let mut tried = Vec::new();
+    for (weights, degree, n) in candidates {
+        let samples: Vec<_> = vertices
+            .iter()
+            .cloned()
+            .chain(random(4 * n, 0xf17_0000 + n as u64))
+            .map(|u| target(&u))
+            .collect::<Result<_, _>>()?;
+        let mut exps = Vec::with_capacity(n);
+        set_point_map_exponents(weights, degree, |e| exps.push(e));
+        let a = Mat::from_fn(samples.len(), n, |i, j| {
+            (0..6)
+                .map(|k| samples[i].0[k].powi(exps[j][k] as i32))
+                .product()
+        });
+        let b = Mat::from_fn(samples.len(), 6, |i, arm| samples[i].1[arm]);
+        let Some(x) = least_squares::solve(&a, &b) else {
+            continue;
+        };
+        let mut fit = SetPointMapFit {
+            inv_half_range,
+            weights,
+            degree,
+            coefficients: (0..n)
+                .map(|j| core::array::from_fn(|arm| round(x[(j, arm)])))
+                .collect(),
+            max_error: 0.0,
+            rms_error: 0.0,
+            checks: check.len(),
+        };
+        let (mut worst, mut sum) = (0.0f64, 0.0);
+        for (u, want) in &check {
+            let got = fit.correction(u);
+            for arm in 0..6 {
+                let e = (got[arm] - want[arm]).abs();
+                worst = worst.max(e);
+                sum += e * e;
+            }
+        }
+        fit.max_error = worst;
+        fit.rms_error = (sum / (6 * check.len()) as f64).sqrt();
+        tried.push(Candidate {
+            weights,
+            degree,
+            terms: n,
+            max_error: worst,
+        });
+        if worst <= SET_POINT_MAP_MAX_ERROR {
+            return Ok(Search {
+                map: Some(fit),
+                tried,
+                unreachable: None,
+            });
+        }
+    }
+    Ok(Search {
+        map: None,
+        tried,
+        unreachable: None,
+    })
+}
