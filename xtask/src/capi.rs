@@ -156,6 +156,33 @@ struct ConstantsTemplate {
     fm_degree: usize,
     fm_inverse_scale: String,
     uses_joint: bool,
+    /// The set-point map rounded to f32: `Some(SetPointMap { … })` or `None`.
+    map: String,
+}
+
+/// The `SET_POINT_MAP` literal of the f32 constants.
+fn map32(search: &flexfit_fitter::nominal::set_point_map::Search) -> Result<String, String> {
+    let Some(m) = &search.map else {
+        return Ok("None".to_string());
+    };
+    let mut rows = String::new();
+    for c in &m.coefficients {
+        rows.push_str(&format!(
+            "        [P2([{}]), P2([{}]), P2([{}])],\n",
+            list32(&c[0..2])?,
+            list32(&c[2..4])?,
+            list32(&c[4..6])?
+        ));
+    }
+    let weights: Vec<String> = m.weights.iter().map(|w| w.to_string()).collect();
+    Ok(format!(
+        "Some(SetPointMap {{\n    inv_half_range: [{}],\n    weights: [{}],\n    degree: {},\n    \
+         coefficients: [\n{rows}    ],\n    max_error: {},\n}})",
+        list32(&m.inv_half_range)?,
+        weights.join(", "),
+        m.degree,
+        list32(&[m.max_error])?
+    ))
 }
 
 struct StatusView {
@@ -293,6 +320,7 @@ fn load_const(i: usize, l: &LoadCorrection) -> Result<LoadConst, String> {
 fn constants(
     m: &Manipulator,
     fm: &FreeMirror,
+    map: &flexfit_fitter::nominal::set_point_map::Search,
     hash: &str,
     shown: &str,
     flag: &str,
@@ -343,6 +371,7 @@ fn constants(
             .collect::<Result<_, _>>()?,
         fm_degree: fm.degree,
         fm_inverse_scale: list32(&fm.inverse_scale)?,
+        map: map32(map)?,
     })
 }
 
@@ -385,7 +414,12 @@ fn summary(nominal: &Nominal, fits: &[HingeFit]) -> Vec<String> {
 
 /// The C interface's files for a model built with `ModelKind::ImprovedDhLoadFree` and
 /// everything fitted now (as the generated crate's).
-pub fn render_model(nominal: &Nominal, shown: &str, flag: &str) -> Result<Files, String> {
+pub fn render_model(
+    model: &crate::render::Model,
+    shown: &str,
+    flag: &str,
+) -> Result<Files, String> {
+    let nominal = &model.nominal;
     let missing = |what: &str| format!("{shown}: the model has no {what} fitted now");
     let fits = nominal
         .fits
@@ -397,9 +431,16 @@ pub fn render_model(nominal: &Nominal, shown: &str, flag: &str) -> Result<Files,
         .as_ref()
         .ok_or_else(|| missing("free mirror"))?;
     let hash_text = format!("0x{:016x}", nominal.geometry_hash);
-    let constants_f32 = constants(&nominal.manipulator, fm, &hash_text, shown, flag)?
-        .render()
-        .map_err(|e| format!("template: {e}"))?;
+    let constants_f32 = constants(
+        &nominal.manipulator,
+        fm,
+        &model.map,
+        &hash_text,
+        shown,
+        flag,
+    )?
+    .render()
+    .map_err(|e| format!("template: {e}"))?;
     let version = env!("CARGO_PKG_VERSION");
     let mut parts = version.split('.').map(|p| p.to_string());
     let mut part = || parts.next().unwrap_or_else(|| "0".into());

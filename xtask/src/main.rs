@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 mod capi;
+mod horner;
 mod literals;
 mod out;
 mod regenerate;

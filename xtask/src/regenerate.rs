@@ -100,11 +100,11 @@ pub fn run(geometry: Option<&Path>, check: bool, dest: &Destination) -> Result<S
         }
     };
     let g = GeometryFile::read(&path).map_err(|e| e.to_string())?;
-    let nominal = render::model(&g.geometry, g.hash, &shown)?;
-    let code = rustfmt(&render::render_model(&g.geometry, &nominal, &shown, &flag)?)?;
+    let model = render::model(&g.geometry, g.hash, &shown)?;
+    let code = rustfmt(&render::render_model(&g.geometry, &model, &shown, &flag)?)?;
     let Some((dir, name)) = out else {
         let target = root.join("generated/src/lib.rs");
-        let c = crate::capi::render_model(&nominal, &shown, &flag)?;
+        let c = crate::capi::render_model(&model, &shown, &flag)?;
         let files = [
             (target, code),
             (

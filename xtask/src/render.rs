@@ -10,6 +10,7 @@ use flexfit_fitter::hinge::fit::HingeFit;
 use flexfit_fitter::hinge::sweep::axis_name;
 use flexfit_fitter::nominal::manipulator::shift;
 use flexfit_fitter::nominal::rounding::DIGITS;
+use flexfit_fitter::nominal::set_point_map::{self, Search};
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
 use flexfit_kinematics::{
     ArmConstants, ArmSequence, HingeShift, LOAD_CORRECTION_SET_POINT, LoadCorrection, Prepared,
@@ -150,6 +151,103 @@ struct LibTemplate {
     fm_coefficients: Vec<String>,
     fm_inverse_scale: String,
     arm_constants: Vec<String>,
+    map: MapView,
+}
+
+/// The set-point map as the template lays it out.
+struct MapView {
+    /// Whether a candidate met the goal (else `SET_POINT_MAP` is `None`).
+    found: bool,
+    terms: usize,
+    inv_half_range: String,
+    weights: String,
+    degree: u8,
+    /// One `[P2([…]), P2([…]), P2([…])],` row per coefficient.
+    rows: String,
+    max_error: String,
+    /// The header's line.
+    summary: String,
+    /// The straight-line Horner code of the value and of the value with its gradient.
+    value_body: String,
+    dual_body: String,
+}
+
+fn map_view(search: &Search) -> Result<MapView, String> {
+    let tried = search
+        .tried
+        .iter()
+        .map(|c| format!("{} terms {:.2} nm", c.terms, c.max_error * 1e9))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let Some(m) = &search.map else {
+        let why = match &search.unreachable {
+            Some(e) => format!("none: {e}, so `inverse` and `forward` solve the model"),
+            None => format!(
+                "none: no polynomial of up to {} terms per arm met {:.0} nm (tried: {tried}), so \
+                 `inverse` and `forward` solve the model",
+                set_point_map::SET_POINT_MAP_MAX_TERMS,
+                set_point_map::SET_POINT_MAP_MAX_ERROR * 1e9
+            ),
+        };
+        return Ok(MapView {
+            found: false,
+            terms: 0,
+            inv_half_range: String::new(),
+            weights: String::new(),
+            degree: 0,
+            rows: String::new(),
+            max_error: String::new(),
+            summary: why,
+            value_body: String::new(),
+            dual_body: String::new(),
+        });
+    };
+    let mut rows = String::new();
+    for c in &m.coefficients {
+        rows.push_str(&format!(
+            "{FLAT}[P2([{}, {}]), P2([{}, {}]), P2([{}, {}])],\n",
+            lit(c[0])?,
+            lit(c[1])?,
+            lit(c[2])?,
+            lit(c[3])?,
+            lit(c[4])?,
+            lit(c[5])?
+        ));
+    }
+    let (value_body, n) = crate::horner::value_body(&m.weights, m.degree);
+    let (dual_body, n2) = crate::horner::dual_body(&m.weights, m.degree);
+    if n != m.coefficients.len() || n2 != n {
+        return Err(format!(
+            "set-point map: the code reads {n} coefficients of {}",
+            m.coefficients.len()
+        ));
+    }
+    Ok(MapView {
+        found: true,
+        terms: m.coefficients.len(),
+        inv_half_range: list(&m.inv_half_range)?,
+        weights: m
+            .weights
+            .iter()
+            .map(|w| w.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        degree: m.degree,
+        rows,
+        max_error: lit(m.max_error)?,
+        summary: format!(
+            "weighted degree {} (weights {:?} for x, y, z, a, b, c), {} terms per arm; against \
+             the model over {} check poses max {:.2} nm, RMS {:.3} nm (tried: {tried})",
+            m.degree,
+            m.weights,
+            m.coefficients.len(),
+            m.checks,
+            m.max_error * 1e9,
+            m.rms_error * 1e9
+        ),
+        value_body,
+        dual_body,
+    })
 }
 
 fn hinge_view(fit: &HingeFit, hs: &HingeShift) -> Result<HingeView, String> {
@@ -230,11 +328,20 @@ fn frame(f: &[[f64; 3]; 3]) -> Result<String, String> {
         .join(", "))
 }
 
-/// The model every generated file is rendered from: the improved D-H model with the
-/// load correction and the free mirror, everything fitted now. Built once per
-/// regeneration and shared by the Rust crate and the C interface.
-pub fn model(geometry: &Geometry, hash: u64, shown: &str) -> Result<Nominal, String> {
-    build(
+/// What every generated file is rendered from: the improved D-H model with the load
+/// correction and the free mirror, everything fitted now, and its set-point map over
+/// the workspace. Built once per regeneration and shared by the Rust crate and the C
+/// interface.
+pub struct Model {
+    /// The model.
+    pub nominal: Nominal,
+    /// The set-point map's search.
+    pub map: Search,
+}
+
+/// The [`Model`] of `geometry`.
+pub fn model(geometry: &Geometry, hash: u64, shown: &str) -> Result<Model, String> {
+    let nominal = build(
         geometry,
         hash,
         ModelKind::ImprovedDhLoadFree,
@@ -242,7 +349,9 @@ pub fn model(geometry: &Geometry, hash: u64, shown: &str) -> Result<Nominal, Str
         None,
         false,
     )
-    .map_err(|e| format!("{shown}: {e}"))
+    .map_err(|e| format!("{shown}: {e}"))?;
+    let map = set_point_map::fit(&nominal.manipulator, geometry.workspace().half_ranges());
+    Ok(Model { nominal, map })
 }
 
 /// The generated crate's `lib.rs` (before rustfmt) for `geometry` and its model built by
@@ -250,11 +359,11 @@ pub fn model(geometry: &Geometry, hash: u64, shown: &str) -> Result<Nominal, Str
 /// the command that regenerates it.
 pub fn render_model(
     geometry: &Geometry,
-    nominal: &Nominal,
+    model: &Model,
     shown: &str,
     flag: &str,
 ) -> Result<String, String> {
-    template(geometry, nominal, shown, flag)?
+    template(geometry, model, shown, flag)?
         .render()
         .map_err(|e| format!("template: {e}"))
 }
@@ -273,10 +382,11 @@ fn hinge_constant_names(geometry: &Geometry, i: usize) -> Vec<String> {
 
 fn template(
     geometry: &Geometry,
-    nominal: &Nominal,
+    model: &Model,
     shown: &str,
     flag: &str,
 ) -> Result<LibTemplate, String> {
+    let nominal = &model.nominal;
     let missing = |what: &str| format!("{shown}: the model has no {what} fitted now");
     let fits = nominal
         .fits
@@ -428,6 +538,7 @@ fn template(
             .collect::<Result<Vec<_>, _>>()?,
         fm_inverse_scale: list(&fm.inverse_scale)?,
         arm_constants,
+        map: map_view(&model.map)?,
     })
 }
 
