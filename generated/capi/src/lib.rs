@@ -19,7 +19,10 @@ use flexfit_generated::{Error, Pose};
 use flexfit_kinematics::Model;
 use status::{FLEXFIT_ERR_NULL_POINTER, FLEXFIT_OK, status_of};
 
-pub use constants_f32::{FREE_MIRROR as FREE_MIRROR_F32, MANIPULATOR as MANIPULATOR_F32};
+pub use constants_f32::{
+    FREE_MIRROR as FREE_MIRROR_F32, MANIPULATOR as MANIPULATOR_F32,
+    SET_POINT_MAP as SET_POINT_MAP_F32,
+};
 
 // A stale f32 file (regenerated from another geometry than the f64 crate) fails the build.
 const _: () = assert!(constants_f32::GEOMETRY_HASH == flexfit_generated::GEOMETRY_HASH);
@@ -117,19 +120,45 @@ pub unsafe extern "C" fn flexfit_forward_free_mirror(setpoints: *const f64, pose
     }
 }
 
+/// `flexfit_generated::inverse` in f32: by [`SET_POINT_MAP_F32`] (through the generated
+/// straight-line correction) inside its box, else the model over [`MANIPULATOR_F32`].
+fn inverse_f32(pose: &Pose<f32>) -> Result<[f32; 6], flexfit_kinematics::Error> {
+    if let Some(map) = &SET_POINT_MAP_F32 {
+        let r = map.inverse_with(&MANIPULATOR_F32, pose, |u| {
+            flexfit_generated::set_point_correction(&map.coefficients, u)
+        })?;
+        if let Some(r) = r {
+            return Ok(r);
+        }
+    }
+    MANIPULATOR_F32.inverse(MODEL, pose)
+}
+
+/// `flexfit_generated::forward` in f32 (see [`inverse_f32`]).
+fn forward_f32(actuators: &[f32; 6]) -> Result<Pose<f32>, flexfit_kinematics::Error> {
+    if let Some(map) = &SET_POINT_MAP_F32 {
+        let found = map.forward_with(
+            &MANIPULATOR_F32,
+            actuators,
+            |u| flexfit_generated::set_point_correction(&map.coefficients, u),
+            |u| flexfit_generated::set_point_gradient(&map.coefficients, u),
+        )?;
+        if let Some(p) = found {
+            return Ok(p);
+        }
+    }
+    MANIPULATOR_F32.forward(MODEL, actuators)
+}
+
 /// `int32_t flexfit_inverse_f32(const float pose[6], float setpoints[6])`:
-/// [`flexfit_inverse`] in f32 over [`MANIPULATOR_F32`].
+/// [`flexfit_inverse`] in f32 over [`MANIPULATOR_F32`] and [`SET_POINT_MAP_F32`].
 ///
 /// # Safety
 /// `pose` and `setpoints` are null or point to six `float`s (readable, writable).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn flexfit_inverse_f32(pose: *const f32, setpoints: *mut f32) -> i32 {
     // SAFETY: forwarded from the caller.
-    unsafe {
-        evaluate(pose, setpoints, |p| {
-            MANIPULATOR_F32.inverse(MODEL, &Pose::from_array(p))
-        })
-    }
+    unsafe { evaluate(pose, setpoints, |p| inverse_f32(&Pose::from_array(p))) }
 }
 
 /// `int32_t flexfit_forward_f32(const float setpoints[6], float pose[6])`:
@@ -140,11 +169,7 @@ pub unsafe extern "C" fn flexfit_inverse_f32(pose: *const f32, setpoints: *mut f
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn flexfit_forward_f32(setpoints: *const f32, pose: *mut f32) -> i32 {
     // SAFETY: forwarded from the caller.
-    unsafe {
-        evaluate(setpoints, pose, |a| {
-            MANIPULATOR_F32.forward(MODEL, &a).map(|p| p.to_array())
-        })
-    }
+    unsafe { evaluate(setpoints, pose, |a| forward_f32(&a).map(|p| p.to_array())) }
 }
 
 /// `int32_t flexfit_inverse_free_mirror_f32(const float pose[6], float setpoints[6])`:
@@ -162,7 +187,7 @@ pub unsafe extern "C" fn flexfit_inverse_free_mirror_f32(
     unsafe {
         evaluate(pose, setpoints, |p| {
             let held = FREE_MIRROR_F32.held_pose(&Pose::from_array(p))?;
-            MANIPULATOR_F32.inverse(MODEL, &held)
+            inverse_f32(&held)
         })
     }
 }
@@ -181,7 +206,7 @@ pub unsafe extern "C" fn flexfit_forward_free_mirror_f32(
     // SAFETY: forwarded from the caller.
     unsafe {
         evaluate(setpoints, pose, |a| {
-            let held = MANIPULATOR_F32.forward(MODEL, &a)?;
+            let held = forward_f32(&a)?;
             FREE_MIRROR_F32.free_pose(&held).map(|p| p.to_array())
         })
     }

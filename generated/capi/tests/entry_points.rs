@@ -6,7 +6,10 @@
 
 mod common;
 
-use common::{firmware_table, free_mirror_f32, manipulator_f32, workspace_root};
+use common::{
+    firmware_table, forward32, free_mirror_f32, inverse32, manipulator_f32, set_point_map_f32,
+    workspace_root,
+};
 use flexfit_capi::status::*;
 use flexfit_capi::*;
 use flexfit_generated::{Error, FREE_MIRROR, GEOMETRY_HASH, MANIPULATOR, Model, Pose};
@@ -345,6 +348,27 @@ fn status_of_names_each_kinematics_error_kind() {
 }
 
 #[test]
+fn f32_set_point_map_is_the_f64_map_rounded_to_nearest() {
+    assert_eq!(SET_POINT_MAP_F32, set_point_map_f32());
+    let (m64, m32) = (
+        flexfit_generated::SET_POINT_MAP.unwrap(),
+        SET_POINT_MAP_F32.unwrap(),
+    );
+    assert_eq!((m64.weights, m64.degree), (m32.weights, m32.degree));
+    let nearest = |x: f64, r: f32| r == x as f32;
+    for (c64, c32) in m64.coefficients.iter().zip(&m32.coefficients) {
+        for (p64, p32) in c64.iter().zip(c32) {
+            for l in 0..2 {
+                assert!(nearest(p64.0[l], p32.0[l]), "{:e}", p64.0[l]);
+            }
+        }
+    }
+    for (x, r) in m64.inv_half_range.iter().zip(m32.inv_half_range) {
+        assert!(nearest(*x, r));
+    }
+}
+
+#[test]
 fn results_are_the_rust_functions_bit_for_bit_and_in_place_works() {
     let t = firmware_table::table();
     let m32 = manipulator_f32(&MANIPULATOR);
@@ -365,15 +389,11 @@ fn results_are_the_rust_functions_bit_for_bit_and_in_place_works() {
         assert_eq!(ifm.map(f64::to_bits), want.map(f64::to_bits));
         let (s, inv32) = call32(flexfit_inverse_f32, p32);
         assert_eq!(s, FLEXFIT_OK);
-        let want = m32
-            .inverse(Model::ImprovedDh, &Pose::from_array(p32))
-            .unwrap();
-        assert_eq!(inv32.map(f32::to_bits), want.map(f32::to_bits));
+        assert_eq!(Ok(inv32), inverse32(&m32, &Pose::from_array(p32)));
         let (s, ifm32) = call32(flexfit_inverse_free_mirror_f32, p32);
         assert_eq!(s, FLEXFIT_OK);
         let held = fm32.held_pose(&Pose::from_array(p32)).unwrap();
-        let want = m32.inverse(Model::ImprovedDh, &held).unwrap();
-        assert_eq!(ifm32.map(f32::to_bits), want.map(f32::to_bits));
+        assert_eq!(Ok(ifm32), inverse32(&m32, &held));
         for k in 0..6 {
             worst_inv = worst_inv.max((inv[k] - f64::from(inv32[k])).abs());
             worst_ifm = worst_ifm.max((ifm[k] - f64::from(ifm32[k])).abs());
@@ -414,8 +434,7 @@ fn results_are_the_rust_functions_bit_for_bit_and_in_place_works() {
             .to_array();
         assert_eq!(p.map(f64::to_bits), want.map(f64::to_bits));
         let (_, p32) = call32(flexfit_forward_f32, a32);
-        let want = m32.forward(Model::ImprovedDh, &a32).unwrap().to_array();
-        assert_eq!(p32.map(f32::to_bits), want.map(f32::to_bits));
+        assert_eq!(Ok(p32), forward32(&m32, &a32).map(|p| p.to_array()));
     }
     // kinematics/tests/f32.rs: FK in f32 within 5e-8 m, 2e-6 rad
     assert!(worst_fwd[0] < 5e-8 && worst_fwd[1] < 2e-6, "{worst_fwd:?}");

@@ -21,7 +21,9 @@ pub use f32_params::manipulator_f32;
 use firmware_table::Table;
 use flexfit_capi::status::status_of;
 pub use flexfit_generated::{ArmParams, HingeShift, LoadCorrection, Manipulator};
-use flexfit_generated::{Error, FreeMirror, MANIPULATOR, Model, Pose};
+use flexfit_generated::{
+    Error, FreeMirror, MANIPULATOR, Model, P2, Pose, SET_POINT_MAP_TERMS, SetPointMap,
+};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -34,6 +36,41 @@ pub fn workspace_root() -> PathBuf {
         .join("../..")
         .canonicalize()
         .expect("workspace root")
+}
+
+/// The generated crate's set-point map rounded to f32 field by field (round to nearest).
+pub fn set_point_map_f32() -> Option<SetPointMap<f32, SET_POINT_MAP_TERMS>> {
+    let m = flexfit_generated::SET_POINT_MAP?;
+    Some(SetPointMap {
+        inv_half_range: m.inv_half_range.map(|x| x as f32),
+        weights: m.weights,
+        degree: m.degree,
+        coefficients: m.coefficients.map(|c| c.map(|p| P2(p.0.map(|x| x as f32)))),
+        max_error: m.max_error as f32,
+    })
+}
+
+/// The f32 inverse of the entry points as the kinematics computes it over the constants
+/// rounded here: the f32 set-point map (the kinematics' generic Horner schemes, which the
+/// generated straight-line code reproduces up to the sign of a zero) inside its box,
+/// else the model.
+pub fn inverse32(m32: &Manipulator<f32>, p: &Pose<f32>) -> Result<[f32; 6], Error> {
+    if let Some(map) = set_point_map_f32() {
+        if let Some(r) = map.inverse(m32, p)? {
+            return Ok(r);
+        }
+    }
+    m32.inverse(Model::ImprovedDh, p)
+}
+
+/// The f32 forward as [`inverse32`].
+pub fn forward32(m32: &Manipulator<f32>, a: &[f32; 6]) -> Result<Pose<f32>, Error> {
+    if let Some(map) = set_point_map_f32() {
+        if let Some(p) = map.forward(m32, a)? {
+            return Ok(p);
+        }
+    }
+    m32.forward(Model::ImprovedDh, a)
 }
 
 /// The free mirror's pose shift rounded to f32 field by field (round to nearest).
@@ -90,13 +127,12 @@ fn line32(r: Result<[f32; 6], Error>) -> String {
 pub type Results = BTreeMap<(String, usize), String>;
 
 /// What the Rust side computes for the table: the generated crate's four functions
-/// (f64), and the kinematics over the parameters rounded to f32 by the kinematics
-/// tests' own conversion (f32), with the improved D-H model of the generated functions.
+/// (f64), and the kinematics over the parameters and the set-point map rounded to f32
+/// here (f32: [`inverse32`], [`forward32`]).
 pub fn expected(t: &Table) -> Results {
     let mut out = Results::new();
     let m32 = manipulator_f32(&MANIPULATOR);
     let fm32 = free_mirror_f32(&flexfit_generated::FREE_MIRROR);
-    let model = Model::ImprovedDh;
     let mut put = |tag: &str, i: usize, line: String| {
         out.insert((tag.to_owned(), i), line);
     };
@@ -109,8 +145,8 @@ pub fn expected(t: &Table) -> Results {
             i,
             line64(flexfit_generated::inverse_free_mirror(&pose)),
         );
-        put("inv32", i, line32(m32.inverse(model, &pose32)));
-        let ifm32 = fm32.held_pose(&pose32).and_then(|h| m32.inverse(model, &h));
+        put("inv32", i, line32(inverse32(&m32, &pose32)));
+        let ifm32 = fm32.held_pose(&pose32).and_then(|h| inverse32(&m32, &h));
         put("ifm32", i, line32(ifm32));
     }
     for (i, a) in t.setpoints.iter().enumerate() {
@@ -128,10 +164,9 @@ pub fn expected(t: &Table) -> Results {
         put(
             "fwd32",
             i,
-            line32(m32.forward(model, &a32).map(|p| p.to_array())),
+            line32(forward32(&m32, &a32).map(|p| p.to_array())),
         );
-        let ffm32 = m32
-            .forward(model, &a32)
+        let ffm32 = forward32(&m32, &a32)
             .and_then(|p| fm32.free_pose(&p))
             .map(|p| p.to_array());
         put("ffm32", i, line32(ffm32));
