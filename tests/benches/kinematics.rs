@@ -2,7 +2,9 @@
 //! are measured under the same conditions; forward of the generated crate.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use flexfit_generated::{LoadCorrection, MANIPULATOR, Manipulator, Model, Pose, forward, inverse};
+use flexfit_generated::{
+    LoadCorrection, MANIPULATOR, Manipulator, Model, PREPARED, Pose, forward, inverse,
+};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -32,11 +34,30 @@ fn bench(c: &mut Criterion) {
     g.bench_function("generated", |b| {
         b.iter(|| inverse(black_box(&pose)).unwrap())
     });
+    // the baseline: what the generated `inverse` evaluated before the set-point map,
+    // the model's Newton solution through the same constants
+    g.bench_function("generated, Newton (before the set-point map)", |b| {
+        b.iter(|| {
+            PREPARED
+                .inverse(Model::ImprovedDh, black_box(&pose))
+                .unwrap()
+        })
+    });
     g.finish();
     let r = inverse(&pose).unwrap();
     c.bench_function("forward generated", |b| {
         b.iter(|| forward(black_box(&r)).unwrap())
     });
+    c.bench_function(
+        "forward generated, Newton (before the set-point map)",
+        |b| {
+            b.iter(|| {
+                MANIPULATOR
+                    .forward(Model::ImprovedDh, black_box(&r))
+                    .unwrap()
+            })
+        },
+    );
     let r0 = pivot_only.inverse(Model::ImprovedDh, &pose).unwrap();
     c.bench_function("forward, pivot shifts only", |b| {
         b.iter(|| {

@@ -2,10 +2,11 @@
 //! the kinematics crate evaluates them, allocation-free, and no input makes it panic.
 
 use counting_alloc::allocations_during;
+use flexfit_fitter::nominal::set_point_map;
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal};
 use flexfit_generated::{
-    Actuators, FREE_MIRROR, MANIPULATOR, PREPARED, Pose, Prepared, forward, forward_free_mirror,
-    inverse, inverse_free_mirror,
+    Actuators, FREE_MIRROR, MANIPULATOR, PREPARED, Pose, Prepared, SET_POINT_MAP,
+    SET_POINT_MAP_TERMS, SetPointMap, forward, forward_free_mirror, inverse, inverse_free_mirror,
 };
 use flexfit_tests::reference_model;
 use proptest::prelude::*;
@@ -57,27 +58,69 @@ fn same_bits(a: &Pose, b: &Pose) {
     );
 }
 
+/// The set-point map fitted now from the model fitted now.
+fn map_fitted_now() -> SetPointMap<f64, SET_POINT_MAP_TERMS> {
+    let g = flexfit_tests::reference_geometry();
+    let search = set_point_map::fit(&fitted_now().manipulator, g.workspace().half_ranges());
+    search.map.unwrap().to_map().unwrap()
+}
+
 #[test]
-fn generated_functions_are_the_fitted_model_bit_for_bit() {
+fn generated_functions_are_the_fitted_model_and_its_map() {
     // inverse, forward and their free-mirror versions of the generated crate against
-    // the kinematics crate evaluating the model fitted now
+    // the kinematics crate evaluating the model and the set-point map fitted now: inside
+    // the box the map's values (its straight-line code computes the kinematics' Horner
+    // schemes; `==`, which holds for a zero of either sign), within the map's error of
+    // the model's Newton solution; outside, the model bit for bit
     let m = fitted_now();
+    let map = map_fitted_now();
+    assert_eq!(Some(map), SET_POINT_MAP);
+    assert!(map.is_valid());
     let held = m.reduced(ModelKind::ImprovedDhLoad).unwrap();
+    let mut inside = 0;
     for p in workspace_poses() {
         let g = inverse(&p).unwrap();
         let k = held.inverse(&p).unwrap();
-        assert_eq!(g.map(f64::to_bits), k.map(f64::to_bits), "{p:?}");
         let pg = forward(&g).unwrap();
-        same_bits(&pg, &held.forward(&g).unwrap());
+        if map.contains(&p) {
+            inside += 1;
+            assert_eq!(Some(g), map.inverse(&MANIPULATOR, &p).unwrap(), "{p:?}");
+            for i in 0..6 {
+                assert!(
+                    (g[i] - k[i]).abs() <= set_point_map::SET_POINT_MAP_MAX_ERROR,
+                    "{p:?} arm {}",
+                    i + 1
+                );
+            }
+            assert_eq!(Some(pg), map.forward(&MANIPULATOR, &g).unwrap(), "{p:?}");
+        } else {
+            assert_eq!(g.map(f64::to_bits), k.map(f64::to_bits), "{p:?}");
+            same_bits(&pg, &held.forward(&g).unwrap());
+        }
         // and forward undoes inverse to round-off
         for (a, b) in pg.to_array().iter().zip(p.to_array()) {
             assert!((a - b).abs() < 1e-12, "{p:?}: {a} vs {b}");
         }
         let gf = inverse_free_mirror(&p).unwrap();
+        assert_eq!(
+            Some(gf),
+            inverse(&FREE_MIRROR.held_pose(&p).unwrap()).ok(),
+            "{p:?}"
+        );
         let kf = m.inverse(&p).unwrap();
-        assert_eq!(gf.map(f64::to_bits), kf.map(f64::to_bits), "{p:?}");
-        same_bits(&forward_free_mirror(&gf).unwrap(), &m.forward(&gf).unwrap());
+        for i in 0..6 {
+            assert!(
+                (gf[i] - kf[i]).abs() <= set_point_map::SET_POINT_MAP_MAX_ERROR,
+                "{p:?} arm {}",
+                i + 1
+            );
+        }
+        let back = forward_free_mirror(&gf).unwrap();
+        for (a, b) in back.to_array().iter().zip(p.to_array()) {
+            assert!((a - b).abs() < 1e-12, "{p:?}: {a} vs {b}");
+        }
     }
+    assert!(inside >= 27, "{inside} of the poses in the box");
 }
 
 #[test]

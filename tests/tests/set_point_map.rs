@@ -1,0 +1,72 @@
+//! The generated crate's set-point map: against the full flexure model on the
+//! comparison grid (the goal: within 30 nm), against the improved model's Newton
+//! solution it replaces at random poses the generator never saw, and its forward
+//! kinematics undoing its inverse.
+
+use flexfit_fitter::compare::grid;
+use flexfit_generated::{Model, PREPARED, Pose, SET_POINT_MAP, forward, inverse};
+use flexfit_reference::mechanism::Inverse;
+use flexfit_reference::solve::SolverOptions;
+use flexfit_tests::reference_geometry;
+
+#[test]
+fn within_30_nm_of_the_flexure_model_on_the_comparison_grid() {
+    let g = reference_geometry();
+    let map = SET_POINT_MAP.expect("the reference design has a set-point map");
+    let mut inverse_analysis = Inverse::new(&g, SolverOptions::default()).unwrap();
+    let (mut worst, mut inside) = (0.0f64, 0);
+    for (p, _) in grid(&g) {
+        let pose = Pose::from_array(p);
+        inside += usize::from(map.contains(&pose));
+        let r = inverse_analysis.solve(&p).unwrap().actuators;
+        let q = inverse(&pose).unwrap();
+        for arm in 0..6 {
+            worst = worst.max((q[arm] - r[arm]).abs());
+        }
+    }
+    println!(
+        "worst set-point error against the flexure model: {:.2} nm",
+        worst * 1e9
+    );
+    assert!(inside > 0);
+    assert!(worst <= 30e-9, "{worst:e} m");
+}
+
+#[test]
+fn within_its_error_of_the_newton_solution_and_forward_undoes_inverse() {
+    // uniform random poses of the workspace box (a seed of this test's own)
+    let half = reference_geometry().workspace().half_ranges();
+    let map = SET_POINT_MAP.unwrap();
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let (mut worst, mut round_trip) = (0.0f64, 0.0f64);
+    for _ in 0..2000 {
+        let p = Pose::from_array(core::array::from_fn(|k| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            half[k] * (2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0)
+        }));
+        let q = inverse(&p).unwrap();
+        let newton = PREPARED.inverse(Model::ImprovedDh, &p).unwrap();
+        for arm in 0..6 {
+            worst = worst.max((q[arm] - newton[arm]).abs());
+        }
+        let back = forward(&q).unwrap().to_array();
+        for (a, b) in back.iter().zip(p.to_array()) {
+            round_trip = round_trip.max((a - b).abs());
+        }
+    }
+    println!(
+        "against the Newton solution {:.3} nm (the generator's check: {:.3} nm); FK(IK(p)) − p {:.1e}",
+        worst * 1e9,
+        map.max_error * 1e9,
+        round_trip
+    );
+    // the generator's worst over its own check poses is a sampled bound: poses it
+    // never saw are held to the goal it fitted for
+    assert!(
+        worst <= flexfit_fitter::nominal::set_point_map::SET_POINT_MAP_MAX_ERROR,
+        "{worst:e} m"
+    );
+    assert!(round_trip <= 1e-12, "{round_trip:e}");
+}
