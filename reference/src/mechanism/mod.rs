@@ -124,6 +124,9 @@ pub struct InverseResult {
     pub iterations: [usize; 6],
     /// Largest estimated discretisation error over the members.
     pub discretisation_error: f64,
+    /// Largest final scaled residual over the arms (max norm, see
+    /// [`SolverOptions::tolerance`]).
+    pub residual: f64,
 }
 
 /// Per arm: the solver report, the joints and the peak leaf stress.
@@ -201,6 +204,16 @@ fn check_pose(pose: &[f64; 6], reach: f64) -> Result<(), MechanismError> {
 }
 
 impl Inverse {
+    /// The solver of arm `i` (0-based): its structure and the state of the last solve.
+    pub fn arm_solver(&self, i: usize) -> Option<&Solver> {
+        self.arms.get(i).map(|a| &a.solver)
+    }
+
+    /// The solver of arm `i` (0-based), to follow a load path of one's own (as the
+    /// tests of its stability limit do); [`Inverse::solve`] continues from its state.
+    pub fn arm_solver_mut(&mut self, i: usize) -> Option<&mut Solver> {
+        self.arms.get_mut(i).map(|a| &mut a.solver)
+    }
     /// Builds the six arm structures of `geometry` at the neutral pose.
     pub fn new(geometry: &Geometry, options: SolverOptions) -> Result<Self, MechanismError> {
         let mut arms = Vec::with_capacity(6);
@@ -286,6 +299,7 @@ impl Inverse {
             stress: [0.0; 6],
             iterations: [0; 6],
             discretisation_error: 0.0,
+            residual: 0.0,
         };
         for (i, r) in results.into_iter().enumerate() {
             let (report, q, stress) = r?;
@@ -294,6 +308,7 @@ impl Inverse {
             out.stress[i] = stress;
             out.iterations[i] = report.iterations;
             out.discretisation_error = out.discretisation_error.max(report.discretisation_error);
+            out.residual = out.residual.max(report.residual);
         }
         Ok(out)
     }

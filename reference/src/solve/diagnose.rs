@@ -13,6 +13,9 @@ impl Solver {
     pub(super) fn diagnose(&self, failure: Failure, load_factor: f64, cuts: usize) -> SolveError {
         let body = match failure {
             Failure::Diverged(residual) if residual.is_finite() => {
+                if let Some(buckled) = self.buckling(load_factor, false) {
+                    return buckled;
+                }
                 return SolveError::NotConverged {
                     load_factor,
                     cuts,
@@ -43,10 +46,38 @@ impl Solver {
                 limit: MAX_STIFFNESS_RATIO,
             };
         }
+        if let Some(buckled) = self.buckling(load_factor, false) {
+            return buckled;
+        }
         SolveError::LostPath {
             load_factor,
             body: name(body),
         }
+    }
+
+    /// [`SolveError::Buckled`] when the last converged state has a member at or beyond
+    /// its sidesway buckling load or is unstable (or, with `unstable_only`, only the
+    /// latter); `None` otherwise.
+    pub(super) fn buckling(&self, load_factor: f64, unstable_only: bool) -> Option<SolveError> {
+        let unstable = self.unstable_directions(&self.state);
+        let c = self.most_compressed(&self.state)?;
+        let ratio = c.force / c.critical;
+        let is_unstable = unstable.is_some_and(|n| n > 0);
+        if !(is_unstable || (!unstable_only && ratio >= 1.0)) {
+            return None;
+        }
+        let m = &self.structure.members[c.member];
+        let name = |b: usize| self.structure.bodies[b].name.clone();
+        Some(SolveError::Buckled {
+            load_factor,
+            member: c.member,
+            from: name(m.start.body.0),
+            to: name(m.end.body.0),
+            compression: c.force,
+            critical: c.critical,
+            ratio,
+            unstable_directions: unstable,
+        })
     }
 
     /// Refuses held translations and loads beyond [`MAX_TARGET_RATIO`] times the

@@ -18,6 +18,7 @@ mod newton;
 mod options;
 mod residual;
 mod slider;
+mod stability;
 mod state;
 mod stepping;
 mod stiffness;

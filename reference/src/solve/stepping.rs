@@ -107,6 +107,11 @@ impl Solver {
                 }
             }
         }
+        // an unstable equilibrium is no answer (e.g. the straight branch of a buckled
+        // leaf, which a large step can land on): report it
+        if let Some(buckled) = self.buckling(1.0, true) {
+            return Err(buckled);
+        }
         report.segments = self.state.segments.clone();
         Ok(report)
     }
