@@ -198,19 +198,18 @@ fn the_limit_point_of_the_post_buckled_path_is_named() {
     assert!((30..=36).contains(&k), "failed at step {k}");
     let critical = outer_leaf_buckling_load();
     match &e {
-        SolveError::Buckled {
-            from,
-            to,
-            compression,
-            critical: c,
-            ratio,
-            unstable_directions,
-            ..
-        } => {
-            assert!(from.starts_with("arm 2") && to.starts_with("arm 2"), "{e}");
-            assert!((c / critical - 1.0).abs() < 1e-9, "{c} vs {critical}");
-            assert!(*compression >= critical && *ratio >= 1.0, "{e}");
-            assert_eq!(*unstable_directions, Some(0), "{e}");
+        SolveError::Buckled(b) => {
+            assert!(
+                b.from.starts_with("arm 2") && b.to.starts_with("arm 2"),
+                "{e}"
+            );
+            assert!(
+                (b.critical / critical - 1.0).abs() < 1e-9,
+                "{} vs {critical}",
+                b.critical
+            );
+            assert!(b.compression >= critical && b.ratio >= 1.0, "{e}");
+            assert_eq!(b.unstable_directions, Some(0), "{e}");
         }
         other => panic!("expected buckling, got {other}"),
     }
@@ -218,19 +217,29 @@ fn the_limit_point_of_the_post_buckled_path_is_named() {
 }
 
 #[test]
-fn an_unstable_equilibrium_is_refused() {
+fn a_large_step_does_not_end_on_the_unstable_branch() {
     let g = soft();
-    let mut inverse = Inverse::new(&g, SolverOptions::default()).unwrap();
-    let solver = inverse.arm_solver_mut(ARM).unwrap();
-    // one step from neutral to 0.6 of the way lands on the straight branch, which is
-    // unstable there: one negative stiffness per hinge
+    // one call from neutral to 0.6 of the way: its first attempt lands on the straight
+    // branch, unstable there (one negative stiffness per hinge), and is redone in small
+    // steps, which follow the stable post-buckled branch
+    let mut direct = Inverse::new(&g, SolverOptions::default()).unwrap();
+    let solver = direct.arm_solver_mut(ARM).unwrap();
     let a = toward_pose(solver, 0.6);
-    match solver.solve(&a) {
-        Err(SolveError::Buckled {
-            unstable_directions: Some(4),
-            ratio,
-            ..
-        }) => assert!(ratio > 1.0),
-        other => panic!("expected an unstable equilibrium, got {other:?}"),
+    solver.solve(&a).unwrap();
+    // the same point reached along the path in 40 steps of 0.015
+    let mut path = Inverse::new(&g, SolverOptions::default()).unwrap();
+    let along = path.arm_solver_mut(ARM).unwrap();
+    for k in 1..=40 {
+        let a = toward_pose(along, 0.6 * k as f64 / 40.0);
+        along.solve(&a).unwrap();
     }
+    let (d, p) = (solver.state(), along.state());
+    let mut gap: f64 = 0.0;
+    for (x, y) in d.bodies.iter().zip(&p.bodies) {
+        gap = gap.max((x.position - y.position).amax());
+        gap = gap.max(x.rotation.angle_to(&y.rotation) * 0.074);
+    }
+    assert!(gap < 1e-12, "the two differ by {gap:e} m");
+    let (compat, force, moment) = independent_equilibrium(solver);
+    assert!(compat < 1e-9 && force < 1e-9 && moment < 1e-9);
 }

@@ -2,7 +2,7 @@
 //! stiffnesses f64 cannot resolve together, numbers that overflowed, a target beyond a
 //! limit point; and targets refused before solving because they are out of all scale.
 
-use super::error::Failure;
+use super::error::{Buckling, Failure};
 use super::{MAX_STIFFNESS_RATIO, MAX_TARGET_RATIO, SolveError, Solver};
 use crate::structure::Actions;
 
@@ -68,7 +68,7 @@ impl Solver {
         }
         let m = &self.structure.members[c.member];
         let name = |b: usize| self.structure.bodies[b].name.clone();
-        Some(SolveError::Buckled {
+        Some(SolveError::Buckled(Box::new(Buckling {
             load_factor,
             member: c.member,
             from: name(m.start.body.0),
@@ -77,7 +77,7 @@ impl Solver {
             critical: c.critical,
             ratio,
             unstable_directions: unstable,
-        })
+        })))
     }
 
     /// Refuses held translations and loads beyond [`MAX_TARGET_RATIO`] times the

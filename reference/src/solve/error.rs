@@ -57,29 +57,8 @@ pub enum SolveError {
     /// A member is compressed to or beyond its sidesway buckling load, or the equilibrium
     /// reached is unstable: the target lies beyond the structure's stability limit (a
     /// thin leaf buckling under the torsion link's torque, see `solve/stability.rs`).
-    #[error(
-        "the structure buckles at load factor {load_factor:.6}: member {member} (from '{from}' to '{to}') carries a compression of {compression:.4e} N, {ratio:.3} times its sidesway buckling load pi^2 EI/L^2 = {critical:.4e} N{}; the target lies beyond the design's stability limit (thicker leaves or a torsionally softer link move it)",
-        unstable_note(*.unstable_directions)
-    )]
-    Buckled {
-        /// Fraction of the way from the previous actions to the new ones that was reached.
-        load_factor: f64,
-        /// Index of the most compressed member (relative to its buckling load).
-        member: usize,
-        /// Name of its start body.
-        from: String,
-        /// Name of its end body.
-        to: String,
-        /// Its axial compression, N.
-        compression: f64,
-        /// Its sidesway buckling load π² EI_min / L², N.
-        critical: f64,
-        /// compression / critical (dimensionless).
-        ratio: f64,
-        /// Directions of negative stiffness of the equilibrium reached (0: it is stable,
-        /// post-buckled); `None` where the structure's stability is not checked.
-        unstable_directions: Option<usize>,
-    },
+    #[error("{0}")]
+    Buckled(Box<Buckling>),
     /// A load or prescribed value far outside anything the solver can follow.
     #[error(
         "{what} = {value:e} is far outside anything the solver can follow (at most {limit:.1e}: MAX_TARGET_RATIO times the structure's size or its members' axial stiffness)"
@@ -112,9 +91,39 @@ pub enum SolveError {
     BadActions(String),
 }
 
+/// What [`SolveError::Buckled`] reports: where and how far the structure is past its
+/// stability limit.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "the structure buckles at load factor {load_factor:.6}: member {member} (from '{from}' to '{to}') carries a compression of {compression:.4e} N, {ratio:.3} times its sidesway buckling load pi^2 EI/L^2 = {critical:.4e} N{}; the target lies beyond the design's stability limit (thicker leaves or a torsionally softer link move it)",
+    unstable_note(*.unstable_directions)
+)]
+pub struct Buckling {
+    /// Fraction of the way from the previous actions to the new ones that was reached.
+    pub load_factor: f64,
+    /// Index of the most compressed member (relative to its buckling load).
+    pub member: usize,
+    /// Name of its start body.
+    pub from: String,
+    /// Name of its end body.
+    pub to: String,
+    /// Its axial compression, N.
+    pub compression: f64,
+    /// Its sidesway buckling load π² EI_min / L², N.
+    pub critical: f64,
+    /// compression / critical (dimensionless).
+    pub ratio: f64,
+    /// Directions of negative stiffness of the equilibrium reached (0: it is stable); `None` where the structure's stability is not checked.
+    pub unstable_directions: Option<usize>,
+}
+
 fn unstable_note(directions: Option<usize>) -> String {
     match directions {
-        Some(0) => ", and the equilibrium before it is post-buckled (stable but soft)".into(),
+        Some(0) => {
+            ", and the last equilibrium reached is still stable (the path folds or snaps beyond it)"
+                .into()
+        }
+        Some(1) => ", and the equilibrium is unstable in 1 direction".into(),
         Some(n) => format!(", and the equilibrium is unstable in {n} directions"),
         None => String::new(),
     }

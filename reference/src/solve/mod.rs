@@ -24,9 +24,10 @@ mod stepping;
 mod stiffness;
 mod tangent;
 
-pub use error::SolveError;
+pub use error::{Buckling, SolveError};
 pub use options::SolverOptions;
 pub use state::{BodyPose, Report, State};
+pub use stepping::RETRY_STEPS;
 pub use stiffness::{STIFFNESS_ORDER, StiffnessError};
 
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};

@@ -2,16 +2,20 @@
 //!
 //! Why this exists: thin leaves under the torsion link's torque buckle. In a TFCH the
 //! link's torque about the arm axis is carried as opposite axial forces in the outer
-//! leaves; the compressed one buckles sideways (one clamp translating across the leaf
-//! without turning) at about π²EI/L² (0.98 N for a 60 µm × 5 mm × 13.4 mm leaf, reached
-//! inside the workspace with twice the reference link's torsion constant). Beyond it the
-//! straight (primary) branch goes on as an unstable equilibrium, one negative stiffness
-//! per hinge (four at once, so the determinant of the tangent keeps its sign), and the
-//! stable branch is the post-buckled one, about a hundred times softer, on which Newton's
-//! region of convergence shrinks until the step cutting gives up with a residual that is
-//! merely where its last iterate wandered (converged steps on the same branch reach
-//! 1e-14, far below the tolerance: there is no round-off floor). So a failed or unstable
-//! solve is checked for this, and reported as buckling, naming the member.
+//! leaves; the compressed one's sidesway buckling load alone (one clamp translating
+//! across the leaf without turning) is π²EI/L², 0.98 N for a 60 µm × 5 mm × 13.4 mm
+//! leaf; in the hinge the other leaves hold the sway partly, so this is a lower bound.
+//! With 60 µm leaves and twice the reference link's torsion constant the compression
+//! levels off at 1.0 – 1.06 times it half way to a workspace corner: the straight
+//! (primary) branch goes on as an unstable equilibrium, one negative stiffness per
+//! hinge (four at once, so the determinant of the tangent keeps its sign), and the
+//! stable branch is the post-buckled one, whose softest stiffness falls from 21 (scaled,
+//! at rest) to 0.007 at 0.8 of the way and then to zero: a limit point, where the arm
+//! would snap. Newton's region of convergence shrinks with that stiffness, and the step
+//! cutting gave up there with a residual that was merely where its last iterate
+//! wandered (converged steps on the same branch reach 1e-14, far below the tolerance:
+//! there is no round-off floor). So a failed or unstable solve is checked for this,
+//! and reported as buckling, naming the member.
 //!
 //! Stability is judged on the condensed stiffness of the free body DOF: the scaled
 //! tangent with every member force eliminated (each member's compatibility block is its

@@ -7,11 +7,40 @@ use crate::rod::Shot;
 use crate::rotation;
 use crate::structure::Actions;
 
+/// Load steps (per initial step of the options) of the retry of a solve that ended on an
+/// unstable equilibrium: small enough for the 60 µm designs of the reference family to
+/// follow their post-buckled branch (`reference/tests/soft_design.rs`).
+pub const RETRY_STEPS: usize = 32;
+
 impl Solver {
     /// Moves from the current state's actions to `target` in load steps, cutting steps
     /// where Newton fails, then refines the discretisation until it meets the tolerance.
+    ///
+    /// A solve that ends on an unstable equilibrium (a large load step can jump past a
+    /// bifurcation onto the unstable straight branch of buckled leaves) is redone once
+    /// from where it started in [`RETRY_STEPS`] equal steps that do not grow, which
+    /// follow the stable branch; its outcome is the answer.
     pub fn solve(&mut self, target: &Actions) -> Result<Report, SolveError> {
         self.check_actions(target)?;
+        let start = self.state.clone();
+        let steps = self.options.initial_steps.max(1);
+        match self.solve_in_steps(target, steps, false) {
+            Err(SolveError::Buckled(b)) if b.unstable_directions.is_some_and(|n| n > 0) => {
+                self.state = start;
+                self.solve_in_steps(target, steps * RETRY_STEPS, true)
+            }
+            outcome => outcome,
+        }
+    }
+
+    /// [`Solver::solve`] starting with `initial_steps` load steps, which grow where Newton
+    /// converges fast unless `fixed`.
+    fn solve_in_steps(
+        &mut self,
+        target: &Actions,
+        initial_steps: usize,
+        fixed: bool,
+    ) -> Result<Report, SolveError> {
         let from = self.state.actions.clone();
         let mut report = Report {
             iterations: 0,
@@ -23,9 +52,9 @@ impl Solver {
             residual: 0.0,
         };
         let mut lambda = 0.0;
-        let mut step = 1.0 / self.options.initial_steps.max(1) as f64;
-        let min_step =
-            0.5f64.powi(self.options.max_cuts as i32) / self.options.initial_steps.max(1) as f64;
+        let max_step = 1.0 / initial_steps as f64;
+        let mut step = max_step;
+        let min_step = 0.5f64.powi(self.options.max_cuts as i32) * max_step;
         let mut previous: Option<(State, f64)> = None;
         let mut last_shots: Option<Vec<Shot>> = None;
         while lambda < 1.0 {
@@ -56,6 +85,9 @@ impl Solver {
                     lambda = next;
                     if done.iterations <= 4 || done.tangents <= 1 {
                         step *= 2.0;
+                    }
+                    if fixed {
+                        step = step.min(max_step);
                     }
                 }
                 Err(failure) => {
