@@ -41,6 +41,10 @@ pub(super) struct Compression {
 /// ten times the forward-difference step, the relative accuracy of the Newton tangent.
 const ZERO_EIGENVALUE: f64 = 10.0 * FD_STEP;
 
+/// π²EI/(4L²) over π²EI/L²: a free cantilever's buckling load relative to the sidesway
+/// load.
+const QUARTER: f64 = 0.25;
+
 impl Solver {
     /// The member with the largest ratio of axial compression to its sidesway buckling
     /// load π² EI_min / L² in `state` (none when no member is compressed).
@@ -71,7 +75,10 @@ impl Solver {
     }
 
     /// How many directions of the free body DOF have a negative physical stiffness in
-    /// `state` (zero for a stable equilibrium). `None` where the check does not apply:
+    /// `state` (zero for a stable equilibrium). Only instabilities of compressed members
+    /// are looked for: a state whose members all carry less than a quarter of their
+    /// sidesway load counts as stable without computing the tangent (lateral–torsional
+    /// buckling under bending, or instability under dead loads, is not detected). `None` where the check does not apply:
     /// a structure with held rotation components or sliders (their multipliers would
     /// need a projection onto the constraints) or one too large for a dense check
     /// ([`PARALLEL_MEMBERS`] members or more).
@@ -81,6 +88,15 @@ impl Solver {
             || self.structure.members.len() >= PARALLEL_MEMBERS
         {
             return None;
+        }
+        // the check costs a tangent: skip it while no member carries a quarter of its
+        // sidesway load, π²EI/(4L²), the buckling load of a member clamped at one end
+        // and free at the other (the lowest of a leaf clamped to a body)
+        if self
+            .most_compressed(state)
+            .is_none_or(|c| c.force < QUARTER * c.critical)
+        {
+            return Some(0);
         }
         let n = self.layout.size;
         let mut tangent = DMatrix::<f64>::zeros(n, n);
