@@ -13,6 +13,8 @@ type Name = String;
 
 struct Emitter<'a> {
     weights: &'a [u8; 6],
+    /// How a coefficient is read: `c[j]` (six arms) or `c[j][p]` (one lane pair).
+    pair: bool,
     next: usize,
     fresh: usize,
     out: String,
@@ -27,7 +29,11 @@ impl Emitter<'_> {
     fn leaf(&mut self) -> Name {
         let j = self.next;
         self.next += 1;
-        format!("c[{j}]")
+        if self.pair {
+            format!("c[{j}][p]")
+        } else {
+            format!("c[{j}]")
+        }
     }
 
     fn top(&self, k: usize, b: u8) -> u8 {
@@ -113,6 +119,7 @@ impl Emitter<'_> {
 pub fn value_body(weights: &[u8; 6], degree: u8) -> (String, usize) {
     let mut e = Emitter {
         weights,
+        pair: false,
         next: 0,
         fresh: 0,
         out: String::new(),
@@ -122,10 +129,15 @@ pub fn value_body(weights: &[u8; 6], degree: u8) -> (String, usize) {
     (e.out, e.next)
 }
 
-/// The statements of the value with its gradient, ending in a `Dual`.
+/// The statements of the value with its gradient for the lane pair `p`, ending in
+/// the tuple (value, derivatives). One pair at a time: the six arms' derivative
+/// accumulators of every nesting level at once overflow a Cortex-M's 16 double
+/// registers many times over (the six-wide version took 2.4× the value's
+/// instructions on x86-64 but ~10× on the Cortex-M7).
 pub fn dual_body(weights: &[u8; 6], degree: u8) -> (String, usize) {
     let mut e = Emitter {
         weights,
+        pair: true,
         next: 0,
         fresh: 0,
         out: String::new(),
@@ -135,7 +147,7 @@ pub fn dual_body(weights: &[u8; 6], degree: u8) -> (String, usize) {
         .iter()
         .map(|x| x.clone().unwrap_or_else(|| "zero".to_string()))
         .collect();
-    let _ = writeln!(e.out, "Dual {{ v: {v}, d: [{}] }}", d.join(", "));
+    let _ = writeln!(e.out, "({v}, [{}])", d.join(", "));
     (e.out, e.next)
 }
 

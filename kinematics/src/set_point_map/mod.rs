@@ -65,8 +65,8 @@ impl<T: Real, const N: usize> SetPointMap<T, N> {
     }
 
     /// Whether `pose` lies in the map's box (false for a non-finite pose); a
-    /// coordinate on the box's face, which its scaling may round to just
-    /// above 1, is in.
+    /// coordinate on the box's face, which its scaling or the forward
+    /// kinematics' convergence may put just above 1, is in (see `in_box`).
     #[inline(always)]
     pub fn contains(&self, pose: &Pose<T>) -> bool {
         in_box(&self.variables(pose))
@@ -169,10 +169,15 @@ impl<T: Real, const N: usize> SetPointMap<T, N> {
     }
 }
 
-/// Every |u_k| ≤ 1 + 8 ε (NaN is not).
+/// Every |u_k| ≤ 1 + max(8 ε, 1e-9) (NaN is not): a pose on the box's face, given or
+/// found by [`SetPointMap::forward`] (to ~1e-13 m, i.e. 1e-10 of a half-range), is
+/// in; the polynomial is smooth, so a billionth of the box beyond its face changes
+/// nothing.
 #[inline(always)]
 fn in_box<T: Real>(u: &[T; 6]) -> bool {
-    let limit = T::ONE + T::from_f64(8.0) * T::EPSILON;
+    let eps = T::from_f64(8.0) * T::EPSILON;
+    let floor = T::from_f64(1e-9);
+    let limit = T::ONE + if eps > floor { eps } else { floor };
     u.iter().all(|u| u.abs() <= limit)
 }
 
