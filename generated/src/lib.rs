@@ -1752,8 +1752,8 @@ pub fn set_point_gradient<T: Real>(c: &[Six<T>; SET_POINT_MAP_TERMS], u: &[T; 6]
     for p in 0..3 {
         let (v, d) = set_point_gradient_pair(c, p, &u);
         out.v[p] = v;
-        for k in 0..6 {
-            out.d[k][p] = d[k];
+        for (o, dk) in out.d.iter_mut().zip(d) {
+            o[p] = dk;
         }
     }
     out
@@ -3186,12 +3186,12 @@ v1 = m(&v1, u[0], v361);
 /// Non-finite input, a pose that is not representable, a hinge angle outside the fitted
 /// range, a singular arm Jacobian or no convergence within the fixed iteration cap.
 pub fn inverse(pose: &Pose) -> Result<Actuators, Error> {
-    if let Some(map) = &SET_POINT_MAP {
-        if let Some(r) = map.inverse_with(&MANIPULATOR, pose, |u| {
+    if let Some(map) = &SET_POINT_MAP
+        && let Some(r) = map.inverse_with(&MANIPULATOR, pose, |u| {
             set_point_correction(&map.coefficients, u)
-        })? {
-            return Ok(r);
-        }
+        })?
+    {
+        return Ok(r);
     }
     PREPARED.inverse(Model::ImprovedDh, pose)
 }

@@ -12,7 +12,7 @@ use common::{
 };
 use flexfit_capi::status::*;
 use flexfit_capi::*;
-use flexfit_generated::{Error, FREE_MIRROR, GEOMETRY_HASH, MANIPULATOR, Model, Pose};
+use flexfit_generated::{Error, FREE_MIRROR, GEOMETRY_HASH, MANIPULATOR, Pose};
 use proptest::prelude::*;
 use std::collections::BTreeMap;
 

@@ -134,6 +134,8 @@ pub struct Dual<T> {
 macro_rules! dual_levels {
     ($($name:ident $k:literal => $inner:ident;)*) => {$(
         #[inline(always)]
+        // level 5's range of further variables is empty
+        #[allow(clippy::reversed_empty_ranges)]
         fn $name<T: Real>(c: &mut Coefficients<'_, T>, u: &[P2<T>; 6], w: &[u8; 6], b: u8) -> Dual<T> {
             let n = top(b, w[$k]);
             let mut acc = $inner(c, u, w, b - n * w[$k]);

@@ -55,20 +55,20 @@ pub fn set_point_map_f32() -> Option<SetPointMap<f32, SET_POINT_MAP_TERMS>> {
 /// generated straight-line code reproduces up to the sign of a zero) inside its box,
 /// else the model.
 pub fn inverse32(m32: &Manipulator<f32>, p: &Pose<f32>) -> Result<[f32; 6], Error> {
-    if let Some(map) = set_point_map_f32() {
-        if let Some(r) = map.inverse(m32, p)? {
-            return Ok(r);
-        }
+    if let Some(map) = set_point_map_f32()
+        && let Some(r) = map.inverse(m32, p)?
+    {
+        return Ok(r);
     }
     m32.inverse(Model::ImprovedDh, p)
 }
 
 /// The f32 forward as [`inverse32`].
 pub fn forward32(m32: &Manipulator<f32>, a: &[f32; 6]) -> Result<Pose<f32>, Error> {
-    if let Some(map) = set_point_map_f32() {
-        if let Some(p) = map.forward(m32, a)? {
-            return Ok(p);
-        }
+    if let Some(map) = set_point_map_f32()
+        && let Some(p) = map.forward(m32, a)?
+    {
+        return Ok(p);
     }
     m32.forward(Model::ImprovedDh, a)
 }
