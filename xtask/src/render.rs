@@ -185,7 +185,7 @@ fn map_view(search: &Search) -> Result<MapView, String> {
             None => format!(
                 "none: no polynomial of up to {} terms per arm met {:.0} nm (tried: {tried}), so \
                  `inverse` and `forward` solve the model",
-                set_point_map::SET_POINT_MAP_MAX_TERMS,
+                search.tried.iter().map(|c| c.terms).max().unwrap_or(0),
                 set_point_map::SET_POINT_MAP_MAX_ERROR * 1e9
             ),
         };

@@ -10,8 +10,8 @@
 //! half-range is less than half the largest (translations measured in mean
 //! strut lengths, rotations in radians) counts twice in the degree, so it
 //! enters with half the powers. The cheapest candidate (fewest terms) whose
-//! check meets [`SET_POINT_MAP_MAX_ERROR`] is the map; none within
-//! [`SET_POINT_MAP_MAX_TERMS`] means the generated crate solves the model.
+//! check meets [`SET_POINT_MAP_MAX_ERROR`] is the map; none within [`max_terms`]
+//! means the generated crate solves the model.
 
 use super::least_squares;
 use super::rounding::round;
@@ -28,9 +28,23 @@ use rand_chacha::ChaCha8Rng;
 /// within about 10 nm of it for the reference design.
 pub const SET_POINT_MAP_MAX_ERROR: f64 = 1e-8;
 
-/// The most coefficients per arm a map may have (beyond that it costs as much
-/// as the Newton solution it replaces).
+/// The most coefficients per arm a map may have for a manipulator on the
+/// specialised path (beyond that it costs as much as the Newton solution it
+/// replaces: 399 terms are 5 800 instructions per inverse, Newton 12 700).
 pub const SET_POINT_MAP_MAX_TERMS: usize = 500;
+
+/// The same for the general path, whose Newton solution costs about 4.7 times the
+/// specialised one's (another arm sequence, or hinges with a parasitic rotation).
+pub const SET_POINT_MAP_MAX_TERMS_GENERAL: usize = 1000;
+
+/// [`SET_POINT_MAP_MAX_TERMS`] or [`SET_POINT_MAP_MAX_TERMS_GENERAL`] for `m`.
+pub fn max_terms(m: &Manipulator) -> usize {
+    if m.takes_specialised_path(Model::ImprovedDh) {
+        SET_POINT_MAP_MAX_TERMS
+    } else {
+        SET_POINT_MAP_MAX_TERMS_GENERAL
+    }
+}
 
 /// Random check poses.
 const CHECK_POSES: usize = 20_000;
@@ -200,13 +214,12 @@ fn search(m: &Manipulator, half_range: [f64; 6]) -> Result<Search, SetPointMapEr
         .collect::<Result<_, _>>()?;
 
     let w = weights_for(half_range, mean);
+    let cap = max_terms(m);
     let mut candidates: Vec<([u8; 6], u8, usize)> = Vec::new();
     for weights in [w, [1; 6]] {
         for degree in 1..=flexfit_kinematics::SET_POINT_MAP_MAX_DEGREE {
             let n = set_point_map_terms(weights, degree);
-            if n <= SET_POINT_MAP_MAX_TERMS
-                && !candidates.iter().any(|c| c.0 == weights && c.1 == degree)
-            {
+            if n <= cap && !candidates.iter().any(|c| c.0 == weights && c.1 == degree) {
                 candidates.push((weights, degree, n));
             }
         }
