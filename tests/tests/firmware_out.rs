@@ -10,7 +10,9 @@
 //! available, AN500 (Cortex-M7), and compares every result with the host's evaluation of
 //! the same model: `flexfit_fitter::nominal::build` fitting the geometry now, which the
 //! generator's constants equal bit for bit (both round every fitted constant to 12
-//! digits), evaluated by the kinematics crate on the host. The firmware reports its
+//! digits), with its set-point map fitted now as the generator fits it, evaluated by the
+//! kinematics crate on the host (the map's generic Horner schemes, which the crate's
+//! straight-line code reproduces). The firmware reports its
 //! crate's `GEOMETRY_HASH`, which must be the file's.
 //!
 //! The `xtask` binary is the one `cargo build --workspace --all-targets` (CI) puts beside
@@ -23,7 +25,10 @@ mod firmware_harness;
 use firmware_harness::{
     Design, Firmware, Images, check, may_run, missing_tools, note, work_dir, workspace_root,
 };
+use firmware_harness::{ForwardFn, InverseFn};
+use flexfit_fitter::nominal::set_point_map::{self, SetPointMapFit};
 use flexfit_fitter::nominal::{Constants, ModelKind, build};
+use flexfit_generated::{Manipulator, Model};
 use flexfit_reference::geometry::GeometryFile;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -133,6 +138,10 @@ fn a_crate_written_with_out_runs_on_emulated_cortex_m_bit_identical_to_the_host(
     let w = file.geometry.workspace();
     let manipulator = nominal.manipulator;
     let model = nominal.model();
+    let fit = set_point_map::fit(&manipulator, w.half_ranges())
+        .map
+        .expect("the hexapod has a set-point map");
+    let (inverse, forward) = with_map(&fit, manipulator, model);
     let design = Design {
         label: format!("{PACKAGE} ({GEOMETRY})"),
         limits: [w.x, w.y, w.z, w.a, w.b, w.c],
@@ -141,8 +150,8 @@ fn a_crate_written_with_out_runs_on_emulated_cortex_m_bit_identical_to_the_host(
         random_poses: 16,
         geometry_hash: file.hash,
         manipulator,
-        inverse: Box::new(move |p| manipulator.inverse(model, p)),
-        forward: Box::new(move |a| manipulator.forward(model, a)),
+        inverse,
+        forward,
     };
     let firmware = Firmware::against(&work.join("hexapod-image"), &crate_dir, PACKAGE);
     let started = Instant::now();
@@ -154,4 +163,30 @@ fn a_crate_written_with_out_runs_on_emulated_cortex_m_bit_identical_to_the_host(
         fitted.as_secs_f64(),
         started.elapsed().as_secs_f64()
     ));
+}
+
+/// The crate's `inverse` and `forward` on the host: the set-point map `fit` inside its
+/// box, the model outside. The kinematics' map has its term count as a type parameter:
+/// the hexapod's is listed here (a new count fails with its number).
+fn with_map(fit: &SetPointMapFit, m: Manipulator, model: Model) -> (InverseFn, ForwardFn) {
+    macro_rules! terms {
+        ($($n:literal)*) => {
+            match fit.coefficients.len() {
+                $($n => {
+                    let map = fit.to_map::<$n>().expect("the term count");
+                    let inverse: InverseFn = Box::new(move |p| match map.inverse(&m, p)? {
+                        Some(r) => Ok(r),
+                        None => m.inverse(model, p),
+                    });
+                    let forward: ForwardFn = Box::new(move |a| match map.forward(&m, a)? {
+                        Some(p) => Ok(p),
+                        None => m.forward(model, a),
+                    });
+                    (inverse, forward)
+                })*
+                n => panic!("a set-point map of {n} terms: add {n} to `with_map`'s list"),
+            }
+        };
+    }
+    terms!(84)
 }
