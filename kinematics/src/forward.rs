@@ -102,6 +102,24 @@ pub(crate) fn mul_t<T: Real>(m: &M3<T>, w: V3<T>) -> V3<T> {
     ]
 }
 
+/// The first-order strut's row of the pose Jacobian: d r / d(x, y, z, a, b, c) of
+/// the strut from `base` to `attach` at the pose (translation `t`, `rm1` = R − I,
+/// `e` = [`omega_map`]): dr = n · (dt + ω × P') = n · dt + (P' × n) · ω.
+#[inline(always)]
+pub(crate) fn strut_row<T: Real>(
+    base: V3<T>,
+    attach: V3<T>,
+    t: V3<T>,
+    rm1: &M3<T>,
+    e: &M3<T>,
+) -> [T; 6] {
+    let moved = add(attach, mul_mv(rm1, attach));
+    let w = sub(add(t, moved), base);
+    let n = scale(w, T::ONE / dot(w, w).sqrt());
+    let rot = mul_t(e, cross(moved, n));
+    [n[0], n[1], n[2], rot[0], rot[1], rot[2]]
+}
+
 /// Pose + step, the step in (x, y, z, a, b, c).
 #[inline(always)]
 pub(crate) fn advance<T: Real>(p: &mut Pose<T>, d: &[T; 6]) {
@@ -224,12 +242,7 @@ fn forward_first_order<T: Real>(
         let mut rhs = [T::ZERO; 6];
         for i in 0..6 {
             let (base, attach) = strut_points(&m.arms[i]);
-            let moved = add(attach, mul_mv(&rm1, attach));
-            let w = sub(add(t, moved), base);
-            let n = scale(w, T::ONE / dot(w, w).sqrt());
-            // dr = n · (dt + ω × P') = n · dt + (P' × n) · ω.
-            let rot = mul_t(&e, cross(moved, n));
-            jac[i] = [n[0], n[1], n[2], rot[0], rot[1], rot[2]];
+            jac[i] = strut_row(base, attach, t, &rm1, &e);
             rhs[i] = -f[i];
         }
         let lu = Lu::new(jac);
@@ -271,11 +284,7 @@ pub(crate) fn first_order_start<T: Real>(
         for i in 0..6 {
             let (base, attach) = points(&m.arms[i]);
             rhs[i] = act[i] - strut_setpoint(base, attach, t, &rm1);
-            let moved = add(attach, mul_mv(&rm1, attach));
-            let w = sub(add(t, moved), base);
-            let n = scale(w, T::ONE / dot(w, w).sqrt());
-            let rot = mul_t(&e, cross(moved, n));
-            jac[i] = [n[0], n[1], n[2], rot[0], rot[1], rot[2]];
+            jac[i] = strut_row(base, attach, t, &rm1, &e);
         }
         let lu = Lu::new(jac);
         if !(lu.det.abs() > T::ZERO) {

@@ -15,10 +15,10 @@
 //! every iterate, as the inverse kinematics does).
 
 use super::{Dual, SetPointMap, Six, lane};
-use crate::forward::{advance, first_order_start, mul_t, omega_map};
+use crate::forward::{advance, first_order_start, omega_map, strut_row};
 use crate::general::strut_points;
 use crate::inverse::strut_setpoint;
-use crate::linalg::{Lu, add, cross, dot, max_nan, mul_mv, scale, sub};
+use crate::linalg::{Lu, dot, max_nan, sub};
 use crate::pose::rotation_minus_identity;
 use crate::{Actuators, FORWARD_MAX_ITERATIONS, Manipulator, Pose, Real};
 
@@ -91,13 +91,8 @@ pub(super) fn solve<T: Real, const N: usize>(
             let mut jac = [[T::ZERO; 6]; 6];
             for i in 0..6 {
                 let (base, attach) = strut_points(&m.arms[i]);
-                let moved = add(attach, mul_mv(&rm1, attach));
-                let w = sub(add(t, moved), base);
-                let n = scale(w, T::ONE / dot(w, w).sqrt());
-                // dr = n · dt + (P' × n) · ω for the strut, plus the
-                // correction's ∂c/∂u_k · ∂u_k/∂pose_k
-                let rot = mul_t(&e, cross(moved, n));
-                let strut = [n[0], n[1], n[2], rot[0], rot[1], rot[2]];
+                // the strut's row plus the correction's ∂c/∂u_k · ∂u_k/∂pose_k
+                let strut = strut_row(base, attach, t, &rm1, &e);
                 for k in 0..6 {
                     jac[i][k] = strut[k] + lane(&g[k], i) * map.inv_half_range[k];
                 }
