@@ -166,14 +166,14 @@ fn a_crate_written_with_out_runs_on_emulated_cortex_m_bit_identical_to_the_host(
 }
 
 /// The crate's `inverse` and `forward` on the host: the set-point map `fit` inside its
-/// box, the model outside. The kinematics' map has its term count as a type parameter:
-/// the hexapod's is listed here (a new count fails with its number).
+/// box, the model outside. The kinematics' map has its and its start's term counts as
+/// type parameters: the hexapod's are listed here (new counts fail with their numbers).
 fn with_map(fit: &SetPointMapFit, m: Manipulator, model: Model) -> (InverseFn, ForwardFn) {
     macro_rules! terms {
-        ($($n:literal)*) => {
-            match fit.coefficients.len() {
-                $($n => {
-                    let map = fit.to_map::<$n>().expect("the term count");
+        ($(($n:literal, $s:literal))*) => {
+            match (fit.coefficients.len(), fit.start.coefficients.len()) {
+                $(($n, $s) => {
+                    let map = fit.to_map::<$n, $s>().expect("the term counts");
                     let inverse: InverseFn = Box::new(move |p| match map.inverse(&m, p)? {
                         Some(r) => Ok(r),
                         None => m.inverse(model, p),
@@ -184,9 +184,12 @@ fn with_map(fit: &SetPointMapFit, m: Manipulator, model: Model) -> (InverseFn, F
                     });
                     (inverse, forward)
                 })*
-                n => panic!("a set-point map of {n} terms: add {n} to `with_map`'s list"),
+                (n, s) => panic!(
+                    "a set-point map of {n} terms with a start of {s}: add ({n}, {s}) to \
+                     `with_map`'s list"
+                ),
             }
         };
     }
-    terms!(84)
+    terms!((84, 7))
 }

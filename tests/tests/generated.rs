@@ -6,7 +6,8 @@ use flexfit_fitter::nominal::set_point_map;
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal};
 use flexfit_generated::{
     Actuators, FREE_MIRROR, MANIPULATOR, PREPARED, Pose, Prepared, SET_POINT_MAP,
-    SET_POINT_MAP_TERMS, SetPointMap, forward, forward_free_mirror, inverse, inverse_free_mirror,
+    SET_POINT_MAP_START_TERMS, SET_POINT_MAP_TERMS, SetPointMap, forward, forward_free_mirror,
+    inverse, inverse_free_mirror,
 };
 use flexfit_tests::reference_model;
 use proptest::prelude::*;
@@ -59,7 +60,7 @@ fn same_bits(a: &Pose, b: &Pose) {
 }
 
 /// The set-point map fitted now from the model fitted now.
-fn map_fitted_now() -> SetPointMap<f64, SET_POINT_MAP_TERMS> {
+fn map_fitted_now() -> SetPointMap<f64, SET_POINT_MAP_TERMS, SET_POINT_MAP_START_TERMS> {
     let g = flexfit_tests::reference_geometry();
     let search = set_point_map::fit(&fitted_now().manipulator, g.workspace().half_ranges());
     search.map.unwrap().to_map().unwrap()

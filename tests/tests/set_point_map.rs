@@ -1,10 +1,10 @@
 //! The generated crate's set-point map: against the full flexure model on the
 //! comparison grid (the goal: within 30 nm), against the improved model's Newton
 //! solution it replaces at random poses the generator never saw, and its forward
-//! kinematics undoing its inverse.
+//! kinematics undoing its inverse from its fitted start.
 
 use flexfit_fitter::compare::grid;
-use flexfit_generated::{Model, PREPARED, Pose, SET_POINT_MAP, forward, inverse};
+use flexfit_generated::{Model, PREPARED, Pose, SET_POINT_MAP, forward, inverse, set_point_start};
 use flexfit_reference::mechanism::Inverse;
 use flexfit_reference::solve::SolverOptions;
 use flexfit_tests::reference_geometry;
@@ -69,4 +69,38 @@ fn within_its_error_of_the_newton_solution_and_forward_undoes_inverse() {
         "{worst:e} m"
     );
     assert!(round_trip <= 1e-12, "{round_trip:e}");
+}
+
+#[test]
+fn the_forward_start_lands_within_half_a_percent_of_the_box() {
+    // the start only saves Newton steps (the iteration certifies the pose), but the
+    // step count the forward kinematics is built for (one Newton step, two chord steps)
+    // needs the start within ~1e-3 of the box; hold it to 5e-3 at the box's corners and
+    // at random poses the generator never saw
+    let half = reference_geometry().workspace().half_ranges();
+    let map = SET_POINT_MAP.unwrap();
+    let mut state = 0x9c1f_3e57_a0b2_64d9u64;
+    let mut worst = 0.0f64;
+    for i in 0..2064 {
+        let u: [f64; 6] = core::array::from_fn(|k| {
+            if i < 64 {
+                if (i >> k) & 1 == 1 { 1.0 } else { -1.0 }
+            } else {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0
+            }
+        });
+        let r = inverse(&Pose::from_array(core::array::from_fn(|k| u[k] * half[k]))).unwrap();
+        let q = set_point_start(&map.start.coefficients, &map.start.variables(&r));
+        for (k, uk) in u.iter().enumerate() {
+            worst = worst.max((q[k / 2].0[k % 2] - uk).abs());
+        }
+    }
+    println!(
+        "the forward start within {worst:.2e} of the box (the generator's check: {:.2e})",
+        map.start.max_error
+    );
+    assert!(worst <= 5e-3, "{worst:e}");
 }

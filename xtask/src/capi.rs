@@ -165,23 +165,36 @@ fn map32(search: &flexfit_fitter::nominal::set_point_map::Search) -> Result<Stri
     let Some(m) = &search.map else {
         return Ok("None".to_string());
     };
-    let mut rows = String::new();
-    for c in &m.coefficients {
-        rows.push_str(&format!(
-            "        [P2([{}]), P2([{}]), P2([{}])],\n",
-            list32(&c[0..2])?,
-            list32(&c[2..4])?,
-            list32(&c[4..6])?
-        ));
+    let six_rows = |coefficients: &[[f64; 6]], indent: &str| -> Result<String, String> {
+        let mut rows = String::new();
+        for c in coefficients {
+            rows.push_str(&format!(
+                "{indent}[P2([{}]), P2([{}]), P2([{}])],\n",
+                list32(&c[0..2])?,
+                list32(&c[2..4])?,
+                list32(&c[4..6])?
+            ));
+        }
+        Ok(rows)
+    };
+    let rows = six_rows(&m.coefficients, "        ")?;
+    let start_rows = six_rows(&m.start.coefficients, "            ")?;
+    let mut matrix = String::new();
+    for row in &m.start.matrix {
+        matrix.push_str(&format!("            [{}],\n", list32(row)?));
     }
     let weights: Vec<String> = m.weights.iter().map(|w| w.to_string()).collect();
     Ok(format!(
         "Some(SetPointMap {{\n    inv_half_range: [{}],\n    weights: [{}],\n    degree: {},\n    \
-         coefficients: [\n{rows}    ],\n    max_error: {},\n}})",
+         coefficients: [\n{rows}    ],\n    max_error: {},\n    start: PoseStart {{\n        \
+         matrix: [\n{matrix}        ],\n        degree: {},\n        coefficients: [\n{start_rows}        \
+         ],\n        max_error: {},\n    }},\n}})",
         list32(&m.inv_half_range)?,
         weights.join(", "),
         m.degree,
-        list32(&[m.max_error])?
+        list32(&[m.max_error])?,
+        m.start.degree,
+        list32(&[m.start.max_error])?
     ))
 }
 

@@ -5,6 +5,12 @@
 //! own operations in its order (`horner_mul_add`), with the multiplications
 //! and additions of structural zeros left out (which changes at most the sign
 //! of a zero); a test checks the two agree.
+//!
+//! The code is generic over its lane type and reads coefficient `j` as `c(j)`:
+//! the generated crate runs it once per lane pair (a two-wide vector) or once
+//! per arm (a scalar), so that its Horner accumulators, one per nesting level,
+//! stay in registers. Six arms at once need three registers per level and
+//! spilled: a fifth of the instructions were stack traffic.
 
 use std::fmt::Write;
 
@@ -13,8 +19,6 @@ type Name = String;
 
 struct Emitter<'a> {
     weights: &'a [u8; 6],
-    /// How a coefficient is read: `c[j]` (six arms) or `c[j][p]` (one lane pair).
-    pair: bool,
     next: usize,
     fresh: usize,
     out: String,
@@ -29,11 +33,7 @@ impl Emitter<'_> {
     fn leaf(&mut self) -> Name {
         let j = self.next;
         self.next += 1;
-        if self.pair {
-            format!("c[{j}][p]")
-        } else {
-            format!("c[{j}]")
-        }
+        format!("c({j})")
     }
 
     fn top(&self, k: usize, b: u8) -> u8 {
@@ -54,7 +54,7 @@ impl Emitter<'_> {
         let _ = writeln!(self.out, "let mut {acc} = {first};");
         for p in (0..n).rev() {
             let child = self.value(k + 1, b - p * self.weights[k]);
-            let _ = writeln!(self.out, "{acc} = m(&{acc}, u[{k}], {child});");
+            let _ = writeln!(self.out, "{acc} = {acc} * u[{k}] + {child};");
         }
         acc
     }
@@ -89,14 +89,14 @@ impl Emitter<'_> {
                     d[k] = Some(name);
                 }
                 Some(dk) => {
-                    let _ = writeln!(self.out, "{dk} = m(&{dk}, u[{k}], {v});");
+                    let _ = writeln!(self.out, "{dk} = {dk} * u[{k}] + {v};");
                 }
             }
             for j in (k + 1)..6 {
                 match (&d[j], &cd[j]) {
                     (None, None) => {}
                     (Some(a), None) => {
-                        let _ = writeln!(self.out, "{a} = z(&{a}, u[{k}]);");
+                        let _ = writeln!(self.out, "{a} = {a} * u[{k}];");
                     }
                     (None, Some(c)) => {
                         let name = self.name("d");
@@ -104,11 +104,11 @@ impl Emitter<'_> {
                         d[j] = Some(name);
                     }
                     (Some(a), Some(c)) => {
-                        let _ = writeln!(self.out, "{a} = m(&{a}, u[{k}], {c});");
+                        let _ = writeln!(self.out, "{a} = {a} * u[{k}] + {c};");
                     }
                 }
             }
-            let _ = writeln!(self.out, "{v} = m(&{v}, u[{k}], {child});");
+            let _ = writeln!(self.out, "{v} = {v} * u[{k}] + {child};");
         }
         (v, d)
     }
@@ -119,7 +119,6 @@ impl Emitter<'_> {
 pub fn value_body(weights: &[u8; 6], degree: u8) -> (String, usize) {
     let mut e = Emitter {
         weights,
-        pair: false,
         next: 0,
         fresh: 0,
         out: String::new(),
@@ -129,15 +128,14 @@ pub fn value_body(weights: &[u8; 6], degree: u8) -> (String, usize) {
     (e.out, e.next)
 }
 
-/// The statements of the value with its gradient for the lane pair `p`, ending in
-/// the tuple (value, derivatives). One pair at a time: the six arms' derivative
-/// accumulators of every nesting level at once overflow a Cortex-M's 16 double
-/// registers many times over (the six-wide version took 2.4× the value's
-/// instructions on x86-64 but ~10× on the Cortex-M7).
+/// The statements of the value with its gradient, ending in the tuple (value,
+/// derivatives). Like the value, run for a lane pair or an arm at a time: the six
+/// arms' derivative accumulators of every nesting level at once overflow a
+/// Cortex-M's 16 double registers many times over (the six-wide version took 2.4×
+/// the value's instructions on x86-64 but ~10× on the Cortex-M7).
 pub fn dual_body(weights: &[u8; 6], degree: u8) -> (String, usize) {
     let mut e = Emitter {
         weights,
-        pair: true,
         next: 0,
         fresh: 0,
         out: String::new(),

@@ -170,6 +170,14 @@ struct MapView {
     /// The straight-line Horner code of the value and of the value with its gradient.
     value_body: String,
     dual_body: String,
+    /// The start of the map's inverse: its term count, matrix rows, degree, coefficient
+    /// rows, worst error and straight-line code.
+    start_terms: usize,
+    start_matrix: String,
+    start_degree: u8,
+    start_rows: String,
+    start_max_error: String,
+    start_body: String,
 }
 
 fn map_view(search: &Search) -> Result<MapView, String> {
@@ -200,18 +208,40 @@ fn map_view(search: &Search) -> Result<MapView, String> {
             summary: why,
             value_body: String::new(),
             dual_body: String::new(),
+            start_terms: 0,
+            start_matrix: String::new(),
+            start_degree: 0,
+            start_rows: String::new(),
+            start_max_error: String::new(),
+            start_body: String::new(),
         });
     };
-    let mut rows = String::new();
-    for c in &m.coefficients {
-        rows.push_str(&format!(
-            "{FLAT}[P2([{}, {}]), P2([{}, {}]), P2([{}, {}])],\n",
-            lit(c[0])?,
-            lit(c[1])?,
-            lit(c[2])?,
-            lit(c[3])?,
-            lit(c[4])?,
-            lit(c[5])?
+    let six_rows = |coefficients: &[[f64; 6]]| -> Result<String, String> {
+        let mut rows = String::new();
+        for c in coefficients {
+            rows.push_str(&format!(
+                "{FLAT}[P2([{}, {}]), P2([{}, {}]), P2([{}, {}])],\n",
+                lit(c[0])?,
+                lit(c[1])?,
+                lit(c[2])?,
+                lit(c[3])?,
+                lit(c[4])?,
+                lit(c[5])?
+            ));
+        }
+        Ok(rows)
+    };
+    let rows = six_rows(&m.coefficients)?;
+    let start_rows = six_rows(&m.start.coefficients)?;
+    let mut start_matrix = String::new();
+    for row in &m.start.matrix {
+        start_matrix.push_str(&format!("{FLAT}    [{}],\n", list(row)?));
+    }
+    let (start_body, n3) = crate::horner::value_body(&[1; 6], m.start.degree);
+    if n3 != m.start.coefficients.len() {
+        return Err(format!(
+            "set-point map's start: the code reads {n3} coefficients of {}",
+            m.start.coefficients.len()
         ));
     }
     let (value_body, n) = crate::horner::value_body(&m.weights, m.degree);
@@ -237,16 +267,26 @@ fn map_view(search: &Search) -> Result<MapView, String> {
         max_error: lit(m.max_error)?,
         summary: format!(
             "weighted degree {} (weights {:?} for x, y, z, a, b, c), {} terms per arm; against \
-             the model over {} check poses max {:.2} nm, RMS {:.3} nm (tried: {tried})",
+             the model over {} check poses max {:.2} nm, RMS {:.3} nm (tried: {tried}); the \
+             forward start of degree {} ({} terms) within {:.1e} of the box",
             m.degree,
             m.weights,
             m.coefficients.len(),
             m.checks,
             m.max_error * 1e9,
-            m.rms_error * 1e9
+            m.rms_error * 1e9,
+            m.start.degree,
+            m.start.coefficients.len(),
+            m.start.max_error
         ),
         value_body,
         dual_body,
+        start_terms: m.start.coefficients.len(),
+        start_matrix,
+        start_degree: m.start.degree,
+        start_rows,
+        start_max_error: lit(m.start.max_error)?,
+        start_body,
     })
 }
 

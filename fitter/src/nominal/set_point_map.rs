@@ -12,12 +12,18 @@
 //! enters with half the powers. The cheapest candidate (fewest terms) whose
 //! check meets [`SET_POINT_MAP_MAX_ERROR`] is the map; none within [`max_terms`]
 //! means the generated crate solves the model.
+//!
+//! The map's inverse starts from a second fit ([`PoseStart`]): the pose as a
+//! polynomial of the set-points, in the variables v = (the map's Jacobian at the
+//! neutral pose)⁻¹ · set-points, which are the box coordinates to first order. Its
+//! degree is the highest whose terms cost at most a quarter of the map's (at most 4):
+//! it only saves Newton steps, so its error is reported, not required.
 
 use super::least_squares;
 use super::rounding::round;
 use faer::Mat;
 use flexfit_kinematics::{
-    Manipulator, Model, P2, Pose, Prepared, SetPointMap, set_point_map_exponents,
+    Manipulator, Model, P2, Pose, PoseStart, Prepared, SetPointMap, set_point_map_exponents,
     set_point_map_terms,
 };
 use rand::{RngExt, SeedableRng};
@@ -67,6 +73,42 @@ pub struct SetPointMapFit {
     pub rms_error: f64,
     /// How many check poses.
     pub checks: usize,
+    /// The start of the map's inverse (see the module docs).
+    pub start: StartFit,
+}
+
+/// The fitted start of the map's inverse (`flexfit_kinematics::PoseStart`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StartFit {
+    /// v = `matrix` · set-points, 1/m, rounded to 12 significant digits.
+    pub matrix: [[f64; 6]; 6],
+    /// Total degree of the polynomial.
+    pub degree: u8,
+    /// Per coefficient (storage order, weights all 1) its value for each of the six
+    /// box coordinates u, rounded to 12 significant digits.
+    pub coefficients: Vec<[f64; 6]>,
+    /// Worst |q(v) − u| over the check poses (box units).
+    pub max_error: f64,
+}
+
+/// Highest degree of the start's polynomial.
+const START_MAX_DEGREE: u8 = 4;
+
+impl StartFit {
+    /// The box coordinates q(v) the start gives for the set-points `r` (term by term).
+    pub fn value(&self, r: &[f64; 6]) -> [f64; 6] {
+        let v: [f64; 6] = core::array::from_fn(|k| (0..6).map(|i| self.matrix[k][i] * r[i]).sum());
+        let mut out = [0.0; 6];
+        let mut j = 0;
+        set_point_map_exponents([1; 6], self.degree, |e| {
+            let term: f64 = (0..6).map(|k| v[k].powi(e[k] as i32)).product();
+            for (o, c) in out.iter_mut().zip(&self.coefficients[j]) {
+                *o += c * term;
+            }
+            j += 1;
+        });
+        out
+    }
 }
 
 /// One polynomial tried.
@@ -96,21 +138,25 @@ pub struct Search {
 }
 
 impl SetPointMapFit {
-    /// The map as the kinematics evaluates it; `None` when `N` is not its
-    /// term count.
-    pub fn to_map<const N: usize>(&self) -> Option<SetPointMap<f64, N>> {
-        if self.coefficients.len() != N {
+    /// The map as the kinematics evaluates it; `None` when `N` or `M` is not its
+    /// or its start's term count.
+    pub fn to_map<const N: usize, const M: usize>(&self) -> Option<SetPointMap<f64, N, M>> {
+        if self.coefficients.len() != N || self.start.coefficients.len() != M {
             return None;
         }
+        let six = |c: &[f64; 6]| [P2([c[0], c[1]]), P2([c[2], c[3]]), P2([c[4], c[5]])];
         Some(SetPointMap {
             inv_half_range: self.inv_half_range,
             weights: self.weights,
             degree: self.degree,
-            coefficients: core::array::from_fn(|j| {
-                let c = &self.coefficients[j];
-                [P2([c[0], c[1]]), P2([c[2], c[3]]), P2([c[4], c[5]])]
-            }),
+            coefficients: core::array::from_fn(|j| six(&self.coefficients[j])),
             max_error: self.max_error,
+            start: PoseStart {
+                matrix: self.start.matrix,
+                degree: self.start.degree,
+                coefficients: core::array::from_fn(|j| six(&self.start.coefficients[j])),
+                max_error: self.start.max_error,
+            },
         })
     }
 
@@ -254,6 +300,12 @@ fn search(m: &Manipulator, half_range: [f64; 6]) -> Result<Search, SetPointMapEr
             max_error: 0.0,
             rms_error: 0.0,
             checks: check.len(),
+            start: StartFit {
+                matrix: [[0.0; 6]; 6],
+                degree: 0,
+                coefficients: Vec::new(),
+                max_error: 0.0,
+            },
         };
         let (mut worst, mut sum) = (0.0f64, 0.0);
         for (u, want) in &check {
@@ -273,6 +325,24 @@ fn search(m: &Manipulator, half_range: [f64; 6]) -> Result<Search, SetPointMapEr
             max_error: worst,
         });
         if worst <= SET_POINT_MAP_MAX_ERROR {
+            let set_points = |u: &[f64; 6]| -> Result<[f64; 6], SetPointMapError> {
+                let pose = Pose::from_array(core::array::from_fn(|k| u[k] * half_range[k]));
+                let f =
+                    m.inverse(Model::FirstOrder, &pose)
+                        .map_err(|e| SetPointMapError::Model {
+                            pose: pose.to_array(),
+                            error: e.to_string(),
+                        })?;
+                let c = fit.correction(u);
+                Ok(core::array::from_fn(|i| f[i] + c[i]))
+            };
+            let start_samples: Vec<[f64; 6]> = vertices
+                .iter()
+                .cloned()
+                .chain(random(1000, 0x57a7_0000))
+                .collect();
+            let checks: Vec<[f64; 6]> = check.iter().map(|c| c.0).collect();
+            fit.start = fit_start(n, &start_samples, &checks, set_points)?;
             return Ok(Search {
                 map: Some(fit),
                 tried,
@@ -285,4 +355,82 @@ fn search(m: &Manipulator, half_range: [f64; 6]) -> Result<Search, SetPointMapEr
         tried,
         unreachable: None,
     })
+}
+
+/// The start of the map whose set-points at box coordinates u are `set_points(u)`, for a
+/// map of `terms` coefficients, fitted at `samples` and checked at `checks` (box
+/// coordinates); see the module docs.
+fn fit_start(
+    terms: usize,
+    samples: &[[f64; 6]],
+    checks: &[[f64; 6]],
+    set_points: impl Fn(&[f64; 6]) -> Result<[f64; 6], SetPointMapError>,
+) -> Result<StartFit, SetPointMapError> {
+    let degree = (1..=START_MAX_DEGREE)
+        .rev()
+        .find(|&d| 4 * set_point_map_terms([1; 6], d) <= terms)
+        .unwrap_or(1);
+    // the map's Jacobian at the neutral pose by central differences (its third
+    // derivatives are O(1) in box units: the error is ~h², far below what the fit
+    // of q absorbs anyway)
+    let h = 1e-4;
+    let mut jac = Mat::<f64>::zeros(6, 6);
+    for k in 0..6 {
+        let mut plus = [0.0; 6];
+        plus[k] = h;
+        let mut minus = [0.0; 6];
+        minus[k] = -h;
+        let (a, b) = (set_points(&plus)?, set_points(&minus)?);
+        for i in 0..6 {
+            jac[(i, k)] = (a[i] - b[i]) / (2.0 * h);
+        }
+    }
+    let inverse = least_squares::solve(&jac, &Mat::<f64>::identity(6, 6));
+    let matrix: [[f64; 6]; 6] = match inverse {
+        Some(x) => core::array::from_fn(|k| core::array::from_fn(|i| round(x[(k, i)]))),
+        None => [[0.0; 6]; 6],
+    };
+    let mut start = StartFit {
+        matrix,
+        degree,
+        coefficients: Vec::new(),
+        max_error: f64::INFINITY,
+    };
+    let mut exps = Vec::new();
+    set_point_map_exponents([1; 6], degree, |e| exps.push(e));
+    let variables = |u: &[f64; 6]| -> Result<[f64; 6], SetPointMapError> {
+        let r = set_points(u)?;
+        Ok(core::array::from_fn(|k| {
+            (0..6).map(|i| matrix[k][i] * r[i]).sum()
+        }))
+    };
+    let v: Vec<[f64; 6]> = samples.iter().map(variables).collect::<Result<_, _>>()?;
+    let a = Mat::from_fn(samples.len(), exps.len(), |i, j| {
+        (0..6).map(|k| v[i][k].powi(exps[j][k] as i32)).product()
+    });
+    let b = Mat::from_fn(samples.len(), 6, |i, k| samples[i][k]);
+    start.coefficients = match least_squares::solve(&a, &b) {
+        Some(x) => (0..exps.len())
+            .map(|j| core::array::from_fn(|k| round(x[(j, k)])))
+            .collect(),
+        // q(v) = v, the linearisation (never seen: the samples determine q)
+        None => exps
+            .iter()
+            .map(|e| {
+                core::array::from_fn(|k| {
+                    let linear = e.iter().sum::<u8>() == 1 && e[k] == 1;
+                    if linear { 1.0 } else { 0.0 }
+                })
+            })
+            .collect(),
+    };
+    let mut worst = 0.0f64;
+    for u in checks {
+        let q = start.value(&set_points(u)?);
+        for k in 0..6 {
+            worst = worst.max((q[k] - u[k]).abs());
+        }
+    }
+    start.max_error = worst;
+    Ok(start)
 }

@@ -140,6 +140,7 @@ fn forward_f32(actuators: &[f32; 6]) -> Result<Pose<f32>, flexfit_kinematics::Er
         let found = map.forward_with(
             &MANIPULATOR_F32,
             actuators,
+            |v| flexfit_generated::set_point_start(&map.start.coefficients, v),
             |u| flexfit_generated::set_point_correction(&map.coefficients, u),
             |u| flexfit_generated::set_point_gradient(&map.coefficients, u),
         )?;

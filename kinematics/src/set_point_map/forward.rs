@@ -1,12 +1,15 @@
 //! The set-point map inverted: Newton's method on r(pose) = set-points.
 //!
-//! From the first-order start of the chain models (one rigid-rod Newton step
-//! off the neutral pose), two Newton steps with the map's exact Jacobian (the
-//! struts' rows plus the correction's gradient, forward mode through the
-//! Horner schemes), then chord steps that keep the factorised Jacobian: the
-//! correction's gradient costs about twice its value, and the chord steps
-//! contract the error by ~1e-2 each, so cheap steps beat further Newton steps
-//! (measured: one Newton step then chord steps is the cheapest). Converged
+//! From the map's fitted start ([`PoseStart`](super::PoseStart): ~1e-3 of the
+//! box off the solution for the reference design, where the first-order start
+//! of the chain models is ~0.3 off at the box's corners), one Newton step
+//! with the map's exact Jacobian (the struts' rows plus the correction's
+//! gradient, forward mode through the Horner schemes), then chord steps that
+//! keep the factorised Jacobian: the correction's gradient costs about twice
+//! its value, and after the Newton step the chord steps contract the error by
+//! ~1e-3 each, so cheap steps beat further Newton steps (measured: one Newton
+//! step then two chord steps from the fitted start; four from the first-order
+//! start at the corners). Converged
 //! when every set-point is matched to [`Real::TOLERANCE`] × the mean strut
 //! length, or (f64) when a chord step's a-posteriori bound says the pose it
 //! leads to is that close: a linearly converging iteration with the observed
@@ -39,10 +42,11 @@ fn step_norm<T: Real>(d: &[T; 6], mean: T) -> T {
 
 /// The iteration of the module docs; `None` when it does not converge to a
 /// pose inside the map's box.
-pub(super) fn solve<T: Real, const N: usize>(
-    map: &SetPointMap<T, N>,
+pub(super) fn solve<T: Real, const N: usize, const M: usize>(
+    map: &SetPointMap<T, N, M>,
     m: &Manipulator<T>,
     act: &Actuators<T>,
+    start: impl Fn(&[T; 6]) -> Six<T>,
     correction: impl Fn(&[T; 6]) -> Six<T>,
     gradient: impl Fn(&[T; 6]) -> Dual<T>,
 ) -> Option<Pose<T>> {
@@ -53,9 +57,16 @@ pub(super) fn solve<T: Real, const N: usize>(
         mean += dot(d, d).sqrt();
     }
     mean *= T::from_f64(1.0 / 6.0);
-    let mut pose = match first_order_start(m, act, mean, strut_points) {
-        Some((p, _)) => p,
-        None => Pose::NEUTRAL,
+    let q = start(&map.start.variables(act));
+    let fitted: [T; 6] = core::array::from_fn(|k| lane(&q, k) / map.inv_half_range[k]);
+    let mut pose = if fitted.iter().all(|x| x.is_finite()) {
+        Pose::from_array(fitted)
+    } else {
+        // a map without a usable start (never written by the generator)
+        match first_order_start(m, act, mean, strut_points) {
+            Some((p, _)) => p,
+            None => Pose::NEUTRAL,
+        }
     };
     let tolerance = T::TOLERANCE * mean;
     let certify = T::EPSILON.to_f64() < 1e-10;

@@ -16,6 +16,36 @@ use crate::lanes::P2;
 /// Six arms' numbers as three lane pairs (arms 1–2, 3–4, 5–6).
 pub type Six<T> = [P2<T>; 3];
 
+/// Six arms' numbers as one value with lane-wise `+` and `×`: what the generated
+/// crate's straight-line Horner code runs on where six lanes fit the registers
+/// (a Cortex-M's 32 single-precision registers).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lanes6<T>(pub Six<T>);
+
+impl<T: Real> Lanes6<T> {
+    /// `a` in every lane.
+    #[inline(always)]
+    pub fn splat(a: T) -> Self {
+        Lanes6([P2::splat(a); 3])
+    }
+}
+
+impl<T: Real> core::ops::Add for Lanes6<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Lanes6([self.0[0] + o.0[0], self.0[1] + o.0[1], self.0[2] + o.0[2]])
+    }
+}
+
+impl<T: Real> core::ops::Mul for Lanes6<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        Lanes6([self.0[0] * o.0[0], self.0[1] * o.0[1], self.0[2] * o.0[2]])
+    }
+}
+
 #[inline(always)]
 fn zero<T: Real>() -> Six<T> {
     [P2::splat(T::ZERO); 3]

@@ -14,7 +14,7 @@
 mod forward;
 mod horner;
 
-pub use horner::{Dual, Six, for_each_exponent, mul, mul_add, term_count};
+pub use horner::{Dual, Lanes6, Six, for_each_exponent, mul, mul_add, term_count};
 pub(crate) use horner::{lane, value, value_and_gradient};
 
 use crate::error::check_finite;
@@ -26,10 +26,46 @@ use crate::{Actuators, Error, Manipulator, P2, Pose, Real};
 /// Largest weighted degree of a set-point map's polynomial.
 pub const SET_POINT_MAP_MAX_DEGREE: u8 = 10;
 
-/// A fitted map pose → set-points over a box of poses (see the module docs),
-/// `N` coefficients per arm.
+/// The start of [`SetPointMap::forward`]'s Newton iteration: the pose of
+/// set-points r as a polynomial fitted by the generator, u ≈ q(v) with
+/// v = `matrix` · r, so that one Newton step and two chord steps reach
+/// round-off anywhere in the box (from the first-order start, the box's
+/// corners needed four chord steps); `M` coefficients per pose coordinate.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SetPointMap<T, const N: usize> {
+pub struct PoseStart<T, const M: usize> {
+    /// The map's linearisation at the neutral pose inverted, in box units:
+    /// v = `matrix` · r ≈ u near the neutral pose, 1/m.
+    pub matrix: [[T; 6]; 6],
+    /// Total degree of q (every variable of weight 1).
+    pub degree: u8,
+    /// q's coefficients in the order of [`for_each_exponent`] (weights all
+    /// 1); lane k of entry j belongs to u_k (lane order as
+    /// [`SetPointMap::coefficients`]), dimensionless.
+    pub coefficients: [Six<T>; M],
+    /// The worst |q(v) − u| over the generator's check poses (box units), a
+    /// measure of how many steps the iteration needs, not of its accuracy.
+    pub max_error: T,
+}
+
+impl<T: Real, const M: usize> PoseStart<T, M> {
+    /// The variables v of the set-points `r`.
+    #[inline(always)]
+    pub fn variables(&self, r: &Actuators<T>) -> [T; 6] {
+        core::array::from_fn(|k| {
+            let mut v = T::ZERO;
+            for (a, b) in self.matrix[k].iter().zip(r) {
+                v += *a * *b;
+            }
+            v
+        })
+    }
+}
+
+/// A fitted map pose → set-points over a box of poses (see the module docs),
+/// `N` coefficients per arm, and the start of its inverse, `M` per pose
+/// coordinate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SetPointMap<T, const N: usize, const M: usize> {
     /// 1 / the box's half-range in x, y, z \[1/m\] and a, b, c \[1/rad\]: the
     /// map holds where every |coordinate × inv_half_range| ≤ 1.
     pub inv_half_range: [T; 6],
@@ -45,9 +81,11 @@ pub struct SetPointMap<T, const N: usize> {
     /// The worst error of the map against the model it was fitted to, over
     /// the generator's check poses in the box, m.
     pub max_error: T,
+    /// The start of [`forward`](Self::forward).
+    pub start: PoseStart<T, M>,
 }
 
-impl<T: Real, const N: usize> SetPointMap<T, N> {
+impl<T: Real, const N: usize, const M: usize> SetPointMap<T, N, M> {
     /// Whether `N` is the term count of the weights and degree and every
     /// weight is positive (a map that fails this evaluates to nonsense, not
     /// to a panic).
@@ -55,6 +93,8 @@ impl<T: Real, const N: usize> SetPointMap<T, N> {
         self.weights.iter().all(|&w| w > 0)
             && self.degree <= SET_POINT_MAP_MAX_DEGREE
             && term_count(self.weights, self.degree) == N
+            && self.start.degree <= SET_POINT_MAP_MAX_DEGREE
+            && term_count([1; 6], self.start.degree) == M
     }
 
     /// The pose's coordinates scaled to the box.
@@ -145,13 +185,14 @@ impl<T: Real, const N: usize> SetPointMap<T, N> {
         self.forward_with(
             m,
             actuators,
+            |v| value(&self.start.coefficients, v, &[1; 6], self.start.degree),
             |u| value(&self.coefficients, u, &self.weights, self.degree),
             |u| value_and_gradient(&self.coefficients, u, &self.weights, self.degree),
         )
     }
 
-    /// [`forward`](Self::forward) with the correction and its gradient
-    /// evaluated by `correction` and `gradient` (see
+    /// [`forward`](Self::forward) with the start's polynomial, the correction
+    /// and its gradient evaluated by `start`, `correction` and `gradient` (see
     /// [`inverse_with`](Self::inverse_with)).
     ///
     /// # Errors
@@ -161,11 +202,14 @@ impl<T: Real, const N: usize> SetPointMap<T, N> {
         &self,
         m: &Manipulator<T>,
         actuators: &Actuators<T>,
+        start: impl Fn(&[T; 6]) -> Six<T>,
         correction: impl Fn(&[T; 6]) -> Six<T>,
         gradient: impl Fn(&[T; 6]) -> Dual<T>,
     ) -> Result<Option<Pose<T>>, Error> {
         check_finite(actuators, &crate::error::element_names!("actuators"))?;
-        Ok(forward::solve(self, m, actuators, correction, gradient))
+        Ok(forward::solve(
+            self, m, actuators, start, correction, gradient,
+        ))
     }
 }
 

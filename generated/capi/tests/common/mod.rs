@@ -22,7 +22,8 @@ use firmware_table::Table;
 use flexfit_capi::status::status_of;
 pub use flexfit_generated::{ArmParams, HingeShift, LoadCorrection, Manipulator};
 use flexfit_generated::{
-    Error, FreeMirror, MANIPULATOR, Model, P2, Pose, SET_POINT_MAP_TERMS, SetPointMap,
+    Error, FreeMirror, MANIPULATOR, Model, P2, Pose, PoseStart, SET_POINT_MAP_START_TERMS,
+    SET_POINT_MAP_TERMS, SetPointMap,
 };
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -39,7 +40,8 @@ pub fn workspace_root() -> PathBuf {
 }
 
 /// The generated crate's set-point map rounded to f32 field by field (round to nearest).
-pub fn set_point_map_f32() -> Option<SetPointMap<f32, SET_POINT_MAP_TERMS>> {
+pub fn set_point_map_f32()
+-> Option<SetPointMap<f32, SET_POINT_MAP_TERMS, SET_POINT_MAP_START_TERMS>> {
     let m = flexfit_generated::SET_POINT_MAP?;
     Some(SetPointMap {
         inv_half_range: m.inv_half_range.map(|x| x as f32),
@@ -47,6 +49,15 @@ pub fn set_point_map_f32() -> Option<SetPointMap<f32, SET_POINT_MAP_TERMS>> {
         degree: m.degree,
         coefficients: m.coefficients.map(|c| c.map(|p| P2(p.0.map(|x| x as f32)))),
         max_error: m.max_error as f32,
+        start: PoseStart {
+            matrix: m.start.matrix.map(|r| r.map(|x| x as f32)),
+            degree: m.start.degree,
+            coefficients: m
+                .start
+                .coefficients
+                .map(|c| c.map(|p| P2(p.0.map(|x| x as f32)))),
+            max_error: m.start.max_error as f32,
+        },
     })
 }
 
