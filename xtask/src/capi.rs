@@ -165,15 +165,19 @@ fn map32(search: &flexfit_fitter::nominal::set_point_map::Search) -> Result<Stri
     let Some(m) = &search.map else {
         return Ok("None".to_string());
     };
+    // pair-major, as the f64 map (`flexfit_kinematics::Pairs`)
     let six_rows = |coefficients: &[[f64; 6]], indent: &str| -> Result<String, String> {
         let mut rows = String::new();
-        for c in coefficients {
-            rows.push_str(&format!(
-                "{indent}[P2([{}]), P2([{}]), P2([{}])],\n",
-                list32(&c[0..2])?,
-                list32(&c[2..4])?,
-                list32(&c[4..6])?
-            ));
+        for p in 0..3 {
+            rows.push_str(&format!("{indent}[\n"));
+            for chunk in coefficients.chunks(3) {
+                let entries = chunk
+                    .iter()
+                    .map(|c| Ok(format!("P2([{}])", list32(&c[2 * p..2 * p + 2])?)))
+                    .collect::<Result<Vec<_>, String>>()?;
+                rows.push_str(&format!("{indent}    {},\n", entries.join(", ")));
+            }
+            rows.push_str(&format!("{indent}],\n"));
         }
         Ok(rows)
     };

@@ -216,18 +216,20 @@ fn map_view(search: &Search) -> Result<MapView, String> {
             start_body: String::new(),
         });
     };
+    // pair-major (`flexfit_kinematics::Pairs`): one table per lane pair, three
+    // coefficients per line
     let six_rows = |coefficients: &[[f64; 6]]| -> Result<String, String> {
         let mut rows = String::new();
-        for c in coefficients {
-            rows.push_str(&format!(
-                "{FLAT}[P2([{}, {}]), P2([{}, {}]), P2([{}, {}])],\n",
-                lit(c[0])?,
-                lit(c[1])?,
-                lit(c[2])?,
-                lit(c[3])?,
-                lit(c[4])?,
-                lit(c[5])?
-            ));
+        for p in 0..3 {
+            rows.push_str(&format!("{FLAT}[\n"));
+            for chunk in coefficients.chunks(3) {
+                let entries = chunk
+                    .iter()
+                    .map(|c| Ok(format!("P2([{}, {}])", lit(c[2 * p])?, lit(c[2 * p + 1])?)))
+                    .collect::<Result<Vec<_>, String>>()?;
+                rows.push_str(&format!("{FLAT}    {},\n", entries.join(", ")));
+            }
+            rows.push_str(&format!("{FLAT}],\n"));
         }
         Ok(rows)
     };

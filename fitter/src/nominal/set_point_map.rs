@@ -144,17 +144,20 @@ impl SetPointMapFit {
         if self.coefficients.len() != N || self.start.coefficients.len() != M {
             return None;
         }
-        let six = |c: &[f64; 6]| [P2([c[0], c[1]]), P2([c[2], c[3]]), P2([c[4], c[5]])];
+        // pair-major: table p holds lanes 2p and 2p + 1 of every coefficient
+        fn pairs<const K: usize>(c: &[[f64; 6]]) -> [[P2<f64>; K]; 3] {
+            core::array::from_fn(|p| core::array::from_fn(|j| P2([c[j][2 * p], c[j][2 * p + 1]])))
+        }
         Some(SetPointMap {
             inv_half_range: self.inv_half_range,
             weights: self.weights,
             degree: self.degree,
-            coefficients: core::array::from_fn(|j| six(&self.coefficients[j])),
+            coefficients: pairs(&self.coefficients),
             max_error: self.max_error,
             start: PoseStart {
                 matrix: self.start.matrix,
                 degree: self.start.degree,
-                coefficients: core::array::from_fn(|j| six(&self.start.coefficients[j])),
+                coefficients: pairs(&self.start.coefficients),
                 max_error: self.start.max_error,
             },
         })

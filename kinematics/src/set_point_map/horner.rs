@@ -6,7 +6,8 @@
 //! Horner's scheme from its highest power down, so every coefficient costs one
 //! multiplication and one addition per arm and no monomial is formed. The
 //! coefficients are stored in the order this evaluation reads them
-//! ([`for_each_exponent`] lists their exponents in that order). Hand-written
+//! ([`for_each_exponent`] lists their exponents in that order), one table per
+//! lane pair ([`Pairs`]). Hand-written
 //! because the evaluation must be `no_std`, allocation-free and the same
 //! operations in the same order on every target.
 
@@ -16,35 +17,13 @@ use crate::lanes::P2;
 /// Six arms' numbers as three lane pairs (arms 1–2, 3–4, 5–6).
 pub type Six<T> = [P2<T>; 3];
 
-/// Six arms' numbers as one value with lane-wise `+` and `×`: what the generated
-/// crate's straight-line Horner code runs on where six lanes fit the registers
-/// (a Cortex-M's 32 single-precision registers).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Lanes6<T>(pub Six<T>);
-
-impl<T: Real> Lanes6<T> {
-    /// `a` in every lane.
-    #[inline(always)]
-    pub fn splat(a: T) -> Self {
-        Lanes6([P2::splat(a); 3])
-    }
-}
-
-impl<T: Real> core::ops::Add for Lanes6<T> {
-    type Output = Self;
-    #[inline(always)]
-    fn add(self, o: Self) -> Self {
-        Lanes6([self.0[0] + o.0[0], self.0[1] + o.0[1], self.0[2] + o.0[2]])
-    }
-}
-
-impl<T: Real> core::ops::Mul for Lanes6<T> {
-    type Output = Self;
-    #[inline(always)]
-    fn mul(self, o: Self) -> Self {
-        Lanes6([self.0[0] * o.0[0], self.0[1] * o.0[1], self.0[2] * o.0[2]])
-    }
-}
+/// A polynomial's coefficients for six lanes, pair-major: `c[p][j]` holds lanes
+/// 2p and 2p + 1 of coefficient j, so that one lane's (or one pair's)
+/// coefficients lie 8 (f32) or 16 (f64) bytes apart. A Cortex-M then reaches
+/// 127 or 63 of them from one base register, where six lanes per coefficient
+/// let it reach 21 to 42 and the compiler spent an address computation on most
+/// loads.
+pub type Pairs<T, const N: usize> = [[P2<T>; N]; 3];
 
 #[inline(always)]
 fn zero<T: Real>() -> Six<T> {
@@ -99,17 +78,31 @@ pub fn term_count(weights: [u8; 6], degree: u8) -> usize {
 /// The reader of the coefficients, in storage order; past the end (a map whose
 /// `N` does not match its weights and degree, which validation refuses) zeros.
 pub(crate) struct Coefficients<'a, T> {
-    it: core::slice::Iter<'a, Six<T>>,
+    it: [core::slice::Iter<'a, P2<T>>; 3],
 }
 
 impl<'a, T: Real> Coefficients<'a, T> {
-    pub(crate) fn new(c: &'a [Six<T>]) -> Self {
-        Coefficients { it: c.iter() }
+    pub(crate) fn new(c: [&'a [P2<T>]; 3]) -> Self {
+        Coefficients {
+            it: c.map(|p| p.iter()),
+        }
     }
     #[inline(always)]
     fn next(&mut self) -> Six<T> {
-        self.it.next().copied().unwrap_or_else(zero)
+        let zero = P2::splat(T::ZERO);
+        let [a, b, c] = &mut self.it;
+        [
+            a.next().copied().unwrap_or(zero),
+            b.next().copied().unwrap_or(zero),
+            c.next().copied().unwrap_or(zero),
+        ]
     }
+}
+
+/// The three pair tables of `c` as slices.
+#[inline(always)]
+pub(crate) fn slices<T, const N: usize>(c: &Pairs<T, N>) -> [&[P2<T>]; 3] {
+    [&c[0][..], &c[1][..], &c[2][..]]
 }
 
 // One function per nesting level, written out so that the compiler inlines
@@ -146,7 +139,12 @@ value_levels! {
 
 /// The polynomial of every arm at `u`.
 #[inline(always)]
-pub(crate) fn value<T: Real>(c: &[Six<T>], u: &[T; 6], weights: &[u8; 6], degree: u8) -> Six<T> {
+pub(crate) fn value<T: Real>(
+    c: [&[P2<T>]; 3],
+    u: &[T; 6],
+    weights: &[u8; 6],
+    degree: u8,
+) -> Six<T> {
     let u = u.map(P2::splat);
     value0(&mut Coefficients::new(c), &u, weights, degree)
 }
@@ -209,7 +207,7 @@ dual_levels! {
 /// The polynomial of every arm at `u` with its gradient by `u`.
 #[inline(always)]
 pub(crate) fn value_and_gradient<T: Real>(
-    c: &[Six<T>],
+    c: [&[P2<T>]; 3],
     u: &[T; 6],
     weights: &[u8; 6],
     degree: u8,

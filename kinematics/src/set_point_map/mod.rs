@@ -14,14 +14,14 @@
 mod forward;
 mod horner;
 
-pub use horner::{Dual, Lanes6, Six, for_each_exponent, mul, mul_add, term_count};
-pub(crate) use horner::{lane, value, value_and_gradient};
+pub use horner::{Dual, Pairs, Six, for_each_exponent, mul, mul_add, term_count};
+pub(crate) use horner::{lane, slices, value, value_and_gradient};
 
 use crate::error::check_finite;
 use crate::general::strut_points;
 use crate::inverse::strut_setpoint;
 use crate::pose::rotation_minus_identity;
-use crate::{Actuators, Error, Manipulator, P2, Pose, Real};
+use crate::{Actuators, Error, Manipulator, Pose, Real};
 
 /// Largest weighted degree of a set-point map's polynomial.
 pub const SET_POINT_MAP_MAX_DEGREE: u8 = 10;
@@ -39,9 +39,9 @@ pub struct PoseStart<T, const M: usize> {
     /// Total degree of q (every variable of weight 1).
     pub degree: u8,
     /// q's coefficients in the order of [`for_each_exponent`] (weights all
-    /// 1); lane k of entry j belongs to u_k (lane order as
-    /// [`SetPointMap::coefficients`]), dimensionless.
-    pub coefficients: [Six<T>; M],
+    /// 1), pair-major like [`SetPointMap::coefficients`]: lane k belongs to
+    /// u_k, dimensionless.
+    pub coefficients: Pairs<T, M>,
     /// The worst |q(v) − u| over the generator's check poses (box units), a
     /// measure of how many steps the iteration needs, not of its accuracy.
     pub max_error: T,
@@ -76,8 +76,9 @@ pub struct SetPointMap<T, const N: usize, const M: usize> {
     /// Σ weights_k e_k ≤ D ([`term_count`] of them, which is `N`).
     pub degree: u8,
     /// The coefficients of the six arms' corrections, m, in the order of
-    /// [`for_each_exponent`]; entry `[k][p].0[l]` belongs to arm 2p + l + 1.
-    pub coefficients: [[P2<T>; 3]; N],
+    /// [`for_each_exponent`], pair-major ([`Pairs`]): entry `[p][j].0[l]` is
+    /// coefficient j of arm 2p + l + 1.
+    pub coefficients: Pairs<T, N>,
     /// The worst error of the map against the model it was fitted to, over
     /// the generator's check poses in the box, m.
     pub max_error: T,
@@ -114,7 +115,7 @@ impl<T: Real, const N: usize, const M: usize> SetPointMap<T, N, M> {
 
     /// The six corrections c_i(u) at the scaled coordinates `u`, m.
     pub fn correction(&self, u: &[T; 6]) -> Actuators<T> {
-        let c = value(&self.coefficients, u, &self.weights, self.degree);
+        let c = value(slices(&self.coefficients), u, &self.weights, self.degree);
         core::array::from_fn(|i| lane(&c, i))
     }
 
@@ -132,7 +133,7 @@ impl<T: Real, const N: usize, const M: usize> SetPointMap<T, N, M> {
         pose: &Pose<T>,
     ) -> Result<Option<Actuators<T>>, Error> {
         self.inverse_with(m, pose, |u| {
-            value(&self.coefficients, u, &self.weights, self.degree)
+            value(slices(&self.coefficients), u, &self.weights, self.degree)
         })
     }
 
@@ -185,9 +186,16 @@ impl<T: Real, const N: usize, const M: usize> SetPointMap<T, N, M> {
         self.forward_with(
             m,
             actuators,
-            |v| value(&self.start.coefficients, v, &[1; 6], self.start.degree),
-            |u| value(&self.coefficients, u, &self.weights, self.degree),
-            |u| value_and_gradient(&self.coefficients, u, &self.weights, self.degree),
+            |v| {
+                value(
+                    slices(&self.start.coefficients),
+                    v,
+                    &[1; 6],
+                    self.start.degree,
+                )
+            },
+            |u| value(slices(&self.coefficients), u, &self.weights, self.degree),
+            |u| value_and_gradient(slices(&self.coefficients), u, &self.weights, self.degree),
         )
     }
 

@@ -59,8 +59,10 @@ fn horner_is_the_sum_of_its_terms_and_its_gradient_their_derivative() {
         let (exps, c) = coefficients(weights, degree);
         let u = [0.31, -0.77, 0.52, -0.18, 0.93, -0.64];
         let pw = |k: usize, e: u8| libm::pow(u[k], e as f64);
-        let v = value(&c, &u, &weights, degree);
-        let d = value_and_gradient(&c, &u, &weights, degree);
+        let pairs: [Vec<P2<f64>>; 3] = core::array::from_fn(|p| c.iter().map(|s| s[p]).collect());
+        let tables = [&pairs[0][..], &pairs[1][..], &pairs[2][..]];
+        let v = value(tables, &u, &weights, degree);
+        let d = value_and_gradient(tables, &u, &weights, degree);
         for arm in 0..6 {
             let mut want = 0.0;
             let mut grad = [0.0; 6];
