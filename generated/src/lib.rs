@@ -707,7 +707,7 @@ pub const SET_POINT_MAP: Option<SetPointMap<f64, SET_POINT_MAP_TERMS, SET_POINT_
     inv_half_range: [400.0, 400.0, 2000.0, 22.22222222222222, 22.22222222222222, 100.0],
     weights: [1, 1, 2, 1, 1, 2],
     degree: 6,
-    coefficients: [
+    coefficients: Pairs([
         [
             P2([4.96095396989e-10, -7.51259509102e-10]), P2([-8.01279523333e-12, 2.90640914763e-10]), P2([-5.39849690696e-10, 5.79602726422e-10]),
             P2([9.09785307726e-11, -1.13249823492e-9]), P2([-5.267863962e-11, 7.89396399953e-11]), P2([9.34744583107e-10, -2.95881081361e-10]),
@@ -1113,7 +1113,7 @@ pub const SET_POINT_MAP: Option<SetPointMap<f64, SET_POINT_MAP_TERMS, SET_POINT_
             P2([-2.10317257635e-6, -6.83872968713e-11]), P2([1.03280484167e-9, -9.31231296586e-10]), P2([4.2014572066e-11, -4.77229575005e-9]),
             P2([2.08409335682e-7, 1.28680956063e-6]), P2([1.54988817638e-10, 1.6342397568e-11]), P2([-1.43469407175e-11, 5.07342118041e-12]),
         ],
-    ],
+    ]),
     max_error: 5.182889042110715e-9,
     start: PoseStart {
         matrix: [
@@ -1125,7 +1125,7 @@ pub const SET_POINT_MAP: Option<SetPointMap<f64, SET_POINT_MAP_TERMS, SET_POINT_
             [7.78480432753e-5, 1333.33331465, 3.47192861987e-5, 1333.33325748, 0.000311915060779, 1333.3333201],
         ],
         degree: 3,
-        coefficients: [
+        coefficients: Pairs([
         [
             P2([0.000316953225504, 0.000469839461427]), P2([-0.000483046160349, 0.000327445107546]), P2([-6.38664065876e-6, 1.7359958116e-6]),
             P2([-0.00058267592261, -0.000136708985241]), P2([0.00013613689146, -0.000577022352826]), P2([7.75832942555e-6, 5.08658955767e-5]),
@@ -1216,7 +1216,7 @@ pub const SET_POINT_MAP: Option<SetPointMap<f64, SET_POINT_MAP_TERMS, SET_POINT_
             P2([-4.63444629426e-6, -2.24128273744e-5]), P2([0.99999300047, 2.22995959578e-5]), P2([8.50232023073e-6, -0.000204897697869]),
             P2([-4.88017004715e-7, -0.005254033036]), P2([-6.19534835684e-6, 1.00018095662]), P2([-7.24287286576e-6, 0.000664271481111]),
         ],
-        ],
+        ]),
         max_error: 0.002072849620465722,
     },
 });
@@ -1240,13 +1240,11 @@ pub fn set_point_correction<T: Real>(c: &Pairs<T, SET_POINT_MAP_TERMS>, u: &[T; 
     if SET_POINT_MAP_PAIRS {
         let u = u.map(P2::splat);
         for (p, o) in out.iter_mut().enumerate() {
-            let c = &c[p % 3];
-            *o = set_point_correction_lanes(|j| c[j], &u);
+            *o = set_point_correction_lanes(|j| c.0[p % 3][j], &u);
         }
     } else {
         for i in 0..6 {
-            let c = &c[(i / 2) % 3];
-            out[i / 2].0[i % 2] = set_point_correction_lanes(|j| c[j].0[i % 2], u);
+            out[i / 2].0[i % 2] = set_point_correction_lanes(|j| c.0[(i / 2) % 3][j].0[i % 2], u);
         }
     }
     out
@@ -1892,13 +1890,11 @@ pub fn set_point_start<T: Real>(c: &Pairs<T, SET_POINT_MAP_START_TERMS>, v: &[T;
     if SET_POINT_MAP_PAIRS {
         let v = v.map(P2::splat);
         for (p, o) in out.iter_mut().enumerate() {
-            let c = &c[p % 3];
-            *o = set_point_start_lanes(|j| c[j], &v);
+            *o = set_point_start_lanes(|j| c.0[p % 3][j], &v);
         }
     } else {
         for i in 0..6 {
-            let c = &c[(i / 2) % 3];
-            out[i / 2].0[i % 2] = set_point_start_lanes(|j| c[j].0[i % 2], v);
+            out[i / 2].0[i % 2] = set_point_start_lanes(|j| c.0[(i / 2) % 3][j].0[i % 2], v);
         }
     }
     out
@@ -2065,8 +2061,7 @@ pub fn set_point_gradient<T: Real>(c: &Pairs<T, SET_POINT_MAP_TERMS>, u: &[T; 6]
     if SET_POINT_MAP_PAIRS {
         let u = u.map(P2::splat);
         for p in 0..3 {
-            let c = &c[p % 3];
-            let (v, d) = set_point_gradient_lanes(|j| c[j], &u, P2::splat(T::ZERO));
+            let (v, d) = set_point_gradient_lanes(|j| c.0[p % 3][j], &u, P2::splat(T::ZERO));
             out.v[p] = v;
             for (o, dk) in out.d.iter_mut().zip(d) {
                 o[p] = dk;
@@ -2074,8 +2069,7 @@ pub fn set_point_gradient<T: Real>(c: &Pairs<T, SET_POINT_MAP_TERMS>, u: &[T; 6]
         }
     } else {
         for i in 0..6 {
-            let c = &c[(i / 2) % 3];
-            let (v, d) = set_point_gradient_lanes(|j| c[j].0[i % 2], u, T::ZERO);
+            let (v, d) = set_point_gradient_lanes(|j| c.0[(i / 2) % 3][j].0[i % 2], u, T::ZERO);
             out.v[i / 2].0[i % 2] = v;
             for (o, dk) in out.d.iter_mut().zip(d) {
                 o[i / 2].0[i % 2] = dk;

@@ -23,7 +23,7 @@ use super::least_squares;
 use super::rounding::round;
 use faer::Mat;
 use flexfit_kinematics::{
-    Manipulator, Model, P2, Pose, PoseStart, Prepared, SetPointMap, set_point_map_exponents,
+    Manipulator, Model, P2, Pairs, Pose, PoseStart, Prepared, SetPointMap, set_point_map_exponents,
     set_point_map_terms,
 };
 use rand::{RngExt, SeedableRng};
@@ -145,8 +145,10 @@ impl SetPointMapFit {
             return None;
         }
         // pair-major: table p holds lanes 2p and 2p + 1 of every coefficient
-        fn pairs<const K: usize>(c: &[[f64; 6]]) -> [[P2<f64>; K]; 3] {
-            core::array::from_fn(|p| core::array::from_fn(|j| P2([c[j][2 * p], c[j][2 * p + 1]])))
+        fn pairs<const K: usize>(c: &[[f64; 6]]) -> Pairs<f64, K> {
+            Pairs(core::array::from_fn(|p| {
+                core::array::from_fn(|j| P2([c[j][2 * p], c[j][2 * p + 1]]))
+            }))
         }
         Some(SetPointMap {
             inv_half_range: self.inv_half_range,

@@ -5,7 +5,7 @@
 //! entry points: nothing is converted at run time. SI units as in the f64 crate.
 
 use flexfit_kinematics::{
-    ArmParams, ArmSequence, FreeMirror, HingeShift, LoadCorrection, Manipulator, P2,
+    ArmParams, ArmSequence, FreeMirror, HingeShift, LoadCorrection, Manipulator, P2, Pairs,
     ParasiticRotation, PoseStart, SetPointMap,
 };
 
@@ -483,7 +483,7 @@ pub const SET_POINT_MAP: Option<SetPointMap<f32, { flexfit_generated::SET_POINT_
     inv_half_range: [400.0, 400.0, 2000.0, 22.222221, 22.222221, 100.0],
     weights: [1, 1, 2, 1, 1, 2],
     degree: 6,
-    coefficients: [
+    coefficients: Pairs([
         [
             P2([4.960954e-10, -7.512595e-10]), P2([-8.012795e-12, 2.9064093e-10]), P2([-5.3984966e-10, 5.796027e-10]),
             P2([9.097853e-11, -1.1324982e-9]), P2([-5.267864e-11, 7.893964e-11]), P2([9.347446e-10, -2.9588107e-10]),
@@ -889,7 +889,7 @@ pub const SET_POINT_MAP: Option<SetPointMap<f32, { flexfit_generated::SET_POINT_
             P2([-2.1031726e-6, -6.8387296e-11]), P2([1.0328048e-9, -9.312313e-10]), P2([4.2014572e-11, -4.772296e-9]),
             P2([2.0840933e-7, 1.2868096e-6]), P2([1.5498881e-10, 1.6342398e-11]), P2([-1.434694e-11, 5.0734213e-12]),
         ],
-    ],
+    ]),
     max_error: 5.1828892e-9,
     start: PoseStart {
         matrix: [
@@ -901,7 +901,7 @@ pub const SET_POINT_MAP: Option<SetPointMap<f32, { flexfit_generated::SET_POINT_
             [7.7848046e-5, 1333.3334, 3.4719287e-5, 1333.3333, 0.00031191506, 1333.3334],
         ],
         degree: 3,
-        coefficients: [
+        coefficients: Pairs([
             [
                 P2([0.00031695323, 0.00046983946]), P2([-0.00048304617, 0.0003274451]), P2([-6.3866405e-6, 1.7359959e-6]),
                 P2([-0.0005826759, -0.00013670899]), P2([0.00013613689, -0.0005770224]), P2([7.758329e-6, 5.0865896e-5]),
@@ -992,7 +992,7 @@ pub const SET_POINT_MAP: Option<SetPointMap<f32, { flexfit_generated::SET_POINT_
                 P2([-4.634446e-6, -2.2412827e-5]), P2([0.999993, 2.2299597e-5]), P2([8.50232e-6, -0.0002048977]),
                 P2([-4.88017e-7, -0.005254033]), P2([-6.1953483e-6, 1.000181]), P2([-7.242873e-6, 0.0006642715]),
             ],
-        ],
+        ]),
         max_error: 0.0020728495,
     },
 });

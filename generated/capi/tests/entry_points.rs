@@ -356,7 +356,21 @@ fn f32_set_point_map_is_the_f64_map_rounded_to_nearest() {
     );
     assert_eq!((m64.weights, m64.degree), (m32.weights, m32.degree));
     let nearest = |x: f64, r: f32| r == x as f32;
-    for (c64, c32) in m64.coefficients.iter().zip(&m32.coefficients) {
+    let pairs = m64.coefficients.0.iter().zip(&m32.coefficients.0);
+    let start = m64
+        .start
+        .coefficients
+        .0
+        .iter()
+        .zip(&m32.start.coefficients.0);
+    for (c64, c32) in pairs {
+        for (p64, p32) in c64.iter().zip(c32) {
+            for l in 0..2 {
+                assert!(nearest(p64.0[l], p32.0[l]), "{:e}", p64.0[l]);
+            }
+        }
+    }
+    for (c64, c32) in start {
         for (p64, p32) in c64.iter().zip(c32) {
             for l in 0..2 {
                 assert!(nearest(p64.0[l], p32.0[l]), "{:e}", p64.0[l]);

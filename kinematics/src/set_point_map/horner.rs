@@ -22,8 +22,11 @@ pub type Six<T> = [P2<T>; 3];
 /// coefficients lie 8 (f32) or 16 (f64) bytes apart. A Cortex-M then reaches
 /// 127 or 63 of them from one base register, where six lanes per coefficient
 /// let it reach 21 to 42 and the compiler spent an address computation on most
-/// loads.
-pub type Pairs<T, const N: usize> = [[P2<T>; N]; 3];
+/// loads. Aligned to 16 bytes, so that x86-64 reads an f64 pair as the memory
+/// operand of its multiply or add instead of a separate unaligned load.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(16))]
+pub struct Pairs<T, const N: usize>(pub [[P2<T>; N]; 3]);
 
 #[inline(always)]
 fn zero<T: Real>() -> Six<T> {
@@ -102,7 +105,7 @@ impl<'a, T: Real> Coefficients<'a, T> {
 /// The three pair tables of `c` as slices.
 #[inline(always)]
 pub(crate) fn slices<T, const N: usize>(c: &Pairs<T, N>) -> [&[P2<T>]; 3] {
-    [&c[0][..], &c[1][..], &c[2][..]]
+    [&c.0[0][..], &c.0[1][..], &c.0[2][..]]
 }
 
 // One function per nesting level, written out so that the compiler inlines

@@ -76,7 +76,7 @@ pub struct SetPointMap<T, const N: usize, const M: usize> {
     /// Σ weights_k e_k ≤ D ([`term_count`] of them, which is `N`).
     pub degree: u8,
     /// The coefficients of the six arms' corrections, m, in the order of
-    /// [`for_each_exponent`], pair-major ([`Pairs`]): entry `[p][j].0[l]` is
+    /// [`for_each_exponent`], pair-major ([`Pairs`]): entry `.0[p][j].0[l]` is
     /// coefficient j of arm 2p + l + 1.
     pub coefficients: Pairs<T, N>,
     /// The worst error of the map against the model it was fitted to, over

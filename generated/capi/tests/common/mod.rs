@@ -22,7 +22,7 @@ use firmware_table::Table;
 use flexfit_capi::status::status_of;
 pub use flexfit_generated::{ArmParams, HingeShift, LoadCorrection, Manipulator};
 use flexfit_generated::{
-    Error, FreeMirror, MANIPULATOR, Model, P2, Pose, PoseStart, SET_POINT_MAP_START_TERMS,
+    Error, FreeMirror, MANIPULATOR, Model, P2, Pairs, Pose, PoseStart, SET_POINT_MAP_START_TERMS,
     SET_POINT_MAP_TERMS, SetPointMap,
 };
 use std::collections::BTreeMap;
@@ -47,15 +47,21 @@ pub fn set_point_map_f32()
         inv_half_range: m.inv_half_range.map(|x| x as f32),
         weights: m.weights,
         degree: m.degree,
-        coefficients: m.coefficients.map(|c| c.map(|p| P2(p.0.map(|x| x as f32)))),
+        coefficients: Pairs(
+            m.coefficients
+                .0
+                .map(|c| c.map(|p| P2(p.0.map(|x| x as f32)))),
+        ),
         max_error: m.max_error as f32,
         start: PoseStart {
             matrix: m.start.matrix.map(|r| r.map(|x| x as f32)),
             degree: m.start.degree,
-            coefficients: m
-                .start
-                .coefficients
-                .map(|c| c.map(|p| P2(p.0.map(|x| x as f32)))),
+            coefficients: Pairs(
+                m.start
+                    .coefficients
+                    .0
+                    .map(|c| c.map(|p| P2(p.0.map(|x| x as f32)))),
+            ),
             max_error: m.start.max_error as f32,
         },
     })
