@@ -21,7 +21,7 @@
 #![forbid(unsafe_code)]
 
 pub use flexfit_kinematics::{
-    Actuators, ArmConstants, ArmParams, ArmSequence, Dual, Error, FREE_MIRROR_TERMS,
+    Actuators, ArmConstants, ArmParams, ArmSequence, CURVATURE_BOX, Dual, Error, FREE_MIRROR_TERMS,
     ForwardSolution, FreeMirror, HingeShift, InverseSolution, Joint, LOAD_CORRECTION_TERMS,
     LoadCorrection, MAX_TERMS, Manipulator, Model, P2, PairConstants, Pairs, ParasiticRotation,
     Pose, PoseStart, Prepared, Real, SetPointMap, Six,
@@ -1115,6 +1115,7 @@ pub const SET_POINT_MAP: Option<SetPointMap<f64, SET_POINT_MAP_TERMS, SET_POINT_
         ],
     ]),
     max_error: 5.182889042110715e-9,
+    curvature: 0.000212998955015,
     start: PoseStart {
         matrix: [
             [-0.00021505262565, -133.333317656, 0.000302706136731, -133.333381872, -0.00010734030162, 266.666684157],

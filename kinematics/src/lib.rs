@@ -68,7 +68,7 @@ pub use prepared::{ArmConstants, PairConstants, Prepared};
 pub use real::Real;
 pub use sequence::{ArmSequence, Joint};
 pub use set_point_map::{
-    Dual, Pairs, PoseStart, SET_POINT_MAP_MAX_DEGREE, SetPointMap, Six,
+    CURVATURE_BOX, Dual, Pairs, PoseStart, SET_POINT_MAP_MAX_DEGREE, SetPointMap, Six,
     for_each_exponent as set_point_map_exponents, mul as horner_mul, mul_add as horner_mul_add,
     term_count as set_point_map_terms,
 };

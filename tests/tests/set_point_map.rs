@@ -4,7 +4,10 @@
 //! kinematics undoing its inverse from its fitted start.
 
 use flexfit_fitter::compare::grid;
-use flexfit_generated::{Model, PREPARED, Pose, SET_POINT_MAP, forward, inverse, set_point_start};
+use flexfit_generated::{
+    Model, PREPARED, Pose, SET_POINT_MAP, forward, inverse, set_point_correction,
+    set_point_gradient, set_point_start,
+};
 use flexfit_reference::mechanism::Inverse;
 use flexfit_reference::solve::SolverOptions;
 use flexfit_tests::reference_geometry;
@@ -103,4 +106,82 @@ fn the_forward_start_lands_within_half_a_percent_of_the_box() {
         map.start.max_error
     );
     assert!(worst <= 5e-3, "{worst:e}");
+}
+
+/// The exponent vectors of weights `w` and weighted degree `d` in the kinematics' storage
+/// order (variable 0 outermost, each power from the highest down), written out here.
+fn exponents(w: [u8; 6], d: u8) -> Vec<[u8; 6]> {
+    fn level(k: usize, b: u8, w: &[u8; 6], e: &mut [u8; 6], out: &mut Vec<[u8; 6]>) {
+        if k == 6 {
+            out.push(*e);
+            return;
+        }
+        for p in (0..=b / w[k]).rev() {
+            e[k] = p;
+            level(k + 1, b - p * w[k], w, e, out);
+        }
+        e[k] = 0;
+    }
+    let mut out = Vec::new();
+    level(0, d, &w, &mut [0; 6], &mut out);
+    out
+}
+
+#[test]
+fn the_curvature_bound_holds() {
+    // the bound the forward kinematics accepts a Newton step by: recomputed from the
+    // coefficients, and the Taylor remainder of the generated code against it at random
+    // pairs of points up to 1 % beyond the box
+    let map = SET_POINT_MAP.unwrap();
+    let exps = exponents(map.weights, map.degree);
+    assert_eq!(exps.len(), map.coefficients.0[0].len());
+    let b = flexfit_generated::CURVATURE_BOX;
+    let mut k = 0.0f64;
+    for arm in 0..6 {
+        let sum: f64 = exps
+            .iter()
+            .enumerate()
+            .map(|(j, e)| {
+                let n: f64 = e.iter().map(|&x| f64::from(x)).sum();
+                let c = map.coefficients.0[arm / 2][j].0[arm % 2];
+                c.abs() * n * (n - 1.0) * b.powf((n - 2.0).max(0.0))
+            })
+            .sum();
+        k = k.max(0.5 * sum);
+    }
+    assert!(map.curvature >= k, "{} < {k}", map.curvature);
+    let mut state = 0x51d3_a7e4_90c2_b86fu64;
+    let mut rnd = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0
+    };
+    let mut worst = 0.0f64;
+    for i in 0..1000 {
+        let scale = [1e-1, 1e-2, 1e-3][i % 3];
+        let u: [f64; 6] = core::array::from_fn(|_| b * rnd());
+        let v: [f64; 6] = core::array::from_fn(|k| (u[k] + scale * rnd()).clamp(-b, b));
+        let du = (0..6).map(|k| (v[k] - u[k]).abs()).fold(0.0, f64::max);
+        let d = set_point_gradient(&map.coefficients, &u);
+        let c = set_point_correction(&map.coefficients, &v);
+        for arm in 0..6 {
+            let lane = |s: &flexfit_generated::Six<f64>| s[arm / 2].0[arm % 2];
+            let mut linear = lane(&d.v);
+            for k in 0..6 {
+                linear += lane(&d.d[k]) * (v[k] - u[k]);
+            }
+            let remainder = (lane(&c) - linear).abs();
+            worst = worst.max(remainder / (du * du));
+            // 1e-15 m: the evaluation's round-off, which the bound does not cover
+            assert!(
+                remainder <= map.curvature * du * du + 1e-15,
+                "{remainder:e} at {u:?} → {v:?}"
+            );
+        }
+    }
+    println!(
+        "curvature bound {:.3e} m; worst remainder / ‖Δu‖² {worst:.3e} m",
+        map.curvature
+    );
 }

@@ -190,13 +190,14 @@ fn map32(search: &flexfit_fitter::nominal::set_point_map::Search) -> Result<Stri
     let weights: Vec<String> = m.weights.iter().map(|w| w.to_string()).collect();
     Ok(format!(
         "Some(SetPointMap {{\n    inv_half_range: [{}],\n    weights: [{}],\n    degree: {},\n    \
-         coefficients: Pairs([\n{rows}    ]),\n    max_error: {},\n    start: PoseStart {{\n        \
+         coefficients: Pairs([\n{rows}    ]),\n    max_error: {},\n    curvature: {},\n    start: PoseStart {{\n        \
          matrix: [\n{matrix}        ],\n        degree: {},\n        coefficients: Pairs([\n{start_rows}        \
          ]),\n        max_error: {},\n    }},\n}})",
         list32(&m.inv_half_range)?,
         weights.join(", "),
         m.degree,
         list32(&[m.max_error])?,
+        list32(&[m.curvature])?,
         m.start.degree,
         list32(&[m.start.max_error])?
     ))

@@ -165,6 +165,7 @@ struct MapView {
     /// One `[P2([…]), P2([…]), P2([…])],` row per coefficient.
     rows: String,
     max_error: String,
+    curvature: String,
     /// The header's line.
     summary: String,
     /// The straight-line Horner code of the value and of the value with its gradient.
@@ -205,6 +206,7 @@ fn map_view(search: &Search) -> Result<MapView, String> {
             degree: 0,
             rows: String::new(),
             max_error: String::new(),
+            curvature: String::new(),
             summary: why,
             value_body: String::new(),
             dual_body: String::new(),
@@ -267,6 +269,7 @@ fn map_view(search: &Search) -> Result<MapView, String> {
         degree: m.degree,
         rows,
         max_error: lit(m.max_error)?,
+        curvature: lit(m.curvature)?,
         summary: format!(
             "weighted degree {} (weights {:?} for x, y, z, a, b, c), {} terms per arm; against \
              the model over {} check poses max {:.2} nm, RMS {:.3} nm (tried: {tried}); the \

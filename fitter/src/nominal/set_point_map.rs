@@ -23,8 +23,8 @@ use super::least_squares;
 use super::rounding::round;
 use faer::Mat;
 use flexfit_kinematics::{
-    Manipulator, Model, P2, Pairs, Pose, PoseStart, Prepared, SetPointMap, set_point_map_exponents,
-    set_point_map_terms,
+    CURVATURE_BOX, Manipulator, Model, P2, Pairs, Pose, PoseStart, Prepared, SetPointMap,
+    set_point_map_exponents, set_point_map_terms,
 };
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -71,6 +71,10 @@ pub struct SetPointMapFit {
     pub max_error: f64,
     /// Root-mean-square error over the check poses, m.
     pub rms_error: f64,
+    /// The bound on the correction's curvature over the box
+    /// (`flexfit_kinematics::SetPointMap::curvature`), m, from the rounded
+    /// coefficients.
+    pub curvature: f64,
     /// How many check poses.
     pub checks: usize,
     /// The start of the map's inverse (see the module docs).
@@ -156,6 +160,7 @@ impl SetPointMapFit {
             degree: self.degree,
             coefficients: pairs(&self.coefficients),
             max_error: self.max_error,
+            curvature: self.curvature,
             start: PoseStart {
                 matrix: self.start.matrix,
                 degree: self.start.degree,
@@ -304,6 +309,7 @@ fn search(m: &Manipulator, half_range: [f64; 6]) -> Result<Search, SetPointMapEr
                 .collect(),
             max_error: 0.0,
             rms_error: 0.0,
+            curvature: 0.0,
             checks: check.len(),
             start: StartFit {
                 matrix: [[0.0; 6]; 6],
@@ -323,6 +329,7 @@ fn search(m: &Manipulator, half_range: [f64; 6]) -> Result<Search, SetPointMapEr
         }
         fit.max_error = worst;
         fit.rms_error = (sum / (6 * check.len()) as f64).sqrt();
+        fit.curvature = curvature(&exps, &fit.coefficients);
         tried.push(Candidate {
             weights,
             degree,
@@ -438,4 +445,27 @@ fn fit_start(
     }
     start.max_error = worst;
     Ok(start)
+}
+
+/// max over the arms of ½ Σ_e |c_e| |e| (|e| − 1) b^(|e| − 2), |e| = Σ_k e_k, b =
+/// `CURVATURE_BOX`: for u, u′ with every coordinate within ±b the second-order remainder
+/// of every arm's correction, ½ Σ_jk ∂²c/∂u_j∂u_k (ξ) Δu_j Δu_k, is at most that times
+/// ‖u′ − u‖∞², since |∂²u^e/∂u_j∂u_k| ≤ e_j (e_k − δ_jk) b^(|e| − 2) there.
+/// Rounded up by one part in 10⁶, more than what its sum, its 12-digit rounding in the
+/// generated crate and its rounding to f32 can take off.
+fn curvature(exps: &[[u8; 6]], coefficients: &[[f64; 6]]) -> f64 {
+    let mut worst = 0.0f64;
+    for arm in 0..6 {
+        let k: f64 = exps
+            .iter()
+            .zip(coefficients)
+            .map(|(e, c)| {
+                let n: f64 = e.iter().map(|&x| f64::from(x)).sum();
+                let b = CURVATURE_BOX.powf((n - 2.0).max(0.0));
+                c[arm].abs() * n * (n - 1.0) * b
+            })
+            .sum();
+        worst = worst.max(0.5 * k);
+    }
+    round(worst * (1.0 + 1e-6))
 }

@@ -891,6 +891,7 @@ pub const SET_POINT_MAP: Option<SetPointMap<f32, { flexfit_generated::SET_POINT_
         ],
     ]),
     max_error: 5.1828892e-9,
+    curvature: 0.00021299896,
     start: PoseStart {
         matrix: [
             [-0.00021505263, -133.33331, 0.00030270615, -133.33339, -0.000107340304, 266.6667],

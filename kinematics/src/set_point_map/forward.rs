@@ -15,9 +15,15 @@
 //! leads to is that close: a linearly converging iteration with the observed
 //! contraction ρ = |δ_k| / |δ_{k−1}| < ½ is within ρ / (1 − ρ) · |δ_k| of its
 //! limit after step k, which saves the verifying evaluation (f32 verifies
-//! every iterate, as the inverse kinematics does).
+//! every iterate, as the inverse kinematics does). After the Newton step the
+//! correction at the new pose is known to within the map's `curvature` bound
+//! K ‖Δu‖² from its value and gradient at the old one, so where the
+//! set-points that linearisation gives meet the tolerance with that margin
+//! the pose is accepted without evaluating the correction again: f32 from the
+//! fitted start (K ‖Δu‖² ≈ 1e-9 m for the reference design, its tolerance
+//! 2e-8 m), never f64 (5e-15 m).
 
-use super::{Dual, SetPointMap, Six, lane};
+use super::{CURVATURE_BOX, Dual, SetPointMap, Six, lane};
 use crate::forward::{advance, first_order_start, omega_map, strut_row};
 use crate::general::strut_points;
 use crate::inverse::strut_setpoint;
@@ -38,6 +44,16 @@ fn step_norm<T: Real>(d: &[T; 6], mean: T) -> T {
         r = max_nan(r, d[k + 3].abs());
     }
     max_nan(t / mean, r)
+}
+
+/// The box coordinates u, the correction c(u) and its gradient ∂c/∂u_k there.
+type Linearisation<T> = ([T; 6], Six<T>, [Six<T>; 6]);
+
+/// Every |u_k| ≤ [`CURVATURE_BOX`] (NaN is not), where the map's curvature bound holds.
+#[inline(always)]
+fn within_curvature_box<T: Real>(u: &[T; 6]) -> bool {
+    let limit = T::from_f64(CURVATURE_BOX);
+    u.iter().all(|u| u.abs() <= limit)
 }
 
 /// The iteration of the module docs; `None` when it does not converge to a
@@ -72,11 +88,40 @@ pub(super) fn solve<T: Real, const N: usize, const M: usize>(
     let certify = T::EPSILON.to_f64() < 1e-10;
     let mut previous: Option<T> = None;
     let mut lu: Option<Lu<T, 6>> = None;
+    // the correction's value and gradient where the last Newton step started
+    let mut linear: Option<Linearisation<T>> = None;
     for it in 0..FORWARD_MAX_ITERATIONS {
         let lam = pose.lambda().ok()?;
         let rm1 = rotation_minus_identity(&lam.q);
         let t = pose.translation();
         let u = map.variables(&pose);
+        if let Some((u0, c0, g)) = linear.take()
+            && within_curvature_box(&u0)
+            && within_curvature_box(&u)
+        {
+            let mut du = T::ZERO;
+            for (a, b) in u.iter().zip(&u0) {
+                du = max_nan(du, (*a - *b).abs());
+            }
+            // the remainder's bound alone decides whether the struts are worth
+            // evaluating (in f64 it never meets the tolerance)
+            let bound = map.curvature * du * du;
+            if bound <= tolerance {
+                let mut res = T::ZERO;
+                for i in 0..6 {
+                    let (base, attach) = strut_points(&m.arms[i]);
+                    let mut c = lane(&c0, i);
+                    for k in 0..6 {
+                        c += lane(&g[k], i) * (u[k] - u0[k]);
+                    }
+                    let f = strut_setpoint(base, attach, t, &rm1) + c - act[i];
+                    res = max_nan(res, f.abs());
+                }
+                if bound + res <= tolerance {
+                    return map.contains(&pose).then_some(pose);
+                }
+            }
+        }
         let newton = it < NEWTON_STEPS || lu.is_none();
         let (c, grad) = if newton {
             let d = gradient(&u);
@@ -116,8 +161,9 @@ pub(super) fn solve<T: Real, const N: usize, const M: usize>(
         }
         let step = lu.as_ref()?.solve(&f.map(|v| -v));
         advance(&mut pose, &step);
-        if grad.is_some() {
+        if let Some(g) = grad {
             previous = None;
+            linear = Some((u, c, g));
             continue;
         }
         let s = step_norm(&step, mean);

@@ -23,6 +23,10 @@ use crate::inverse::strut_setpoint;
 use crate::pose::rotation_minus_identity;
 use crate::{Actuators, Error, Manipulator, Pose, Real};
 
+/// How far beyond the box [`SetPointMap::curvature`] holds: for every
+/// |u_k| ≤ `CURVATURE_BOX` (a start just outside the box, at its corners).
+pub const CURVATURE_BOX: f64 = 1.01;
+
 /// Largest weighted degree of a set-point map's polynomial.
 pub const SET_POINT_MAP_MAX_DEGREE: u8 = 10;
 
@@ -82,6 +86,13 @@ pub struct SetPointMap<T, const N: usize, const M: usize> {
     /// The worst error of the map against the model it was fitted to, over
     /// the generator's check poses in the box, m.
     pub max_error: T,
+    /// A bound K on the correction's curvature, m: for u, u′ with every
+    /// coordinate within ±[`CURVATURE_BOX`], |c_i(u′) − c_i(u) − ∇c_i(u) ·
+    /// (u′ − u)| ≤ K ‖u′ − u‖∞² for every arm (K = max_i ½ Σ_e |c_{i,e}| |e|
+    /// (|e| − 1) CURVATURE_BOX^(|e| − 2), |e| the exponents' sum, rounded up). [`forward`](Self::forward) uses it to accept a Newton
+    /// step without evaluating the correction again where that bound alone
+    /// meets the tolerance (f32).
+    pub curvature: T,
     /// The start of [`forward`](Self::forward).
     pub start: PoseStart<T, M>,
 }
@@ -94,6 +105,8 @@ impl<T: Real, const N: usize, const M: usize> SetPointMap<T, N, M> {
         self.weights.iter().all(|&w| w > 0)
             && self.degree <= SET_POINT_MAP_MAX_DEGREE
             && term_count(self.weights, self.degree) == N
+            && self.curvature >= T::ZERO
+            && self.curvature.is_finite()
             && self.start.degree <= SET_POINT_MAP_MAX_DEGREE
             && term_count([1; 6], self.start.degree) == M
     }

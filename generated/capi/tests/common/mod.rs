@@ -53,6 +53,7 @@ pub fn set_point_map_f32()
                 .map(|c| c.map(|p| P2(p.0.map(|x| x as f32)))),
         ),
         max_error: m.max_error as f32,
+        curvature: m.curvature as f32,
         start: PoseStart {
             matrix: m.start.matrix.map(|r| r.map(|x| x as f32)),
             degree: m.start.degree,
