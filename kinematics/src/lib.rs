@@ -69,8 +69,7 @@ pub use real::Real;
 pub use sequence::{ArmSequence, Joint};
 pub use set_point_map::{
     CURVATURE_BOX, Dual, Pairs, PoseStart, SET_POINT_MAP_MAX_DEGREE, SetPointMap, Six,
-    for_each_exponent as set_point_map_exponents, mul as horner_mul, mul_add as horner_mul_add,
-    term_count as set_point_map_terms,
+    for_each_exponent as set_point_map_exponents, term_count as set_point_map_terms,
 };
 
 /// Actuator set-points r of arms 1 … 6, m; all zero in the neutral pose.

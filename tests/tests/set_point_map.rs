@@ -35,6 +35,15 @@ fn within_30_nm_of_the_flexure_model_on_the_comparison_grid() {
     assert!(worst <= 30e-9, "{worst:e} m");
 }
 
+/// A uniform number in [−1, 1] from the xorshift generator `state` (a seed of each
+/// test's own, so the tests draw poses the generator never saw).
+fn uniform(state: &mut u64) -> f64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    2.0 * (*state >> 11) as f64 / (1u64 << 53) as f64 - 1.0
+}
+
 #[test]
 fn within_its_error_of_the_newton_solution_and_forward_undoes_inverse() {
     // uniform random poses of the workspace box (a seed of this test's own)
@@ -43,12 +52,7 @@ fn within_its_error_of_the_newton_solution_and_forward_undoes_inverse() {
     let mut state = 0x2545_f491_4f6c_dd1du64;
     let (mut worst, mut round_trip) = (0.0f64, 0.0f64);
     for _ in 0..2000 {
-        let p = Pose::from_array(core::array::from_fn(|k| {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            half[k] * (2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0)
-        }));
+        let p = Pose::from_array(core::array::from_fn(|k| half[k] * uniform(&mut state)));
         let q = inverse(&p).unwrap();
         let newton = PREPARED.inverse(Model::ImprovedDh, &p).unwrap();
         for arm in 0..6 {
@@ -89,10 +93,7 @@ fn the_forward_start_lands_within_half_a_percent_of_the_box() {
             if i < 64 {
                 if (i >> k) & 1 == 1 { 1.0 } else { -1.0 }
             } else {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0
+                uniform(&mut state)
             }
         });
         let r = inverse(&Pose::from_array(core::array::from_fn(|k| u[k] * half[k]))).unwrap();
@@ -151,12 +152,7 @@ fn the_curvature_bound_holds() {
     }
     assert!(map.curvature >= k, "{} < {k}", map.curvature);
     let mut state = 0x51d3_a7e4_90c2_b86fu64;
-    let mut rnd = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0
-    };
+    let mut rnd = || uniform(&mut state);
     let mut worst = 0.0f64;
     for i in 0..1000 {
         let scale = [1e-1, 1e-2, 1e-3][i % 3];

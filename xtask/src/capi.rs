@@ -165,24 +165,8 @@ fn map32(search: &flexfit_fitter::nominal::set_point_map::Search) -> Result<Stri
     let Some(m) = &search.map else {
         return Ok("None".to_string());
     };
-    // pair-major, as the f64 map (`flexfit_kinematics::Pairs`)
-    let six_rows = |coefficients: &[[f64; 6]], indent: &str| -> Result<String, String> {
-        let mut rows = String::new();
-        for p in 0..3 {
-            rows.push_str(&format!("{indent}[\n"));
-            for chunk in coefficients.chunks(3) {
-                let entries = chunk
-                    .iter()
-                    .map(|c| Ok(format!("P2([{}])", list32(&c[2 * p..2 * p + 2])?)))
-                    .collect::<Result<Vec<_>, String>>()?;
-                rows.push_str(&format!("{indent}    {},\n", entries.join(", ")));
-            }
-            rows.push_str(&format!("{indent}],\n"));
-        }
-        Ok(rows)
-    };
-    let rows = six_rows(&m.coefficients, "        ")?;
-    let start_rows = six_rows(&m.start.coefficients, "            ")?;
+    let rows = crate::literals::pair_major(&m.coefficients, "        ", list32)?;
+    let start_rows = crate::literals::pair_major(&m.start.coefficients, "            ", list32)?;
     let mut matrix = String::new();
     for row in &m.start.matrix {
         matrix.push_str(&format!("            [{}],\n", list32(row)?));

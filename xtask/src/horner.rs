@@ -2,7 +2,7 @@
 //! schemes of `flexfit_kinematics::SetPointMap` written out statement by
 //! statement for the map's weights and degree, so that the firmware runs no
 //! loop, no index and no branch for them. The statements are the kinematics'
-//! own operations in its order (`horner_mul_add`), with the multiplications
+//! own operations in its order (one multiply-then-add per coefficient), with the multiplications
 //! and additions of structural zeros left out (which changes at most the sign
 //! of a zero); a test checks the two agree.
 //!

@@ -35,6 +35,30 @@ pub fn rows(values: &[f64], indent: &str) -> Result<String, String> {
     Ok(lines.join("\n"))
 }
 
+/// Six lanes per coefficient as the body of a pair-major table literal
+/// (`flexfit_kinematics::Pairs`): one `[…],` block per lane pair, three `P2([a, b])`
+/// a line, each line indented by `indent`; `pair` writes a pair's two numbers (f64
+/// [`list`], or the C interface's f32 list).
+pub fn pair_major(
+    coefficients: &[[f64; 6]],
+    indent: &str,
+    pair: impl Fn(&[f64]) -> Result<String, String>,
+) -> Result<String, String> {
+    let mut rows = String::new();
+    for p in 0..3 {
+        rows.push_str(&format!("{indent}[\n"));
+        for chunk in coefficients.chunks(3) {
+            let entries = chunk
+                .iter()
+                .map(|c| Ok(format!("P2([{}])", pair(&c[2 * p..2 * p + 2])?)))
+                .collect::<Result<Vec<_>, String>>()?;
+            rows.push_str(&format!("{indent}    {},\n", entries.join(", ")));
+        }
+        rows.push_str(&format!("{indent}],\n"));
+    }
+    Ok(rows)
+}
+
 /// The Rust constant name of a hinge type's fit: `HINGE_<NAME>_<AXIS>`, the name
 /// upper-cased with every character that is not ASCII alphanumeric as `_`.
 pub fn const_name(name: &str, axis: &str) -> String {

@@ -218,25 +218,8 @@ fn map_view(search: &Search) -> Result<MapView, String> {
             start_body: String::new(),
         });
     };
-    // pair-major (`flexfit_kinematics::Pairs`): one table per lane pair, three
-    // coefficients per line
-    let six_rows = |coefficients: &[[f64; 6]]| -> Result<String, String> {
-        let mut rows = String::new();
-        for p in 0..3 {
-            rows.push_str(&format!("{FLAT}[\n"));
-            for chunk in coefficients.chunks(3) {
-                let entries = chunk
-                    .iter()
-                    .map(|c| Ok(format!("P2([{}, {}])", lit(c[2 * p])?, lit(c[2 * p + 1])?)))
-                    .collect::<Result<Vec<_>, String>>()?;
-                rows.push_str(&format!("{FLAT}    {},\n", entries.join(", ")));
-            }
-            rows.push_str(&format!("{FLAT}],\n"));
-        }
-        Ok(rows)
-    };
-    let rows = six_rows(&m.coefficients)?;
-    let start_rows = six_rows(&m.start.coefficients)?;
+    let rows = crate::literals::pair_major(&m.coefficients, FLAT, list)?;
+    let start_rows = crate::literals::pair_major(&m.start.coefficients, FLAT, list)?;
     let mut start_matrix = String::new();
     for row in &m.start.matrix {
         start_matrix.push_str(&format!("{FLAT}    [{}],\n", list(row)?));

@@ -102,16 +102,7 @@ impl StartFit {
     /// The box coordinates q(v) the start gives for the set-points `r` (term by term).
     pub fn value(&self, r: &[f64; 6]) -> [f64; 6] {
         let v: [f64; 6] = core::array::from_fn(|k| (0..6).map(|i| self.matrix[k][i] * r[i]).sum());
-        let mut out = [0.0; 6];
-        let mut j = 0;
-        set_point_map_exponents([1; 6], self.degree, |e| {
-            let term: f64 = (0..6).map(|k| v[k].powi(e[k] as i32)).product();
-            for (o, c) in out.iter_mut().zip(&self.coefficients[j]) {
-                *o += c * term;
-            }
-            j += 1;
-        });
-        out
+        term_by_term([1; 6], self.degree, &self.coefficients, &v)
     }
 }
 
@@ -174,17 +165,23 @@ impl SetPointMapFit {
     /// (the kinematics evaluates the same polynomial by Horner's scheme; the
     /// two differ by round-off, ~1e-19 m).
     pub fn correction(&self, u: &[f64; 6]) -> [f64; 6] {
-        let mut out = [0.0; 6];
-        let mut j = 0;
-        set_point_map_exponents(self.weights, self.degree, |e| {
-            let term: f64 = (0..6).map(|k| u[k].powi(e[k] as i32)).product();
-            for (o, c) in out.iter_mut().zip(&self.coefficients[j]) {
-                *o += c * term;
-            }
-            j += 1;
-        });
-        out
+        term_by_term(self.weights, self.degree, &self.coefficients, u)
     }
+}
+
+/// The six lanes of the polynomial of `weights`, `degree` and `coefficients` (storage
+/// order) at `x`, term by term.
+fn term_by_term(weights: [u8; 6], degree: u8, coefficients: &[[f64; 6]], x: &[f64; 6]) -> [f64; 6] {
+    let mut out = [0.0; 6];
+    let mut j = 0;
+    set_point_map_exponents(weights, degree, |e| {
+        let term: f64 = (0..6).map(|k| x[k].powi(e[k] as i32)).product();
+        for (o, c) in out.iter_mut().zip(&coefficients[j]) {
+            *o += c * term;
+        }
+        j += 1;
+    });
+    out
 }
 
 /// Why a map could not be fitted.

@@ -33,16 +33,10 @@ fn zero<T: Real>() -> Six<T> {
     [P2::splat(T::ZERO); 3]
 }
 
-/// acc · u + c, six arms: one Horner step (generated code calls it too).
+/// acc · u + c, six arms: one Horner step.
 #[inline(always)]
-pub fn mul_add<T: Real>(acc: Six<T>, u: P2<T>, c: Six<T>) -> Six<T> {
+pub(crate) fn mul_add<T: Real>(acc: Six<T>, u: P2<T>, c: Six<T>) -> Six<T> {
     [acc[0] * u + c[0], acc[1] * u + c[1], acc[2] * u + c[2]]
-}
-
-/// acc · u, six arms: a Horner step whose coefficient is a structural zero.
-#[inline(always)]
-pub fn mul<T: Real>(acc: Six<T>, u: P2<T>) -> Six<T> {
-    [acc[0] * u, acc[1] * u, acc[2] * u]
 }
 
 /// The highest power of a variable of weight `w` within the budget `b`

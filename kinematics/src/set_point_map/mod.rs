@@ -14,7 +14,7 @@
 mod forward;
 mod horner;
 
-pub use horner::{Dual, Pairs, Six, for_each_exponent, mul, mul_add, term_count};
+pub use horner::{Dual, Pairs, Six, for_each_exponent, term_count};
 pub(crate) use horner::{lane, slices, value, value_and_gradient};
 
 use crate::error::check_finite;
