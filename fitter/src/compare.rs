@@ -2,7 +2,7 @@
 //! 2.3–2.7) on a fixed grid of the workspace.
 
 use crate::nominal::{ModelKind, Nominal};
-use flexfit_kinematics::Pose;
+use flexfit_kinematics::{Actuators, Pose};
 use flexfit_reference::geometry::Geometry;
 use flexfit_reference::mechanism::{Inverse, MechanismError};
 use flexfit_reference::solve::SolverOptions;
@@ -193,25 +193,58 @@ pub fn compare(
             stroke[arm] = stroke[arm].max(r[arm].abs());
         }
     }
-    let mut models = vec![];
-    for c in candidates {
-        let start = Instant::now();
-        let results: Vec<_> = poses
+    let mut c = Comparison {
+        kinds: grid.iter().map(|(_, k)| *k).collect(),
+        poses,
+        reference,
+        stroke,
+        reference_time_per_pose,
+        reference_discretisation_error: disc,
+        reference_members: members(geometry),
+        models: Vec::with_capacity(candidates.len()),
+    };
+    for m in candidates {
+        c.add_model(m.name, |p| m.nominal.inverse(p));
+    }
+    Ok(c)
+}
+
+impl Comparison {
+    /// The grid's poses with the reference's set-points there: (pose in m and rad,
+    /// set-points in m).
+    pub fn solved(&self) -> Vec<([f64; 6], [f64; 6])> {
+        self.poses
             .iter()
-            .map(|p| c.nominal.inverse(&Pose::from_array(*p)))
+            .copied()
+            .zip(self.reference.iter().copied())
+            .collect()
+    }
+
+    /// Adds the row of the model `name` whose set-points at a pose are `inverse(pose)`.
+    pub fn add_model(
+        &mut self,
+        name: &str,
+        inverse: impl Fn(&Pose) -> Result<Actuators, flexfit_kinematics::Error>,
+    ) {
+        let start = Instant::now();
+        let results: Vec<_> = self
+            .poses
+            .iter()
+            .map(|p| inverse(&Pose::from_array(*p)))
             .collect();
-        let time_per_pose = start.elapsed().as_secs_f64() / poses.len() as f64;
+        let time_per_pose = start.elapsed().as_secs_f64() / self.poses.len() as f64;
         let mut by_kind = [vec![], vec![]];
         let mut all = vec![];
         let mut failures = 0;
-        let mut per_pose = Vec::with_capacity(poses.len());
+        let mut per_pose = Vec::with_capacity(self.poses.len());
         for (i, r) in results.iter().enumerate() {
             per_pose.push(None);
             match r {
                 Ok(a) => {
-                    let e: [f64; 6] = std::array::from_fn(|arm| (a[arm] - reference[i][arm]).abs());
+                    let e: [f64; 6] =
+                        std::array::from_fn(|arm| (a[arm] - self.reference[i][arm]).abs());
                     per_pose[i] = Some(e);
-                    let k = match grid[i].1 {
+                    let k = match self.kinds[i] {
                         PoseKind::Translation => 0,
                         PoseKind::Rotation => 1,
                     };
@@ -221,28 +254,17 @@ pub fn compare(
                 Err(_) => failures += 1,
             }
         }
-        models.push(ModelErrors {
-            model: c.name.to_string(),
-            translations: stats(&by_kind[0], &poses, &stroke),
-            rotations: stats(&by_kind[1], &poses, &stroke),
-            all: stats(&all, &poses, &stroke),
+        self.models.push(ModelErrors {
+            model: name.to_string(),
+            translations: stats(&by_kind[0], &self.poses, &self.stroke),
+            rotations: stats(&by_kind[1], &self.poses, &self.stroke),
+            all: stats(&all, &self.poses, &self.stroke),
             failures,
             per_pose,
             time_per_pose,
         });
     }
-    Ok(Comparison {
-        kinds: grid.iter().map(|(_, k)| *k).collect(),
-        poses,
-        reference,
-        stroke,
-        reference_time_per_pose,
-        reference_discretisation_error: disc,
-        reference_members: members(geometry),
-        models,
-    })
 }
-
 /// The flexible members of `geometry`'s full flexure model: per arm its hinges' leaves
 /// and its torsion link.
 fn members(geometry: &Geometry) -> usize {

@@ -11,6 +11,7 @@
 //! - hinge `tfch` about y: degrees (εx, εy, εz) = (5, 0, 6), max fit error 0.209 nm, RMS 0.077 nm
 //! - load correction of the set-points: degree 4 in θ1 … θ5 (125 terms), fitted on 2784 samples of the full flexure model; removes up to 1477.7 nm, residual on its samples max 23.50 nm, RMS 2.17 nm
 //! - set-point map (what [`inverse`] and [`forward`] evaluate inside the workspace box): weighted degree 6 (weights [1, 1, 2, 1, 1, 2] for x, y, z, a, b, c), 399 terms per arm; against the model over 20076 check poses max 5.18 nm, RMS 0.389 nm (tried: 5 terms 122205.77 nm, 7 terms 132617.04 nm, 17 terms 20526.22 nm, 28 terms 2016.97 nm, 45 terms 2298.76 nm, 84 terms 298.29 nm, 103 terms 255.73 nm, 210 terms 52.44 nm, 211 terms 32.48 nm, 399 terms 5.18 nm); the forward start of degree 3 (84 terms) within 2.1e-3 of the box
+//! - against the full flexure model (checked at regeneration): max 10.69 nm over the comparison grid (goal 300 nm); the improved model with its load correction 10.69 nm
 //! - free mirror's pose shift: degree 4 in the six pose coordinates (209 terms per coordinate), fitted on 464 poses of the full flexure model; up to 521.2 nm, 110.64 µrad, residual on its samples max 5.70 nm, 0.426 µrad
 //!
 //! Fitted coefficients are rounded to 12 significant digits (a change below 1e-16 m
@@ -690,16 +691,22 @@ pub const PREPARED: Prepared = Prepared {
     parasitic: false,
 };
 
+/// The worst set-point error of [`inverse`] against the full flexure model that the
+/// generator measured (over the comparison grid of `flexfit compare`, and for a map
+/// fitted to the full flexure model also over its unseen check poses), m, to three
+/// significant digits.
+pub const FLEXURE_MODEL_ERROR: f64 = 1.07e-8;
+
 /// Coefficients per arm of [`SET_POINT_MAP`].
 pub const SET_POINT_MAP_TERMS: usize = 399;
 
 /// Coefficients per pose coordinate of [`SET_POINT_MAP`]'s start (`PoseStart`).
 pub const SET_POINT_MAP_START_TERMS: usize = 84;
 
-/// The set-point map of the improved D-H model with its load correction over the
-/// workspace box: set-points = the first-order struts' + a polynomial correction fitted
-/// to the model's Newton solution (`flexfit_kinematics::SetPointMap`; its worst error
-/// against the model over the generator's check poses is `max_error`, m). Inside the box
+/// The set-point map over the workspace box: set-points = the first-order struts' + a
+/// polynomial correction (`flexfit_kinematics::SetPointMap`), fitted to
+/// the improved D-H model with its load correction (its Newton solution).
+/// Its worst error against that over the generator's check poses is `max_error`, m. Inside the box
 /// [`inverse`] evaluates it with no iteration and [`forward`] inverts it; outside, both
 /// solve the model ([`PREPARED`], [`MANIPULATOR`]).
 #[rustfmt::skip]

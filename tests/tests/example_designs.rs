@@ -2,14 +2,16 @@
 //! model: the flexure Gough–Stewart hexapod (`geometry/hexapod.toml`, actuators inside
 //! the struts, so every arm takes the kinematics' general path) and the cross-spring
 //! mount (`geometry/cross-spring.toml`, two-leaf pivots with a parasitic rotation, which
-//! sends its improved model to the general path) must meet the accuracy goal of the
-//! improved model with its load correction over the comparison grid, as the reference
-//! design does (the cross-spring mount: over its translations; at its rotation corners
-//! the load correction's polynomial falls short, see its test). The errors are set-point differences against the reference
-//! solver's inverse analysis, an independent computation.
+//! sends its improved model to the general path) must meet the accuracy goal over the
+//! comparison grid, as the reference design does: the hexapod with the improved model
+//! and its load correction, the cross-spring mount with the set-point map the generator
+//! fits to its full flexure model (its load correction's polynomial falls short at the
+//! rotation corners, see its test). The errors are set-point differences against the
+//! reference solver's inverse analysis, an independent computation.
 
 use flexfit_fitter::compare::{PoseKind, candidates, compare};
 use flexfit_fitter::diagnostics::elastic::{ElasticChain, Response};
+use flexfit_fitter::nominal::set_point_map::choice::{MapSource, choose, crate_inverse};
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
 use flexfit_generated::{Model, Pose};
 use flexfit_reference::geometry::Geometry;
@@ -59,13 +61,15 @@ fn model(g: &Geometry, hash: u64, kind: ModelKind) -> Nominal {
 
 /// The cross-spring mount: its pivots' parasitic rotation is fitted and modelled, and the
 /// improved model with its load correction meets the goal over the translations. At the
-/// rotation corners it does not (0.33 µm): what is left there is the load correction's
+/// rotation corners it does not (0.34 µm): what is left there is the load correction's
 /// polynomial, not the chain. The elastic chain (the improved chain whose hinges and
 /// torsion link each answer the arm's wrench with their own full reference model, an
-/// independent computation) reaches the 78-member model to a few nm at the worst corner,
-/// while the polynomial's residual on its own samples is ~0.6 µm.
+/// independent computation) reaches the 54-member model to a few nm at the worst corner,
+/// while the polynomial's residual on its own samples is ~0.6 µm. So the generator fits
+/// the crate's set-point map to the full flexure model itself, which meets the goal at
+/// every pose of the grid.
 #[test]
-fn the_cross_spring_mount_models_its_parasitic_rotation() {
+fn the_cross_spring_mount_meets_the_goal_with_a_map_of_its_flexure_model() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/cross-spring.toml");
     let file = GeometryFile::read(path).expect("the cross-spring mount loads");
     let g = &file.geometry;
@@ -147,4 +151,34 @@ fn the_cross_spring_mount_models_its_parasitic_rotation() {
         chain_error * 1e9
     );
     assert!(chain_error <= 20e-9, "{:.1} nm", chain_error * 1e9);
+
+    // the generator's choice: the improved model's map misses the goal, so the map is
+    // fitted to the full flexure model; at every pose of the grid the crate's inverse
+    // (that map inside the box) is within the goal of the reference's set-points, which
+    // this comparison solved on its own
+    let choice = choose(g, &models[3].1, None).expect("the generator writes this design");
+    assert_eq!(choice.source, MapSource::FlexureModel);
+    assert!(
+        choice.improved_error > GOAL,
+        "{:.1} nm",
+        choice.improved_error * 1e9
+    );
+    let map = choice.search.map.as_ref().expect("a map");
+    let mut map_error = 0.0f64;
+    for (p, r) in c.poses.iter().zip(&c.reference) {
+        let got = crate_inverse(improved, &models[3].1, Some(map), &Pose::from_array(*p))
+            .expect("the map evaluates");
+        for i in 0..6 {
+            map_error = map_error.max((got[i] - r[i]).abs());
+        }
+    }
+    eprintln!(
+        "flexure map: {} terms per arm, {:.2} nm over the grid (the generator measured {:.2} nm over the grid and its checks), improved model's map {:.1} nm",
+        map.coefficients.len(),
+        map_error * 1e9,
+        choice.flexure_error * 1e9,
+        choice.improved_error * 1e9
+    );
+    assert!(map_error <= GOAL, "{:.1} nm", map_error * 1e9);
+    assert!(map_error <= choice.flexure_error * (1.0 + 1e-9));
 }

@@ -436,7 +436,7 @@ pub fn render_model(
     let constants_f32 = constants(
         &nominal.manipulator,
         fm,
-        &model.map,
+        &model.choice.search,
         &hash_text,
         shown,
         flag,

@@ -1,5 +1,5 @@
 //! Project automation: `cargo xtask regenerate [--geometry FILE] [--out DIR [--name
-//! PACKAGE]] [--check]`.
+//! PACKAGE]] [--accept-error METRES] [--check]`.
 
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -37,7 +37,22 @@ enum Command {
         /// Do not write; exit non-zero when the checked-in crate differs.
         #[arg(long)]
         check: bool,
+        /// Write the crate even when its model misses the accuracy goal against the full
+        /// flexure model (0.3 µm over the comparison grid), up to this error, m (e.g.
+        /// 5e-6); the refusal says how far off the design is.
+        #[arg(long, value_name = "METRES", value_parser = positive_metres)]
+        accept_error: Option<f64>,
     },
+}
+
+/// `--accept-error`'s value: a positive, finite length in metres.
+fn positive_metres(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "`{text}` is not a positive length in metres (for example 5e-6 for 5 µm)"
+        )),
+    }
 }
 
 /// The workspace root (the parent of this crate).
@@ -56,10 +71,15 @@ fn main() -> ExitCode {
             out,
             name,
             check,
+            accept_error,
         } => regenerate::run(
             geometry.as_deref(),
             check,
-            &regenerate::Destination { out, name },
+            &regenerate::Destination {
+                out,
+                name,
+                accept_error,
+            },
         ),
     };
     match result {
@@ -70,6 +90,20 @@ fn main() -> ExitCode {
         Err(message) => {
             eprintln!("error: {message}");
             ExitCode::from(2)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::positive_metres;
+
+    #[test]
+    fn accept_error_takes_a_positive_length_in_metres() {
+        assert_eq!(positive_metres("5e-6"), Ok(5e-6));
+        for bad in ["0", "-1e-6", "inf", "NaN", "5 µm", ""] {
+            let e = positive_metres(bad).expect_err(bad);
+            assert!(e.contains("positive length in metres"), "{e}");
         }
     }
 }

@@ -51,6 +51,9 @@ pub struct Destination {
     pub out: Option<PathBuf>,
     /// `--name PACKAGE`: its package name (default `flexfit-generated-<file stem>`).
     pub name: Option<String>,
+    /// `--accept-error X`: the largest error against the full flexure model (m) a crate
+    /// may be written with when it misses the accuracy goal.
+    pub accept_error: Option<f64>,
 }
 
 /// Regenerates (or with `check` verifies) `generated/src/lib.rs` from `geometry`
@@ -100,7 +103,7 @@ pub fn run(geometry: Option<&Path>, check: bool, dest: &Destination) -> Result<S
         }
     };
     let g = GeometryFile::read(&path).map_err(|e| e.to_string())?;
-    let model = render::model(&g.geometry, g.hash, &shown)?;
+    let model = render::model(&g.geometry, g.hash, &shown, dest.accept_error)?;
     let code = rustfmt(&render::render_model(&g.geometry, &model, &shown, &flag)?)?;
     let Some((dir, name)) = out else {
         let target = root.join("generated/src/lib.rs");

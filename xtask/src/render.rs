@@ -10,7 +10,9 @@ use flexfit_fitter::hinge::fit::HingeFit;
 use flexfit_fitter::hinge::sweep::axis_name;
 use flexfit_fitter::nominal::manipulator::shift;
 use flexfit_fitter::nominal::rounding::DIGITS;
-use flexfit_fitter::nominal::set_point_map::{self, Search};
+use flexfit_fitter::nominal::set_point_map;
+use flexfit_fitter::nominal::set_point_map::choice::{self, Choice, MapSource};
+use flexfit_fitter::nominal::set_point_map::flexure_model::FLEXURE_MODEL_GOAL;
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
 use flexfit_kinematics::{
     ArmConstants, ArmSequence, HingeShift, LOAD_CORRECTION_SET_POINT, LoadCorrection, Prepared,
@@ -168,6 +170,12 @@ struct MapView {
     curvature: String,
     /// The header's line.
     summary: String,
+    /// What the map was fitted to, for its doc comment.
+    fitted_to: &'static str,
+    /// The crate's worst error against the full flexure model (a literal, m) and the
+    /// header's line on it.
+    flexure_error: String,
+    flexure_summary: String,
     /// The straight-line Horner code of the value and of the value with its gradient.
     value_body: String,
     dual_body: String,
@@ -181,7 +189,35 @@ struct MapView {
     start_body: String,
 }
 
-fn map_view(search: &Search) -> Result<MapView, String> {
+fn map_view(choice: &Choice) -> Result<MapView, String> {
+    let search = &choice.search;
+    let fitted_to = match choice.source {
+        MapSource::ImprovedModel => {
+            "the improved D-H model with its load correction (its Newton solution)"
+        }
+        MapSource::FlexureModel => {
+            "the full flexure model (the reference solver's inverse analysis), because the\n\
+             /// improved D-H model with its load correction misses the accuracy goal against it"
+        }
+    };
+    // three significant digits: a measurement, not a constant the kinematics uses
+    let flexure_error = format!("{:.2e}", choice.flexure_error);
+    let flexure_summary = format!(
+        "max {:.2} nm over the comparison grid{} (goal {:.0} nm{}); the improved model with its \
+         load correction {:.2} nm",
+        choice.flexure_error * 1e9,
+        match choice.source {
+            MapSource::ImprovedModel => "",
+            MapSource::FlexureModel => " and the map's unseen check poses",
+        },
+        FLEXURE_MODEL_GOAL * 1e9,
+        if choice.accepted {
+            ", missed and accepted by --accept-error"
+        } else {
+            ""
+        },
+        choice.improved_error * 1e9
+    );
     let tried = search
         .tried
         .iter()
@@ -208,6 +244,9 @@ fn map_view(search: &Search) -> Result<MapView, String> {
             max_error: String::new(),
             curvature: String::new(),
             summary: why,
+            fitted_to,
+            flexure_error,
+            flexure_summary,
             value_body: String::new(),
             dual_body: String::new(),
             start_terms: 0,
@@ -253,13 +292,20 @@ fn map_view(search: &Search) -> Result<MapView, String> {
         rows,
         max_error: lit(m.max_error)?,
         curvature: lit(m.curvature)?,
+        fitted_to,
+        flexure_error,
+        flexure_summary,
         summary: format!(
             "weighted degree {} (weights {:?} for x, y, z, a, b, c), {} terms per arm; against \
-             the model over {} check poses max {:.2} nm, RMS {:.3} nm (tried: {tried}); the \
+             the {} over {} check poses max {:.2} nm, RMS {:.3} nm (tried: {tried}); the \
              forward start of degree {} ({} terms) within {:.1e} of the box",
             m.degree,
             m.weights,
             m.coefficients.len(),
+            match choice.source {
+                MapSource::ImprovedModel => "model",
+                MapSource::FlexureModel => "full flexure model (fitted to it)",
+            },
             m.checks,
             m.max_error * 1e9,
             m.rms_error * 1e9,
@@ -363,12 +409,20 @@ fn frame(f: &[[f64; 3]; 3]) -> Result<String, String> {
 pub struct Model {
     /// The model.
     pub nominal: Nominal,
-    /// The set-point map's search.
-    pub map: Search,
+    /// The set-point map, chosen and checked against the full flexure model.
+    pub choice: Choice,
 }
 
 /// The [`Model`] of `geometry`.
-pub fn model(geometry: &Geometry, hash: u64, shown: &str) -> Result<Model, String> {
+///
+/// `accept_error` (m) lets a design whose generated model misses the accuracy goal
+/// against the full flexure model be written anyway, up to that error.
+pub fn model(
+    geometry: &Geometry,
+    hash: u64,
+    shown: &str,
+    accept_error: Option<f64>,
+) -> Result<Model, String> {
     let nominal = build(
         geometry,
         hash,
@@ -378,8 +432,9 @@ pub fn model(geometry: &Geometry, hash: u64, shown: &str) -> Result<Model, Strin
         false,
     )
     .map_err(|e| format!("{shown}: {e}"))?;
-    let map = set_point_map::fit(&nominal.manipulator, geometry.workspace().half_ranges());
-    Ok(Model { nominal, map })
+    let choice =
+        choice::choose(geometry, &nominal, accept_error).map_err(|e| format!("{shown}: {e}"))?;
+    Ok(Model { nominal, choice })
 }
 
 /// The generated crate's `lib.rs` (before rustfmt) for `geometry` and its model built by
@@ -566,7 +621,7 @@ fn template(
             .collect::<Result<Vec<_>, _>>()?,
         fm_inverse_scale: list(&fm.inverse_scale)?,
         arm_constants,
-        map: map_view(&model.map)?,
+        map: map_view(&model.choice)?,
     })
 }
 

@@ -209,6 +209,12 @@ impl Inverse {
         self.arms.get(i).map(|a| &a.solver)
     }
 
+    /// Per arm, the largest ratio of a member's compression to its sidesway buckling load
+    /// in the last solve ([`Solver::compression_ratio`]).
+    pub fn compression_ratios(&self) -> [f64; 6] {
+        core::array::from_fn(|i| self.arm_solver(i).map_or(0.0, Solver::compression_ratio))
+    }
+
     /// The solver of arm `i` (0-based), to follow a load path of one's own (as the
     /// tests of its stability limit do); [`Inverse::solve`] continues from its state.
     pub fn arm_solver_mut(&mut self, i: usize) -> Option<&mut Solver> {

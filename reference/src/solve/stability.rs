@@ -74,6 +74,14 @@ impl Solver {
         best.map(|(c, _)| c)
     }
 
+    /// The largest ratio of a member's axial compression to its sidesway buckling load
+    /// π² EI_min / L² in the last solved state (0 when no member is compressed): near 1 a
+    /// leaf is about to buckle, and past it the equilibrium depends on the load path.
+    pub fn compression_ratio(&self) -> f64 {
+        self.most_compressed(self.state())
+            .map_or(0.0, |c| c.force / c.critical)
+    }
+
     /// How many directions of the free body DOF have a negative physical stiffness in
     /// `state` (zero for a stable equilibrium). Only instabilities of compressed members
     /// are looked for: a state whose members all carry less than a quarter of their

@@ -1,10 +1,15 @@
-//! `flexfit compare`: every kinematic model against the full flexure model.
+//! `flexfit compare`: every kinematic model against the full flexure model, and for a
+//! design whose load correction misses the accuracy goal the set-point map fitted to the
+//! full flexure model.
 
 use crate::error::CliError;
 use crate::model::{ConstantsArg, DEFAULT_GEOMETRY, build_model, read_geometry};
 use crate::output::{Report, emit, write_folder};
 use flexfit_fitter::compare::{Comparison, Stats, candidates, compare, standard_models};
-use flexfit_fitter::nominal::{Constants, ModelKind};
+use flexfit_fitter::nominal::set_point_map::choice::crate_inverse;
+use flexfit_fitter::nominal::set_point_map::flexure_model::{self, FLEXURE_MODEL_GOAL};
+use flexfit_fitter::nominal::{Constants, ModelKind, Nominal};
+use flexfit_reference::geometry::Geometry;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::io::Write;
@@ -70,8 +75,9 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         None
     };
     let models = standard_models(&loaded, generated.as_ref());
-    let c = compare(&g.geometry, &candidates(&models))
+    let mut c = compare(&g.geometry, &candidates(&models))
         .map_err(|e| CliError::fail(format!("{}: {e}", args.geometry.display())))?;
+    flexure_map_row(&g.geometry, &loaded, &mut c);
     if let Some(dir) = &args.plot {
         let plots =
             flexfit_fitter::plot::compare_plots(&c).map_err(|e| CliError::fail(e.to_string()))?;
@@ -87,6 +93,47 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
         args.json,
         out,
     )
+}
+
+/// Where the improved model with its load correction misses the accuracy goal, the row
+/// `flexure-map`: the set-point map fitted to the full flexure model, which `cargo xtask
+/// regenerate` gives such a design's crate (what it measured goes to stderr).
+fn flexure_map_row(geometry: &Geometry, loaded: &Nominal, c: &mut Comparison) {
+    let name = ModelKind::ImprovedDhLoad.name();
+    let Some(improved) = c.models.iter().find(|m| m.model == name) else {
+        return;
+    };
+    if improved.failures == 0 && improved.all.max <= FLEXURE_MODEL_GOAL {
+        return;
+    }
+    eprintln!(
+        "{name} is {:.3} µm off, beyond the {:.1} µm goal: fitting the set-point map to the full flexure model, as the generator does for this design",
+        improved.all.max * 1e6,
+        FLEXURE_MODEL_GOAL * 1e6
+    );
+    let m = &loaded.manipulator;
+    match flexure_model::fit(geometry, m, &c.solved()) {
+        Ok(f) => {
+            if let Some(best) = &f.best {
+                eprintln!(
+                    "flexure-map: {} terms per arm, {} reference solves, worst {:.2} nm over the grid and {:.2} nm over its checks{}; largest leaf compression {:.2} × pi^2 EI/L^2 (arm {})",
+                    best.coefficients.len(),
+                    f.solves,
+                    f.grid_error * 1e9,
+                    best.max_error * 1e9,
+                    if f.map.is_some() {
+                        ""
+                    } else {
+                        " (no candidate met its target)"
+                    },
+                    f.compression.ratio,
+                    f.compression.arm
+                );
+                c.add_model("flexure-map", |p| crate_inverse(m, loaded, Some(best), p));
+            }
+        }
+        Err(e) => eprintln!("no set-point map could be fitted to the full flexure model: {e}"),
+    }
 }
 
 fn row(out: &mut String, part: &str, s: &Stats) {

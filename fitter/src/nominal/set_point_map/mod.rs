@@ -19,6 +19,9 @@
 //! degree is the highest whose terms cost at most a quarter of the map's (at most 4):
 //! it only saves Newton steps, so its error is reported, not required.
 
+pub mod choice;
+pub mod flexure_model;
+
 use super::least_squares;
 use super::rounding::round;
 use faer::Mat;
@@ -161,6 +164,16 @@ impl SetPointMapFit {
         })
     }
 
+    /// The fit as one of the candidates tried.
+    pub fn candidate(&self) -> Candidate {
+        Candidate {
+            weights: self.weights,
+            degree: self.degree,
+            terms: self.coefficients.len(),
+            max_error: self.max_error,
+        }
+    }
+
     /// The six corrections at the scaled coordinates `u`, m, term by term
     /// (the kinematics evaluates the same polynomial by Horner's scheme; the
     /// two differ by round-off, ~1e-19 m).
@@ -232,7 +245,6 @@ pub fn fit(m: &Manipulator, half_range: [f64; 6]) -> Search {
 
 fn search(m: &Manipulator, half_range: [f64; 6]) -> Result<Search, SetPointMapError> {
     let prepared = Prepared::new(m);
-    let mean = m.arms.iter().map(|a| a.length()).sum::<f64>() / 6.0;
     let inv_half_range = half_range.map(|h| 1.0 / h);
     let target = |u: &[f64; 6]| -> Result<([f64; 6], [f64; 6]), SetPointMapError> {
         let pose = Pose::from_array(core::array::from_fn(|k| u[k] * half_range[k]));
@@ -246,112 +258,27 @@ fn search(m: &Manipulator, half_range: [f64; 6]) -> Result<Search, SetPointMapEr
         let v = core::array::from_fn(|k| pose.to_array()[k] * inv_half_range[k]);
         Ok((v, core::array::from_fn(|i| r[i] - f[i])))
     };
-    let vertices: Vec<[f64; 6]> = (0..64)
-        .map(|i| core::array::from_fn(|k| if (i >> k) & 1 == 1 { 1.0 } else { -1.0 }))
-        .collect();
-    let faces: Vec<[f64; 6]> = (0..12)
-        .map(|i| core::array::from_fn(|k| if k == i / 2 { [1.0, -1.0][i % 2] } else { 0.0 }))
-        .collect();
-    let random = |n: usize, seed: u64| -> Vec<[f64; 6]> {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        (0..n)
-            .map(|_| core::array::from_fn(|_| rng.random_range(-1.0..=1.0)))
-            .collect()
-    };
-    let check: Vec<_> = vertices
-        .iter()
-        .chain(&faces)
-        .cloned()
+    let check: Vec<_> = vertices()
+        .into_iter()
+        .chain(faces())
         .chain(random(CHECK_POSES, 0x5e7_9017))
         .map(|u| target(&u))
         .collect::<Result<_, _>>()?;
-
-    let w = weights_for(half_range, mean);
-    let cap = max_terms(m);
-    let mut candidates: Vec<([u8; 6], u8, usize)> = Vec::new();
-    for weights in [w, [1; 6]] {
-        for degree in 1..=flexfit_kinematics::SET_POINT_MAP_MAX_DEGREE {
-            let n = set_point_map_terms(weights, degree);
-            if n <= cap && !candidates.iter().any(|c| c.0 == weights && c.1 == degree) {
-                candidates.push((weights, degree, n));
-            }
-        }
-    }
-    candidates.sort_by_key(|c| c.2);
     let mut tried = Vec::new();
-    for (weights, degree, n) in candidates {
-        let samples: Vec<_> = vertices
-            .iter()
-            .cloned()
+    for (weights, degree, n) in candidates(m, half_range, max_terms(m)) {
+        let samples: Vec<_> = vertices()
+            .into_iter()
             .chain(random(4 * n, 0xf17_0000 + n as u64))
             .map(|u| target(&u))
             .collect::<Result<_, _>>()?;
-        let mut exps = Vec::with_capacity(n);
-        set_point_map_exponents(weights, degree, |e| exps.push(e));
-        let a = Mat::from_fn(samples.len(), n, |i, j| {
-            (0..6)
-                .map(|k| samples[i].0[k].powi(exps[j][k] as i32))
-                .product()
-        });
-        let b = Mat::from_fn(samples.len(), 6, |i, arm| samples[i].1[arm]);
-        let Some(x) = least_squares::solve(&a, &b) else {
+        let Some(mut fit) = fit_candidate(&samples, weights, degree, inv_half_range) else {
             continue;
         };
-        let mut fit = SetPointMapFit {
-            inv_half_range,
-            weights,
-            degree,
-            coefficients: (0..n)
-                .map(|j| core::array::from_fn(|arm| round(x[(j, arm)])))
-                .collect(),
-            max_error: 0.0,
-            rms_error: 0.0,
-            curvature: 0.0,
-            checks: check.len(),
-            start: StartFit {
-                matrix: [[0.0; 6]; 6],
-                degree: 0,
-                coefficients: Vec::new(),
-                max_error: 0.0,
-            },
-        };
-        let (mut worst, mut sum) = (0.0f64, 0.0);
-        for (u, want) in &check {
-            let got = fit.correction(u);
-            for arm in 0..6 {
-                let e = (got[arm] - want[arm]).abs();
-                worst = worst.max(e);
-                sum += e * e;
-            }
-        }
-        fit.max_error = worst;
-        fit.rms_error = (sum / (6 * check.len()) as f64).sqrt();
-        fit.curvature = curvature(&exps, &fit.coefficients);
-        tried.push(Candidate {
-            weights,
-            degree,
-            terms: n,
-            max_error: worst,
-        });
-        if worst <= SET_POINT_MAP_MAX_ERROR {
-            let set_points = |u: &[f64; 6]| -> Result<[f64; 6], SetPointMapError> {
-                let pose = Pose::from_array(core::array::from_fn(|k| u[k] * half_range[k]));
-                let f =
-                    m.inverse(Model::FirstOrder, &pose)
-                        .map_err(|e| SetPointMapError::Model {
-                            pose: pose.to_array(),
-                            error: e.to_string(),
-                        })?;
-                let c = fit.correction(u);
-                Ok(core::array::from_fn(|i| f[i] + c[i]))
-            };
-            let start_samples: Vec<[f64; 6]> = vertices
-                .iter()
-                .cloned()
-                .chain(random(1000, 0x57a7_0000))
-                .collect();
+        check_against(&mut fit, &check);
+        tried.push(fit.candidate());
+        if fit.max_error <= SET_POINT_MAP_MAX_ERROR {
             let checks: Vec<[f64; 6]> = check.iter().map(|c| c.0).collect();
-            fit.start = fit_start(n, &start_samples, &checks, set_points)?;
+            fit.start = start_of(m, half_range, &fit, &checks)?;
             return Ok(Search {
                 map: Some(fit),
                 tried,
@@ -364,6 +291,134 @@ fn search(m: &Manipulator, half_range: [f64; 6]) -> Result<Search, SetPointMapEr
         tried,
         unreachable: None,
     })
+}
+
+/// The 64 vertices of the box, in box coordinates.
+pub(crate) fn vertices() -> Vec<[f64; 6]> {
+    (0..64)
+        .map(|i| core::array::from_fn(|k| if (i >> k) & 1 == 1 { 1.0 } else { -1.0 }))
+        .collect()
+}
+
+/// The 12 centres of the box's faces, in box coordinates.
+fn faces() -> Vec<[f64; 6]> {
+    (0..12)
+        .map(|i| core::array::from_fn(|k| if k == i / 2 { [1.0, -1.0][i % 2] } else { 0.0 }))
+        .collect()
+}
+
+/// `n` uniform random points of the box (box coordinates) from `seed`.
+pub(crate) fn random(n: usize, seed: u64) -> Vec<[f64; 6]> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| core::array::from_fn(|_| rng.random_range(-1.0..=1.0)))
+        .collect()
+}
+
+/// The polynomials a map of `m` over the box `half_range` may take, (weights, weighted
+/// degree, terms per arm), cheapest first: the module's weights and all weights 1, up
+/// to `cap` terms.
+pub(crate) fn candidates(
+    m: &Manipulator,
+    half_range: [f64; 6],
+    cap: usize,
+) -> Vec<([u8; 6], u8, usize)> {
+    let mean = m.arms.iter().map(|a| a.length()).sum::<f64>() / 6.0;
+    let w = weights_for(half_range, mean);
+    let mut candidates: Vec<([u8; 6], u8, usize)> = Vec::new();
+    for weights in [w, [1; 6]] {
+        for degree in 1..=flexfit_kinematics::SET_POINT_MAP_MAX_DEGREE {
+            let n = set_point_map_terms(weights, degree);
+            if n <= cap && !candidates.iter().any(|c| c.0 == weights && c.1 == degree) {
+                candidates.push((weights, degree, n));
+            }
+        }
+    }
+    candidates.sort_by_key(|c| c.2);
+    candidates
+}
+
+/// The polynomial of `weights` and `degree` fitted by least squares to `samples` (box
+/// coordinates, the six arms' corrections in m), its coefficients rounded, with its
+/// curvature bound; not yet checked and without its start. `None` when the samples do
+/// not determine every coefficient.
+pub(crate) fn fit_candidate(
+    samples: &[([f64; 6], [f64; 6])],
+    weights: [u8; 6],
+    degree: u8,
+    inv_half_range: [f64; 6],
+) -> Option<SetPointMapFit> {
+    let mut exps = Vec::new();
+    set_point_map_exponents(weights, degree, |e| exps.push(e));
+    let a = Mat::from_fn(samples.len(), exps.len(), |i, j| {
+        (0..6)
+            .map(|k| samples[i].0[k].powi(exps[j][k] as i32))
+            .product()
+    });
+    let b = Mat::from_fn(samples.len(), 6, |i, arm| samples[i].1[arm]);
+    let x = least_squares::solve(&a, &b)?;
+    let coefficients: Vec<[f64; 6]> = (0..exps.len())
+        .map(|j| core::array::from_fn(|arm| round(x[(j, arm)])))
+        .collect();
+    Some(SetPointMapFit {
+        inv_half_range,
+        weights,
+        degree,
+        curvature: curvature(&exps, &coefficients),
+        coefficients,
+        max_error: 0.0,
+        rms_error: 0.0,
+        checks: 0,
+        start: StartFit {
+            matrix: [[0.0; 6]; 6],
+            degree: 0,
+            coefficients: Vec::new(),
+            max_error: 0.0,
+        },
+    })
+}
+
+/// Sets `fit`'s worst and RMS error and its check count from the poses `check` (box
+/// coordinates, the corrections wanted, m).
+pub(crate) fn check_against(fit: &mut SetPointMapFit, check: &[([f64; 6], [f64; 6])]) {
+    let (mut worst, mut sum) = (0.0f64, 0.0);
+    for (u, want) in check {
+        let got = fit.correction(u);
+        for arm in 0..6 {
+            let e = (got[arm] - want[arm]).abs();
+            worst = worst.max(e);
+            sum += e * e;
+        }
+    }
+    fit.max_error = worst;
+    fit.rms_error = (sum / (6 * check.len().max(1)) as f64).sqrt();
+    fit.checks = check.len();
+}
+
+/// The start of `fit`'s inverse for the manipulator `m` over the box `half_range`,
+/// checked at `checks` (box coordinates).
+pub(crate) fn start_of(
+    m: &Manipulator,
+    half_range: [f64; 6],
+    fit: &SetPointMapFit,
+    checks: &[[f64; 6]],
+) -> Result<StartFit, SetPointMapError> {
+    let set_points = |u: &[f64; 6]| -> Result<[f64; 6], SetPointMapError> {
+        let pose = Pose::from_array(core::array::from_fn(|k| u[k] * half_range[k]));
+        let f = m
+            .inverse(Model::FirstOrder, &pose)
+            .map_err(|e| SetPointMapError::Model {
+                pose: pose.to_array(),
+                error: e.to_string(),
+            })?;
+        let c = fit.correction(u);
+        Ok(core::array::from_fn(|i| f[i] + c[i]))
+    };
+    let samples: Vec<[f64; 6]> = vertices()
+        .into_iter()
+        .chain(random(1000, 0x57a7_0000))
+        .collect();
+    fit_start(fit.coefficients.len(), &samples, checks, set_points)
 }
 
 /// The start of the map whose set-points at box coordinates u are `set_points(u)`, for a
