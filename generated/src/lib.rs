@@ -3507,8 +3507,9 @@ v1 = v1 * u[0] + v361;
 (v1, [d11, d12, d42, d13, d14, d43])
 }
 
-/// Inverse kinematics with the improved D-H model and its load correction: the six actuator set-points (m) that
-/// put the mirror at `pose` (m, rad); by [`SET_POINT_MAP`] inside its box.
+/// Inverse kinematics: the six actuator set-points (m) that put the mirror at `pose` (m,
+/// rad); by [`SET_POINT_MAP`] inside its box, by the improved D-H model with its load
+/// correction outside.
 ///
 /// # Errors
 /// Non-finite input, a pose that is not representable, a hinge angle outside the fitted
@@ -3524,8 +3525,9 @@ pub fn inverse(pose: &Pose) -> Result<Actuators, Error> {
     PREPARED.inverse(Model::ImprovedDh, pose)
 }
 
-/// Forward kinematics with the improved D-H model and its load correction: the mirror pose (m, rad) reached by
-/// the set-points `actuators` (m); by [`SET_POINT_MAP`] when that pose lies in its box.
+/// Forward kinematics: the mirror pose (m, rad) reached by the set-points `actuators`
+/// (m); by inverting [`SET_POINT_MAP`] when that pose lies in its box, by the improved
+/// D-H model with its load correction outside.
 ///
 /// # Errors
 /// As [`inverse`], for the pose iterate.

@@ -69,7 +69,8 @@ pub use real::Real;
 pub use sequence::{ArmSequence, Joint};
 pub use set_point_map::{
     CURVATURE_BOX, Dual, Pairs, PoseStart, SET_POINT_MAP_MAX_DEGREE, SetPointMap, Six,
-    for_each_exponent as set_point_map_exponents, term_count as set_point_map_terms,
+    for_each_exponent as set_point_map_exponents, in_box as set_point_map_in_box,
+    term_count as set_point_map_terms,
 };
 
 /// Actuator set-points r of arms 1 … 6, m; all zero in the neutral pose.

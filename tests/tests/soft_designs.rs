@@ -2,10 +2,12 @@
 //! than the reference's, where the improved model's load correction misses the accuracy
 //! goal against the full flexure model: the generator fits the crate's set-point map to
 //! the full flexure model instead, and refuses a design whose leaves buckle in the
-//! workspace. The reference's set-points are solved here by `compare`, on the grid, an
-//! independent computation of the generator's fit (which solves its own samples).
+//! workspace. The reference's set-points are solved here by `compare` on the grid (the
+//! generator checked its map there too) and by a fresh inverse analysis at random poses
+//! of the test's own, which neither the map's fit nor its checks saw.
 
 use flexfit_fitter::compare::{candidates, compare};
+use flexfit_fitter::nominal::set_point_map::SetPointMapFit;
 use flexfit_fitter::nominal::set_point_map::choice::{
     BUCKLING_WARNING, ChoiceError, MapSource, choose, crate_inverse,
 };
@@ -13,6 +15,8 @@ use flexfit_fitter::nominal::set_point_map::flexure_model::FLEXURE_MODEL_GOAL;
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
 use flexfit_generated::Pose;
 use flexfit_reference::geometry::Geometry;
+use flexfit_reference::mechanism::Inverse;
+use flexfit_reference::solve::SolverOptions;
 
 const REFERENCE: &str = include_str!("../../geometry/reference.toml");
 
@@ -75,7 +79,46 @@ fn meets_the_goal(thickness: f64, factor: f64) {
         improved * 1e9
     );
     assert!(worst <= FLEXURE_MODEL_GOAL, "{name}: {:.1} nm", worst * 1e9);
-    assert!(choice.flexure_error <= FLEXURE_MODEL_GOAL);
+    // poses neither the fit nor its checks saw, each solved by a fresh inverse analysis
+    // from the undeformed state (not warm-started along the generator's tour)
+    let off = off_grid(&g, &nominal, map);
+    eprintln!(
+        "{name}: {:.1} nm at {OFF_GRID} poses off the grid",
+        off * 1e9
+    );
+    assert!(off <= FLEXURE_MODEL_GOAL, "{name}: {:.1} nm", off * 1e9);
+}
+
+/// Random poses off the grid for [`off_grid`].
+const OFF_GRID: usize = 12;
+
+/// The worst |crate − reference| at [`OFF_GRID`] random poses of the box (a seed of the
+/// test's own), each solved by a fresh reference inverse analysis, m.
+fn off_grid(g: &Geometry, nominal: &Nominal, map: &SetPointMapFit) -> f64 {
+    let half = g.workspace().half_ranges();
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut worst = 0.0f64;
+    for _ in 0..OFF_GRID {
+        let p: [f64; 6] = core::array::from_fn(|k| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            half[k] * (2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0)
+        });
+        let mut fresh = Inverse::new(g, SolverOptions::default()).expect("the arms build");
+        let r = fresh.solve(&p).expect("the reference solves").actuators;
+        let got = crate_inverse(
+            &nominal.manipulator,
+            nominal,
+            Some(map),
+            &Pose::from_array(p),
+        )
+        .expect("the map evaluates");
+        for i in 0..6 {
+            worst = worst.max((got[i] - r[i]).abs());
+        }
+    }
+    worst
 }
 
 #[test]
@@ -105,12 +148,13 @@ fn thin_leaves_that_buckle_are_refused_with_the_reason() {
     assert!(miss.improved_error > FLEXURE_MODEL_GOAL);
     let (flexure, _) = miss.flexure_error.expect("a map was tried");
     assert!(flexure > FLEXURE_MODEL_GOAL);
-    // the compression is the solver's own measure, but its threshold is independent: a
-    // leaf at π²EI/L² buckles on its own
+    // the compression is the solver's own measure, but the threshold is physics: a leaf
+    // past π²EI/L² buckles on its own
     let c = miss.compression.expect("the compression is measured");
-    assert!(c.ratio >= BUCKLING_WARNING, "{}", c.ratio);
+    assert!(c.ratio > 1.0, "{}", c.ratio);
+    assert!(c.ratio >= BUCKLING_WARNING);
     for part in [
-        "buckling",
+        "no smooth function of the pose",
         "--accept-error",
         "µm off the full flexure model",
     ] {

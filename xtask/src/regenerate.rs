@@ -102,6 +102,10 @@ pub fn run(geometry: Option<&Path>, check: bool, dest: &Destination) -> Result<S
             Some((dir, name))
         }
     };
+    if let Some(a) = dest.accept_error {
+        // so that the header's and `--check`'s command writes this crate again
+        flag.push_str(&format!(" --accept-error {a:e}"));
+    }
     let g = GeometryFile::read(&path).map_err(|e| e.to_string())?;
     let model = render::model(&g.geometry, g.hash, &shown, dest.accept_error)?;
     let code = rustfmt(&render::render_model(&g.geometry, &model, &shown, &flag)?)?;

@@ -239,7 +239,10 @@ impl<T: Real, const N: usize, const M: usize> SetPointMap<T, N, M> {
 /// in; the polynomial is smooth, so a billionth of the box beyond its face changes
 /// nothing.
 #[inline(always)]
-fn in_box<T: Real>(u: &[T; 6]) -> bool {
+/// Whether the box coordinates `u` lie in the map's box, [−1, 1]⁶ widened by
+/// max(8ε, 1e-9) so that a pose on the box's face, scaled in floating point, counts as
+/// inside.
+pub fn in_box<T: Real>(u: &[T; 6]) -> bool {
     let eps = T::from_f64(8.0) * T::EPSILON;
     let floor = T::from_f64(1e-9);
     let limit = T::ONE + if eps > floor { eps } else { floor };

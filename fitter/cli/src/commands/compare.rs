@@ -97,7 +97,8 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
 
 /// Where the improved model with its load correction misses the accuracy goal, the row
 /// `flexure-map`: the set-point map fitted to the full flexure model, which `cargo xtask
-/// regenerate` gives such a design's crate (what it measured goes to stderr).
+/// regenerate` gives such a design's crate where it is the more accurate (what it
+/// measured goes to stderr).
 fn flexure_map_row(geometry: &Geometry, loaded: &Nominal, c: &mut Comparison) {
     let name = ModelKind::ImprovedDhLoad.name();
     let Some(improved) = c.models.iter().find(|m| m.model == name) else {
@@ -107,7 +108,7 @@ fn flexure_map_row(geometry: &Geometry, loaded: &Nominal, c: &mut Comparison) {
         return;
     }
     eprintln!(
-        "{name} is {:.3} µm off, beyond the {:.1} µm goal: fitting the set-point map to the full flexure model, as the generator does for this design",
+        "{name} is {:.3} µm off, beyond the {:.1} µm goal: fitting the set-point map to the full flexure model, as the generator does for this design (its crate gets the more accurate of this map and the improved model's)",
         improved.all.max * 1e6,
         FLEXURE_MODEL_GOAL * 1e6
     );

@@ -14,7 +14,7 @@ use super::flexure_model::{self, Compression, FLEXURE_MODEL_GOAL, FlexureMap, Fl
 use super::{Search, SetPointMapFit};
 use crate::compare::grid;
 use crate::nominal::{ModelKind, Nominal};
-use flexfit_kinematics::{Actuators, Error, Manipulator, Model, Pose};
+use flexfit_kinematics::{Actuators, Error, Manipulator, Model, Pose, set_point_map_in_box};
 use flexfit_reference::geometry::Geometry;
 use flexfit_reference::mechanism::{Inverse, MechanismError};
 use flexfit_reference::solve::SolverOptions;
@@ -52,7 +52,7 @@ pub struct Choice {
 pub enum ChoiceError {
     /// The full flexure model cannot be solved on the comparison grid.
     #[error(
-        "the full flexure model cannot be solved on the comparison grid, so the generated model cannot be checked: {0}"
+        "the full flexure model cannot be solved on the comparison grid, so the generated model cannot be checked: {0} (the workspace box may reach beyond the design's stability limit: thicker leaves, a torsionally softer link or a smaller workspace)"
     )]
     Grid(Box<MechanismError>),
     /// The map fitted to the full flexure model could not be made.
@@ -110,7 +110,7 @@ impl core::fmt::Display for Miss {
         if let Some(c) = self.compression {
             write!(
                 f,
-                "; the most compressed leaf carries {:.2} times its sidesway buckling load pi^2 EI/L^2 (arm {} at ({:.3}, {:.3}, {:.3}) mm, ({:.1}, {:.1}, {:.1}) mrad)",
+                "; the most compressed flexure member carries {:.2} times its sidesway buckling load pi^2 EI/L^2 (arm {} at ({:.3}, {:.3}, {:.3}) mm, ({:.1}, {:.1}, {:.1}) mrad)",
                 c.ratio,
                 c.arm,
                 c.pose[0] * 1e3,
@@ -133,6 +133,12 @@ impl core::fmt::Display for Miss {
                 "; solved again from the undeformed state, the worst-fitted samples move by {:.3} µm: the mechanism has more than one equilibrium there",
                 d * 1e6
             )?;
+        }
+        if !best.is_finite() {
+            return write!(
+                f,
+                "; the model has no solution at a grid pose, so no error can be accepted (`flexfit compare` names the pose)"
+            );
         }
         // rounded up to two significant digits, so that it covers what was measured
         let scale = 10f64.powf(best.log10().floor() - 1.0);
@@ -161,7 +167,8 @@ pub fn crate_inverse(
     let p = pose.to_array();
     if let Some(f) = map {
         let u: [f64; 6] = core::array::from_fn(|k| p[k] * f.inv_half_range[k]);
-        if u.iter().all(|v| v.abs() <= 1.0) {
+        // the crate's own test of the box, face included
+        if u.iter().all(|v| v.is_finite()) && set_point_map_in_box(&u) {
             let s = m.inverse(Model::FirstOrder, pose)?;
             let c = f.correction(&u);
             return Ok(core::array::from_fn(|i| s[i] + c[i]));
@@ -224,12 +231,27 @@ pub fn choose(
             accepted: false,
         });
     }
-    let flexure =
-        flexure_model::fit(geometry, m, &solved).map_err(|source| ChoiceError::Flexure {
-            improved_um: improved_error * 1e6,
-            goal_um: FLEXURE_MODEL_GOAL * 1e6,
-            source,
-        })?;
+    let flexure = match flexure_model::fit(geometry, m, &solved) {
+        Ok(f) => f,
+        // the improved model's map is what the caller accepted anyway
+        Err(_) if accept.is_some_and(|a| improved_error <= a) => {
+            return Ok(Choice {
+                search,
+                source: MapSource::ImprovedModel,
+                flexure_error: improved_error,
+                improved_error,
+                flexure: None,
+                accepted: true,
+            });
+        }
+        Err(source) => {
+            return Err(ChoiceError::Flexure {
+                improved_um: improved_error * 1e6,
+                goal_um: FLEXURE_MODEL_GOAL * 1e6,
+                source,
+            });
+        }
+    };
     let flexure_error = flexure.best.as_ref().map(|b| {
         // over the grid and the unseen poses of its checks
         let e = grid_error(m, loaded, Some(b), &solved).max(b.max_error);

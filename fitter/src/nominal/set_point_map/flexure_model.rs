@@ -253,16 +253,11 @@ pub fn fit(
     let checks: Vec<[f64; 6]> = check.iter().map(|c| c.0).collect();
     best.start = start_of(m, half_range, &best, &checks)?;
     let met = best.max_error <= FLEXURE_MAP_MAX_ERROR;
+    // a diagnosis only: a sample that cannot be solved from rest says nothing more
     let path_dependence = if met {
         None
     } else {
-        Some(path_dependence(
-            geometry,
-            m,
-            &best,
-            &pool.samples,
-            half_range,
-        )?)
+        path_dependence(geometry, m, &best, &pool.samples, half_range).ok()
     };
     Ok(FlexureMap {
         map: met.then(|| best.clone()),

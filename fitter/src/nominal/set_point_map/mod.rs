@@ -126,7 +126,10 @@ pub struct Candidate {
 /// candidate tried, cheapest first (the map's is the last).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Search {
-    /// The cheapest map that meets [`SET_POINT_MAP_MAX_ERROR`].
+    /// The crate's map: the cheapest that meets [`SET_POINT_MAP_MAX_ERROR`] against the
+    /// improved model, or for a map of the full flexure model
+    /// ([`choice::MapSource::FlexureModel`]) the most accurate candidate, checked
+    /// against the accuracy goal by [`choice::choose`].
     pub map: Option<SetPointMapFit>,
     /// The candidates tried.
     pub tried: Vec<Candidate>,
