@@ -22,6 +22,7 @@
 
 use faer::Mat;
 use flexfit_fitter::compare::grid;
+use flexfit_fitter::nominal::set_point_map::flexure_model::tour as nearest_neighbour_tour;
 use flexfit_fitter::nominal::set_point_map::weights_for;
 use flexfit_fitter::nominal::{Constants, ModelKind, build};
 use flexfit_kinematics::{
@@ -33,7 +34,6 @@ use flexfit_reference::mechanism::Inverse;
 use flexfit_reference::solve::SolverOptions;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::f64::consts::PI;
 use std::time::Instant;
 
 const REFERENCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../geometry/reference.toml");
@@ -55,21 +55,6 @@ struct Solved {
     ratio: [f64; 6],
 }
 
-/// Per arm, the largest ratio of a member's axial compression to π² EI_min / L² in the
-/// last solve (as `soft_family` measures the stability margin).
-fn compression_ratios(inverse: &Inverse) -> [f64; 6] {
-    core::array::from_fn(|arm| {
-        inverse.arm_solver(arm).map_or(0.0, |s| {
-            let members = s.structure().members.iter().enumerate();
-            members.fold(0.0f64, |worst, (m, member)| {
-                let l = member.rod.length;
-                let critical = PI * PI * member.stiffness.min_bending() / (l * l);
-                worst.max(-s.state().member_forces[m][0] / critical)
-            })
-        })
-    })
-}
-
 fn random(n: usize, seed: u64) -> Vec<[f64; 6]> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     (0..n)
@@ -78,18 +63,8 @@ fn random(n: usize, seed: u64) -> Vec<[f64; 6]> {
 }
 
 /// `points` along a greedy nearest-neighbour tour from the neutral pose (warm starts).
-fn tour(mut points: Vec<[f64; 6]>) -> Vec<[f64; 6]> {
-    let mut out = Vec::with_capacity(points.len());
-    let mut at = [0.0; 6];
-    while !points.is_empty() {
-        let d = |p: &[f64; 6]| (0..6).map(|k| (p[k] - at[k]).powi(2)).sum::<f64>();
-        let i = (0..points.len())
-            .min_by(|&a, &b| d(&points[a]).total_cmp(&d(&points[b])))
-            .unwrap_or(0);
-        at = points.swap_remove(i);
-        out.push(at);
-    }
-    out
+fn tour(points: Vec<[f64; 6]>) -> Vec<[f64; 6]> {
+    nearest_neighbour_tour(points, [0.0; 6])
 }
 
 /// The reference at the box coordinates `us` in order, until `budget` seconds have passed;
@@ -113,7 +88,7 @@ fn solve_all(
             Ok(r) => out.push(Solved {
                 u: *u,
                 r: r.actuators,
-                ratio: compression_ratios(inverse),
+                ratio: inverse.compression_ratios(),
             }),
             Err(e) => eprintln!("  failed at u = {u:.3?}: {e}"),
         }

@@ -16,8 +16,10 @@ use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
 use flexfit_generated::{Model, Pose};
 use flexfit_reference::geometry::Geometry;
 use flexfit_reference::geometry::GeometryFile;
-use flexfit_reference::mechanism::Inverse;
-use flexfit_reference::solve::SolverOptions;
+
+#[path = "common/off_grid.rs"]
+mod off_grid;
+use off_grid::{OFF_GRID, off_grid_error};
 
 /// The accuracy goal of the improved model with its corrections, m.
 const GOAL: f64 = 0.3e-6;
@@ -183,24 +185,10 @@ fn the_cross_spring_mount_meets_the_goal_with_a_map_of_its_flexure_model() {
     );
     assert!(map_error <= GOAL, "{:.1} nm", map_error * 1e9);
     // and at random poses of the test's own, each solved by a fresh inverse analysis
-    let half = g.workspace().half_ranges();
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let mut off = 0.0f64;
-    for _ in 0..12 {
-        let p: [f64; 6] = core::array::from_fn(|k| {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            half[k] * (2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0)
-        });
-        let mut fresh = Inverse::new(g, SolverOptions::default()).expect("the arms build");
-        let r = fresh.solve(&p).expect("the reference solves").actuators;
-        let got = crate_inverse(improved, &models[3].1, Some(map), &Pose::from_array(p))
-            .expect("the map evaluates");
-        for i in 0..6 {
-            off = off.max((got[i] - r[i]).abs());
-        }
-    }
-    eprintln!("flexure map: {:.2} nm at 12 poses off the grid", off * 1e9);
+    let off = off_grid_error(g, &models[3].1, map);
+    eprintln!(
+        "flexure map: {:.2} nm at {OFF_GRID} poses off the grid",
+        off * 1e9
+    );
     assert!(off <= GOAL, "{:.1} nm", off * 1e9);
 }

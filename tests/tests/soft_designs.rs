@@ -7,7 +7,6 @@
 //! of the test's own, which neither the map's fit nor its checks saw.
 
 use flexfit_fitter::compare::{candidates, compare};
-use flexfit_fitter::nominal::set_point_map::SetPointMapFit;
 use flexfit_fitter::nominal::set_point_map::choice::{
     BUCKLING_WARNING, ChoiceError, MapSource, choose, crate_inverse,
 };
@@ -15,8 +14,10 @@ use flexfit_fitter::nominal::set_point_map::flexure_model::FLEXURE_MODEL_GOAL;
 use flexfit_fitter::nominal::{Constants, ModelKind, Nominal, build};
 use flexfit_generated::Pose;
 use flexfit_reference::geometry::Geometry;
-use flexfit_reference::mechanism::Inverse;
-use flexfit_reference::solve::SolverOptions;
+
+#[path = "common/off_grid.rs"]
+mod off_grid;
+use off_grid::{OFF_GRID, off_grid_error};
 
 const REFERENCE: &str = include_str!("../../geometry/reference.toml");
 
@@ -81,44 +82,12 @@ fn meets_the_goal(thickness: f64, factor: f64) {
     assert!(worst <= FLEXURE_MODEL_GOAL, "{name}: {:.1} nm", worst * 1e9);
     // poses neither the fit nor its checks saw, each solved by a fresh inverse analysis
     // from the undeformed state (not warm-started along the generator's tour)
-    let off = off_grid(&g, &nominal, map);
+    let off = off_grid_error(&g, &nominal, map);
     eprintln!(
         "{name}: {:.1} nm at {OFF_GRID} poses off the grid",
         off * 1e9
     );
     assert!(off <= FLEXURE_MODEL_GOAL, "{name}: {:.1} nm", off * 1e9);
-}
-
-/// Random poses off the grid for [`off_grid`].
-const OFF_GRID: usize = 12;
-
-/// The worst |crate − reference| at [`OFF_GRID`] random poses of the box (a seed of the
-/// test's own), each solved by a fresh reference inverse analysis, m.
-fn off_grid(g: &Geometry, nominal: &Nominal, map: &SetPointMapFit) -> f64 {
-    let half = g.workspace().half_ranges();
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let mut worst = 0.0f64;
-    for _ in 0..OFF_GRID {
-        let p: [f64; 6] = core::array::from_fn(|k| {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            half[k] * (2.0 * (state >> 11) as f64 / (1u64 << 53) as f64 - 1.0)
-        });
-        let mut fresh = Inverse::new(g, SolverOptions::default()).expect("the arms build");
-        let r = fresh.solve(&p).expect("the reference solves").actuators;
-        let got = crate_inverse(
-            &nominal.manipulator,
-            nominal,
-            Some(map),
-            &Pose::from_array(p),
-        )
-        .expect("the map evaluates");
-        for i in 0..6 {
-            worst = worst.max((got[i] - r[i]).abs());
-        }
-    }
-    worst
 }
 
 #[test]

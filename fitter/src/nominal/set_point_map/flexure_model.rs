@@ -22,9 +22,9 @@
 
 use super::{
     Candidate, SET_POINT_MAP_MAX_TERMS_GENERAL, SetPointMapError, SetPointMapFit, candidates,
-    check_against, fit_candidate, random, start_of, vertices,
+    check_against, first_order, fit_candidate, random, start_of, vertices,
 };
-use flexfit_kinematics::{Manipulator, Model, Pose};
+use flexfit_kinematics::Manipulator;
 use flexfit_reference::geometry::Geometry;
 use flexfit_reference::mechanism::{Inverse, MechanismError};
 use flexfit_reference::solve::SolverOptions;
@@ -143,8 +143,9 @@ impl Pool {
     }
 }
 
-/// `points` in the order of a greedy nearest-neighbour tour from `from`.
-fn tour(mut points: Vec<[f64; 6]>, from: [f64; 6]) -> Vec<[f64; 6]> {
+/// `points` (box coordinates) in the order of a greedy nearest-neighbour tour from
+/// `from`, so that each solve warm-starts near the last.
+pub fn tour(mut points: Vec<[f64; 6]>, from: [f64; 6]) -> Vec<[f64; 6]> {
     let mut out = Vec::with_capacity(points.len());
     let mut at = from;
     while !points.is_empty() {
@@ -178,13 +179,7 @@ pub fn fit(
     };
     // the correction the map must carry: the reference's set-points less the strut's
     let correction = |u: &[f64; 6], r: &[f64; 6]| -> Result<[f64; 6], SetPointMapError> {
-        let pose = Pose::from_array(core::array::from_fn(|k| u[k] * half_range[k]));
-        let f = m
-            .inverse(Model::FirstOrder, &pose)
-            .map_err(|e| SetPointMapError::Model {
-                pose: pose.to_array(),
-                error: e.to_string(),
-            })?;
+        let f = first_order(m, half_range, u)?;
         Ok(core::array::from_fn(|i| r[i] - f[i]))
     };
     let grid_u: Vec<([f64; 6], [f64; 6])> = grid
@@ -305,13 +300,7 @@ fn path_dependence(
 ) -> Result<f64, FlexureMapError> {
     let mut residuals = Vec::with_capacity(samples.len());
     for (i, s) in samples.iter().enumerate() {
-        let pose = Pose::from_array(core::array::from_fn(|k| s.u[k] * half_range[k]));
-        let f = m
-            .inverse(Model::FirstOrder, &pose)
-            .map_err(|e| SetPointMapError::Model {
-                pose: pose.to_array(),
-                error: e.to_string(),
-            })?;
+        let f = first_order(m, half_range, &s.u)?;
         let c = fit.correction(&s.u);
         let e = (0..6).fold(0.0f64, |w, arm| {
             w.max((f[arm] + c[arm] - s.set_points[arm]).abs())

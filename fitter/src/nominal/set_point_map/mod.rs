@@ -398,6 +398,21 @@ pub(crate) fn check_against(fit: &mut SetPointMapFit, check: &[([f64; 6], [f64; 
     fit.checks = check.len();
 }
 
+/// The first-order struts' set-points of `m` at the box coordinates `u` of the box
+/// `half_range`, m.
+pub(crate) fn first_order(
+    m: &Manipulator,
+    half_range: [f64; 6],
+    u: &[f64; 6],
+) -> Result<[f64; 6], SetPointMapError> {
+    let pose = Pose::from_array(core::array::from_fn(|k| u[k] * half_range[k]));
+    m.inverse(Model::FirstOrder, &pose)
+        .map_err(|e| SetPointMapError::Model {
+            pose: pose.to_array(),
+            error: e.to_string(),
+        })
+}
+
 /// The start of `fit`'s inverse for the manipulator `m` over the box `half_range`,
 /// checked at `checks` (box coordinates).
 pub(crate) fn start_of(
@@ -407,13 +422,7 @@ pub(crate) fn start_of(
     checks: &[[f64; 6]],
 ) -> Result<StartFit, SetPointMapError> {
     let set_points = |u: &[f64; 6]| -> Result<[f64; 6], SetPointMapError> {
-        let pose = Pose::from_array(core::array::from_fn(|k| u[k] * half_range[k]));
-        let f = m
-            .inverse(Model::FirstOrder, &pose)
-            .map_err(|e| SetPointMapError::Model {
-                pose: pose.to_array(),
-                error: e.to_string(),
-            })?;
+        let f = first_order(m, half_range, u)?;
         let c = fit.correction(u);
         Ok(core::array::from_fn(|i| f[i] + c[i]))
     };
